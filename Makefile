@@ -1,0 +1,37 @@
+# Two commands for a fresh machine: `make demo` (install + the quick study) and
+# `make test` (install + the test suite). Both create ./.venv on first use.
+VENV ?= .venv
+PY := $(VENV)/bin/python
+PIP := $(PY) -m pip
+OUT ?= results/quick
+# The CPU build of PyTorch first, so the project's torch range installs nothing more.
+TORCH_SPEC ?= torch==2.13.0
+
+.PHONY: install demo test test-all lint bench clean
+
+$(VENV)/.installed: pyproject.toml
+	python3 -m venv $(VENV)
+	$(PIP) install -q --upgrade pip
+	$(PIP) install -q "$(TORCH_SPEC)"
+	$(PIP) install -q -e ".[dev]"
+	touch $@
+
+install: $(VENV)/.installed
+
+demo: install
+	$(VENV)/bin/adaptsamp run configs/quick.yaml --out $(OUT)
+
+test: install
+	$(PY) -m pytest -q
+
+test-all: install
+	$(PY) -m pytest -q -m ""
+
+lint: install
+	$(VENV)/bin/ruff check adaptsamp tests benchmarks examples
+
+bench: install
+	$(PY) benchmarks/bench_engine.py
+
+clean:
+	rm -rf $(VENV) results

@@ -1,0 +1,1 @@
+"""adaptsamp: adaptive information sampling with mobile robots on BoTorch GP maps."""

@@ -1,0 +1,7 @@
+"""``python -m adaptsamp``: the command line."""
+
+import sys
+
+from adaptsamp.cli import main
+
+sys.exit(main())

@@ -1,0 +1,26 @@
+"""Acquisition: information functions as BoTorch acquisition functions, and the variants."""
+
+from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.variants import (
+    STUDY_VARIANTS,
+    VARIANTS,
+    AcquisitionSettings,
+    BaselineVariant,
+    SwitchingVariant,
+    Variant,
+    WeightedVariant,
+    choose_candidate,
+)
+
+__all__ = [
+    "STUDY_VARIANTS",
+    "VARIANTS",
+    "AcquisitionSettings",
+    "BaselineVariant",
+    "MaxVarMaxMean",
+    "MeanVariance",
+    "SwitchingVariant",
+    "Variant",
+    "WeightedVariant",
+    "choose_candidate",
+]

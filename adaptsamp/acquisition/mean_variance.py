@@ -1,0 +1,104 @@
+"""Information functions I(q) = alpha * mu(q) + beta * sigma^2(q) (SPEC 4)."""
+
+from __future__ import annotations
+
+import torch
+from botorch.acquisition.analytic import AnalyticAcquisitionFunction
+from botorch.models.model import Model
+from botorch.utils.transforms import t_batch_mode_transform
+from torch import Tensor
+
+SCALES = ("raw", "minmax")
+
+
+def _posterior_mean_var(model: Model, X: Tensor) -> tuple[Tensor, Tensor]:
+    """Mean and variance of ``f`` at `b x 1 x d` ``X``, each of shape `b`."""
+    posterior = model.posterior(X)
+    return posterior.mean.squeeze(-1).squeeze(-1), posterior.variance.squeeze(-1).squeeze(-1)
+
+
+def _unit(values: Tensor, lo: Tensor, hi: Tensor) -> Tensor:
+    # A flat term (range 0) carries no information: it contributes 0, not NaN.
+    span = hi - lo
+    return torch.where(span > 0, (values - lo) / torch.where(span > 0, span, 1.0), 0.0)
+
+
+class MeanVariance(AnalyticAcquisitionFunction):
+    r"""Weighted sum of posterior mean and posterior variance.
+
+    ``I(x) = alpha * mu(x) + beta * sigma^2(x)``. Unlike UCB (``sqrt(beta) *
+    sigma``) the variance enters squared, as the study writes it. With
+    ``scale="minmax"`` each term is min-max normalised over the candidate set
+    given at construction, whose ranges are stored, so the acquisition stays a
+    pure function of ``X``.
+
+    Args:
+        model: A single-output BoTorch model.
+        alpha: Weight of the mean (exploitation).
+        beta: Weight of the variance (exploration).
+        scale: ``"raw"`` (dBm and dBm^2, the study's default) or ``"minmax"``.
+        candidates: `c x d` Tensor of the candidate set; required for ``"minmax"``.
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        alpha: float,
+        beta: float,
+        scale: str = "raw",
+        candidates: Tensor | None = None,
+    ) -> None:
+        super().__init__(model=model)
+        if scale not in SCALES:
+            raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
+        self.scale = scale
+        self.register_buffer("alpha", torch.as_tensor(alpha, dtype=torch.float64))
+        self.register_buffer("beta", torch.as_tensor(beta, dtype=torch.float64))
+        if scale == "minmax":
+            if candidates is None:
+                raise ValueError("scale='minmax' needs the candidate set")
+            with torch.no_grad():
+                mean, var = _posterior_mean_var(model, candidates.unsqueeze(-2))
+            self.register_buffer("mean_range", torch.stack([mean.min(), mean.max()]))
+            self.register_buffer("var_range", torch.stack([var.min(), var.max()]))
+
+    @t_batch_mode_transform(expected_q=1)
+    def forward(self, X: Tensor) -> Tensor:
+        """Evaluate on `b x 1 x d` ``X``; returns a `b` Tensor."""
+        mean, var = _posterior_mean_var(self.model, X)
+        if self.scale == "minmax":
+            mean = _unit(mean, *self.mean_range)
+            var = _unit(var, *self.var_range)
+        return self.alpha * mean + self.beta * var
+
+
+class MaxVarMaxMean(MeanVariance):
+    """MaxVar until the mean candidate variance falls below a threshold, then MaxMean.
+
+    The switch is decided at construction from the model's posterior over the
+    candidates (or forced by ``switched``, the run's memory that it already
+    switched: once switched it stays on MaxMean).
+
+    Args:
+        model: A single-output BoTorch model.
+        candidates: `c x d` Tensor of the candidate set.
+        threshold: Mean posterior variance (raw units^2) that ends exploration.
+        switched: Whether the run has already switched to MaxMean.
+        scale: ``"raw"`` or ``"minmax"``, as in :class:`MeanVariance`.
+    """
+
+    def __init__(
+        self,
+        model: Model,
+        candidates: Tensor,
+        threshold: float = 5.0,
+        switched: bool = False,
+        scale: str = "raw",
+    ) -> None:
+        if not switched:
+            with torch.no_grad():
+                _, var = _posterior_mean_var(model, candidates.unsqueeze(-2))
+            switched = bool(var.mean() < threshold)
+        self.switched = switched
+        alpha, beta = (1.0, 0.0) if switched else (0.0, 1.0)
+        super().__init__(model, alpha, beta, scale=scale, candidates=candidates)

@@ -1,0 +1,196 @@
+"""The run loop: robots ask for waypoints, travel, measure and update one shared map.
+
+Robots act asynchronously in simulated time. Events are measurement
+completions, processed in time order (ties: lower robot index first). A robot
+that finishes a measurement adds it to the shared GP, which re-learns its
+hyperparameters, and then asks for its next target using every sample taken
+by any robot up to that moment. A single-robot run is a team of one.
+"""
+
+from __future__ import annotations
+
+import heapq
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+from adaptsamp.acquisition import Variant, choose_candidate
+from adaptsamp.engine.records import RunRecord, SampleRow
+from adaptsamp.engine.seeding import generator
+from adaptsamp.fields import Field
+from adaptsamp.metrics import localized, mean_variance, rmse
+from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.partition import PARTITIONS, Partition
+from adaptsamp.robots import RobotState, make_robot_state
+from adaptsamp.scenarios import Opening, Request, Scenario
+from adaptsamp.workspace import Workspace
+
+
+@dataclass(frozen=True)
+class RunSetup:
+    """Everything one run needs, built from a config.
+
+    Args:
+        field: The process to sample.
+        workspace: The area and its candidates.
+        scenario: The team, its partition and openings.
+        variant_name: Name of the variant (recorded).
+        fit: How the map re-learns its hyperparameters.
+        seed: The run's seed (shared by all variants of a cell of the study).
+    """
+
+    field: Field
+    workspace: Workspace
+    scenario: Scenario
+    variant_name: str
+    fit: FitSettings
+    seed: int
+
+
+class Simulation:
+    """One run of a scenario with one variant; :meth:`run` returns its trace.
+
+    Args:
+        setup: The run's components.
+        variant: A fresh instance of the variant (it may hold run state).
+    """
+
+    def __init__(self, setup: RunSetup, variant: Variant) -> None:
+        self.setup = setup
+        self.variant = variant
+        bounds = setup.workspace.bounds
+        self.candidates = setup.workspace.candidates()
+        self.truth = setup.field.evaluate_true(self.candidates)
+        self.sources = setup.field.sources
+        self.map = GPMap(bounds, self.candidates, setup.fit)
+        specs = setup.scenario.robots
+        self.robots = [make_robot_state(i, s) for i, s in enumerate(specs)]
+        starts = torch.stack([r.position for r in self.robots])
+        self.partition: Partition | None = None
+        if setup.scenario.partition is not None:
+            self.partition = PARTITIONS.build(
+                setup.scenario.partition, bounds=bounds, initial_positions=starts
+            )
+        baseline = not variant.adaptive
+        self.openings: list[Opening | None] = [
+            setup.scenario.opening(r.index, r.position, baseline) for r in self.robots
+        ]
+        self.walks = [generator(setup.seed, "walk", r.index) for r in self.robots]
+        self.noise = generator(setup.seed, "noise")
+        self._events: list[tuple[float, int]] = []
+        self.record = RunRecord()
+
+    # The loop -----------------------------------------------------------------
+    def run(self) -> RunRecord:
+        """Simulate until no robot can afford another leg and measurement."""
+        for robot in self.robots:
+            self._dispatch(robot, 0.0)
+        while self._events:
+            time, index = heapq.heappop(self._events)
+            self._complete(self.robots[index], time)
+        return self.record
+
+    def _dispatch(self, robot: RobotState, time: float) -> None:
+        """Give ``robot`` its next leg, or retire it when none is left or affordable."""
+        target = self._next_target(robot, time)
+        if target is None:
+            robot.done = True
+            return
+        leg = robot.motion.leg(robot.position, target)
+        if not robot.battery.can_afford(leg):
+            robot.done = True
+            return
+        cost = robot.battery.spend(leg)
+        robot.leg, robot.departed = leg, time
+        heapq.heappush(self._events, (time + cost, robot.index))
+
+    def _complete(self, robot: RobotState, time: float) -> None:
+        """``robot`` has measured at the end of its leg: update the map, record, go on."""
+        assert robot.leg is not None
+        target, length = robot.leg.end, robot.leg.length
+        value = float(self.setup.field(target, generator=self.noise))
+        self.map.add(target, value)
+        fit_ok = self.map.refit()
+        robot.position, robot.leg = target, None
+        robot.distance += length
+        robot.samples += 1
+        self._record(robot, time, target, value, fit_ok)
+        self._dispatch(robot, time)
+
+    # Choosing targets ---------------------------------------------------------
+    def _next_target(self, robot: RobotState, time: float) -> Tensor | None:
+        opening = self.openings[robot.index]
+        if opening is not None:
+            target = opening.next_target(self._request(robot, time))
+            if target is not None:
+                return target
+            self.openings[robot.index] = None
+        if not self.variant.adaptive:
+            return None
+        return self._adaptive_target(robot, time)
+
+    def _team_positions(self, time: float) -> Tensor:
+        return torch.stack([r.position_at(time) for r in self.robots])
+
+    def _request(self, robot: RobotState, time: float) -> Request:
+        if self.partition is None:
+            region = self.setup.workspace.contains
+        else:
+            positions = self._team_positions(time)
+            partition, index = self.partition, robot.index
+
+            def region(points: Tensor) -> Tensor:
+                inside = self.setup.workspace.contains(points)
+                return inside & partition.contains(positions, index, points)
+
+        return Request(
+            position=robot.position,
+            in_region=region,
+            region_candidates=region(self.candidates),
+            candidates=self.candidates,
+            generator=self.walks[robot.index],
+        )
+
+    def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
+        allowed = self._request(robot, time).region_candidates.clone()
+        for other in self.robots:
+            heading = other.heading_to
+            if other is not robot and heading is not None:
+                allowed &= ~(self.candidates == heading).all(dim=-1)
+        if not allowed.any():
+            # Every point of the cell is claimed: fall back to the whole cell.
+            allowed = self._request(robot, time).region_candidates
+        acqf = self.variant.acquisition(self.map.model(), self.candidates)
+        return self.candidates[choose_candidate(acqf, self.candidates, allowed)]
+
+    # Records ------------------------------------------------------------------
+    def _record(
+        self, robot: RobotState, time: float, target: Tensor, value: float, fit_ok: bool
+    ) -> None:
+        pred = self.map.predict()
+        team = self._team_positions(time)
+        hp, extent = self.map.hp, self.map.extent
+        y_std = self.map.data.standardization()[1]
+        self.record.rows.append(
+            SampleRow(
+                robot=robot.index,
+                sample=self.map.num_samples,
+                time_s=time,
+                x=float(target[0]),
+                y=float(target[1]),
+                value=value,
+                rmse=rmse(pred.mean, self.truth),
+                variance=mean_variance(pred.variance),
+                distance=sum(r.distance for r in self.robots),
+                robot_distance=robot.distance,
+                localized=localized(pred.mean, self.candidates, self.sources),
+                fit_ok=fit_ok,
+                phase="opening" if self.openings[robot.index] is not None else "adaptive",
+                lengthscale=hp.lengthscale * extent,
+                outputscale=hp.outputscale * y_std**2,
+                noise=hp.noise * y_std**2,
+                team_x=team[:, 0].tolist(),
+                team_y=team[:, 1].tolist(),
+            )
+        )

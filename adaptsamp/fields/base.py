@@ -1,0 +1,57 @@
+"""The base class of a sampled physical process (modelled on BoTorch's BaseTestProblem)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+
+import torch
+from torch import Tensor
+
+
+class Field(torch.nn.Module, ABC):
+    """A scalar process over the workspace: noise-free truth plus measurement noise.
+
+    Subclasses implement :meth:`evaluate_true`; :meth:`forward` adds Gaussian
+    noise drawn from an explicit ``torch.Generator``, so a run's noise stream
+    is fixed by its seed and independent of any global RNG.
+
+    Args:
+        bounds: `2 x d` Tensor of the workspace bounds.
+        noise_variance: Variance of the additive Gaussian measurement noise.
+    """
+
+    def __init__(self, bounds: Tensor, noise_variance: float) -> None:
+        super().__init__()
+        if noise_variance < 0:
+            raise ValueError(f"noise_variance must be >= 0, got {noise_variance}")
+        self.register_buffer("bounds", bounds.to(torch.float64))
+        self.noise_variance = float(noise_variance)
+
+    @property
+    def dim(self) -> int:
+        """Input dimension ``d``."""
+        return int(self.bounds.shape[-1])
+
+    @abstractmethod
+    def evaluate_true(self, X: Tensor) -> Tensor:
+        """Noise-free values.
+
+        Args:
+            X: `batch_shape x d` Tensor of locations.
+
+        Returns:
+            `batch_shape` Tensor of values.
+        """
+
+    def forward(self, X: Tensor, generator: torch.Generator | None = None) -> Tensor:
+        """Noisy measurements at ``X`` (`batch_shape x d`), shape `batch_shape`."""
+        f = self.evaluate_true(X)
+        if self.noise_variance == 0:
+            return f
+        noise = torch.randn(f.shape, generator=generator, dtype=f.dtype)
+        return f + self.noise_variance**0.5 * noise
+
+    @property
+    def sources(self) -> Tensor:
+        """`k x d` Tensor of the source positions to localise (empty if none)."""
+        return torch.empty(0, self.dim, dtype=torch.float64)

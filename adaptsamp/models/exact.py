@@ -1,0 +1,179 @@
+"""Closed-form GP marginal likelihood, gradient and posterior on replicated data.
+
+This is the engine's fast path. It evaluates exactly what BoTorch's
+``ExactMarginalLogLikelihood`` of the :func:`~adaptsamp.models.gp.build_gp`
+model evaluates on the raw (replicated) training set, priors included, but on
+the distinct points only, with analytic gradients in numpy. Tests hold it to
+the BoTorch values to 1e-6.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.special import gammaln
+
+from adaptsamp.models import priors as P
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.replicated import ReplicatedData
+
+Array = NDArray[np.float64]
+LOG_2PI = math.log(2 * math.pi)
+MIN_VARIANCE = 1e-10  # gpytorch's floor on float64 posterior variances
+
+
+@dataclass
+class Standardized:
+    """Replicated data in standardised units, as the GP sees it.
+
+    Args:
+        sqdist: `m x m` squared distances of the normalised distinct points.
+        counts: `m` replicate counts.
+        means: `m` standardised point means.
+        within_ss: Total within-point sum of squares, standardised.
+        num_observations: ``N``, all measurements.
+    """
+
+    sqdist: Array
+    counts: Array
+    means: Array
+    within_ss: float
+    num_observations: int
+
+    @classmethod
+    def from_data(cls, data: ReplicatedData) -> Standardized:
+        """Standardise ``data`` with its own mean and std (BoTorch's Standardize)."""
+        mean, std = data.standardization()
+        return cls(
+            sqdist=data.sqdist,
+            counts=data.counts,
+            means=(data.means - mean) / std,
+            within_ss=float(data.within_ss.sum()) / std**2,
+            num_observations=data.num_observations,
+        )
+
+
+def _lognormal_logpdf(x: float, loc: float, scale: float) -> tuple[float, float]:
+    """log density of a LogNormal at ``x`` and its derivative w.r.t. ``log x``."""
+    z = (math.log(x) - loc) / scale
+    logp = -math.log(x) - math.log(scale) - 0.5 * LOG_2PI - 0.5 * z * z
+    return logp, -1.0 - z / scale
+
+
+def _gamma_logpdf(x: float, concentration: float, rate: float) -> tuple[float, float]:
+    """log density of a Gamma(concentration, rate) at ``x``, derivative w.r.t. ``log x``."""
+    a, b = concentration, rate
+    logp = a * math.log(b) - float(gammaln(a)) + (a - 1) * math.log(x) - b * x
+    return logp, (a - 1) - b * x
+
+
+def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
+    """Sum of the hyperpriors' log densities and its gradient w.r.t. log-parameters."""
+    lp_l, g_l = _lognormal_logpdf(hp.lengthscale, P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE)
+    lp_s, g_s = _gamma_logpdf(hp.outputscale, P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE)
+    lp_n, g_n = _lognormal_logpdf(hp.noise, P.NOISE_LOC, P.NOISE_SCALE)
+    return lp_l + lp_s + lp_n, np.array([g_l, g_s, g_n])
+
+
+def log_marginal_likelihood(
+    hp: Hyperparameters, data: Standardized, with_grad: bool = True
+) -> tuple[float, Array]:
+    r"""Exact log marginal likelihood of all ``N`` standardised measurements.
+
+    With ``A = sigma_f^2 R + diag(s^2 / n_i)`` over the distinct points,
+    ``log p(y) = log N(ybar; 0, A) - (N - m)/2 log(2 pi s^2) - SS / (2 s^2)
+    - 1/2 sum log n_i``: the distribution of the point means plus the
+    within-point residuals, which are independent of ``f``.
+
+    Args:
+        hp: Hyperparameters.
+        data: Standardised replicated data.
+        with_grad: Also compute the gradient w.r.t. ``log [l, sigma_f^2, s^2]``.
+
+    Returns:
+        The value (a float, un-normalised: not divided by ``N``) and a `3`
+        gradient array (zeros when ``with_grad`` is False).
+
+    Raises:
+        numpy.linalg.LinAlgError: If ``A`` is not positive definite.
+    """
+    l2, sf2, s2 = hp.lengthscale**2, hp.outputscale, hp.noise
+    m, n_obs = data.means.shape[0], data.num_observations
+    K = sf2 * np.exp(-0.5 / l2 * data.sqdist)
+    A = K.copy()
+    A.flat[:: m + 1] += s2 / data.counts
+    L = cholesky(A, lower=True, check_finite=False)
+    alpha = cho_solve((L, True), data.means, check_finite=False)
+    logdet = 2.0 * np.log(np.diag(L)).sum()
+    value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
+    value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
+    value -= 0.5 * np.log(data.counts).sum()
+    grad = np.zeros(3)
+    if with_grad:
+        A_inv = cho_solve((L, True), np.eye(m), check_finite=False)
+        W = np.outer(alpha, alpha) - A_inv
+        WK = W * K
+        grad[0] = 0.5 * (WK * data.sqdist).sum() / l2
+        grad[1] = 0.5 * WK.sum()
+        grad[2] = 0.5 * (np.diag(W) * s2 / data.counts).sum()
+        grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
+    return float(value), grad
+
+
+def log_posterior_density(
+    hp: Hyperparameters, data: Standardized, use_priors: bool
+) -> tuple[float, Array]:
+    """Marginal log likelihood plus (optionally) the log hyperprior, with gradient."""
+    value, grad = log_marginal_likelihood(hp, data)
+    if use_priors:
+        lp, g = log_prior(hp)
+        value, grad = value + lp, grad + g
+    return value, grad
+
+
+@dataclass
+class PosteriorState:
+    """What the GP posterior needs besides the test points (standardised units).
+
+    Args:
+        hp: Hyperparameters.
+        chol: `m x m` lower Cholesky factor of ``A``.
+        alpha: `m` ``A^{-1} ybar``.
+        y_mean: Standardisation mean (raw units).
+        y_std: Standardisation std (raw units).
+    """
+
+    hp: Hyperparameters
+    chol: Array
+    alpha: Array
+    y_mean: float
+    y_std: float
+
+    @classmethod
+    def build(cls, hp: Hyperparameters, data: ReplicatedData) -> PosteriorState:
+        """Factorise ``A`` for ``data`` at ``hp``."""
+        st = Standardized.from_data(data)
+        m = st.means.shape[0]
+        A = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * st.sqdist)
+        A.flat[:: m + 1] += hp.noise / st.counts
+        L = cholesky(A, lower=True, check_finite=False)
+        alpha = cho_solve((L, True), st.means, check_finite=False)
+        y_mean, y_std = data.standardization()
+        return cls(hp, L, alpha, y_mean, y_std)
+
+    def predict(self, cross_sqdist: Array) -> tuple[Array, Array]:
+        """Posterior mean and latent variance, raw units, from `c x m` squared distances.
+
+        Returns:
+            `c` mean and `c` variance of ``f`` (no observation noise).
+        """
+        hp = self.hp
+        Kc = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * cross_sqdist)
+        mean = Kc @ self.alpha
+        V = solve_triangular(self.chol, Kc.T, lower=True, check_finite=False)
+        var = np.maximum(hp.outputscale - (V * V).sum(0), MIN_VARIANCE)
+        return self.y_mean + self.y_std * mean, self.y_std**2 * var

@@ -1,0 +1,124 @@
+"""Maximum-marginal-likelihood hyperparameter fits on replicated data (warm + cold)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+from scipy.optimize import minimize
+
+from adaptsamp.models import priors as P
+from adaptsamp.models.exact import Standardized, log_posterior_density
+from adaptsamp.models.priors import Hyperparameters
+
+Array = NDArray[np.float64]
+
+# Box on log [l, sigma_f^2, s^2]: the lower ends are BoTorch's constraints; the
+# upper ends only keep pure-MLE fits from drifting to overflow.
+LOG_BOUNDS = [
+    (math.log(P.MIN_LENGTHSCALE), math.log(1e2)),
+    (math.log(1e-6), math.log(1e4)),
+    (math.log(P.MIN_NOISE), math.log(1e2)),
+]
+FAILED_LOSS = 1e25  # returned where A is not PD, so the line search backs off
+
+
+@dataclass(frozen=True)
+class FitSettings:
+    """How the map re-learns its hyperparameters.
+
+    Args:
+        use_priors: MAP with the hyperpriors (True) or pure maximum likelihood.
+        refit_every: Re-learn after every ``k``-th sample (1: the faithful setting).
+        cold_start_every: Also fit from the cold-start values every ``k``-th
+            refit and keep the better optimum (0: never on a schedule).
+        jump_tolerance: Also cold-start when the warm fit's loss per datum
+            rose by more than this since the last fit (a stuck warm start).
+        max_iterations: L-BFGS-B iteration cap per fit.
+    """
+
+    use_priors: bool = True
+    refit_every: int = 1
+    cold_start_every: int = 10
+    jump_tolerance: float = 0.25
+    max_iterations: int = 200
+
+
+@dataclass(frozen=True)
+class FitResult:
+    """Outcome of one fit: the optimum, its loss per datum, and whether it is usable."""
+
+    hp: Hyperparameters
+    loss: float
+    ok: bool
+    evaluations: int
+
+
+def _to_theta(hp: Hyperparameters) -> Array:
+    theta = np.log([hp.lengthscale, hp.outputscale, hp.noise])
+    lo, hi = np.array(LOG_BOUNDS).T
+    return np.clip(theta, lo, hi)
+
+
+def _from_theta(theta: Array) -> Hyperparameters:
+    ls, sf2, s2 = np.exp(theta)
+    return Hyperparameters(float(ls), float(sf2), float(s2))
+
+
+def fit_from(start: Hyperparameters, data: Standardized, settings: FitSettings) -> FitResult:
+    """L-BFGS-B on ``-(log p(y) + log prior) / N`` from ``start`` (BoTorch's loss scale)."""
+    n_obs = data.num_observations
+
+    def loss(theta: Array) -> tuple[float, Array]:
+        try:
+            value, grad = log_posterior_density(_from_theta(theta), data, settings.use_priors)
+        except np.linalg.LinAlgError:
+            return FAILED_LOSS, np.zeros(3)
+        if not math.isfinite(value):
+            return FAILED_LOSS, np.zeros(3)
+        return -value / n_obs, -grad / n_obs
+
+    res = minimize(
+        loss,
+        _to_theta(start),
+        jac=True,
+        method="L-BFGS-B",
+        bounds=LOG_BOUNDS,
+        options={"maxiter": settings.max_iterations},
+    )
+    ok = bool(np.isfinite(res.x).all() and math.isfinite(res.fun) and res.fun < FAILED_LOSS)
+    return FitResult(_from_theta(res.x), float(res.fun), ok, int(res.nfev))
+
+
+def fit_hyperparameters(
+    previous: Hyperparameters,
+    previous_loss: float | None,
+    data: Standardized,
+    settings: FitSettings,
+    cold_start: bool,
+) -> FitResult:
+    """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
+
+    Args:
+        previous: Hyperparameters of the last fit (the warm start).
+        previous_loss: Its loss per datum, or None before the first fit.
+        data: Standardised replicated data.
+        settings: Fit settings.
+        cold_start: Whether the schedule asks for a cold start now.
+
+    Returns:
+        The better of the warm and (if run) the cold fit; ``ok`` is False if
+        neither produced a finite optimum.
+    """
+    warm = fit_from(previous, data, settings)
+    jumped = previous_loss is not None and warm.loss - previous_loss > settings.jump_tolerance
+    if not (cold_start or jumped or not warm.ok):
+        return warm
+    cold = fit_from(Hyperparameters.initial(), data, settings)
+    candidates = [r for r in (warm, cold) if r.ok]
+    if not candidates:
+        return FitResult(previous, warm.loss, False, warm.evaluations + cold.evaluations)
+    best = min(candidates, key=lambda r: r.loss)
+    return FitResult(best.hp, best.loss, True, warm.evaluations + cold.evaluations)

@@ -1,0 +1,91 @@
+"""The reference BoTorch model: SingleTaskGP with a scaled squared-exponential kernel."""
+
+from __future__ import annotations
+
+import torch
+from botorch.models import SingleTaskGP
+from botorch.models.transforms.input import Normalize
+from botorch.models.transforms.outcome import Standardize
+from gpytorch.constraints import GreaterThan
+from gpytorch.kernels import RBFKernel, ScaleKernel
+from gpytorch.likelihoods import GaussianLikelihood
+from gpytorch.priors import GammaPrior, LogNormalPrior
+from torch import Tensor
+
+from adaptsamp.models import priors as P
+from adaptsamp.models.priors import Hyperparameters
+
+
+def square_bounds(bounds: Tensor) -> Tensor:
+    """`2 x d` bounds of the smallest cube holding the workspace, same lower corner.
+
+    Normalising by the cube, not the rectangle, keeps the kernel isotropic in
+    metres, as SPEC 3 writes it (``|q - q'|``); a per-axis normalisation
+    would make one lengthscale mean 9 m along x and 14 m along y.
+    """
+    extent = (bounds[1] - bounds[0]).max()
+    return torch.stack([bounds[0], bounds[0] + extent])
+
+
+def make_kernel(use_priors: bool = True) -> ScaleKernel:
+    """``sigma_f^2 exp(-|q - q'|^2 / (2 l^2))`` with BoTorch-style priors."""
+    ls_prior = LogNormalPrior(P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE) if use_priors else None
+    base = RBFKernel(
+        lengthscale_prior=ls_prior,
+        lengthscale_constraint=GreaterThan(P.MIN_LENGTHSCALE, transform=None),
+    )
+    os_prior = GammaPrior(P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE) if use_priors else None
+    kernel = ScaleKernel(base, outputscale_prior=os_prior)
+    return kernel
+
+
+def make_likelihood(use_priors: bool = True) -> GaussianLikelihood:
+    """Gaussian likelihood with BoTorch's LogNormal(-4, 1) noise prior."""
+    prior = LogNormalPrior(P.NOISE_LOC, P.NOISE_SCALE) if use_priors else None
+    return GaussianLikelihood(
+        noise_prior=prior, noise_constraint=GreaterThan(P.MIN_NOISE, transform=None)
+    )
+
+
+def build_gp(
+    train_X: Tensor, train_Y: Tensor, bounds: Tensor, use_priors: bool = True
+) -> SingleTaskGP:
+    """A fresh BoTorch ``SingleTaskGP`` of the map, at the cold-start hyperparameters.
+
+    Args:
+        train_X: `n x 2` Tensor of sample locations (metres).
+        train_Y: `n x 1` Tensor of measurements.
+        bounds: `2 x 2` workspace bounds; inputs are normalised by their cube.
+        use_priors: Whether to put the hyperpriors on (MAP) or fit by pure MLE.
+
+    Returns:
+        The model, in train mode.
+    """
+    model = SingleTaskGP(
+        train_X,
+        train_Y,
+        likelihood=make_likelihood(use_priors),
+        covar_module=make_kernel(use_priors),
+        input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
+        outcome_transform=Standardize(m=1),
+    )
+    # Priors hold float32 buffers by default; in float64 the log prior is exact.
+    model.to(torch.float64)
+    set_hyperparameters(model, Hyperparameters.initial())
+    return model
+
+
+def set_hyperparameters(model: SingleTaskGP, hp: Hyperparameters) -> None:
+    """Load ``hp`` into a model built by :func:`build_gp`."""
+    model.covar_module.base_kernel.lengthscale = torch.tensor(hp.lengthscale, dtype=torch.float64)
+    model.covar_module.outputscale = torch.tensor(hp.outputscale, dtype=torch.float64)
+    model.likelihood.noise = torch.tensor(hp.noise, dtype=torch.float64)
+
+
+def get_hyperparameters(model: SingleTaskGP) -> Hyperparameters:
+    """Read the hyperparameters of a model built by :func:`build_gp`."""
+    return Hyperparameters(
+        lengthscale=float(model.covar_module.base_kernel.lengthscale.item()),
+        outputscale=float(model.covar_module.outputscale.item()),
+        noise=float(model.likelihood.noise.item()),
+    )

@@ -1,0 +1,104 @@
+"""The run's GP map: measurements in, hyperparameters re-learned, posterior out."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import torch
+from torch import Tensor
+
+from adaptsamp.models.exact import PosteriorState, Standardized
+from adaptsamp.models.fitting import FitSettings, fit_hyperparameters
+from adaptsamp.models.gp import square_bounds
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.replicated import ReplicatedData
+from adaptsamp.models.replicated_gp import ReplicatedGP
+
+
+@dataclass(frozen=True)
+class MapPrediction:
+    """Posterior of ``f`` over the candidates after a sample.
+
+    Args:
+        mean: `c` Tensor of posterior means (raw units).
+        variance: `c` Tensor of latent posterior variances (raw units^2).
+    """
+
+    mean: Tensor
+    variance: Tensor
+
+
+class GPMap:
+    """A Gaussian-process map of the field, updated after every measurement.
+
+    Holds replicated sufficient statistics (:class:`ReplicatedData`), re-learns
+    the hyperparameters after a sample (warm-started, with guarded cold starts,
+    see :mod:`adaptsamp.models.fitting`) and predicts over the fixed candidates.
+    A fit that fails keeps the previous hyperparameters and reports it.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: Fit settings.
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+        cube = square_bounds(bounds)
+        self.lower = cube[0]
+        self.extent = float(cube[1, 0] - cube[0, 0])
+        self.candidates = candidates
+        self.settings = settings
+        self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
+        self.hp = Hyperparameters.initial()
+        self._loss: float | None = None
+        self._num_fits = 0
+        self._state: PosteriorState | None = None
+        self.evaluations = 0
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return self.data.num_observations
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        self.data.add(x.numpy(), float(y))
+        self._state = None
+
+    def refit(self) -> bool:
+        """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
+        n = self.num_samples
+        if n == 0 or (n - 1) % self.settings.refit_every:
+            return True
+        every = self.settings.cold_start_every
+        cold = self._num_fits == 0 or (every > 0 and self._num_fits % every == 0)
+        result = fit_hyperparameters(
+            self.hp, self._loss, Standardized.from_data(self.data), self.settings, cold
+        )
+        self._num_fits += 1
+        self.evaluations += result.evaluations
+        if result.ok:
+            self.hp, self._loss = result.hp, result.loss
+        self._state = None
+        return result.ok
+
+    def _posterior_state(self) -> PosteriorState:
+        if self._state is None:
+            try:
+                self._state = PosteriorState.build(self.hp, self.data)
+            except np.linalg.LinAlgError:
+                # Only reachable with hand-set hyperparameters; nudge the noise up.
+                hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+                self._state = PosteriorState.build(hp, self.data)
+        return self._state
+
+    def predict(self) -> MapPrediction:
+        """Posterior mean and variance of ``f`` over the candidates."""
+        mean, var = self._posterior_state().predict(self.data.eval_sqdist)
+        return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+
+    def model(self) -> ReplicatedGP:
+        """The current posterior as a BoTorch model (for acquisition functions)."""
+        points = torch.from_numpy(self.data.points.copy())
+        return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent)

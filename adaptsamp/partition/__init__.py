@@ -1,0 +1,22 @@
+"""Workspace partitions that assign each robot the region it may sample in."""
+
+from adaptsamp.partition.base import Partition, validate_bounds
+from adaptsamp.partition.voronoi import (
+    PARTITIONS,
+    DynamicVoronoi,
+    FixedVoronoi,
+    nearest_site,
+    validate_sites,
+    voronoi_cells,
+)
+
+__all__ = [
+    "PARTITIONS",
+    "DynamicVoronoi",
+    "FixedVoronoi",
+    "Partition",
+    "nearest_site",
+    "validate_bounds",
+    "validate_sites",
+    "voronoi_cells",
+]

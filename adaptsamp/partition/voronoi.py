@@ -1,0 +1,354 @@
+"""Voronoi partitions of the workspace: cells, membership and the FVP/DVP schemes."""
+
+from __future__ import annotations
+
+import numpy as np
+import shapely
+import torch
+from shapely.errors import ShapelyError
+from torch import Tensor
+
+from adaptsamp.partition.base import Partition, validate_bounds
+from adaptsamp.registry import Registry
+
+
+def _as_xy(tensor: Tensor, name: str) -> Tensor:
+    """Return `tensor` as float64 with shape `k x 2`, or raise ValueError."""
+    tensor = torch.as_tensor(tensor, dtype=torch.float64)
+    if tensor.ndim != 2 or tensor.shape[1] != 2:
+        raise ValueError(f"{name} must have shape k x 2, got {tuple(tensor.shape)}")
+    return tensor
+
+
+def _fmt(point: Tensor) -> str:
+    """Format a `2` tensor as `(x, y)` for error messages."""
+    return f"({point[0].item():g}, {point[1].item():g})"
+
+
+def validate_sites(sites: Tensor, bounds: Tensor) -> None:
+    """Check that sites define a proper partition of the workspace.
+
+    Args:
+        sites: `r x 2` generator sites (robot positions).
+        bounds: `2 x 2` workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+
+    Raises:
+        ValueError: If there are no sites, a site is not finite or lies outside
+            the (closed) workspace, or two sites coincide.
+    """
+    sites = _as_xy(sites, "sites")
+    bounds = validate_bounds(bounds).to(sites.device)
+    if sites.shape[0] == 0:
+        raise ValueError("a partition needs at least one robot, got 0 positions")
+    for i, site in enumerate(sites):
+        if not torch.isfinite(site).all():
+            raise ValueError(f"robot {i} has a non-finite position {_fmt(site)}")
+        if (site < bounds[0]).any() or (site > bounds[1]).any():
+            raise ValueError(
+                f"robot {i} at {_fmt(site)} lies outside the workspace "
+                f"[{bounds[0, 0]:g}, {bounds[1, 0]:g}] x "
+                f"[{bounds[0, 1]:g}, {bounds[1, 1]:g}]"
+            )
+    same = (sites[:, None, :] == sites[None, :, :]).all(dim=-1).triu(diagonal=1)
+    if same.any():
+        i, j = (int(k) for k in same.nonzero()[0])
+        raise ValueError(
+            f"robots {i} and {j} are both at {_fmt(sites[i])}; "
+            "coincident robots make the Voronoi partition degenerate"
+        )
+
+
+def nearest_site(sites: Tensor, points: Tensor) -> Tensor:
+    """Index of the nearest site for each point, ties going to the lowest index.
+
+    Args:
+        sites: `r x 2` generator sites, `r >= 1`.
+        points: `n x 2` query points.
+
+    Returns:
+        LongTensor of shape `n` on the device of `points`.
+
+    Raises:
+        ValueError: If a shape is wrong or there are no sites.
+    """
+    points = _as_xy(points, "points")
+    sites = _as_xy(sites, "sites").to(points.device)
+    if sites.shape[0] == 0:
+        raise ValueError("nearest_site needs at least one site")
+    best = torch.zeros(points.shape[0], dtype=torch.long, device=points.device)
+    # A running champion, replaced only on a strict win, is the argmin with
+    # ties to the lowest index and always yields exactly one label per point.
+    for j in range(1, sites.shape[0]):
+        champion = sites[best]
+        # |q-p_c|^2 - |q-p_j|^2 = (p_j-p_c).(2q-p_c-p_j): unlike subtracting
+        # squared distances, its sign stays right for nearly coincident sites,
+        # keeping labels consistent with the cell polygons; it is also exact
+        # (so ties are exact) for grid points and grid-aligned sites.
+        gap = ((sites[j] - champion) * (2 * points - champion - sites[j])).sum(dim=1)
+        best = torch.where(gap > 0, j, best)
+    return best
+
+
+def _halfplanes(sites: np.ndarray, i: int, centre: np.ndarray, radius: float) -> np.ndarray:
+    """Rectangles standing in for `{q : |q - p_i| <= |q - p_j|}`, one per `j != i`.
+
+    Each rectangle has one side on the bisector of `p_i, p_j` and extends
+    `radius` from the bisector's point nearest `centre`, which must exceed the
+    distance from that point to any workspace point.
+
+    Args:
+        sites: `r x 2` float64 sites.
+        i: Index of the site whose cell is built.
+        centre: `2` centre of the workspace.
+        radius: Half-width and depth of each rectangle.
+
+    Returns:
+        Object array of `r - 1` shapely polygons.
+    """
+    others = np.delete(sites, i, axis=0)
+    normal = others - sites[i]
+    # Rescale before normalising so subnormal offsets do not underflow to 0/0.
+    normal = normal / np.abs(normal).max(axis=1, keepdims=True)
+    normal = normal / np.hypot(normal[:, 0], normal[:, 1])[:, None]
+    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
+    midpoint = (others + sites[i]) / 2.0
+    foot = midpoint + ((centre - midpoint) * tangent).sum(axis=1, keepdims=True) * tangent
+    along, away = radius * tangent, radius * normal
+    corners = np.stack(
+        [foot + along, foot - along, foot - along - away, foot + along - away], axis=1
+    )
+    return shapely.polygons(corners)
+
+
+def _largest_polygon(geometry: shapely.Geometry) -> shapely.Polygon:
+    """Return `geometry` if it is a polygon, else its largest polygonal part."""
+    if isinstance(geometry, shapely.Polygon):
+        return geometry
+    # Only reachable for numerically degenerate cells (sites closer than float
+    # resolution), where overlay may emit lines/points next to the sliver.
+    parts = [g for g in shapely.get_parts(geometry) if isinstance(g, shapely.Polygon)]
+    return max(parts, key=lambda g: g.area, default=shapely.Polygon())
+
+
+def _halfplane_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[shapely.Polygon]:
+    """Cells as the box cut by the half-planes `{q : |q - p_i| <= |q - p_j|}`.
+
+    Args:
+        xy: `r x 2` float64 sites inside the box.
+        lo: `2` lower corner of the workspace.
+        hi: `2` upper corner of the workspace.
+
+    Returns:
+        `r` polygons (empty for a cell narrower than the rounding grid).
+    """
+    workspace = shapely.box(lo[0], lo[1], hi[0], hi[1])
+    diagonal = float(np.hypot(*(hi - lo)))
+    # Bisectors pass through a midpoint inside the box, so their point nearest
+    # the centre is within half a diagonal of it: twice the diagonal is ample.
+    radius, centre = 2.0 * diagonal, (lo + hi) / 2.0
+    # Cells built one by one disagree in the last bits on shared vertices,
+    # enough for GEOS overlays of neighbours (`a & b`, unions) to return wrong
+    # areas. Rounding to a power-of-two grid ~1e-12 of the workspace makes the
+    # copies identical while moving the cells far less than any tolerance.
+    grid = 2.0 ** (np.floor(np.log2(diagonal)) - 40)
+    return [
+        _largest_polygon(
+            shapely.set_precision(
+                shapely.intersection_all([workspace, *_halfplanes(xy, i, centre, radius)]),
+                grid,
+            )
+        )
+        for i in range(xy.shape[0])
+    ]
+
+
+def _geos_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[shapely.Polygon] | None:
+    """Cells from `shapely.voronoi_polygons`, or None if GEOS cannot deliver them.
+
+    Args:
+        xy: `r x 2` float64 distinct sites inside the box.
+        lo: `2` lower corner of the workspace.
+        hi: `2` upper corner of the workspace.
+
+    Returns:
+        `r` clipped polygons in site order, or None.
+    """
+    margin = float(np.hypot(*(hi - lo)))
+    envelope = shapely.box(*(lo - margin), *(hi + margin))
+    workspace = shapely.box(lo[0], lo[1], hi[0], hi[1])
+    try:
+        regions = shapely.get_parts(
+            shapely.voronoi_polygons(shapely.multipoints(xy), extend_to=envelope, ordered=True)
+        )
+        if not _regions_match_sites(regions, xy):
+            return None
+        cells = [_largest_polygon(r.intersection(workspace)) for r in regions]
+    except ShapelyError:
+        # TopologyException for sites ~1e-11 apart (raised by the diagram or
+        # the clip); UnsupportedGEOSVersionError for `ordered` on GEOS < 3.12.
+        return None
+    # Gaps or overlaps would mean GEOS mishandled a near-degenerate layout.
+    if abs(sum(c.area for c in cells) - workspace.area) > 1e-12 * workspace.area:
+        return None
+    return cells
+
+
+def _regions_match_sites(regions: np.ndarray, xy: np.ndarray) -> bool:
+    """Whether `regions` holds one valid region per site, in site order."""
+    # One site yields the bare envelope, contrary to the docs ("empty"); these
+    # checks keep the mapping safe whichever way GEOS behaves.
+    return (
+        len(regions) == len(xy)
+        and bool(shapely.is_valid(regions).all())
+        and bool(shapely.covers(regions, shapely.points(xy)).all())
+    )
+
+
+def voronoi_cells(sites: Tensor, bounds: Tensor) -> list[shapely.Polygon]:
+    """Voronoi cells of `sites`, clipped to the workspace rectangle.
+
+    The cells come from `shapely.voronoi_polygons(ordered=True)`, which
+    computes each Voronoi vertex once, so neighbouring cells share bit-identical
+    vertices and later overlays (unions, intersections) behave. Building each
+    cell independently from half-planes gives 1-ulp vertex mismatches that
+    make GEOS 3.14 overlays wrong for ~2% of random layouts (e.g. `a & b`
+    returns all of `a` while `b & a` is empty). Half-planes, rounded to a fine
+    grid so that shared vertices agree, are therefore only the fallback for
+    inputs GEOS rejects, such as sites ~1e-11 apart; 1, 2 and collinear sites
+    take the GEOS path.
+
+    Args:
+        sites: `r x 2` generator sites inside the workspace.
+        bounds: `2 x 2` workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+
+    Returns:
+        `r` polygons; entry `i` is the closed cell of site `i`.
+
+    Raises:
+        ValueError: If `validate_sites` rejects the sites.
+    """
+    validate_sites(sites, bounds)
+    xy = _as_xy(sites, "sites").cpu().numpy()
+    lo, hi = validate_bounds(bounds).cpu().numpy()
+    cells = _geos_cells(xy, lo, hi)
+    return cells if cells is not None else _halfplane_cells(xy, lo, hi)
+
+
+def _check_count(positions: Tensor, expected: int | None) -> Tensor:
+    """Return `positions` as float64 `r x 2`, checking `r` against `expected`."""
+    positions = _as_xy(positions, "positions")
+    if expected is not None and positions.shape[0] != expected:
+        raise ValueError(f"expected positions for {expected} robots, got {positions.shape[0]}")
+    return positions
+
+
+class _VoronoiPartition(Partition):
+    """Partition into the Voronoi cells of `sites(positions)`."""
+
+    def labels(self, positions: Tensor, points: Tensor) -> Tensor:
+        """Index of the cell (robot) of each point (nearest site, ties -> lowest index).
+
+        Args:
+            positions: `r x 2` current robot positions.
+            points: `n x 2` query points.
+
+        Returns:
+            LongTensor of shape `n`.
+        """
+        return nearest_site(self.sites(positions), points)
+
+    def cells(self, positions: Tensor) -> list[shapely.Polygon]:
+        """One Voronoi cell per robot, clipped to the workspace.
+
+        Args:
+            positions: `r x 2` current robot positions.
+
+        Returns:
+            `r` polygons; entry `i` is robot `i`'s cell.
+        """
+        return voronoi_cells(self.sites(positions), self.bounds)
+
+
+class DynamicVoronoi(_VoronoiPartition):
+    """Dynamic Voronoi partition (DVP): cells follow the robots' current positions."""
+
+    def __init__(self, bounds: Tensor, initial_positions: Tensor | None = None) -> None:
+        """Create the partition.
+
+        Args:
+            bounds: `2 x 2` workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+            initial_positions: Optional `r x 2` starting positions; if given they
+                are validated and later calls must supply `r` positions.
+        """
+        super().__init__(bounds)
+        self._num_robots: int | None = None
+        if initial_positions is not None:
+            validate_sites(initial_positions, self.bounds)
+            self._num_robots = int(initial_positions.shape[0])
+
+    def sites(self, positions: Tensor) -> Tensor:
+        """The current positions themselves, validated, as float64 `r x 2`."""
+        positions = _check_count(positions, self._num_robots)
+        validate_sites(positions, self.bounds)
+        return positions
+
+
+class FixedVoronoi(_VoronoiPartition):
+    """Fixed Voronoi partition (FVP): the initial positions' cells, kept for the run."""
+
+    def __init__(self, bounds: Tensor, initial_positions: Tensor) -> None:
+        """Create the partition and compute its cells once.
+
+        Args:
+            bounds: `2 x 2` workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+            initial_positions: `r x 2` starting positions, used as the sites.
+
+        Raises:
+            ValueError: If `validate_sites` rejects the initial positions.
+        """
+        super().__init__(bounds)
+        validate_sites(initial_positions, self.bounds)
+        self._sites = _as_xy(initial_positions, "initial_positions").clone()
+        self._cells = voronoi_cells(self._sites, self.bounds)
+        # Single entry: the engine queries the same candidate set every sample.
+        self._label_cache: tuple[Tensor, Tensor] | None = None
+
+    def sites(self, positions: Tensor) -> Tensor:
+        """The initial positions `r x 2`; only checks the robot count of `positions`."""
+        _check_count(positions, self._sites.shape[0])
+        return self._sites.clone()
+
+    def labels(self, positions: Tensor, points: Tensor) -> Tensor:
+        """Index of the cell (robot) of each point (nearest site, ties -> lowest index).
+
+        Args:
+            positions: `r x 2` current robot positions (ignored apart from `r`).
+            points: `n x 2` query points.
+
+        Returns:
+            LongTensor of shape `n`.
+        """
+        _check_count(positions, self._sites.shape[0])
+        points = _as_xy(points, "points")
+        # Keyed on value, not identity: an in-place edit or a recycled id()
+        # must not return stale labels, and the O(n) compare is still cheaper.
+        cached = self._label_cache
+        if (
+            cached is not None
+            and cached[0].shape == points.shape
+            and torch.equal(cached[0], points)
+        ):
+            return cached[1].clone()
+        labels = nearest_site(self._sites, points)
+        self._label_cache = (points.clone(), labels)
+        return labels.clone()
+
+    def cells(self, positions: Tensor) -> list[shapely.Polygon]:
+        """The initial positions' cells, one per robot, clipped to the workspace."""
+        _check_count(positions, self._sites.shape[0])
+        return list(self._cells)
+
+
+PARTITIONS: Registry[Partition] = Registry("partition")
+PARTITIONS.add("fixed", FixedVoronoi, description="Voronoi cells of the initial positions")
+PARTITIONS.add("dynamic", DynamicVoronoi, description="Voronoi cells of current positions")

@@ -1,0 +1,122 @@
+"""Openings: the non-adaptive behaviour a scenario starts with (sweep, random walk)."""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import torch
+from torch import Tensor
+
+#: Maps `n x d` points to an `n` bool mask: whether each lies in the robot's region.
+RegionTest = Callable[[Tensor], Tensor]
+
+
+@dataclass
+class Request:
+    """What a robot knows when it asks for its next waypoint.
+
+    Args:
+        position: `d` Tensor, the robot's position.
+        in_region: Membership test of its region (its cell, or the workspace).
+        region_candidates: `c` bool Tensor, the candidates inside its region.
+        candidates: `c x d` Tensor of all candidates.
+        generator: The robot's own random stream.
+    """
+
+    position: Tensor
+    in_region: RegionTest
+    region_candidates: Tensor
+    candidates: Tensor
+    generator: torch.Generator
+
+
+class Opening(ABC):
+    """Yields waypoints until it is over (then the information function takes over)."""
+
+    @abstractmethod
+    def next_target(self, request: Request) -> Tensor | None:
+        """The next `d` waypoint, or None when the opening is finished."""
+
+
+class Sweep(Opening):
+    """Boustrophedon sweep in horizontal strips over the workspace (HT, SPEC 6).
+
+    Args:
+        bounds: `2 x 2` workspace bounds.
+        start: `2` Tensor, the robot's start; the sweep begins at the row end
+            nearest to it (ties: the first row's left end first).
+        rows: Rows evenly spaced over ``y``.
+        cols: Points evenly spaced over ``x`` per row.
+    """
+
+    def __init__(self, bounds: Tensor, start: Tensor, rows: int = 6, cols: int = 6) -> None:
+        self.waypoints = sweep_waypoints(bounds, start, rows, cols)
+        self._next = 0
+
+    def next_target(self, request: Request) -> Tensor | None:
+        """The next sweep point, or None after the last."""
+        if self._next >= len(self.waypoints):
+            return None
+        self._next += 1
+        return self.waypoints[self._next - 1]
+
+
+def sweep_waypoints(bounds: Tensor, start: Tensor, rows: int, cols: int) -> Tensor:
+    """`(rows * cols) x 2` boustrophedon waypoints, from the row end nearest ``start``."""
+    ys = torch.linspace(float(bounds[0, 1]), float(bounds[1, 1]), rows, dtype=torch.float64)
+    xs = torch.linspace(float(bounds[0, 0]), float(bounds[1, 0]), cols, dtype=torch.float64)
+    ends = torch.tensor(
+        [[xs[0], ys[0]], [xs[-1], ys[0]], [xs[0], ys[-1]], [xs[-1], ys[-1]]],
+        dtype=torch.float64,
+    )
+    first = int(torch.argmin((ends - start).norm(dim=-1)))
+    row_order = ys if first < 2 else ys.flip(0)
+    left_first = first % 2 == 0
+    points = []
+    for r, y in enumerate(row_order):
+        row_xs = xs if (r % 2 == 0) == left_first else xs.flip(0)
+        points.append(torch.stack([row_xs, y.expand(cols)], dim=-1))
+    return torch.cat(points)
+
+
+#: Up, down, left, right.
+MOVES = torch.tensor([[0.0, 1.0], [0.0, -1.0], [-1.0, 0.0], [1.0, 0.0]], dtype=torch.float64)
+
+
+class RandomWalk(Opening):
+    """Steps of fixed length up, down, left or right, uniformly among those that stay
+    in the robot's region (RW, and the multi-robot start, SPEC 6).
+
+    If no move stays inside (a small cell), the robot goes to the nearest
+    candidate of its region instead (ties: lowest index).
+
+    Args:
+        steps: Number of walk samples; None walks until the battery is spent
+            (the baseline).
+        step: Step length in metres.
+    """
+
+    def __init__(self, steps: int | None, step: float = 3.0) -> None:
+        self.steps = steps
+        self.step = float(step)
+        self.taken = 0
+
+    def next_target(self, request: Request) -> Tensor | None:
+        """A random step from the current position, or None once ``steps`` are taken."""
+        if self.steps is not None and self.taken >= self.steps:
+            return None
+        self.taken += 1
+        options = request.position + self.step * MOVES
+        inside = request.in_region(options).nonzero().squeeze(-1)
+        if inside.numel() == 0:
+            return _nearest_candidate(request)
+        pick = int(torch.randint(inside.numel(), (1,), generator=request.generator))
+        return options[inside[pick]]
+
+
+def _nearest_candidate(request: Request) -> Tensor:
+    index = request.region_candidates.nonzero().squeeze(-1)
+    dist = (request.candidates[index] - request.position).norm(dim=-1)
+    return request.candidates[index[int(torch.argmin(dist))]]

@@ -1,0 +1,69 @@
+"""Shared fixtures: the study's workspace, candidates and a small study config."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import pytest
+import torch
+import yaml
+
+from adaptsamp.workspace import Workspace
+
+
+@pytest.fixture
+def workspace() -> Workspace:
+    return Workspace()
+
+
+@pytest.fixture
+def candidates(workspace: Workspace) -> torch.Tensor:
+    return workspace.candidates()
+
+
+def short_team(
+    starts: list[list[float]], speed: float, sample_time: float, battery: float
+) -> dict[str, Any]:
+    return {
+        "starts": starts,
+        "speed": speed,
+        "battery_s": battery,
+        "sample_time_s": sample_time,
+    }
+
+
+def small_study(
+    scenarios: list[str], variants: list[str], battery: float = 60.0, **extra: Any
+) -> dict[str, Any]:
+    """A study whose runs are short (a small battery), for end-to-end tests."""
+    teams = {
+        "HT": short_team([[4.5, 0.0]], 3.6, 2.15, battery),
+        "RW": short_team([[4.5, 0.0]], 3.6, 2.15, battery),
+        "FVP": short_team([[3, 2], [3, 10], [7, 7]], 0.8, 3.2, battery),
+        "DVP": short_team([[3, 2], [3, 10], [7, 7]], 0.8, 3.2, battery),
+    }
+    opts = {"HT": {"rows": 3, "cols": 3}, "RW": {"walk_samples": 5}}
+    cfg: dict[str, Any] = {
+        "name": "small",
+        "seed": 7,
+        "scenarios": {s: {"team": teams[s], **opts.get(s, {})} for s in scenarios},
+        "sweep": {
+            "scenarios": scenarios,
+            "variants": variants,
+            "sources": [[4, 7]],
+            "trials": 1,
+        },
+    }
+    cfg.update(extra)
+    return cfg
+
+
+@pytest.fixture
+def write_config(tmp_path: Path):
+    def write(cfg: dict[str, Any], name: str = "study.yaml") -> Path:
+        path = tmp_path / name
+        path.write_text(yaml.safe_dump(cfg))
+        return path
+
+    return write
