@@ -10,6 +10,7 @@ by any robot up to that moment. A single-robot run is a team of one.
 from __future__ import annotations
 
 import heapq
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import torch
@@ -20,7 +21,7 @@ from adaptsamp.engine.records import RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
 from adaptsamp.metrics import localized, mean_variance, rmse
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import FieldMap, FitSettings, GPMap
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
 from adaptsamp.scenarios import Opening, Request, Scenario
@@ -48,22 +49,28 @@ class RunSetup:
     seed: int
 
 
+#: Builds a run's map from (workspace bounds `2 x d`, candidates `c x d`, fit settings).
+MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
+
+
 class Simulation:
     """One run of a scenario with one variant; :meth:`run` returns its trace.
 
     Args:
         setup: The run's components.
         variant: A fresh instance of the variant (it may hold run state).
+        map_factory: Builds the map from (bounds, candidates, fit settings);
+            the engine's :class:`GPMap` unless a benchmark swaps in a reference.
     """
 
-    def __init__(self, setup: RunSetup, variant: Variant) -> None:
+    def __init__(self, setup: RunSetup, variant: Variant, map_factory: MapFactory = GPMap) -> None:
         self.setup = setup
         self.variant = variant
         bounds = setup.workspace.bounds
         self.candidates = setup.workspace.candidates()
         self.truth = setup.field.evaluate_true(self.candidates)
         self.sources = setup.field.sources
-        self.map = GPMap(bounds, self.candidates, setup.fit)
+        self.map = map_factory(bounds, self.candidates, setup.fit)
         specs = setup.scenario.robots
         self.robots = [make_robot_state(i, s) for i, s in enumerate(specs)]
         starts = torch.stack([r.position for r in self.robots])
@@ -170,8 +177,7 @@ class Simulation:
     ) -> None:
         pred = self.map.predict()
         team = self._team_positions(time)
-        hp, extent = self.map.hp, self.map.extent
-        y_std = self.map.data.standardization()[1]
+        hp = self.map.hyperparameters()
         self.record.rows.append(
             SampleRow(
                 robot=robot.index,
@@ -187,9 +193,9 @@ class Simulation:
                 localized=localized(pred.mean, self.candidates, self.sources),
                 fit_ok=fit_ok,
                 phase="opening" if self.openings[robot.index] is not None else "adaptive",
-                lengthscale=hp.lengthscale * extent,
-                outputscale=hp.outputscale * y_std**2,
-                noise=hp.noise * y_std**2,
+                lengthscale=hp.lengthscale,
+                outputscale=hp.outputscale,
+                noise=hp.noise,
                 team_x=team[:, 0].tolist(),
                 team_y=team[:, 1].tolist(),
             )

@@ -2,12 +2,11 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 import torch
 from torch import Tensor
 
+from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
 from adaptsamp.models.exact import PosteriorState, Standardized
 from adaptsamp.models.fitting import FitSettings, fit_hyperparameters
 from adaptsamp.models.gp import square_bounds
@@ -16,20 +15,7 @@ from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP
 
 
-@dataclass(frozen=True)
-class MapPrediction:
-    """Posterior of ``f`` over the candidates after a sample.
-
-    Args:
-        mean: `c` Tensor of posterior means (raw units).
-        variance: `c` Tensor of latent posterior variances (raw units^2).
-    """
-
-    mean: Tensor
-    variance: Tensor
-
-
-class GPMap:
+class GPMap(FieldMap):
     """A Gaussian-process map of the field, updated after every measurement.
 
     Holds replicated sufficient statistics (:class:`ReplicatedData`), re-learns
@@ -97,6 +83,15 @@ class GPMap:
         """Posterior mean and variance of ``f`` over the candidates."""
         mean, var = self._posterior_state().predict(self.data.eval_sqdist)
         return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+
+    def hyperparameters(self) -> RawHyperparameters:
+        """The current hyperparameters in metres and raw units."""
+        y_std = self.data.standardization()[1]
+        return RawHyperparameters(
+            self.hp.lengthscale * self.extent,
+            self.hp.outputscale * y_std**2,
+            self.hp.noise * y_std**2,
+        )
 
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions)."""

@@ -13,8 +13,9 @@ from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS, AcquisitionSettings
 from adaptsamp.engine import RunSetup, Simulation, derive_seed
+from adaptsamp.engine.simulation import MapFactory
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import FitSettings
+from adaptsamp.models import FitSettings, GPMap
 from adaptsamp.robots import UAV, UGVS, RobotSpec
 from adaptsamp.scenarios import SCENARIOS
 from adaptsamp.study.config import (
@@ -153,7 +154,7 @@ def expand(study: StudyConfig) -> list[RunSpec]:
     return runs
 
 
-def build(spec: RunSpec) -> Simulation:
+def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
     """The simulation of one run, its components taken from the registries.
 
     Raises:
@@ -182,7 +183,7 @@ def build(spec: RunSpec) -> Simulation:
     acq = AcquisitionSettings(scale=spec.acquisition.scale, threshold=spec.acquisition.threshold)
     variant = VARIANTS.build(spec.variant, settings=acq)
     setup = RunSetup(field, ws, scenario, spec.variant, fit, spec.seed)
-    return Simulation(setup, variant)
+    return Simulation(setup, variant, map_factory)
 
 
 def check(runs: list[RunSpec]) -> None:
@@ -199,13 +200,13 @@ def check(runs: list[RunSpec]) -> None:
             build(spec)
 
 
-def execute(spec: RunSpec) -> pd.DataFrame:
+def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:
     """Run one run on one thread (bit-for-bit whatever the pool) -> its sample table."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
         with threadpool_limits(1):
-            record = build(spec).run()
+            record = build(spec, map_factory).run()
     finally:
         torch.set_num_threads(threads)
     record.info = spec.info()
