@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import NDArray
 from scipy.linalg import cho_solve, cholesky, solve_triangular
+from scipy.linalg.lapack import dpotri
 from scipy.special import gammaln
 
 from adaptsamp.models import priors as P
@@ -114,14 +115,23 @@ def log_marginal_likelihood(
     value -= 0.5 * np.log(data.counts).sum()
     grad = np.zeros(3)
     if with_grad:
-        A_inv = cho_solve((L, True), np.eye(m), check_finite=False)
-        W = np.outer(alpha, alpha) - A_inv
+        W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
         WK = W * K
         grad[0] = 0.5 * (WK * data.sqdist).sum() / l2
         grad[1] = 0.5 * WK.sum()
         grad[2] = 0.5 * (np.diag(W) * s2 / data.counts).sum()
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
+
+
+def _inverse_from_cholesky(L: Array) -> Array:
+    """``A^{-1}`` from the lower Cholesky factor of ``A`` (LAPACK potri: a third of
+    the flops of solving against the identity)."""
+    inv, info = dpotri(L, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"potri failed with info={info}")
+    lower = np.tril(inv)
+    return lower + np.tril(inv, -1).T
 
 
 def log_posterior_density(

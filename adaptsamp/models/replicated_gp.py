@@ -8,6 +8,7 @@ import torch
 from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
 from gpytorch.distributions import MultivariateNormal
+from linear_operator.operators import DenseLinearOperator, DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
@@ -82,7 +83,15 @@ class ReplicatedGP(Model):
         cov = cov + torch.diag_embed(diag.clamp_min(MIN_VARIANCE) - diag)
         if q > 1:
             cov = cov + 1e-12 * torch.eye(q, dtype=X.dtype)
-        mvn = MultivariateNormal(self.y_mean + self.y_std * mean, self.y_std**2 * cov)
+        # A linear operator keeps torch's MultivariateNormal from factorising the
+        # covariance of every batch at construction; acquisitions read only the
+        # diagonal (q = 1), and gpytorch factorises lazily when sampling.
+        covariance = (
+            DiagLinearOperator(self.y_std**2 * cov[..., 0, :])
+            if q == 1
+            else DenseLinearOperator(self.y_std**2 * cov)
+        )
+        mvn = MultivariateNormal(self.y_mean + self.y_std * mean, covariance)
         posterior = GPyTorchPosterior(mvn)
         if posterior_transform is not None:
             return posterior_transform(posterior)
