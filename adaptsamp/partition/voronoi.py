@@ -151,15 +151,23 @@ def _halfplane_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[sha
     # areas. Rounding to a power-of-two grid ~1e-12 of the workspace makes the
     # copies identical while moving the cells far less than any tolerance.
     grid = 2.0 ** (np.floor(np.log2(diagonal)) - 40)
-    return [
-        _largest_polygon(
-            shapely.set_precision(
-                shapely.intersection_all([workspace, *_halfplanes(xy, i, centre, radius)]),
-                grid,
-            )
-        )
-        for i in range(xy.shape[0])
-    ]
+    # GEOS trips floating-point flags (numpy warns) while collapsing slivers
+    # thinner than the grid; their empty result is the intended outcome.
+    with np.errstate(all="ignore"):
+        return [_halfplane_cell(xy, i, workspace, centre, radius, grid) for i in range(len(xy))]
+
+
+def _halfplane_cell(
+    xy: np.ndarray,
+    i: int,
+    workspace: shapely.Polygon,
+    centre: np.ndarray,
+    radius: float,
+    grid: float,
+) -> shapely.Polygon:
+    """Cell `i`: the workspace cut by its half-planes, rounded to `grid`."""
+    cut = shapely.intersection_all([workspace, *_halfplanes(xy, i, centre, radius)])
+    return _largest_polygon(shapely.set_precision(cut, grid))
 
 
 def _geos_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[shapely.Polygon] | None:

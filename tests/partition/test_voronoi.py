@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 
 import pytest
 import shapely
@@ -65,7 +66,28 @@ diagonal = st.lists(st.integers(0, 9), min_size=2, max_size=5, unique=True).map(
     lambda ks: [(float(k), float(k)) for k in ks]
 )
 collinear = st.one_of(same_x, same_y, diagonal)
-any_positions = st.one_of(general, collinear).map(_as_positions)
+
+
+def _with_near_copy(
+    points: list[tuple[float, float]], offset: float, angle: float
+) -> list[tuple[float, float]]:
+    """Append a copy of the first point moved by `offset`, clamped to the box."""
+    x, y = points[0]
+    copy = (
+        min(max(x + offset * math.cos(angle), 0.0), 9.0),
+        min(max(y + offset * math.sin(angle), 0.0), 14.0),
+    )
+    return [*points, copy]
+
+
+# Sites ~1e-11 apart or closer make GEOS fail, so these take the fallback.
+near_coincident = st.builds(
+    _with_near_copy,
+    general,
+    st.sampled_from([1e-10, 1e-12, 1e-14, 1e-200]),
+    st.floats(0.0, 2 * math.pi),
+).filter(lambda ps: len(set(ps)) == len(ps))
+any_positions = st.one_of(general, collinear, near_coincident).map(_as_positions)
 
 
 @PROPERTY
@@ -82,9 +104,30 @@ def test_every_candidate_in_exactly_one_cell(positions: Tensor, kind: str) -> No
 @GEOS_UNDERFLOW
 @PROPERTY
 @given(positions=any_positions)
-# Layouts where independently built half-plane cells break GEOS overlays.
+# Layouts where independently built half-plane cells break GEOS overlays,
+# either always (first two) or without the fallback's grid rounding.
 @example(positions=_as_positions([(0.0, 0.0), (0.0, 14.0), (4.0, 13.0)]))
 @example(positions=_as_positions([(0.0, 0.0), (0.0, 1.0), (9.0, 4.0)]))
+@example(
+    positions=_as_positions(
+        [(4.0, 10.0), (4.647148587916701, 5.000865148380317)]
+        + [(0.43581140394118967, 11.664457934690647)]
+        + [(3.999999999999999, 10.000000000000002)]
+    )
+)
+@example(
+    positions=_as_positions(
+        [(1.0, 9.859703585938123), (4.152479835509453, 1.0)]
+        + [(6.655907715856617e-25, 0.0), (0.0, 0.0), (0.0, 1.0)]
+    )
+)
+@example(
+    positions=_as_positions(
+        [(9.0, 0.0), (2.078704928576302, 0.6081172226984886)]
+        + [(2.0633510856786392, 10.665822598530927)]
+        + [(2.853997132739632, 5.613193108751295), (9.0, 7.146377173787088e-21)]
+    )
+)
 def test_cells_tile_the_workspace(positions: Tensor) -> None:
     cells = voronoi_cells(positions, BOUNDS)
     assert len(cells) == len(positions)

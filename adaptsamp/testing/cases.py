@@ -1,0 +1,133 @@
+"""Conformance test mixins: what every field, motion, cost model and acquisition must do."""
+
+from __future__ import annotations
+
+import math
+from abc import abstractmethod
+from typing import Any
+
+import torch
+from botorch.acquisition import AcquisitionFunction
+from botorch.models.model import Model
+from botorch.optim import optimize_acqf_discrete
+
+from adaptsamp.fields import Field
+from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.robots import Battery, CostModel, Leg, MotionModel
+from adaptsamp.workspace import Workspace
+
+D = torch.float64
+WORKSPACE = Workspace()
+
+
+class FieldTestCase:
+    """Mix into ``unittest.TestCase``; implement :meth:`create_field`."""
+
+    assertEqual: Any
+    assertTrue: Any
+
+    @abstractmethod
+    def create_field(self) -> Field:
+        """The field under test, over :data:`WORKSPACE`."""
+
+    def test_truth_shape_dtype_and_finiteness(self) -> None:
+        field = self.create_field()
+        X = WORKSPACE.candidates()
+        values = field.evaluate_true(X)
+        self.assertEqual(values.shape, (X.shape[0],))
+        self.assertEqual(values.dtype, D)
+        self.assertTrue(bool(torch.isfinite(values).all()))
+        self.assertEqual(field.evaluate_true(X.reshape(10, 15, 2)).shape, (10, 15))
+
+    def test_noise_is_seeded_and_has_its_variance(self) -> None:
+        field = self.create_field()
+        X = torch.full((4000, 2), 3.0, dtype=D)
+        a = field(X, generator=torch.Generator().manual_seed(0))
+        b = field(X, generator=torch.Generator().manual_seed(0))
+        self.assertTrue(torch.equal(a, b))
+        resid = a - field.evaluate_true(X)
+        if field.noise_variance > 0:
+            ratio = resid.var().item() / field.noise_variance
+            self.assertTrue(0.85 < ratio < 1.15, f"noise variance ratio {ratio}")
+
+    def test_sources_lie_in_the_workspace(self) -> None:
+        sources = self.create_field().sources
+        self.assertEqual(sources.shape[-1], 2)
+        if sources.numel():
+            self.assertTrue(bool(WORKSPACE.contains(sources).all()))
+
+
+class MotionModelTestCase:
+    """Mix into ``unittest.TestCase``; implement :meth:`create_motion_model`."""
+
+    assertEqual: Any
+    assertTrue: Any
+
+    @abstractmethod
+    def create_motion_model(self) -> MotionModel:
+        """The motion model under test."""
+
+    def test_legs_start_and_end_where_asked(self) -> None:
+        motion = self.create_motion_model()
+        a, b = torch.tensor([1.0, 2.0], dtype=D), torch.tensor([4.0, 6.0], dtype=D)
+        leg = motion.leg(a, b)
+        self.assertTrue(leg.length >= 5.0 - 1e-9, "a leg is never shorter than the straight line")
+        self.assertTrue(leg.duration > 0)
+        self.assertTrue(torch.allclose(motion.position(leg, 0.0), a))
+        self.assertTrue(torch.allclose(motion.position(leg, leg.duration), b))
+        self.assertTrue(torch.allclose(motion.position(leg, leg.duration * 10), b))
+
+    def test_staying_put_is_free(self) -> None:
+        motion = self.create_motion_model()
+        a = torch.tensor([1.0, 2.0], dtype=D)
+        leg = motion.leg(a, a)
+        self.assertEqual((leg.length, leg.duration), (0.0, 0.0))
+
+
+class CostModelTestCase:
+    """Mix into ``unittest.TestCase``; implement :meth:`create_cost_model`."""
+
+    assertTrue: Any
+
+    @abstractmethod
+    def create_cost_model(self) -> CostModel:
+        """The cost model under test."""
+
+    def test_battery_never_overspends(self) -> None:
+        battery = Battery(self.create_cost_model())
+        leg = Leg(torch.zeros(2, dtype=D), torch.ones(2, dtype=D), math.sqrt(2), 1.0)
+        spent = 0.0
+        for _ in range(100_000):
+            if not battery.can_afford(leg):
+                break
+            spent += battery.spend(leg)
+        self.assertTrue(battery.remaining >= -1e-9)
+        self.assertTrue(spent <= battery.model.budget + 1e-9)
+        self.assertTrue(battery.model.cost(leg) > 0, "a measurement is never free")
+
+
+class AcquisitionTestCase:
+    """Mix into ``unittest.TestCase``; implement :meth:`create_acquisition`."""
+
+    assertEqual: Any
+    assertTrue: Any
+
+    @abstractmethod
+    def create_acquisition(self, model: Model) -> AcquisitionFunction:
+        """The acquisition under test, on ``model``."""
+
+    def _model(self) -> Model:
+        m = GPMap(WORKSPACE.bounds, WORKSPACE.candidates(), FitSettings())
+        for x, y in [((1.0, 1.0), -50.0), ((8.0, 12.0), -60.0), ((4.0, 7.0), -30.0)]:
+            m.add(torch.tensor(x, dtype=D), y)
+        m.refit()
+        return m.model()
+
+    def test_batch_shape_and_discrete_optimisation(self) -> None:
+        acqf = self.create_acquisition(self._model())
+        C = WORKSPACE.candidates()
+        values = acqf(C.unsqueeze(-2))
+        self.assertEqual(values.shape, (C.shape[0],))
+        self.assertTrue(bool(torch.isfinite(values).all()))
+        best, _ = optimize_acqf_discrete(acqf, q=1, choices=C)
+        self.assertTrue(torch.equal(best[0], C[int(values.argmax())]))
