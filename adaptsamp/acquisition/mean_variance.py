@@ -14,7 +14,8 @@ SCALES = ("raw", "minmax")
 def _posterior_mean_var(model: Model, X: Tensor) -> tuple[Tensor, Tensor]:
     """Mean and variance of ``f`` at `b x 1 x d` ``X``, each of shape `b`."""
     posterior = model.posterior(X)
-    return posterior.mean.squeeze(-1).squeeze(-1), posterior.variance.squeeze(-1).squeeze(-1)
+    mean, variance = posterior.mean, posterior.variance  # type: ignore[attr-defined]
+    return mean.squeeze(-1).squeeze(-1), variance.squeeze(-1).squeeze(-1)
 
 
 def _unit(values: Tensor, lo: Tensor, hi: Tensor) -> Tensor:
@@ -40,6 +41,11 @@ class MeanVariance(AnalyticAcquisitionFunction):
         candidates: `c x d` Tensor of the candidate set; required for ``"minmax"``.
     """
 
+    alpha: Tensor
+    beta: Tensor
+    mean_range: Tensor
+    var_range: Tensor
+
     def __init__(
         self,
         model: Model,
@@ -62,13 +68,13 @@ class MeanVariance(AnalyticAcquisitionFunction):
             self.register_buffer("mean_range", torch.stack([mean.min(), mean.max()]))
             self.register_buffer("var_range", torch.stack([var.min(), var.max()]))
 
-    @t_batch_mode_transform(expected_q=1)
+    @t_batch_mode_transform(expected_q=1)  # type: ignore[arg-type]
     def forward(self, X: Tensor) -> Tensor:
         """Evaluate on `b x 1 x d` ``X``; returns a `b` Tensor."""
         mean, var = _posterior_mean_var(self.model, X)
         if self.scale == "minmax":
-            mean = _unit(mean, *self.mean_range)
-            var = _unit(var, *self.var_range)
+            mean = _unit(mean, self.mean_range[0], self.mean_range[1])
+            var = _unit(var, self.var_range[0], self.var_range[1])
         return self.alpha * mean + self.beta * var
 
 

@@ -25,6 +25,7 @@ from adaptsamp.models import FieldMap, FitSettings, GPMap
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
 from adaptsamp.scenarios import Opening, Request, Scenario
+from adaptsamp.scenarios.openings import RegionTest
 from adaptsamp.workspace import Workspace
 
 
@@ -141,15 +142,7 @@ class Simulation:
         return torch.stack([r.position_at(time) for r in self.robots])
 
     def _request(self, robot: RobotState, time: float) -> Request:
-        if self.partition is None:
-            region = self.setup.workspace.contains
-        else:
-            positions = self._team_positions(time)
-            partition, index = self.partition, robot.index
-
-            def region(points: Tensor) -> Tensor:
-                inside = self.setup.workspace.contains(points)
-                return inside & partition.contains(positions, index, points)
+        region = self._region(robot, time)
 
         return Request(
             position=robot.position,
@@ -157,6 +150,16 @@ class Simulation:
             region_candidates=region(self.candidates),
             candidates=self.candidates,
             generator=self.walks[robot.index],
+        )
+
+    def _region(self, robot: RobotState, time: float) -> RegionTest:
+        """Membership test of ``robot``'s region at ``time``: its cell, or the workspace."""
+        workspace, partition = self.setup.workspace, self.partition
+        if partition is None:
+            return lambda points: workspace.contains(points)
+        positions, index = self._team_positions(time), robot.index
+        return lambda points: (
+            workspace.contains(points) & partition.contains(positions, index, points)
         )
 
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:

@@ -20,6 +20,8 @@ class Field(torch.nn.Module, ABC):
         noise_variance: Variance of the additive Gaussian measurement noise.
     """
 
+    bounds: Tensor
+
     def __init__(self, bounds: Tensor, noise_variance: float) -> None:
         super().__init__()
         if noise_variance < 0:

@@ -32,6 +32,8 @@ class WiFiPathLoss(Field):
         log_base: ``"e"`` (as the study writes it) or ``"10"`` (the radio model).
     """
 
+    source: Tensor
+
     def __init__(
         self,
         bounds: Tensor,
@@ -77,6 +79,6 @@ class WiFiPathLoss(Field):
         return self.rss_d0 - 10 * self.path_loss_exponent * log_ratio
 
     @property
-    def sources(self) -> Tensor:
+    def sources(self) -> Tensor:  # type: ignore[override]
         """`1 x 2` Tensor holding the access point."""
         return self.source.unsqueeze(0)

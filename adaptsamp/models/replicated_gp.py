@@ -30,6 +30,10 @@ class ReplicatedGP(Model):
     """
 
     _num_outputs = 1
+    train_points: Tensor
+    chol: Tensor
+    alpha: Tensor
+    lower: Tensor
 
     def __init__(
         self, state: PosteriorState, train_points: Tensor, lower: Tensor, extent: float
