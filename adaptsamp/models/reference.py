@@ -1,0 +1,343 @@
+"""Reference GP loops (plain BoTorch, scikit-learn) behind the engine's FieldMap interface.
+
+These are the hand-written alternatives the fast path is benchmarked
+against: each keeps every raw measurement and refits a whole GP after every
+sample, as a researcher would write it without :class:`~adaptsamp.models.GPMap`.
+Passed as ``map_factory`` to :func:`adaptsamp.study.execute`, they share the
+field, candidates, cost model and seeds of a run with the engine by
+construction. :class:`SklearnLoopMap` needs scikit-learn (the ``dev`` extra).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from typing import Any
+
+import numpy as np
+import torch
+from botorch.exceptions.errors import ModelFittingError
+from botorch.fit import fit_gpytorch_mll
+from botorch.models import SingleTaskGP
+from botorch.models.model import Model
+from botorch.posteriors.gpytorch import GPyTorchPosterior
+from gpytorch.distributions import MultivariateNormal
+from gpytorch.mlls import ExactMarginalLogLikelihood
+from linear_operator.utils.errors import NotPSDError
+from torch import Tensor
+
+from adaptsamp.models import priors as P
+from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
+from adaptsamp.models.exact import MIN_VARIANCE
+from adaptsamp.models.fitting import FitSettings
+from adaptsamp.models.gp import build_gp, get_hyperparameters, set_hyperparameters, square_bounds
+from adaptsamp.models.priors import Hyperparameters
+
+DTYPE = torch.float64
+
+
+class _RawSamples:
+    """Every measurement as taken, in order (no replicate compression)."""
+
+    def __init__(self, d: int) -> None:
+        self.X: list[Tensor] = []
+        self.y: list[float] = []
+        self.d = d
+
+    def __len__(self) -> int:
+        return len(self.y)
+
+    def add(self, x: Tensor, y: float) -> None:
+        self.X.append(x.detach().to(DTYPE).reshape(self.d))
+        self.y.append(float(y))
+
+    def tensors(self) -> tuple[Tensor, Tensor]:
+        """`n x d` locations and `n x 1` measurements."""
+        return torch.stack(self.X), torch.tensor(self.y, dtype=DTYPE).unsqueeze(-1)
+
+
+def _scheduled(n: int, settings: FitSettings) -> bool:
+    # The same schedule as GPMap: the first sample, then every refit_every-th.
+    return n > 0 and (n - 1) % settings.refit_every == 0
+
+
+class BoTorchLoopMap(FieldMap):
+    """The plain BoTorch loop: a new ``SingleTaskGP`` fitted from scratch after every sample.
+
+    Each refit builds :func:`~adaptsamp.models.build_gp` on all raw
+    measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
+    from the cold start, BoTorch's own retries). A failed fit keeps the
+    previous hyperparameters on the new data, as :class:`GPMap` does.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: Fit settings (``use_priors`` and ``refit_every`` are honoured;
+            the warm/cold-start options belong to the fast path).
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+        self.bounds = bounds.to(DTYPE)
+        self.extent = float((square_bounds(self.bounds)[1] - self.bounds[0])[0])
+        self.candidates = candidates.to(DTYPE)
+        self.settings = settings
+        self.samples = _RawSamples(bounds.shape[-1])
+        self.hp = Hyperparameters.initial()
+        self.gp: SingleTaskGP | None = None
+        self.failed_fits = 0
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return len(self.samples)
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        self.samples.add(x, y)
+        self.gp = None
+
+    def _build(self) -> SingleTaskGP:
+        X, Y = self.samples.tensors()
+        return build_gp(X, Y, self.bounds, use_priors=self.settings.use_priors)
+
+    def refit(self) -> bool:
+        """Build a new model on all measurements and fit it if the schedule says so."""
+        if not _scheduled(self.num_samples, self.settings):
+            return True
+        gp = self._build()
+        mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
+        try:
+            fit_gpytorch_mll(mll)
+        except (ModelFittingError, NotPSDError):
+            self.failed_fits += 1
+            self.gp = None
+            return False
+        gp.eval()
+        self.gp, self.hp = gp, get_hyperparameters(gp)
+        return True
+
+    def model(self) -> SingleTaskGP:
+        """The fitted ``SingleTaskGP`` on every measurement, in eval mode."""
+        if self.gp is None:
+            # Off-schedule or after a failed fit: the current hyperparameters, new data.
+            gp = self._build()
+            set_hyperparameters(gp, self.hp)
+            gp.eval()
+            self.gp = gp
+        return self.gp
+
+    def set_hyperparameters(self, hp: Hyperparameters) -> None:
+        """Load normalised/standardised ``hp`` (as :class:`GPMap` holds them) into the model."""
+        self.hp = hp
+        self.gp = None
+
+    def predict(self) -> MapPrediction:
+        """Posterior mean and latent variance of ``f`` over the candidates."""
+        with torch.no_grad():
+            post = self.model().posterior(self.candidates)
+        return MapPrediction(post.mean.squeeze(-1), post.variance.squeeze(-1))
+
+    def hyperparameters(self) -> RawHyperparameters:
+        """The current hyperparameters in metres and raw units."""
+        # Standardize's std (n - 1 convention, 1 for a single measurement).
+        stdvs: Tensor = self.model().outcome_transform.stdvs  # type: ignore[union-attr,assignment]
+        y_std = float(stdvs.squeeze())
+        return RawHyperparameters(
+            self.hp.lengthscale * self.extent,
+            self.hp.outputscale * y_std**2,
+            self.hp.noise * y_std**2,
+        )
+
+
+class SklearnPosteriorModel(Model):
+    """A fitted ``GaussianProcessRegressor`` as a BoTorch model of the latent ``f``.
+
+    scikit-learn's predictive variance includes the fitted white noise; it is
+    subtracted here, so the posterior is that of ``f`` (as BoTorch's is), unless
+    ``observation_noise=True``.
+
+    Args:
+        regressor: A fitted regressor whose kernel is ``C * RBF + White``.
+        lower: `d` Tensor, lower corner of the input normalisation.
+        extent: Side of the input normalisation cube.
+    """
+
+    _num_outputs = 1
+
+    def __init__(self, regressor: Any, lower: Tensor, extent: float) -> None:
+        super().__init__()
+        self.regressor = regressor
+        self.lower = lower.to(DTYPE)
+        self.extent = float(extent)
+        # In raw units^2: sklearn's normalize_y rescales the kernel by y_std^2.
+        self.noise = float(regressor.kernel_.k2.noise_level * regressor._y_train_std**2)
+
+    @property
+    def num_outputs(self) -> int:
+        """One output: the field."""
+        return 1
+
+    def _inputs(self, X: Tensor) -> np.ndarray:
+        return ((X.detach().to(DTYPE) - self.lower) / self.extent).numpy()
+
+    def posterior(
+        self,
+        X: Tensor,
+        output_indices: list[int] | None = None,
+        observation_noise: bool | Tensor = False,
+        posterior_transform: Any = None,
+        **kwargs: Any,
+    ) -> GPyTorchPosterior:
+        """Posterior of ``f`` at `batch_shape x q x d` points ``X`` (raw units).
+
+        ``q = 1`` (what analytic acquisitions ask for) takes one vectorised
+        ``predict(return_std=True)`` over the whole batch; ``q > 1`` one
+        ``predict(return_cov=True)`` per batch element.
+        """
+        batch, (q, d) = X.shape[:-2], X.shape[-2:]
+        noise = self.noise if observation_noise is True else 0.0
+        if q == 1:
+            mu, sd = self.regressor.predict(self._inputs(X.reshape(-1, d)), return_std=True)
+            var = np.maximum(sd**2 - self.noise, MIN_VARIANCE) + noise
+            mean = torch.as_tensor(mu, dtype=DTYPE).reshape(*batch, 1)
+            cov = torch.as_tensor(var, dtype=DTYPE).reshape(*batch, 1, 1)
+        else:
+            flat = X.reshape(-1, q, d)
+            means, covs = [], []
+            for Xb in flat:
+                mu, c = self.regressor.predict(self._inputs(Xb), return_cov=True)
+                c = c - self.noise * np.eye(q)
+                np.fill_diagonal(c, np.maximum(np.diag(c), MIN_VARIANCE) + noise)
+                means.append(torch.as_tensor(mu, dtype=DTYPE))
+                covs.append(torch.as_tensor(c + 1e-12 * np.eye(q), dtype=DTYPE))
+            mean = torch.stack(means).reshape(*batch, q)
+            cov = torch.stack(covs).reshape(*batch, q, q)
+        posterior = GPyTorchPosterior(MultivariateNormal(mean, cov))
+        if posterior_transform is not None:
+            return posterior_transform(posterior)
+        return posterior
+
+
+class SklearnLoopMap(FieldMap):
+    """The scikit-learn loop: ``GaussianProcessRegressor`` refitted on every measurement.
+
+    Kernel ``ConstantKernel * RBF + WhiteKernel`` with ``normalize_y=True``,
+    scikit-learn's default optimiser (L-BFGS-B on the log marginal likelihood,
+    pure MLE: scikit-learn has no hyperpriors) and no restarts. Inputs are
+    normalised by the workspace's square cube, as the BoTorch model's are, so
+    the kernel is isotropic in metres and its hyperparameters, starting values
+    (BoTorch's cold start) and bounds (BoTorch's lower constraints) mean the
+    same as the other implementations'. A failed fit keeps the previous kernel.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: Fit settings (``refit_every`` is honoured; the regressor
+            always fits by maximum likelihood, whatever ``use_priors`` says).
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+        cube = square_bounds(bounds.to(DTYPE))
+        self.lower = cube[0]
+        self.extent = float(cube[1, 0] - cube[0, 0])
+        self.candidates = candidates.to(DTYPE)
+        self.settings = settings
+        self.samples = _RawSamples(bounds.shape[-1])
+        hp = Hyperparameters.initial()
+        self.kernel = ConstantKernel(hp.outputscale, (1e-6, 1e4)) * RBF(
+            hp.lengthscale, (P.MIN_LENGTHSCALE, 1e2)
+        ) + WhiteKernel(hp.noise, (P.MIN_NOISE, 1e2))
+        self.regressor: Any = None
+        self._stale = True
+        self.failed_fits = 0
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return len(self.samples)
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        self.samples.add(x, y)
+        self._stale = True
+
+    def _fit(self, kernel: Any, optimize: bool) -> Any:
+        from sklearn.gaussian_process import GaussianProcessRegressor
+
+        X, Y = self.samples.tensors()
+        gpr = GaussianProcessRegressor(
+            kernel,
+            normalize_y=True,
+            n_restarts_optimizer=0,
+            optimizer="fmin_l_bfgs_b" if optimize else None,
+        )
+        with warnings.catch_warnings():
+            # Hyperparameters at a bound are expected early on (a few samples).
+            warnings.simplefilter("ignore")
+            return gpr.fit(self._inputs(X), Y.squeeze(-1).numpy())
+
+    def _inputs(self, X: Tensor) -> np.ndarray:
+        return ((X - self.lower) / self.extent).numpy()
+
+    def set_hyperparameters(self, hp: Hyperparameters) -> None:
+        """Fix the kernel at ``hp`` as :class:`GPMap` holds them (no fit).
+
+        ``hp`` is in BoTorch's standardised units (``Standardize`` divides by
+        the ``n - 1`` std, scikit-learn's ``normalize_y`` by the ``n`` one), so
+        the variances are rescaled to give the same GP in raw units.
+        """
+        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
+
+        y = np.asarray(self.samples.y)
+        ratio = float(y.var(ddof=1) / y.var()) if len(y) > 1 and y.var() > 0 else 1.0
+        kernel = ConstantKernel(hp.outputscale * ratio, "fixed") * RBF(
+            hp.lengthscale, "fixed"
+        ) + WhiteKernel(hp.noise * ratio, "fixed")
+        self.regressor, self._stale = self._fit(kernel, optimize=False), False
+
+    def refit(self) -> bool:
+        """Refit the regressor on all measurements if the schedule says so."""
+        if not _scheduled(self.num_samples, self.settings):
+            return True
+        try:
+            gpr = self._fit(self.kernel, optimize=True)
+        except (np.linalg.LinAlgError, ValueError):
+            self.failed_fits += 1
+            return False
+        if not math.isfinite(float(gpr.log_marginal_likelihood_value_)):
+            self.failed_fits += 1
+            return False
+        self.regressor, self._stale = gpr, False
+        return True
+
+    def _current(self) -> Any:
+        if self._stale:
+            # Off-schedule or after a failed fit: the last kernel on the new data.
+            kernel = self.kernel if self.regressor is None else self.regressor.kernel_
+            self.regressor, self._stale = self._fit(kernel, optimize=False), False
+        return self.regressor
+
+    def predict(self) -> MapPrediction:
+        """Posterior mean and latent variance of ``f`` (white noise removed)."""
+        gpr = self._current()
+        mu, sd = gpr.predict(self._inputs(self.candidates), return_std=True)
+        noise = gpr.kernel_.k2.noise_level * gpr._y_train_std**2
+        var = np.maximum(sd**2 - noise, MIN_VARIANCE)
+        return MapPrediction(torch.as_tensor(mu, dtype=DTYPE), torch.as_tensor(var, dtype=DTYPE))
+
+    def model(self) -> SklearnPosteriorModel:
+        """The fitted regressor as a BoTorch model (for acquisition functions)."""
+        return SklearnPosteriorModel(self._current(), self.lower, self.extent)
+
+    def hyperparameters(self) -> RawHyperparameters:
+        """The fitted hyperparameters in metres and raw units."""
+        gpr = self._current()
+        k = gpr.kernel_
+        y_var = float(gpr._y_train_std**2)
+        return RawHyperparameters(
+            float(k.k1.k2.length_scale) * self.extent,
+            float(k.k1.k1.constant_value) * y_var,
+            float(k.k2.noise_level) * y_var,
+        )

@@ -1,0 +1,428 @@
+"""Benchmark: adaptsamp's engine against a scikit-learn and a plain BoTorch refit loop.
+
+Every implementation runs the same runs through ``adaptsamp.study.execute``
+with its own ``map_factory``, so field, candidates, cost model, random walk and
+measurement noise are shared by construction; only the GP differs:
+
+- ``adaptsamp``: the engine's :class:`~adaptsamp.models.GPMap` (fast path);
+- ``sklearn``: :class:`~adaptsamp.models.reference.SklearnLoopMap`
+  (``GaussianProcessRegressor`` refitted on every sample);
+- ``botorch``: :class:`~adaptsamp.models.reference.BoTorchLoopMap` (a new
+  ``SingleTaskGP`` and ``fit_gpytorch_mll`` on every sample).
+
+Time per sample is the wall time from one measurement reaching the map to the
+next one (refit, records, next target, travel bookkeeping), pooled over seeds.
+Peak memory is the growth of the peak resident set size (``ru_maxrss``) over
+one run, in a fresh spawned process after a warm-up run, for the first seed.
+
+Run as ``python benchmarks/bench_engine.py`` (``--help`` for options).
+"""
+
+from __future__ import annotations
+
+import argparse
+import gc
+import json
+import os
+import platform
+import resource
+import statistics
+import sys
+import time
+from collections.abc import Callable
+from concurrent.futures import ProcessPoolExecutor
+from dataclasses import asdict, dataclass, field
+from multiprocessing import get_context
+from pathlib import Path
+from typing import Any
+
+import botorch
+import sklearn
+import torch
+from threadpoolctl import threadpool_limits
+from torch import Tensor
+
+from adaptsamp.models import FieldMap, FitSettings, GPMap, MapPrediction, RawHyperparameters
+from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
+from adaptsamp.study import RunSpec, execute, expand, load_study, parse_study
+from adaptsamp.study.runs import DEFAULT_TEAMS
+
+ROOT = Path(__file__).resolve().parent.parent
+MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
+
+#: The implementations, in table order.
+IMPLEMENTATIONS: dict[str, MapFactory] = {
+    "adaptsamp": GPMap,
+    "sklearn": SklearnLoopMap,
+    "botorch": BoTorchLoopMap,
+}
+LABELS = {"adaptsamp": "adaptsamp", "sklearn": "sklearn loop", "botorch": "botorch loop"}
+
+#: The fixed run kinds: (scenario, variant, single robot?).
+KINDS: dict[str, tuple[str, str, bool]] = {
+    "RW-MaxVar": ("RW", "MaxVar", True),
+    "RW-Alpha0.5": ("RW", "Alpha0.5", True),
+    "DVP-Alpha0.25": ("DVP", "Alpha0.25", False),
+}
+SOURCE = [4.0, 7.0]
+STUDY_SEED = 2026
+TARGETS = {"sklearn": 5.0, "botorch": 30.0}
+RMSE_TOLERANCE = 0.05
+
+
+# Runs --------------------------------------------------------------------------
+def kind_runs(kind: str, seeds: int, battery: float | None) -> list[RunSpec]:
+    """The runs of one kind: source (4, 7), paper field, faithful refit, ``seeds`` trials."""
+    scenario, variant, _ = KINDS[kind]
+    cfg: dict[str, Any] = {
+        "name": "bench",
+        "seed": STUDY_SEED,
+        "field": {"name": "wifi", "path_loss_exponent": 3, "log_base": "e"},
+        "model": {"refit_every": 1},
+        "sweep": {
+            "scenarios": [scenario],
+            "variants": [variant],
+            "sources": [SOURCE],
+            "trials": seeds,
+        },
+    }
+    if battery is not None:
+        team = DEFAULT_TEAMS[scenario]
+        cfg["scenarios"] = {
+            scenario: {
+                "team": {
+                    "starts": [list(r.start) for r in team],
+                    "speed": [r.speed for r in team],
+                    "battery_s": battery,
+                    "sample_time_s": [r.sample_time_s for r in team],
+                }
+            }
+        }
+    return expand(parse_study(cfg))
+
+
+class TimedMap(FieldMap):
+    """Delegates to a map and stamps the wall clock whenever a measurement arrives.
+
+    Args:
+        inner: The map under test.
+        stamps: List the ``perf_counter`` stamps are appended to.
+    """
+
+    def __init__(self, inner: FieldMap, stamps: list[float]) -> None:
+        self.inner, self.stamps = inner, stamps
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return self.inner.num_samples
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Stamp, then add the measurement."""
+        self.stamps.append(time.perf_counter())
+        self.inner.add(x, y)
+
+    def refit(self) -> bool:
+        """The inner map's refit."""
+        return self.inner.refit()
+
+    def predict(self) -> MapPrediction:
+        """The inner map's prediction."""
+        return self.inner.predict()
+
+    def model(self) -> Any:
+        """The inner map's model."""
+        return self.inner.model()
+
+    def hyperparameters(self) -> RawHyperparameters:
+        """The inner map's hyperparameters."""
+        return self.inner.hyperparameters()
+
+
+@dataclass
+class RunResult:
+    """One run of one implementation: per-sample wall times and final map quality."""
+
+    seed: int
+    samples: int
+    sample_ms: list[float]
+    final_rmse: float
+    final_variance: float
+    failed_fits: int
+    wall_s: float
+
+
+def timed_run(spec: RunSpec, factory: MapFactory) -> RunResult:
+    """Execute ``spec`` with ``factory``'s map, timing every sample."""
+    stamps: list[float] = []
+
+    def timed_factory(bounds: Tensor, candidates: Tensor, settings: FitSettings) -> FieldMap:
+        return TimedMap(factory(bounds, candidates, settings), stamps)
+
+    gc.collect()
+    start = time.perf_counter()
+    frame = execute(spec, timed_factory)
+    end = time.perf_counter()
+    stamps.append(end)
+    # Interval i: refit after sample i, its records, the next choice, up to sample i + 1.
+    intervals = [1e3 * (b - a) for a, b in zip(stamps[:-1], stamps[1:], strict=True)]
+    return RunResult(
+        seed=spec.seed,
+        samples=len(frame),
+        sample_ms=intervals,
+        final_rmse=float(frame["rmse"].iloc[-1]),
+        final_variance=float(frame["variance"].iloc[-1]),
+        failed_fits=int((~frame["fit_ok"]).sum()),
+        wall_s=end - start,
+    )
+
+
+def warm_up() -> None:
+    """One tiny run per implementation, so lazy imports and first calls are not timed."""
+    (spec,) = kind_runs("RW-MaxVar", 1, battery=12.0)
+    for factory in IMPLEMENTATIONS.values():
+        execute(spec, factory)
+
+
+# Memory ------------------------------------------------------------------------
+def memory_probe(kind: str, impl: str, battery: float | None) -> float:
+    """Peak-RSS growth (MiB) over the first seed's run, in this (fresh) process."""
+    pin_threads()
+    factory = IMPLEMENTATIONS[impl]
+    (warm,) = kind_runs(kind, 1, battery=12.0)
+    execute(warm, factory)
+    spec = kind_runs(kind, 1, battery)[0]
+    gc.collect()
+    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    execute(spec, factory)
+    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+    return (after - before) / 1024.0  # Linux reports KiB
+
+
+def measure_memory(kinds: list[str], battery: float | None) -> dict[tuple[str, str], float]:
+    """Run every (kind, implementation) probe in its own spawned process."""
+    tasks = [(k, i) for k in kinds for i in IMPLEMENTATIONS]
+    workers = max(1, min(len(tasks), os.cpu_count() or 1))
+    out: dict[tuple[str, str], float] = {}
+    with ProcessPoolExecutor(workers, mp_context=get_context("spawn"), max_tasks_per_child=1) as ex:
+        futures = {t: ex.submit(memory_probe, *t, battery) for t in tasks}
+        for task, future in futures.items():
+            out[task] = future.result()
+    return out
+
+
+# Summary -----------------------------------------------------------------------
+@dataclass
+class ImplSummary:
+    """One implementation on one kind, over the seeds."""
+
+    median_ms: float
+    mean_ms: float
+    mean_samples: float
+    final_rmse: float
+    final_variance: float
+    failed_fits: int
+    peak_rss_mib: float | None
+    runs: list[RunResult] = field(default_factory=list)
+
+
+def summarise(runs: list[RunResult]) -> ImplSummary:
+    """Pool the per-sample times over seeds; average the final metrics over seeds."""
+    times = [t for r in runs for t in r.sample_ms]
+    return ImplSummary(
+        median_ms=statistics.median(times),
+        mean_ms=1e3 * sum(r.wall_s for r in runs) / sum(r.samples for r in runs),
+        mean_samples=statistics.fmean(r.samples for r in runs),
+        final_rmse=statistics.fmean(r.final_rmse for r in runs),
+        final_variance=statistics.fmean(r.final_variance for r in runs),
+        failed_fits=sum(r.failed_fits for r in runs),
+        peak_rss_mib=None,
+        runs=runs,
+    )
+
+
+def print_kind(kind: str, seeds: int, battery: float | None, res: dict[str, ImplSummary]) -> None:
+    scenario, variant, _ = KINDS[kind]
+    bat = "SPEC battery" if battery is None else f"battery {battery:g} s"
+    print(f"\n== {kind}: {scenario} with {variant}, source (4, 7), {seeds} seed(s), {bat} ==")
+    header = (
+        f"{'implementation':<14} {'median ms/sample':>16} {'mean ms/sample':>14} "
+        f"{'samples':>8} {'final RMSE':>10} {'final var':>10} {'failed fits':>11} "
+        f"{'peak RSS +MiB':>13}"
+    )
+    print(header)
+    for impl, s in res.items():
+        mem = "-" if s.peak_rss_mib is None else f"{s.peak_rss_mib:.1f}"
+        print(
+            f"{LABELS[impl]:<14} {s.median_ms:>16.2f} {s.mean_ms:>14.2f} {s.mean_samples:>8.1f} "
+            f"{s.final_rmse:>10.4f} {s.final_variance:>10.4f} {s.failed_fits:>11d} {mem:>13}"
+        )
+    fast = res["adaptsamp"].median_ms
+    ratios = ", ".join(f"{i}/adaptsamp = {res[i].median_ms / fast:.1f}x" for i in TARGETS)
+    print(f"ratios (median ms/sample): {ratios}")
+
+
+def check_targets(results: dict[str, dict[str, ImplSummary]]) -> list[dict[str, Any]]:
+    """The issue's targets on every single-robot kind: speed ratios and RMSE agreement."""
+    checks = []
+    for kind, res in results.items():
+        if not KINDS[kind][2]:
+            continue
+        fast = res["adaptsamp"]
+        for impl, target in TARGETS.items():
+            ratio = res[impl].median_ms / fast.median_ms
+            checks.append(
+                {
+                    "kind": kind,
+                    "target": f"{impl}/adaptsamp per sample >= {target:g}x",
+                    "value": f"{ratio:.1f}x",
+                    "met": ratio >= target,
+                }
+            )
+        ref = res["botorch"].final_rmse
+        rel = (fast.final_rmse - ref) / ref
+        checks.append(
+            {
+                "kind": kind,
+                "target": f"mean final RMSE within {100 * RMSE_TOLERANCE:g}% of botorch loop",
+                "value": f"{fast.final_rmse:.4f} vs {ref:.4f} ({100 * rel:+.1f}%)",
+                "met": abs(rel) <= RMSE_TOLERANCE,
+            }
+        )
+    return checks
+
+
+def print_targets(checks: list[dict[str, Any]]) -> None:
+    print("\n== Targets (single-robot runs) ==")
+    if not checks:
+        print("(no single-robot kind was run)")
+    for c in checks:
+        verdict = "MET" if c["met"] else "NOT MET"
+        print(f"{c['kind']:<14} {c['target']:<50} {c['value']:<28} {verdict}")
+
+
+def run_quick(path: Path) -> dict[str, Any]:
+    """Wall time of a whole study, every run in this process, one after another."""
+    runs = expand(load_study(path))
+    start = time.perf_counter()
+    samples = sum(len(execute(spec)) for spec in runs)
+    wall = time.perf_counter() - start
+    return {"config": str(path), "runs": len(runs), "samples": samples, "wall_s": wall}
+
+
+def print_quick(q: dict[str, Any]) -> None:
+    print(f"\n== Study wall time: {q['config']} ==")
+    print("mode: in-process, sequential (adaptsamp.study: load_study, expand, execute), 1 thread")
+    print(
+        f"runs: {q['runs']}, samples: {q['samples']}, wall: {q['wall_s']:.1f} s "
+        f"({q['wall_s'] / max(q['runs'], 1):.2f} s per run)"
+    )
+
+
+# Main ----------------------------------------------------------------------------
+def pin_threads() -> None:
+    """One torch thread and one BLAS thread, for the whole process."""
+    torch.set_num_threads(1)
+    threadpool_limits(1)
+
+
+def environment() -> dict[str, Any]:
+    """What the figures were measured on."""
+    return {
+        "python": platform.python_version(),
+        "torch": torch.__version__,
+        "botorch": botorch.__version__,
+        "sklearn": sklearn.__version__,
+        "machine": platform.processor() or platform.machine(),
+        "cpus": os.cpu_count(),
+        "torch_threads": torch.get_num_threads(),
+    }
+
+
+def parse_args(argv: list[str] | None) -> argparse.Namespace:
+    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    p.add_argument("--seeds", type=int, default=5, help="trials per run kind (default 5)")
+    p.add_argument(
+        "--battery", type=float, default=None, help="battery in s for every robot (shrinks runs)"
+    )
+    p.add_argument(
+        "--kinds",
+        default=",".join(KINDS),
+        help=f"comma-separated run kinds (default all: {','.join(KINDS)})",
+    )
+    p.add_argument("--skip-quick", action="store_true", help="skip the quick-study wall time")
+    p.add_argument("--quick-config", type=Path, default=ROOT / "configs" / "quick.yaml")
+    p.add_argument("--skip-memory", action="store_true", help="skip the peak-memory probes")
+    p.add_argument("--json", type=Path, default=None, help="write every figure to this file")
+    args = p.parse_args(argv)
+    args.kinds = [k.strip() for k in args.kinds.split(",") if k.strip()]
+    unknown = [k for k in args.kinds if k not in KINDS]
+    if unknown:
+        p.error(f"unknown kind(s) {', '.join(unknown)}; known: {', '.join(KINDS)}")
+    if args.seeds < 1:
+        p.error("--seeds must be at least 1")
+    return args
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = parse_args(argv)
+    pin_threads()
+    env = environment()
+    print("adaptsamp engine benchmark (issue 5)")
+    print(", ".join(f"{k} {v}" for k, v in env.items()))
+    print("BLAS threads pinned to 1 (threadpoolctl); faithful setting: refit after every sample")
+    print("ms/sample: wall time from one measurement to the next, pooled over seeds")
+    print("peak RSS +MiB: ru_maxrss growth over the first seed's run in a fresh spawned process")
+    warm_up()
+
+    results: dict[str, dict[str, ImplSummary]] = {}
+    for kind in args.kinds:
+        per_impl: dict[str, list[RunResult]] = {i: [] for i in IMPLEMENTATIONS}
+        for spec in kind_runs(kind, args.seeds, args.battery):
+            # Implementations take turns seed by seed, so drifts in machine state hit all.
+            for impl, factory in IMPLEMENTATIONS.items():
+                per_impl[impl].append(timed_run(spec, factory))
+        results[kind] = {i: summarise(r) for i, r in per_impl.items()}
+
+    if not args.skip_memory:
+        for (kind, impl), mib in measure_memory(args.kinds, args.battery).items():
+            results[kind][impl].peak_rss_mib = mib
+
+    for kind, res in results.items():
+        print_kind(kind, args.seeds, args.battery, res)
+    checks = check_targets(results)
+    print_targets(checks)
+
+    quick = None
+    if not args.skip_quick:
+        quick = run_quick(args.quick_config)
+        print_quick(quick)
+
+    if args.json is not None:
+        payload = {
+            "environment": env,
+            "settings": {
+                "seeds": args.seeds,
+                "battery": args.battery,
+                "kinds": args.kinds,
+                "source": SOURCE,
+                "study_seed": STUDY_SEED,
+                "memory": "ru_maxrss growth over one run (first seed), fresh spawned process",
+            },
+            "results": {
+                kind: {
+                    impl: asdict(s) | {"ratio": s.median_ms / res["adaptsamp"].median_ms}
+                    for impl, s in res.items()
+                }
+                for kind, res in results.items()
+            },
+            "targets": checks,
+            "quick": quick,
+        }
+        args.json.write_text(json.dumps(payload, indent=2))
+        print(f"\nfigures written to {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
