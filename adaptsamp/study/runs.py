@@ -117,7 +117,7 @@ def expand(study: StudyConfig) -> list[RunSpec]:
     (common random numbers, SPEC 8).
     """
     runs = []
-    sources: list[Point | None] = list(study.sweep.sources or [None])
+    sources: list[Point | None] = [*study.sweep.sources] if study.sweep.sources else [None]
     for scenario in study.sweep.scenarios:
         sc = study.scenarios.get(scenario)
         team = _team(scenario, sc.team if sc else None)
@@ -197,7 +197,14 @@ def check(runs: list[RunSpec]) -> None:
         key = (spec.scenario, spec.source)
         if key not in seen:
             seen.add(key)
-            build(spec)
+            try:
+                build(spec)
+            except ConfigError:
+                raise
+            except Exception as err:  # an option no schema types, e.g. a scenario's
+                raise ConfigError(
+                    f"scenarios.{spec.scenario}: cannot build a run ({type(err).__name__}: {err})"
+                ) from None
 
 
 def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:

@@ -1,14 +1,26 @@
-"""Run files on disk: one Parquet file per run, written atomically."""
+"""Files of a study directory, each written atomically: run tables, manifest, summaries.
+
+Every write goes to a temporary ``.<name>.<random>.tmp`` file in the target's
+directory and is renamed into place once it is complete and flushed, so a
+reader, or a study resumed after a crash, sees either no file or a whole one.
+"""
 
 from __future__ import annotations
 
 import os
 import tempfile
+from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
+import pyarrow.parquet as pq
 
 RUNS_DIR = "runs"
+#: Temporary files of interrupted writes; never taken for results.
+TMP_PATTERN = ".*.tmp"
+# mkstemp creates files readable by their owner only; results should follow the umask.
+_UMASK = os.umask(0o022)
+os.umask(_UMASK)
 
 
 def run_path(out: Path, run_id: str) -> Path:
@@ -16,22 +28,74 @@ def run_path(out: Path, run_id: str) -> Path:
     return out / RUNS_DIR / f"{run_id}.parquet"
 
 
-def write_atomic(frame: pd.DataFrame, path: Path) -> None:
-    """Write ``frame`` as Parquet under a temporary name, then rename it into place.
-
-    A reader (or a resumed study) therefore sees either no file or a complete one.
-    """
+def _write_atomic(path: Path, write: Callable[[str], object]) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.stem}.", suffix=".tmp", dir=path.parent)
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
     try:
-        frame.to_parquet(tmp, index=False)
+        write(tmp)
+        os.chmod(tmp, 0o666 & ~_UMASK)
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+    _fsync_dir(path.parent)
+
+
+def _fsync_dir(directory: Path) -> None:
+    # Makes the rename itself durable on POSIX; directories cannot be opened on Windows.
+    try:
+        fd = os.open(directory, os.O_RDONLY)
+    except OSError:
+        return
+    try:
+        os.fsync(fd)
+    except OSError:
+        pass
+    finally:
+        os.close(fd)
+
+
+def write_atomic(frame: pd.DataFrame, path: Path) -> None:
+    """Write ``frame`` as Parquet under a temporary name, then rename it into place."""
+    _write_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
+
+
+def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
+    """Write ``frame`` as CSV (no index), atomically."""
+    _write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False))
+
+
+def write_text_atomic(text: str, path: Path) -> None:
+    """Write ``text`` (UTF-8), atomically."""
+    _write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+
+
+def is_complete(path: Path) -> bool:
+    """Whether ``path`` holds a whole run file.
+
+    Writes are tmp + rename, so existing under the final name means complete;
+    the Parquet footer is read too, as a guard against files copied or synced
+    by other tools (a truncated copy has no footer).
+    """
+    if not path.is_file():
+        return False
+    try:
+        pq.read_metadata(path)
+    except (OSError, ValueError):
+        return False
+    return True
+
+
+def clean_stale(directory: Path) -> int:
+    """Delete temporary files left by interrupted writes in ``directory``; how many."""
+    count = 0
+    for tmp in directory.glob(TMP_PATTERN):
+        tmp.unlink(missing_ok=True)
+        count += 1
+    return count
 
 
 def read_run(path: Path) -> pd.DataFrame:
