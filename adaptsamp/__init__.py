@@ -1,1 +1,19 @@
 """adaptsamp: adaptive information sampling with mobile robots on BoTorch GP maps."""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from adaptsamp.study import StudyResults, load_results, run_study
+
+__all__ = ["StudyResults", "load_results", "run_study"]
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy, so that importing a light submodule (the registry) does not load torch.
+    if name in __all__:
+        from adaptsamp import study
+
+        return getattr(study, name)
+    raise AttributeError(f"module 'adaptsamp' has no attribute {name!r}")

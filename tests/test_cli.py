@@ -1,5 +1,6 @@
 """The command line end to end: run files, columns, and bad input (exit 2, nothing written)."""
 
+import json
 import subprocess
 import sys
 
@@ -180,3 +181,110 @@ def test_cli_subprocess_bad_input_has_no_traceback(tmp_path, write_config):
     )
     assert res.returncode == 2
     assert res.stderr.strip() == "adaptsamp: error: colour: unknown key"
+
+
+def test_validate_applies_set_overrides(write_config, capsys):
+    path = write_config(small_study(["HT", "RW"], ["MaxMean", "baseline"]))
+    assert main(["validate", str(path), "--set", "sweep.trials=3", "--set", "seed=4"]) == 0
+    out = capsys.readouterr().out
+    assert "12 runs (2 scenarios x 2 variants x 1 sources x 3 trials)" in out
+
+
+def test_run_with_set_overrides_changes_the_runs(tmp_path, write_config):
+    path = write_config(small_study(["HT"], ["MaxMean"], battery=20.0))
+    a, b = tmp_path / "a", tmp_path / "b"
+    assert main(["run", str(path), "--out", str(a), "--quiet", "--executor", "serial"]) == 0
+    args = ["--quiet", "--executor", "serial", "--set", "seed=8", "--set", "sweep.trials=2"]
+    assert main(["run", str(path), "--out", str(b), *args]) == 0
+    manifest = json.loads((b / "manifest.json").read_text())
+    assert manifest["config"]["seed"] == 8 and manifest["config"]["sweep"]["trials"] == 2
+    assert len(list((b / "runs").glob("*.parquet"))) == 2
+    assert not {p.name for p in (a / "runs").iterdir()} & {p.name for p in (b / "runs").iterdir()}
+
+
+def test_schema_is_the_json_schema_of_a_study(capsys):
+    assert main(["schema"]) == 0
+    schema = json.loads(capsys.readouterr().out)
+    assert schema["title"] == "StudyConfig" and schema["required"] == ["sweep"]
+    assert {"seed", "field", "scenarios", "sweep"} <= set(schema["properties"])
+    assert schema["additionalProperties"] is False
+
+
+def test_summarize_rebuilds_the_tables_from_the_run_files(tmp_path, write_config, capsys):
+    path = write_config(small_study(["HT", "RW"], ["MaxMean", "baseline"], battery=20.0))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "--quiet", "--executor", "serial"]) == 0
+    tables = {name: (out / name).read_text() for name in ["summary.csv", "localization.csv"]}
+    for name in tables:
+        (out / name).unlink()
+    capsys.readouterr()
+    assert main(["summarize", str(out)]) == 0
+    assert {name: (out / name).read_text() for name in tables} == tables
+    assert "rmse_mean" in capsys.readouterr().out
+    # With a run file gone, the tables cover the others and say so.
+    next((out / "runs").glob("*.parquet")).unlink()
+    assert main(["summarize", str(out)]) == 0
+    assert "1 of 4 runs have no complete file" in capsys.readouterr().err
+    assert pd.read_csv(out / "summary.csv")["runs"].sum() == 3
+
+
+def test_summarize_a_directory_that_holds_no_study(tmp_path, capsys):
+    assert main(["summarize", str(tmp_path)]) == 2
+    assert "no manifest.json here" in capsys.readouterr().err
+
+
+BAD_ARGS = {
+    "zero jobs": (["--jobs", "0"], "--jobs: must be a whole number >= 1, got 0"),
+    "negative jobs": (["--jobs", "-2"], "--jobs: must be a whole number >= 1, got -2"),
+    "jobs not a number": (["--jobs", "many"], "argument --jobs: invalid int value: 'many'"),
+    "unknown executor": (
+        ["--executor", "ray"],
+        "--executor: unknown executor 'ray'; known: dask, process, serial",
+    ),
+    "misspelt executor": (["--executor", "proces"], "did you mean 'process'?"),
+    "dask without scheduler": (
+        ["--executor", "dask"],
+        "--scheduler: the dask executor needs a scheduler address",
+    ),
+    "scheduler without dask": (
+        ["--scheduler", "tcp://127.0.0.1:8786"],
+        "--scheduler: only the dask executor takes a scheduler address",
+    ),
+    "set without value": (["--set", "seed"], "--set 'seed': expected key.path=value"),
+    "set bad yaml": (["--set", "sweep.trials=[2"], "the value is not valid YAML"),
+    "set unknown key": (["--set", "sweep.trails=2"], "sweep.trails: unknown key"),
+    "set wrong type": (["--set", "seed=abc"], "seed: Input should be a valid integer"),
+    "set empty sweep": (["--set", "sweep.variants=[]"], "sweep.variants: List should have"),
+    "set duplicate variants": (
+        ["--set", "sweep.variants=[MaxVar, MaxVar]"],
+        "sweep.variants: duplicate names: MaxVar",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(BAD_ARGS))
+def test_bad_run_arguments_exit_2_with_one_message_and_write_nothing(
+    case, tmp_path, write_config, capsys
+):
+    extra, expected = BAD_ARGS[case]
+    path = write_config(small_study(["HT"], ["MaxMean"]))
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), *extra]) == 2
+    err = capsys.readouterr().err
+    assert expected in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists()
+
+
+@pytest.mark.parametrize("where", ["out", "out/sub"])
+def test_an_out_that_is_a_file_exits_2(where, tmp_path, write_config, capsys):
+    path = write_config(small_study(["HT"], ["MaxMean"]))
+    (tmp_path / "out").write_text("not a directory")
+    before = sorted(p.name for p in tmp_path.iterdir())
+    assert main(["run", str(path), "--out", str(tmp_path / where), "--quiet"]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"adaptsamp: error: --out {tmp_path / where}: "), err
+    assert err.rstrip().endswith("is a file, not a directory"), err
+    assert len(err.strip().splitlines()) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == before
+    assert (tmp_path / "out").read_text() == "not a directory"

@@ -1,0 +1,165 @@
+"""Where runs execute: a registry of name -> factory of a ``concurrent.futures`` Executor.
+
+The runner only submits :func:`adaptsamp.study.worker.run_one` and waits on
+futures, so it knows nothing of processes or clusters. A factory takes the
+requested ``jobs`` and ``scheduler`` and returns a context manager that opens
+the executor, yields it, and releases it (joins the pool, closes the client).
+Everything a factory can reject it rejects before it yields, so a bad
+executor setting fails before anything is written.
+"""
+
+from __future__ import annotations
+
+import multiprocessing
+import os
+import sys
+from collections.abc import Iterator
+from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from contextlib import AbstractContextManager, contextmanager
+
+from adaptsamp.registry import Registry, UnknownNameError
+from adaptsamp.study.errors import ConfigError
+from adaptsamp.study.worker import init_pool_worker
+
+#: Opens an executor for (jobs, scheduler).
+EXECUTORS: Registry[AbstractContextManager[Executor]] = Registry("executor")
+
+#: BLAS / OpenMP libraries read these when a worker loads them, before any code runs.
+THREAD_ENV = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")
+#: Seconds to wait for a Dask scheduler before giving up.
+CONNECT_TIMEOUT_S = 10
+
+
+def available_cores() -> int:
+    """Cores this process may use (its CPU affinity where the OS reports one)."""
+    if hasattr(os, "process_cpu_count"):
+        return os.process_cpu_count() or 1
+    if hasattr(os, "sched_getaffinity"):
+        return len(os.sched_getaffinity(0))
+    return os.cpu_count() or 1
+
+
+@contextmanager
+def single_threaded_env() -> Iterator[None]:
+    """Set the thread-count variables to 1 for the processes started inside the block.
+
+    Spawned workers copy the parent's environment when they start; the
+    parent's own values are restored on exit.
+    """
+    saved = {k: os.environ.get(k) for k in THREAD_ENV}
+    os.environ.update(dict.fromkeys(THREAD_ENV, "1"))
+    try:
+        yield
+    finally:
+        for key, value in saved.items():
+            if value is None:
+                os.environ.pop(key, None)
+            else:
+                os.environ[key] = value
+
+
+def _start_context() -> multiprocessing.context.BaseContext:
+    # Forking a parent that has run torch can deadlock; forkserver forks from a clean
+    # server that imported the worker module once, so workers start in milliseconds.
+    if sys.platform != "win32" and "forkserver" in multiprocessing.get_all_start_methods():
+        ctx = multiprocessing.get_context("forkserver")
+        ctx.set_forkserver_preload(["adaptsamp.study.worker"])
+        return ctx
+    return multiprocessing.get_context("spawn")
+
+
+@EXECUTORS.register("process", description="a local process pool, one torch thread per worker")
+@contextmanager
+def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
+    """``jobs`` worker processes (default: every available core)."""
+    if scheduler is not None:
+        raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
+    ctx = _start_context()
+    # Workers watch the read end and exit when this process's write end closes.
+    parent_alive, alive = ctx.Pipe(duplex=False)
+    try:
+        with (
+            single_threaded_env(),
+            ProcessPoolExecutor(
+                max_workers=jobs or available_cores(),
+                mp_context=ctx,
+                initializer=init_pool_worker,
+                initargs=(parent_alive,),
+            ) as pool,
+        ):
+            yield pool
+    finally:
+        alive.close()
+        parent_alive.close()
+
+
+@EXECUTORS.register("serial", description="one run at a time in this process (debugging)")
+@contextmanager
+def serial(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
+    """One worker thread in this process: no start-up cost; ``jobs`` is ignored.
+
+    One thread only: ``execute`` pins torch to one thread process-wide, which
+    is only safe while no other run shares the process.
+    """
+    if scheduler is not None:
+        raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
+    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="adaptsamp-run") as pool:
+        yield pool
+
+
+@EXECUTORS.register("dask", description="a Dask distributed cluster (pip install adaptsamp[dask])")
+@contextmanager
+def dask_cluster(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
+    """The cluster at ``scheduler`` (``tcp://host:port``); it decides the parallelism.
+
+    Start its workers with one thread each (``dask worker ADDRESS --nthreads 1``):
+    runs sharing a process would share torch's process-wide thread setting.
+    The study directory must be on a filesystem every worker can write to.
+    """
+    if scheduler is None:
+        raise ConfigError(
+            "--scheduler: the dask executor needs a scheduler address (tcp://host:port)"
+        )
+    try:
+        from distributed import Client
+    except ImportError:
+        raise ConfigError(
+            "--executor dask: needs dask.distributed (pip install 'adaptsamp[dask]')"
+        ) from None
+    try:
+        client = Client(scheduler, timeout=CONNECT_TIMEOUT_S, set_as_default=False)
+    except (OSError, TimeoutError, ValueError) as err:
+        raise ConfigError(f"--scheduler {scheduler}: cannot connect ({err})") from None
+    try:
+        _warn_if_threaded(client)
+        # pure=False: a run is a side effect (its file), never a cached value.
+        yield client.get_executor(pure=False)
+    finally:
+        client.close()
+
+
+def _warn_if_threaded(client: object) -> None:
+    threads = client.nthreads()  # type: ignore[attr-defined]
+    if any(n > 1 for n in threads.values()):
+        print(
+            "adaptsamp: warning: dask workers with more than one thread run several runs "
+            "in one process; start them with --nthreads 1 for bit-identical runs",
+            file=sys.stderr,
+        )
+
+
+def open_executor(
+    name: str, jobs: int | None = None, scheduler: str | None = None
+) -> AbstractContextManager[Executor]:
+    """The context manager of executor ``name``; unknown names list the known ones.
+
+    Raises:
+        ConfigError: For an unknown name or a ``jobs`` below 1.
+    """
+    if jobs is not None and (isinstance(jobs, bool) or not isinstance(jobs, int) or jobs < 1):
+        raise ConfigError(f"--jobs: must be a whole number >= 1, got {jobs!r}")
+    try:
+        EXECUTORS.entry(name)
+    except UnknownNameError as err:
+        raise ConfigError(f"--executor: {err}") from None
+    return EXECUTORS.build(name, jobs=jobs, scheduler=scheduler)

@@ -1,0 +1,234 @@
+"""The manifest of a study directory: resolved config, package versions, each run's status.
+
+``manifest.json`` is written atomically when a study starts and as its runs
+finish, so it is a faithful, at most a second old, account of a study that
+was killed. The run files stay the truth about what is done: a resumed study
+re-reads them, and the manifest follows.
+"""
+
+from __future__ import annotations
+
+import json
+import platform
+import time
+from datetime import datetime, timezone
+from importlib import metadata
+from pathlib import Path
+from typing import Any
+
+from pydantic import BaseModel, ConfigDict, ValidationError, computed_field
+
+from adaptsamp.study.config import Point, StudyConfig
+from adaptsamp.study.errors import ConfigError
+from adaptsamp.study.runs import RunSpec
+from adaptsamp.study.storage import write_text_atomic
+from adaptsamp.study.worker import RunOutcome, Status
+
+MANIFEST = "manifest.json"
+MANIFEST_VERSION = 1
+#: Packages whose versions can change a run's numbers.
+VERSIONED = (
+    "adaptsamp",
+    "torch",
+    "botorch",
+    "gpytorch",
+    "numpy",
+    "scipy",
+    "shapely",
+    "pandas",
+    "pyarrow",
+    "pydantic",
+    "distributed",
+)
+#: What a worker reports about a run, beyond its status.
+RESULT_FIELDS = ("samples", "seconds", "worker", "max_rss_mb", "error", "traceback")
+#: At most one manifest write per this many seconds while runs finish.
+WRITE_INTERVAL_S = 1.0
+
+
+class RunEntry(BaseModel):
+    """One run of the study: what it is, and what became of it."""
+
+    model_config = ConfigDict(extra="forbid")
+    run_id: str
+    scenario: str
+    variant: str
+    source: Point | None
+    trial: int
+    seed: int
+    status: Status = "pending"
+    samples: int | None = None
+    seconds: float | None = None
+    worker: str | None = None
+    max_rss_mb: float | None = None
+    error: str | None = None
+    traceback: str | None = None
+
+    @classmethod
+    def of(cls, spec: RunSpec) -> RunEntry:
+        """A pending entry for ``spec``."""
+        return cls(
+            run_id=spec.run_id,
+            scenario=spec.scenario,
+            variant=spec.variant,
+            source=spec.source,
+            trial=spec.trial,
+            seed=spec.seed,
+        )
+
+    def clear(self) -> None:
+        """Back to pending, forgetting an earlier outcome (its file is gone or was never)."""
+        for key in RESULT_FIELDS:
+            setattr(self, key, None)
+        self.status = "pending"
+
+    def apply(self, outcome: RunOutcome) -> None:
+        """Take the status and numbers a worker reported."""
+        self.status = outcome.status
+        for key in RESULT_FIELDS:
+            setattr(self, key, getattr(outcome, key))
+
+
+class Manifest(BaseModel):
+    """The contents of ``manifest.json``."""
+
+    model_config = ConfigDict(extra="ignore")
+    manifest_version: int = MANIFEST_VERSION
+    study: str
+    created: str
+    updated: str
+    config: dict[str, Any]
+    versions: dict[str, str]
+    invocation: dict[str, Any]
+    runs: list[RunEntry]
+
+    @computed_field  # type: ignore[prop-decorator]
+    @property
+    def counts(self) -> dict[str, int]:
+        """How many runs have each status (and in all)."""
+        counts = {"total": len(self.runs), "done": 0, "failed": 0, "pending": 0}
+        for run in self.runs:
+            counts[run.status] += 1
+        return counts
+
+    def with_status(self, status: Status) -> list[RunEntry]:
+        """The runs that have ``status``, in study order."""
+        return [r for r in self.runs if r.status == status]
+
+
+def _now() -> str:
+    return datetime.now(timezone.utc).isoformat(timespec="seconds")
+
+
+def package_versions() -> dict[str, str]:
+    """Versions of Python and of the packages a run's numbers depend on."""
+    found = {"python": platform.python_version()}
+    for name in VERSIONED:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            continue
+    return found
+
+
+def read_manifest(out: Path) -> Manifest | None:
+    """The manifest of study directory ``out``, or None if it has none.
+
+    Raises:
+        ConfigError: If the file exists but is not a manifest.
+    """
+    path = out / MANIFEST
+    if not path.is_file():
+        return None
+    try:
+        return Manifest.model_validate(json.loads(path.read_text(encoding="utf-8")))
+    except (OSError, ValueError, ValidationError) as err:
+        first = str(err).splitlines()[0]
+        raise ConfigError(f"{path}: not a readable manifest ({first})") from None
+
+
+def check_same_study(out: Path, previous: Manifest | None, runs: list[RunSpec]) -> None:
+    """Refuse to replace a study's manifest by one that drops some of its runs.
+
+    A study that keeps every run of the one in ``out`` (the same study, or one
+    extended with more trials, sources or variants) reuses its run files.
+
+    Raises:
+        ConfigError: If ``out`` holds a study with runs that this one lacks.
+    """
+    if previous is None:
+        return
+    old = {r.run_id for r in previous.runs}
+    lost = old - {r.run_id for r in runs}
+    if lost:
+        raise ConfigError(
+            f"--out {out}: holds another study ({previous.study!r}; {len(lost)} of its "
+            f"{len(old)} runs are not in this one); use another --out to keep both"
+        )
+
+
+def new_manifest(
+    study: StudyConfig,
+    runs: list[RunSpec],
+    previous: Manifest | None,
+    invocation: dict[str, Any],
+) -> Manifest:
+    """The manifest of a starting invocation: every run pending, earlier results kept."""
+    kept = {r.run_id: r for r in previous.runs} if previous else {}
+    entries = []
+    for spec in runs:
+        entry = RunEntry.of(spec)
+        old = kept.get(spec.run_id)
+        if old is not None and old.status == "done":
+            entry = old.model_copy()
+        entries.append(entry)
+    now = _now()
+    return Manifest(
+        study=study.name,
+        created=previous.created if previous else now,
+        updated=now,
+        config=study.model_dump(mode="json"),
+        versions=package_versions(),
+        invocation=invocation,
+        runs=entries,
+    )
+
+
+class ManifestWriter:
+    """Keeps a study's manifest up to date on disk while its runs finish.
+
+    Args:
+        path: Where the manifest lives (``DIR/manifest.json``).
+        manifest: The manifest to keep; entries are updated in place.
+        interval_s: Minimum seconds between writes (the final :meth:`flush`
+            always writes).
+    """
+
+    def __init__(self, path: Path, manifest: Manifest, interval_s: float = WRITE_INTERVAL_S):
+        self.path = path
+        self.manifest = manifest
+        self.interval_s = interval_s
+        self._entries = {r.run_id: r for r in manifest.runs}
+        self._written = float("-inf")
+
+    def entry(self, run_id: str) -> RunEntry:
+        """The entry of ``run_id``."""
+        return self._entries[run_id]
+
+    def mark_done(self, run_id: str) -> None:
+        """Record a run whose file is already complete (kept from an earlier invocation)."""
+        entry = self._entries[run_id]
+        if entry.status != "done":
+            entry.status, entry.error, entry.traceback = "done", None, None
+
+    def record(self, outcome: RunOutcome) -> None:
+        """Take a worker's outcome; write the manifest if the last write is old enough."""
+        self._entries[outcome.run_id].apply(outcome)
+        if time.monotonic() - self._written >= self.interval_s:
+            self.flush()
+
+    def flush(self) -> None:
+        """Write the manifest now."""
+        self.manifest.updated = _now()
+        write_text_atomic(self.manifest.model_dump_json(indent=1) + "\n", self.path)
+        self._written = time.monotonic()

@@ -1,0 +1,140 @@
+"""Running a study: the same run files whatever the pool, resuming, the manifest, the API."""
+
+import json
+import shutil
+
+import pytest
+
+import adaptsamp
+from adaptsamp.study import ConfigError, StudyConfig, expand, load_results, parse_study
+from adaptsamp.study.storage import is_complete, run_path
+from tests.study.conftest import (
+    assert_same_runs,
+    reference_config,
+    run_files,
+    write_yaml,
+)
+
+
+def subset_config():
+    """Eight runs of the reference study (the same run ids: a run's id is its own spec)."""
+    cfg = reference_config()
+    cfg["sweep"].update(variants=["MaxMean", "baseline"], sources=[[4, 7]])
+    return cfg
+
+
+def test_jobs_1_and_jobs_2_give_identical_run_files(reference, tmp_path):
+    one = adaptsamp.run_study(reference_config(), out=tmp_path, jobs=1, progress=False)
+    assert one.ok and len(one.manifest.runs) == 24
+    assert_same_runs(run_files(tmp_path), run_files(reference.out))
+
+
+def test_the_serial_executor_gives_the_pools_run_files(reference, tmp_path):
+    results = adaptsamp.run_study(subset_config(), tmp_path, executor="serial", progress=False)
+    files = run_files(tmp_path)
+    assert len(files) == 8 and results.ok
+    assert_same_runs(files, {k: v for k, v in run_files(reference.out).items() if k in files})
+
+
+def test_a_rerun_skips_every_complete_run(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
+    again = adaptsamp.run_study(reference_config(), out=out, executor="serial", progress=False)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == before
+    # The earlier invocation's account of each run is kept.
+    assert [r.model_dump() for r in again.manifest.runs] == [
+        r.model_dump() for r in reference.manifest.runs
+    ]
+    assert again.summary.equals(reference.summary)
+
+
+def test_resume_reruns_exactly_the_missing_runs_ignoring_leftovers(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    ids = [r.run_id for r in reference.manifest.runs]
+    lost, cut = ids[:3], ids[3]
+    for run_id in lost:
+        path = run_path(out, run_id)
+        data = path.read_bytes()
+        path.unlink()
+    # What a kill can leave behind: a half-written file under its temporary name ...
+    (out / "runs" / f".{lost[0]}.parquet.k2j4.tmp").write_bytes(data[: len(data) // 2])
+    (out / "runs" / ".manifest.json.zz.tmp").write_text("{")
+    # ... and, from a careless copy, a truncated file under a final name.
+    final = run_path(out, cut)
+    final.write_bytes(final.read_bytes()[:100])
+    assert not is_complete(final)
+    results = adaptsamp.run_study(reference_config(), out=out, jobs=2, progress=False)
+    assert results.ok
+    assert not list((out / "runs").glob(".*"))
+    assert_same_runs(run_files(out), run_files(reference.out))
+    for run_id in [*lost, cut]:
+        assert results.manifest.runs[ids.index(run_id)].samples is not None  # ran again
+
+
+def test_another_study_in_the_same_directory_is_refused(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    manifest = (out / "manifest.json").read_text()
+    with pytest.raises(ConfigError, match=r"^--out .*: holds another study \('small'; 24 of"):
+        adaptsamp.run_study(reference_config(), out=out, overrides=["seed=8"], progress=False)
+    assert (out / "manifest.json").read_text() == manifest
+
+
+def test_a_study_extended_with_more_trials_reuses_its_runs(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
+    results = adaptsamp.run_study(
+        reference_config(), out=out, jobs=2, overrides=["sweep.trials=2"], progress=False
+    )
+    assert results.ok and len(results.manifest.runs) == 48
+    after = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
+    assert len(after) == 48 and all(after[name] == mtime for name, mtime in before.items())
+    assert (results.summary["runs"] == 4).all()  # 2 sources x 2 trials
+    # Dropping runs from a study in place is refused: its tables would be lost.
+    with pytest.raises(ConfigError, match="32 of its 48 runs are not in this one"):
+        adaptsamp.run_study(subset_config(), out=out, overrides=["sweep.trials=2"])
+
+
+def test_the_manifest_records_config_versions_and_every_run(reference):
+    data = json.loads((reference.out / "manifest.json").read_text())
+    study = parse_study(reference_config())
+    assert StudyConfig.model_validate(data["config"]) == study
+    assert data["config"] == study.model_dump(mode="json")
+    assert {"python", "adaptsamp", "torch", "botorch", "gpytorch", "pandas"} <= set(
+        data["versions"]
+    )
+    assert data["counts"] == {"total": 24, "done": 24, "failed": 0, "pending": 0}
+    assert data["invocation"] == {"executor": "process", "jobs": 2, "scheduler": None}
+    specs = expand(study)
+    assert [r["run_id"] for r in data["runs"]] == [s.run_id for s in specs]
+    files = run_files(reference.out)
+    for run, spec in zip(data["runs"], specs, strict=True):
+        assert (run["scenario"], run["variant"], run["seed"]) == (
+            spec.scenario,
+            spec.variant,
+            spec.seed,
+        )
+        assert run["status"] == "done" and run["error"] is None
+        assert run["samples"] == len(files[run["run_id"]])
+        assert run["seconds"] > 0 and run["max_rss_mb"] > 50
+    # Two pool workers ran them, not this process.
+    assert len({r["worker"] for r in data["runs"]}) == 2
+
+
+def test_run_study_from_a_yaml_path_and_load_results_agree(reference, tmp_path):
+    path = write_yaml(tmp_path / "study.yaml", subset_config())
+    results = adaptsamp.run_study(path, out=tmp_path / "out", jobs=2, progress=False)
+    loaded = adaptsamp.load_results(tmp_path / "out")
+    assert loaded.steps.equals(results.steps) and loaded.summary.equals(results.summary)
+    assert loaded.localization.equals(results.localization)
+    assert list(results.summary["variant"].unique()) == ["MaxMean", "baseline"]
+    assert set(results.localization.columns) >= {"checkpoint", "accuracy_pct"}
+    assert results.steps["run_id"].nunique() == 8
+
+
+def test_load_results_of_a_directory_without_a_study(tmp_path):
+    with pytest.raises(ConfigError, match="no manifest.json here"):
+        load_results(tmp_path)
