@@ -10,10 +10,18 @@ measurement noise are shared by construction; only the GP differs:
 - ``botorch``: :class:`~adaptsamp.models.reference.BoTorchLoopMap` (a new
   ``SingleTaskGP`` and ``fit_gpytorch_mll`` on every sample).
 
-Time per sample is the wall time from one measurement reaching the map to the
+Time per sample is the wall time (and the process CPU time, which other load
+on the machine disturbs less) from one measurement reaching the map to the
 next one (refit, records, next target, travel bookkeeping), pooled over seeds.
-Peak memory is the growth of the peak resident set size (``ru_maxrss``) over
-one run, in a fresh spawned process after a warm-up run, for the first seed.
+Peak memory is the peak resident set size above the one before the run,
+sampled every millisecond from ``/proc/self/statm`` (``ru_maxrss`` is a
+high-water mark that imports already set), over the first seed's run, in a
+fresh spawned process after a warm-up run.
+
+The final-RMSE target compares runs whose paths diverge once the maps differ
+slightly (exploitation amplifies it), so a same-data check is printed too: a
+fresh BoTorch fit on exactly the samples of adaptsamp's run against adaptsamp's
+own final map.
 
 Run as ``python benchmarks/bench_engine.py`` (``--help`` for options).
 """
@@ -25,9 +33,9 @@ import gc
 import json
 import os
 import platform
-import resource
 import statistics
 import sys
+import threading
 import time
 from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
@@ -39,12 +47,23 @@ from typing import Any
 import botorch
 import sklearn
 import torch
+from gpytorch.mlls import ExactMarginalLogLikelihood
 from threadpoolctl import threadpool_limits
 from torch import Tensor
 
-from adaptsamp.models import FieldMap, FitSettings, GPMap, MapPrediction, RawHyperparameters
+from adaptsamp.metrics import rmse
+from adaptsamp.models import (
+    FieldMap,
+    FitSettings,
+    GPMap,
+    Hyperparameters,
+    MapPrediction,
+    RawHyperparameters,
+    build_gp,
+    set_hyperparameters,
+)
 from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
-from adaptsamp.study import RunSpec, execute, expand, load_study, parse_study
+from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
 from adaptsamp.study.runs import DEFAULT_TEAMS
 
 ROOT = Path(__file__).resolve().parent.parent
@@ -106,10 +125,10 @@ class TimedMap(FieldMap):
 
     Args:
         inner: The map under test.
-        stamps: List the ``perf_counter`` stamps are appended to.
+        stamps: List the ``(perf_counter, process_time)`` stamps are appended to.
     """
 
-    def __init__(self, inner: FieldMap, stamps: list[float]) -> None:
+    def __init__(self, inner: FieldMap, stamps: list[tuple[float, float]]) -> None:
         self.inner, self.stamps = inner, stamps
 
     @property
@@ -119,7 +138,7 @@ class TimedMap(FieldMap):
 
     def add(self, x: Tensor, y: float) -> None:
         """Stamp, then add the measurement."""
-        self.stamps.append(time.perf_counter())
+        self.stamps.append((time.perf_counter(), time.process_time()))
         self.inner.add(x, y)
 
     def refit(self) -> bool:
@@ -146,34 +165,98 @@ class RunResult:
     seed: int
     samples: int
     sample_ms: list[float]
+    sample_cpu_ms: list[float]
     final_rmse: float
     final_variance: float
     failed_fits: int
     wall_s: float
 
 
-def timed_run(spec: RunSpec, factory: MapFactory) -> RunResult:
-    """Execute ``spec`` with ``factory``'s map, timing every sample."""
-    stamps: list[float] = []
+def timed_run(spec: RunSpec, factory: MapFactory) -> tuple[RunResult, Any, FieldMap]:
+    """Execute ``spec`` with ``factory``'s map, timing every sample.
+
+    Returns:
+        The timings and final metrics, the run's sample table, and its final map.
+    """
+    stamps: list[tuple[float, float]] = []
+    maps: list[FieldMap] = []
 
     def timed_factory(bounds: Tensor, candidates: Tensor, settings: FitSettings) -> FieldMap:
-        return TimedMap(factory(bounds, candidates, settings), stamps)
+        maps.append(factory(bounds, candidates, settings))
+        return TimedMap(maps[-1], stamps)
 
     gc.collect()
     start = time.perf_counter()
     frame = execute(spec, timed_factory)
     end = time.perf_counter()
-    stamps.append(end)
+    stamps.append((end, time.process_time()))
     # Interval i: refit after sample i, its records, the next choice, up to sample i + 1.
-    intervals = [1e3 * (b - a) for a, b in zip(stamps[:-1], stamps[1:], strict=True)]
-    return RunResult(
+    pairs = list(zip(stamps[:-1], stamps[1:], strict=True))
+    result = RunResult(
         seed=spec.seed,
         samples=len(frame),
-        sample_ms=intervals,
+        sample_ms=[1e3 * (b[0] - a[0]) for a, b in pairs],
+        sample_cpu_ms=[1e3 * (b[1] - a[1]) for a, b in pairs],
         final_rmse=float(frame["rmse"].iloc[-1]),
         final_variance=float(frame["variance"].iloc[-1]),
         failed_fits=int((~frame["fit_ok"]).sum()),
         wall_s=end - start,
+    )
+    return result, frame, maps[-1]
+
+
+@dataclass
+class SameData:
+    """adaptsamp's final map vs one fresh BoTorch fit on exactly the same samples.
+
+    The losses are BoTorch's own ``-(log marginal likelihood + log prior) / N``
+    of that data at each one's hyperparameters: lower is the better optimum.
+    """
+
+    adaptsamp_rmse: float
+    botorch_rmse: float
+    max_mean_diff: float
+    adaptsamp_lengthscale: float
+    botorch_lengthscale: float
+    adaptsamp_loss: float
+    botorch_loss: float
+
+
+def _map_loss(
+    X: Tensor, Y: Tensor, bounds: Tensor, settings: FitSettings, hp: Hyperparameters
+) -> float:
+    # A fresh model: eval() stores transformed inputs, which train() would transform again.
+    gp = build_gp(X, Y, bounds, use_priors=settings.use_priors)
+    set_hyperparameters(gp, hp)
+    mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
+    with torch.no_grad():
+        return -float(mll(gp(*gp.train_inputs), gp.train_targets))
+
+
+def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
+    """Feed the run's measurements to a :class:`BoTorchLoopMap`, fit it once, compare."""
+    sim = build(spec)
+    ref = BoTorchLoopMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    xy = torch.tensor(frame[["x", "y"]].to_numpy(), dtype=torch.float64)
+    for x, value in zip(xy, frame["value"], strict=True):
+        ref.add(x, float(value))
+    ref.refit()
+    fast, slow = final.predict(), ref.predict()
+    fast_hp, slow_hp = final.hyperparameters(), ref.hyperparameters()
+    # Back to the model's units: the raw figures over the cube side and Standardize's std^2.
+    y_var = slow_hp.noise / ref.hp.noise
+    fast_unit = Hyperparameters(
+        fast_hp.lengthscale / ref.extent, fast_hp.outputscale / y_var, fast_hp.noise / y_var
+    )
+    args = (xy, torch.tensor(frame["value"].to_numpy()).unsqueeze(-1), ref.bounds, ref.settings)
+    return SameData(
+        adaptsamp_rmse=rmse(fast.mean, sim.truth),
+        botorch_rmse=rmse(slow.mean, sim.truth),
+        max_mean_diff=float((fast.mean - slow.mean).abs().max()),
+        adaptsamp_lengthscale=fast_hp.lengthscale,
+        botorch_lengthscale=slow_hp.lengthscale,
+        adaptsamp_loss=_map_loss(*args, fast_unit),
+        botorch_loss=_map_loss(*args, ref.hp),
     )
 
 
@@ -185,6 +268,39 @@ def warm_up() -> None:
 
 
 # Memory ------------------------------------------------------------------------
+def _rss_bytes() -> int:
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
+
+
+class PeakRSS:
+    """Samples the current resident set size every millisecond while in the block."""
+
+    def __init__(self) -> None:
+        self.baseline = self.peak = 0
+        self._stop = threading.Event()
+        self._thread = threading.Thread(target=self._poll, daemon=True)
+
+    def _poll(self) -> None:
+        while not self._stop.wait(1e-3):
+            self.peak = max(self.peak, _rss_bytes())
+
+    def __enter__(self) -> PeakRSS:
+        self.baseline = self.peak = _rss_bytes()
+        self._thread.start()
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        self._stop.set()
+        self._thread.join()
+        self.peak = max(self.peak, _rss_bytes())
+
+    @property
+    def growth_mib(self) -> float:
+        """Peak RSS above the RSS at entry, in MiB."""
+        return (self.peak - self.baseline) / 2**20
+
+
 def memory_probe(kind: str, impl: str, battery: float | None) -> float:
     """Peak-RSS growth (MiB) over the first seed's run, in this (fresh) process."""
     pin_threads()
@@ -193,10 +309,9 @@ def memory_probe(kind: str, impl: str, battery: float | None) -> float:
     execute(warm, factory)
     spec = kind_runs(kind, 1, battery)[0]
     gc.collect()
-    before = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    execute(spec, factory)
-    after = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
-    return (after - before) / 1024.0  # Linux reports KiB
+    with PeakRSS() as probe:
+        execute(spec, factory)
+    return probe.growth_mib
 
 
 def measure_memory(kinds: list[str], battery: float | None) -> dict[tuple[str, str], float]:
@@ -217,6 +332,7 @@ class ImplSummary:
     """One implementation on one kind, over the seeds."""
 
     median_ms: float
+    median_cpu_ms: float
     mean_ms: float
     mean_samples: float
     final_rmse: float
@@ -228,9 +344,9 @@ class ImplSummary:
 
 def summarise(runs: list[RunResult]) -> ImplSummary:
     """Pool the per-sample times over seeds; average the final metrics over seeds."""
-    times = [t for r in runs for t in r.sample_ms]
     return ImplSummary(
-        median_ms=statistics.median(times),
+        median_ms=statistics.median(t for r in runs for t in r.sample_ms),
+        median_cpu_ms=statistics.median(t for r in runs for t in r.sample_cpu_ms),
         mean_ms=1e3 * sum(r.wall_s for r in runs) / sum(r.samples for r in runs),
         mean_samples=statistics.fmean(r.samples for r in runs),
         final_rmse=statistics.fmean(r.final_rmse for r in runs),
@@ -241,36 +357,63 @@ def summarise(runs: list[RunResult]) -> ImplSummary:
     )
 
 
-def print_kind(kind: str, seeds: int, battery: float | None, res: dict[str, ImplSummary]) -> None:
+@dataclass
+class KindResult:
+    """Every implementation on one run kind, and the same-data check of each seed."""
+
+    impls: dict[str, ImplSummary]
+    same_data: list[SameData]
+
+    def ratio(self, impl: str, cpu: bool = False) -> float:
+        """Median time per sample of ``impl`` over adaptsamp's."""
+        key = "median_cpu_ms" if cpu else "median_ms"
+        return getattr(self.impls[impl], key) / getattr(self.impls["adaptsamp"], key)
+
+
+def print_kind(kind: str, seeds: int, battery: float | None, res: KindResult) -> None:
     scenario, variant, _ = KINDS[kind]
     bat = "SPEC battery" if battery is None else f"battery {battery:g} s"
     print(f"\n== {kind}: {scenario} with {variant}, source (4, 7), {seeds} seed(s), {bat} ==")
-    header = (
-        f"{'implementation':<14} {'median ms/sample':>16} {'mean ms/sample':>14} "
+    print(
+        f"{'implementation':<14} {'median ms/sample':>16} {'(CPU ms)':>9} {'mean ms/sample':>14} "
         f"{'samples':>8} {'final RMSE':>10} {'final var':>10} {'failed fits':>11} "
         f"{'peak RSS +MiB':>13}"
     )
-    print(header)
-    for impl, s in res.items():
+    for impl, s in res.impls.items():
         mem = "-" if s.peak_rss_mib is None else f"{s.peak_rss_mib:.1f}"
         print(
-            f"{LABELS[impl]:<14} {s.median_ms:>16.2f} {s.mean_ms:>14.2f} {s.mean_samples:>8.1f} "
-            f"{s.final_rmse:>10.4f} {s.final_variance:>10.4f} {s.failed_fits:>11d} {mem:>13}"
+            f"{LABELS[impl]:<14} {s.median_ms:>16.2f} {s.median_cpu_ms:>9.2f} {s.mean_ms:>14.2f} "
+            f"{s.mean_samples:>8.1f} {s.final_rmse:>10.4f} {s.final_variance:>10.4f} "
+            f"{s.failed_fits:>11d} {mem:>13}"
         )
-    fast = res["adaptsamp"].median_ms
-    ratios = ", ".join(f"{i}/adaptsamp = {res[i].median_ms / fast:.1f}x" for i in TARGETS)
-    print(f"ratios (median ms/sample): {ratios}")
+    ratios = ", ".join(
+        f"{i}/adaptsamp = {res.ratio(i):.1f}x (CPU {res.ratio(i, cpu=True):.1f}x)" for i in TARGETS
+    )
+    print(f"ratios (median per sample): {ratios}")
+    sd = res.same_data
+    fast = statistics.fmean(d.adaptsamp_rmse for d in sd)
+    slow = statistics.fmean(d.botorch_rmse for d in sd)
+    print(
+        f"same data (adaptsamp's samples, one fresh BoTorch fit, mean over seeds):\n"
+        f"  final RMSE {fast:.4f} vs {slow:.4f} ({100 * (fast - slow) / slow:+.1f}%), "
+        f"max |mean diff| {max(d.max_mean_diff for d in sd):.3g}, lengthscale "
+        f"{statistics.fmean(d.adaptsamp_lengthscale for d in sd):.2f} m vs "
+        f"{statistics.fmean(d.botorch_lengthscale for d in sd):.2f} m,\n"
+        f"  MAP loss per datum (lower is better) "
+        f"{statistics.fmean(d.adaptsamp_loss for d in sd):.4f} vs "
+        f"{statistics.fmean(d.botorch_loss for d in sd):.4f}; adaptsamp's optimum is "
+        f"lower in {sum(d.adaptsamp_loss < d.botorch_loss for d in sd)}/{len(sd)} seeds"
+    )
 
 
-def check_targets(results: dict[str, dict[str, ImplSummary]]) -> list[dict[str, Any]]:
+def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
     """The issue's targets on every single-robot kind: speed ratios and RMSE agreement."""
     checks = []
     for kind, res in results.items():
         if not KINDS[kind][2]:
             continue
-        fast = res["adaptsamp"]
         for impl, target in TARGETS.items():
-            ratio = res[impl].median_ms / fast.median_ms
+            ratio = res.ratio(impl)
             checks.append(
                 {
                     "kind": kind,
@@ -279,13 +422,13 @@ def check_targets(results: dict[str, dict[str, ImplSummary]]) -> list[dict[str, 
                     "met": ratio >= target,
                 }
             )
-        ref = res["botorch"].final_rmse
-        rel = (fast.final_rmse - ref) / ref
+        fast, ref = res.impls["adaptsamp"].final_rmse, res.impls["botorch"].final_rmse
+        rel = (fast - ref) / ref
         checks.append(
             {
                 "kind": kind,
                 "target": f"mean final RMSE within {100 * RMSE_TOLERANCE:g}% of botorch loop",
-                "value": f"{fast.final_rmse:.4f} vs {ref:.4f} ({100 * rel:+.1f}%)",
+                "value": f"{fast:.4f} vs {ref:.4f} ({100 * rel:+.1f}%)",
                 "met": abs(rel) <= RMSE_TOLERANCE,
             }
         )
@@ -293,7 +436,7 @@ def check_targets(results: dict[str, dict[str, ImplSummary]]) -> list[dict[str, 
 
 
 def print_targets(checks: list[dict[str, Any]]) -> None:
-    print("\n== Targets (single-robot runs) ==")
+    print("\n== Targets (single-robot runs; speed on median wall ms/sample) ==")
     if not checks:
         print("(no single-robot kind was run)")
     for c in checks:
@@ -371,22 +514,28 @@ def main(argv: list[str] | None = None) -> int:
     print("adaptsamp engine benchmark (issue 5)")
     print(", ".join(f"{k} {v}" for k, v in env.items()))
     print("BLAS threads pinned to 1 (threadpoolctl); faithful setting: refit after every sample")
-    print("ms/sample: wall time from one measurement to the next, pooled over seeds")
-    print("peak RSS +MiB: ru_maxrss growth over the first seed's run in a fresh spawned process")
+    print("ms/sample: wall (and CPU) time from one measurement to the next, pooled over seeds;")
+    print("  mean ms/sample: run wall time (setup included) / samples")
+    print("peak RSS +MiB: peak resident set above the pre-run one (/proc/self/statm every 1 ms),")
+    print("  over the first seed's run, in a fresh spawned process after a warm-up run")
     warm_up()
 
-    results: dict[str, dict[str, ImplSummary]] = {}
+    results: dict[str, KindResult] = {}
     for kind in args.kinds:
         per_impl: dict[str, list[RunResult]] = {i: [] for i in IMPLEMENTATIONS}
+        same: list[SameData] = []
         for spec in kind_runs(kind, args.seeds, args.battery):
             # Implementations take turns seed by seed, so drifts in machine state hit all.
             for impl, factory in IMPLEMENTATIONS.items():
-                per_impl[impl].append(timed_run(spec, factory))
-        results[kind] = {i: summarise(r) for i, r in per_impl.items()}
+                result, frame, final = timed_run(spec, factory)
+                per_impl[impl].append(result)
+                if impl == "adaptsamp":
+                    same.append(same_data_check(spec, frame, final))
+        results[kind] = KindResult({i: summarise(r) for i, r in per_impl.items()}, same)
 
     if not args.skip_memory:
         for (kind, impl), mib in measure_memory(args.kinds, args.battery).items():
-            results[kind][impl].peak_rss_mib = mib
+            results[kind].impls[impl].peak_rss_mib = mib
 
     for kind, res in results.items():
         print_kind(kind, args.seeds, args.battery, res)
@@ -407,12 +556,16 @@ def main(argv: list[str] | None = None) -> int:
                 "kinds": args.kinds,
                 "source": SOURCE,
                 "study_seed": STUDY_SEED,
-                "memory": "ru_maxrss growth over one run (first seed), fresh spawned process",
+                "memory": "peak RSS above pre-run RSS over one run (first seed), spawned process",
             },
             "results": {
                 kind: {
-                    impl: asdict(s) | {"ratio": s.median_ms / res["adaptsamp"].median_ms}
-                    for impl, s in res.items()
+                    "implementations": {
+                        impl: asdict(s)
+                        | {"ratio": res.ratio(impl), "cpu_ratio": res.ratio(impl, True)}
+                        for impl, s in res.impls.items()
+                    },
+                    "same_data": [asdict(d) for d in res.same_data],
                 }
                 for kind, res in results.items()
             },

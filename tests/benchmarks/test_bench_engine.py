@@ -41,8 +41,10 @@ def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
         "peak RSS",
         "sklearn loop",
         "botorch loop",
-        "ratios (median ms/sample)",
-        "== Targets (single-robot runs) ==",
+        "ratios (median per sample)",
+        "same data",
+        "MAP loss per datum",
+        "== Targets (single-robot runs",
         "== Study wall time:",
     ]:
         assert header in out, out
