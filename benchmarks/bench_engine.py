@@ -479,7 +479,13 @@ def environment() -> dict[str, Any]:
         "machine": platform.processor() or platform.machine(),
         "cpus": os.cpu_count(),
         "torch_threads": torch.get_num_threads(),
+        "load_average_at_start": _load(),
     }
+
+
+def _load() -> str:
+    # Other processes on the machine slow the wall-clock figures; say how busy it was.
+    return " ".join(f"{x:.2f}" for x in os.getloadavg())
 
 
 def parse_args(argv: list[str] | None) -> argparse.Namespace:
@@ -542,6 +548,7 @@ def main(argv: list[str] | None = None) -> int:
     checks = check_targets(results)
     print_targets(checks)
 
+    print(f"\nload average at the end of the engine comparison: {_load()}")
     quick = None
     if not args.skip_quick:
         quick = run_quick(args.quick_config)
