@@ -7,6 +7,7 @@ import json
 import os
 import signal
 import sys
+from collections import Counter
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -104,8 +105,8 @@ def _report_unfinished(results: StudyResults) -> int:
     for run in results.failed:
         where = f"{run.scenario} {run.variant} source {run.source} trial {run.trial}"
         print(f"adaptsamp: run {run.run_id} ({where}) failed: {run.error}", file=sys.stderr)
-    if results.pending:
-        print(f"adaptsamp: {len(results.pending)} runs {results.pending[0].error}", file=sys.stderr)
+    for error, count in Counter(r.error or "not run" for r in results.pending).items():
+        print(f"adaptsamp: {count} runs pending, {error}", file=sys.stderr)
     return EXIT_OK if results.ok else EXIT_FAILED
 
 

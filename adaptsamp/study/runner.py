@@ -32,6 +32,11 @@ from adaptsamp.study.storage import RUNS_DIR, clean_stale, is_complete, run_path
 from adaptsamp.study.worker import run_one
 
 StudySource = StudyConfig | Mapping[str, Any] | str | Path
+#: What a run done elsewhere whose file this process cannot see is told.
+NOT_VISIBLE = (
+    "not visible: a worker wrote the file where this process cannot see it; "
+    "is --out on a filesystem every worker shares?"
+)
 #: What a run that never started because its executor broke down is told.
 NOT_RUN = "not run: the executor broke down ({}); rerun the same command to resume"
 
@@ -110,6 +115,7 @@ def run_study(
         writer.flush()
         bar = _bar(study.name, len(runs), len(runs) - len(todo), progress)
         _execute(pool, todo, out, writer, bar)
+    _check_visible(out, writer)
     results = collect(out, writer.manifest)
     write_tables(results)
     return results
@@ -168,6 +174,20 @@ def _record(future: Future, spec: RunSpec, writer: ManifestWriter) -> int:
         return 1
     writer.record(outcome)
     return int(outcome.status == "failed")
+
+
+def _check_visible(out: Path, writer: ManifestWriter) -> None:
+    """Runs reported done must have their file here, or the tables would silently lack them."""
+    lost = [
+        r
+        for r in writer.manifest.runs
+        if r.status == "done" and not is_complete(run_path(out, r.run_id))
+    ]
+    for entry in lost:
+        entry.clear()
+        entry.error = NOT_VISIBLE
+    if lost:
+        writer.flush()
 
 
 def _drain(futures: dict[Future, RunSpec], writer: ManifestWriter) -> None:

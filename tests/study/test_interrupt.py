@@ -92,7 +92,7 @@ def test_a_worker_crash_loses_only_runs_in_flight_and_a_rerun_finishes(
     first = cli("run", str(path), "--out", str(out), "--jobs", "2", "--quiet", env=plugin_env)
     assert marker.exists()
     assert first.returncode == 1, first.stderr
-    assert "runs not run: the executor broke down (BrokenProcessPool)" in first.stderr
+    assert "runs pending, not run: the executor broke down (BrokenProcessPool)" in first.stderr
     assert "Traceback" not in first.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["counts"]["pending"] >= 1 and manifest["counts"]["failed"] == 0

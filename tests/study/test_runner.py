@@ -2,11 +2,14 @@
 
 import json
 import shutil
+from pathlib import Path
 
 import pytest
 
 import adaptsamp
 from adaptsamp.study import ConfigError, StudyConfig, expand, load_results, parse_study
+from adaptsamp.study.manifest import ManifestWriter, new_manifest
+from adaptsamp.study.runner import _check_visible
 from adaptsamp.study.storage import is_complete, run_path
 from tests.study.conftest import (
     assert_same_runs,
@@ -14,6 +17,8 @@ from tests.study.conftest import (
     run_files,
     write_yaml,
 )
+
+CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 
 
 def subset_config():
@@ -138,3 +143,27 @@ def test_run_study_from_a_yaml_path_and_load_results_agree(reference, tmp_path):
 def test_load_results_of_a_directory_without_a_study(tmp_path):
     with pytest.raises(ConfigError, match="no manifest.json here"):
         load_results(tmp_path)
+
+
+def test_runs_done_elsewhere_without_a_visible_file_are_not_taken_as_done(tmp_path):
+    # What a Dask worker writing to its own local disk would leave: "done", no file here.
+    study = parse_study(subset_config())
+    specs = expand(study)
+    writer = ManifestWriter(tmp_path / "manifest.json", new_manifest(study, specs, None, {}))
+    for entry in writer.manifest.runs:
+        entry.status = "done"
+    _check_visible(tmp_path, writer)
+    assert writer.manifest.counts["pending"] == 8
+    assert all("every worker shares?" in r.error for r in writer.manifest.runs)
+
+
+@pytest.mark.slow
+def test_the_quick_preset_end_to_end_through_the_cli(tmp_path):
+    from tests.study.conftest import cli
+
+    out = tmp_path / "quick"
+    res = cli("run", str(CONFIGS / "quick.yaml"), "--out", str(out), "--jobs", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    results = load_results(out)
+    assert results.ok and len(run_files(out)) == 28
+    assert len(results.summary) == 28 and len(results.localization) == 28 * 7
