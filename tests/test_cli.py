@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pandas as pd
 import pytest
@@ -288,3 +289,18 @@ def test_an_out_that_is_a_file_exits_2(where, tmp_path, write_config, capsys):
     assert len(err.strip().splitlines()) == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == before
     assert (tmp_path / "out").read_text() == "not a directory"
+
+
+@pytest.mark.parametrize(
+    "override,expected",
+    [
+        ("scenarios.RW.walk_samples=-3", "scenarios.RW: walk_samples must be >= 1, got -3"),
+        ("scenarios.DVP.step=0", "scenarios.DVP: step must be > 0, got 0"),
+        ("scenarios.HT.rows=1", "scenarios.HT: rows must be >= 2, got 1"),
+    ],
+)
+def test_bad_scenario_options_exit_2(override, expected, capsys):
+    quick = Path(__file__).parent.parent / "configs" / "quick.yaml"
+    assert main(["validate", str(quick), "--set", override]) == 2
+    err = capsys.readouterr().err
+    assert expected in err and len(err.strip().splitlines()) == 1

@@ -33,10 +33,18 @@ class Scenario:
     partition: str | None = None
 
 
+def _at_least(name: str, value: float, low: float) -> None:
+    if not value >= low:
+        raise ValueError(f"{name} must be >= {low}, got {value}")
+
+
 def sweep_first(
     bounds: Tensor, robots: list[RobotSpec] | None = None, rows: int = 6, cols: int = 6
 ) -> Scenario:
     """HT: a boustrophedon sweep, then adaptive; the baseline is the sweep alone."""
+    # A sweep needs both ends of a row and both end rows: at least 2 x 2 points.
+    _at_least("rows", rows, 2)
+    _at_least("cols", cols, 2)
 
     def opening(index: int, start: Tensor, baseline: bool) -> Opening:
         return Sweep(bounds, start, rows, cols)
@@ -51,6 +59,11 @@ def _walk_first(
     step: float,
     partition: str | None,
 ) -> Scenario:
+    # The map needs one sample before an information function can be asked.
+    _at_least("walk_samples", walk_samples, 1)
+    if not step > 0:
+        raise ValueError(f"step must be > 0, got {step}")
+
     def opening(index: int, start: Tensor, baseline: bool) -> Opening:
         return RandomWalk(None if baseline else walk_samples, step)
 
