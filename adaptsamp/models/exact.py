@@ -14,8 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
-from scipy.linalg import cho_solve, cholesky, solve_triangular
-from scipy.linalg.lapack import dpotri
+from scipy.linalg.lapack import dpotrf, dpotri, dpotrs, dtrtrs
 from scipy.special import gammaln
 
 from adaptsamp.models import priors as P
@@ -107,8 +106,7 @@ def log_marginal_likelihood(
     K = sf2 * np.exp(-0.5 / l2 * data.sqdist)
     A = K.copy()
     A.flat[:: m + 1] += s2 / data.counts
-    L = cholesky(A, lower=True, check_finite=False)
-    alpha = cho_solve((L, True), data.means, check_finite=False)
+    L, alpha = _factor_and_solve(A, data.means)
     logdet = 2.0 * np.log(np.diag(L)).sum()
     value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
     value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
@@ -122,6 +120,23 @@ def log_marginal_likelihood(
         grad[2] = 0.5 * (np.diag(W) * s2 / data.counts).sum()
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
+
+
+# LAPACK is called directly: on the map's small matrices scipy.linalg's
+# argument checking costs as much as the factorisation itself.
+def _factor_and_solve(A: Array, b: Array) -> tuple[Array, Array]:
+    """Lower Cholesky factor ``L`` of ``A`` (overwritten) and ``A^{-1} b``.
+
+    Raises:
+        numpy.linalg.LinAlgError: If ``A`` is not positive definite.
+    """
+    L, info = dpotrf(A, lower=1, clean=1, overwrite_a=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"matrix is not positive definite (potrf info={info})")
+    x, info = dpotrs(L, b, lower=1)
+    if info != 0:
+        raise np.linalg.LinAlgError(f"potrs failed with info={info}")
+    return L, x
 
 
 def _inverse_from_cholesky(L: Array) -> Array:
@@ -170,8 +185,7 @@ class PosteriorState:
         m = st.means.shape[0]
         A = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * st.sqdist)
         A.flat[:: m + 1] += hp.noise / st.counts
-        L = cholesky(A, lower=True, check_finite=False)
-        alpha = cho_solve((L, True), st.means, check_finite=False)
+        L, alpha = _factor_and_solve(A, st.means)
         y_mean, y_std = data.standardization()
         return cls(hp, L, alpha, y_mean, y_std)
 
@@ -184,6 +198,8 @@ class PosteriorState:
         hp = self.hp
         Kc = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * cross_sqdist)
         mean = Kc @ self.alpha
-        V = solve_triangular(self.chol, Kc.T, lower=True, check_finite=False)
+        V, info = dtrtrs(self.chol, Kc.T, lower=1)
+        if info != 0:
+            raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
         var = np.maximum(hp.outputscale - (V * V).sum(0), MIN_VARIANCE)
         return self.y_mean + self.y_std * mean, self.y_std**2 * var
