@@ -145,8 +145,10 @@ def _inverse_from_cholesky(L: Array) -> Array:
     inv, info = dpotri(L, lower=1)
     if info != 0:
         raise np.linalg.LinAlgError(f"potri failed with info={info}")
-    lower = np.tril(inv)
-    return lower + np.tril(inv, -1).T
+    # potri fills the lower triangle; potrf(clean=1) left zeros above it.
+    full = inv + inv.T
+    full.flat[:: inv.shape[0] + 1] *= 0.5
+    return full
 
 
 def log_posterior_density(

@@ -22,6 +22,7 @@ LOG_BOUNDS = [
     (math.log(1e-6), math.log(1e4)),
     (math.log(P.MIN_NOISE), math.log(1e2)),
 ]
+_LOG_LOWER, _LOG_UPPER = np.array(LOG_BOUNDS).T
 FAILED_LOSS = 1e25  # returned where A is not PD, so the line search backs off
 
 
@@ -34,6 +35,8 @@ class FitSettings:
         refit_every: Re-learn after every ``k``-th sample (1: the faithful setting).
         cold_start_every: Also fit from the cold-start values every ``k``-th
             refit and keep the better optimum (0: never on a schedule).
+        cold_start_first: Also cold-start each of the first ``k`` refits, while
+            the data are few and the optimum still moves far between samples.
         jump_tolerance: Also cold-start when the warm fit's loss per datum
             rose by more than this since the last fit (a stuck warm start).
         max_iterations: L-BFGS-B iteration cap per fit.
@@ -41,7 +44,8 @@ class FitSettings:
 
     use_priors: bool = True
     refit_every: int = 1
-    cold_start_every: int = 10
+    cold_start_every: int = 25
+    cold_start_first: int = 5
     jump_tolerance: float = 0.25
     max_iterations: int = 200
 
@@ -58,8 +62,7 @@ class FitResult:
 
 def _to_theta(hp: Hyperparameters) -> Array:
     theta = np.log([hp.lengthscale, hp.outputscale, hp.noise])
-    lo, hi = np.array(LOG_BOUNDS).T
-    return np.clip(theta, lo, hi)
+    return np.clip(theta, _LOG_LOWER, _LOG_UPPER)
 
 
 def _from_theta(theta: Array) -> Hyperparameters:

@@ -57,8 +57,8 @@ class GPMap(FieldMap):
         n = self.num_samples
         if n == 0 or (n - 1) % self.settings.refit_every:
             return True
-        every = self.settings.cold_start_every
-        cold = self._num_fits == 0 or (every > 0 and self._num_fits % every == 0)
+        every, first = self.settings.cold_start_every, self.settings.cold_start_first
+        cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
         result = fit_hyperparameters(
             self.hp, self._loss, Standardized.from_data(self.data), self.settings, cold
         )

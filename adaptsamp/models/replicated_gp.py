@@ -8,7 +8,7 @@ import torch
 from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
 from gpytorch.distributions import MultivariateNormal
-from linear_operator.operators import DenseLinearOperator, DiagLinearOperator
+from linear_operator.operators import DenseLinearOperator, DiagLinearOperator, LinearOperator
 from torch import Tensor
 
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
@@ -55,7 +55,11 @@ class ReplicatedGP(Model):
         return 1
 
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
-        sq = (A.unsqueeze(-2) - B.unsqueeze(-3)).pow(2).sum(-1)
+        sq = (
+            torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+            if A.dim() == 2
+            else (A.unsqueeze(-2) - B.unsqueeze(-3)).pow(2).sum(-1)
+        )
         return self.hp.outputscale * torch.exp(-0.5 / self.hp.lengthscale**2 * sq)
 
     def posterior(
@@ -78,23 +82,20 @@ class ReplicatedGP(Model):
         # factor over the batch would copy it once per candidate.
         Kx = self._kernel(flat, self.train_points)  # (batch * q) x m
         mean = (Kx @ self.alpha).reshape(*batch, q)
-        V = torch.linalg.solve_triangular(self.chol, Kx.T, upper=False)
-        V = V.T.reshape(*batch, q, -1)
-        cov = self._kernel(Xn, Xn) - V @ V.transpose(-1, -2)
-        if observation_noise is True:
-            cov = cov + self.hp.noise * torch.eye(q, dtype=X.dtype)
-        diag = torch.diagonal(cov, dim1=-2, dim2=-1)
-        cov = cov + torch.diag_embed(diag.clamp_min(MIN_VARIANCE) - diag)
-        if q > 1:
-            cov = cov + 1e-12 * torch.eye(q, dtype=X.dtype)
-        # A linear operator keeps torch's MultivariateNormal from factorising the
-        # covariance of every batch at construction; acquisitions read only the
-        # diagonal (q = 1), and gpytorch factorises lazily when sampling.
-        covariance = (
-            DiagLinearOperator(self.y_std**2 * cov[..., 0, :])
-            if q == 1
-            else DenseLinearOperator(self.y_std**2 * cov)
-        )
+        V = torch.linalg.solve_triangular(self.chol, Kx.T, upper=False)  # m x (batch * q)
+        noise = self.hp.noise if observation_noise is True else 0.0
+        if q == 1:
+            # The analytic acquisitions' case: only the variances, no q x q blocks.
+            var = (self.hp.outputscale + noise - V.pow(2).sum(0)).clamp_min(MIN_VARIANCE)
+            covariance: LinearOperator = DiagLinearOperator(self.y_std**2 * var.reshape(*batch, 1))
+        else:
+            V = V.T.reshape(*batch, q, -1)
+            cov = self._kernel(Xn, Xn) - V @ V.transpose(-1, -2)
+            cov = cov + (noise + 1e-12) * torch.eye(q, dtype=X.dtype)
+            diag = torch.diagonal(cov, dim1=-2, dim2=-1)
+            cov = cov + torch.diag_embed(diag.clamp_min(MIN_VARIANCE) - diag)
+            # Lazy, so torch's MultivariateNormal does not factorise every batch now.
+            covariance = DenseLinearOperator(self.y_std**2 * cov)
         mvn = MultivariateNormal(self.y_mean + self.y_std * mean, covariance)
         posterior = GPyTorchPosterior(mvn)
         if posterior_transform is not None:

@@ -91,7 +91,8 @@ class ModelConfig(Strict):
 
     priors: bool = True
     refit_every: PositiveInt = 1
-    cold_start_every: NonNegativeInt = 10
+    cold_start_every: NonNegativeInt = 25
+    cold_start_first: NonNegativeInt = 5
     jump_tolerance: PositiveFloat = 0.25
     max_iterations: PositiveInt = 200
 

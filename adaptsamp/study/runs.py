@@ -177,6 +177,7 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         use_priors=m.priors,
         refit_every=m.refit_every,
         cold_start_every=m.cold_start_every,
+        cold_start_first=m.cold_start_first,
         jump_tolerance=m.jump_tolerance,
         max_iterations=m.max_iterations,
     )
