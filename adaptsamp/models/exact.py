@@ -10,7 +10,8 @@ the BoTorch values to 1e-6.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
+from functools import lru_cache
 
 import numpy as np
 from numpy.typing import NDArray
@@ -43,6 +44,13 @@ class Standardized:
     means: Array
     within_ss: float
     num_observations: int
+    inverse_counts: Array = field(init=False)
+    log_count_sum: float = field(init=False)
+
+    def __post_init__(self) -> None:
+        # Constant over a fit's many evaluations.
+        self.inverse_counts = 1.0 / self.counts
+        self.log_count_sum = float(np.log(self.counts).sum())
 
     @classmethod
     def from_data(cls, data: ReplicatedData) -> Standardized:
@@ -64,10 +72,15 @@ def _lognormal_logpdf(x: float, loc: float, scale: float) -> tuple[float, float]
     return logp, -1.0 - z / scale
 
 
+@lru_cache(maxsize=8)
+def _gammaln(a: float) -> float:
+    return float(gammaln(a))
+
+
 def _gamma_logpdf(x: float, concentration: float, rate: float) -> tuple[float, float]:
     """log density of a Gamma(concentration, rate) at ``x``, derivative w.r.t. ``log x``."""
     a, b = concentration, rate
-    logp = a * math.log(b) - float(gammaln(a)) + (a - 1) * math.log(x) - b * x
+    logp = a * math.log(b) - _gammaln(a) + (a - 1) * math.log(x) - b * x
     return logp, (a - 1) - b * x
 
 
@@ -105,19 +118,19 @@ def log_marginal_likelihood(
     m, n_obs = data.means.shape[0], data.num_observations
     K = sf2 * np.exp(-0.5 / l2 * data.sqdist)
     A = K.copy()
-    A.flat[:: m + 1] += s2 / data.counts
+    A.flat[:: m + 1] += s2 * data.inverse_counts
     L, alpha = _factor_and_solve(A, data.means)
-    logdet = 2.0 * np.log(np.diag(L)).sum()
+    logdet = 2.0 * np.log(L.diagonal()).sum()
     value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
     value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
-    value -= 0.5 * np.log(data.counts).sum()
+    value -= 0.5 * data.log_count_sum
     grad = np.zeros(3)
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
         WK = W * K
-        grad[0] = 0.5 * (WK * data.sqdist).sum() / l2
+        grad[0] = 0.5 * np.vdot(WK, data.sqdist) / l2
         grad[1] = 0.5 * WK.sum()
-        grad[2] = 0.5 * (np.diag(W) * s2 / data.counts).sum()
+        grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
 
