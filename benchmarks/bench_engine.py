@@ -87,6 +87,8 @@ SOURCE = [4.0, 7.0]
 STUDY_SEED = 2026
 TARGETS = {"sklearn": 5.0, "botorch": 30.0}
 RMSE_TOLERANCE = 0.05
+#: Long enough to get past the opening, so the adaptive path (acquisitions) is warm too.
+WARM_UP_BATTERY = 80.0
 
 
 # Runs --------------------------------------------------------------------------
@@ -210,7 +212,9 @@ class SameData:
     """adaptsamp's final map vs one fresh BoTorch fit on exactly the same samples.
 
     The losses are BoTorch's own ``-(log marginal likelihood + log prior) / N``
-    of that data at each one's hyperparameters: lower is the better optimum.
+    of that data at each one's hyperparameters (adaptsamp's with the
+    ``ConstantMean`` at 0, its fixed prior mean; BoTorch's with the constant it
+    learned): lower is the better optimum of BoTorch's model.
     """
 
     adaptsamp_rmse: float
@@ -220,14 +224,18 @@ class SameData:
     botorch_lengthscale: float
     adaptsamp_loss: float
     botorch_loss: float
+    botorch_mean_constant: float
+    data_mean: float
 
 
 def _map_loss(
-    X: Tensor, Y: Tensor, bounds: Tensor, settings: FitSettings, hp: Hyperparameters
+    data: tuple[Tensor, Tensor, Tensor, FitSettings], hp: Hyperparameters, constant: float
 ) -> float:
+    X, Y, bounds, settings = data
     # A fresh model: eval() stores transformed inputs, which train() would transform again.
     gp = build_gp(X, Y, bounds, use_priors=settings.use_priors)
     set_hyperparameters(gp, hp)
+    gp.mean_module.constant.data.fill_(constant)
     mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
     with torch.no_grad():
         return -float(mll(gp(*gp.train_inputs), gp.train_targets))
@@ -248,21 +256,24 @@ def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
     fast_unit = Hyperparameters(
         fast_hp.lengthscale / ref.extent, fast_hp.outputscale / y_var, fast_hp.noise / y_var
     )
-    args = (xy, torch.tensor(frame["value"].to_numpy()).unsqueeze(-1), ref.bounds, ref.settings)
+    data = (xy, torch.tensor(frame["value"].to_numpy()).unsqueeze(-1), ref.bounds, ref.settings)
+    y_mean, y_std = float(frame["value"].mean()), float(frame["value"].std())
     return SameData(
         adaptsamp_rmse=rmse(fast.mean, sim.truth),
         botorch_rmse=rmse(slow.mean, sim.truth),
         max_mean_diff=float((fast.mean - slow.mean).abs().max()),
         adaptsamp_lengthscale=fast_hp.lengthscale,
         botorch_lengthscale=slow_hp.lengthscale,
-        adaptsamp_loss=_map_loss(*args, fast_unit),
-        botorch_loss=_map_loss(*args, ref.hp),
+        adaptsamp_loss=_map_loss(data, fast_unit, 0.0),
+        botorch_loss=_map_loss(data, ref.hp, ref.mean_constant),
+        botorch_mean_constant=y_mean + y_std * ref.mean_constant,
+        data_mean=y_mean,
     )
 
 
 def warm_up() -> None:
     """One tiny run per implementation, so lazy imports and first calls are not timed."""
-    (spec,) = kind_runs("RW-MaxVar", 1, battery=12.0)
+    (spec,) = kind_runs("RW-MaxVar", 1, battery=WARM_UP_BATTERY)
     for factory in IMPLEMENTATIONS.values():
         execute(spec, factory)
 
@@ -305,7 +316,7 @@ def memory_probe(kind: str, impl: str, battery: float | None) -> float:
     """Peak-RSS growth (MiB) over the first seed's run, in this (fresh) process."""
     pin_threads()
     factory = IMPLEMENTATIONS[impl]
-    (warm,) = kind_runs(kind, 1, battery=12.0)
+    (warm,) = kind_runs(kind, 1, battery=WARM_UP_BATTERY)
     execute(warm, factory)
     spec = kind_runs(kind, 1, battery)[0]
     gc.collect()
@@ -402,7 +413,10 @@ def print_kind(kind: str, seeds: int, battery: float | None, res: KindResult) ->
         f"  MAP loss per datum (lower is better) "
         f"{statistics.fmean(d.adaptsamp_loss for d in sd):.4f} vs "
         f"{statistics.fmean(d.botorch_loss for d in sd):.4f}; adaptsamp's optimum is "
-        f"lower in {sum(d.adaptsamp_loss < d.botorch_loss for d in sd)}/{len(sd)} seeds"
+        f"lower in {sum(d.adaptsamp_loss < d.botorch_loss for d in sd)}/{len(sd)} seeds,\n"
+        f"  prior mean: BoTorch's learned ConstantMean "
+        f"{statistics.fmean(d.botorch_mean_constant for d in sd):.2f} vs the data mean "
+        f"{statistics.fmean(d.data_mean for d in sd):.2f} that adaptsamp's GP reverts to"
     )
 
 

@@ -66,7 +66,9 @@ class BoTorchLoopMap(FieldMap):
 
     Each refit builds :func:`~adaptsamp.models.build_gp` on all raw
     measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
-    from the cold start, BoTorch's own retries). A failed fit keeps the
+    from the cold start, BoTorch's own retries). That fits the
+    ``SingleTaskGP``'s ``ConstantMean`` too, a fourth hyperparameter kept in
+    :attr:`mean_constant` (standardised units). A failed fit keeps the
     previous hyperparameters on the new data, as :class:`GPMap` does.
 
     Args:
@@ -83,6 +85,7 @@ class BoTorchLoopMap(FieldMap):
         self.settings = settings
         self.samples = _RawSamples(bounds.shape[-1])
         self.hp = Hyperparameters.initial()
+        self.mean_constant = 0.0
         self.gp: SingleTaskGP | None = None
         self.failed_fits = 0
 
@@ -114,6 +117,7 @@ class BoTorchLoopMap(FieldMap):
             return False
         gp.eval()
         self.gp, self.hp = gp, get_hyperparameters(gp)
+        self.mean_constant = float(gp.mean_module.constant.detach())
         return True
 
     def model(self) -> SingleTaskGP:
@@ -122,13 +126,19 @@ class BoTorchLoopMap(FieldMap):
             # Off-schedule or after a failed fit: the current hyperparameters, new data.
             gp = self._build()
             set_hyperparameters(gp, self.hp)
+            gp.mean_module.constant.data.fill_(self.mean_constant)
             gp.eval()
             self.gp = gp
         return self.gp
 
-    def set_hyperparameters(self, hp: Hyperparameters) -> None:
-        """Load normalised/standardised ``hp`` (as :class:`GPMap` holds them) into the model."""
-        self.hp = hp
+    def set_hyperparameters(self, hp: Hyperparameters, mean_constant: float = 0.0) -> None:
+        """Load normalised/standardised ``hp`` (as :class:`GPMap` holds them) into the model.
+
+        Args:
+            hp: Kernel and noise hyperparameters.
+            mean_constant: The ``ConstantMean`` in standardised units (0: :class:`GPMap`'s).
+        """
+        self.hp, self.mean_constant = hp, mean_constant
         self.gp = None
 
     def predict(self) -> MapPrediction:

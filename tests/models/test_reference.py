@@ -108,3 +108,20 @@ def test_short_run_through_execute(factory):
     np.testing.assert_array_equal(frame["value"][:walk], fast["value"][:walk])
     assert frame["fit_ok"].all()
     assert math.isfinite(frame["rmse"].iloc[-1])
+
+
+def test_botorch_loop_keeps_its_learned_mean_between_scheduled_fits():
+    ws = Workspace()
+    m = BoTorchLoopMap(ws.bounds, ws.candidates(), FitSettings(refit_every=2))
+    ref = filled(BoTorchLoopMap)
+    for x, y in zip(ref.samples.X, ref.samples.y, strict=True):
+        m.add(x, y)
+    # 25 samples: (25 - 1) % 2 == 0, so this one fits (ConstantMean included).
+    assert m.refit()
+    hp, constant = m.hp, m.mean_constant
+    assert constant != 0.0
+    m.add(torch.tensor([4.0, 7.0], dtype=torch.float64), -20.0)
+    assert m.refit()  # off schedule: nothing fitted, the new sample is in the model
+    assert m.hp == hp
+    assert float(m.model().mean_module.constant.detach()) == pytest.approx(constant)
+    assert m.model().train_targets.shape == (26,)
