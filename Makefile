@@ -7,7 +7,7 @@ OUT ?= results/quick
 # The CPU build of PyTorch first, so the project's torch range installs nothing more.
 TORCH_SPEC ?= torch==2.13.0
 
-.PHONY: install demo test test-all lint bench clean
+.PHONY: install demo paper test test-all lint bench clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -20,6 +20,9 @@ install: $(VENV)/.installed
 
 demo: install
 	$(VENV)/bin/adaptsamp run configs/quick.yaml --out $(OUT)
+
+paper: install
+	$(VENV)/bin/adaptsamp run configs/paper.yaml --out results/paper
 
 test: install
 	$(PY) -m pytest -q

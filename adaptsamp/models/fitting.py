@@ -58,6 +58,7 @@ class FitResult:
     loss: float
     ok: bool
     evaluations: int
+    scale: Array | None = None
 
 
 def _to_theta(hp: Hyperparameters) -> Array:
@@ -70,29 +71,48 @@ def _from_theta(theta: Array) -> Hyperparameters:
     return Hyperparameters(float(ls), float(sf2), float(s2))
 
 
-def fit_from(start: Hyperparameters, data: Standardized, settings: FitSettings) -> FitResult:
-    """L-BFGS-B on ``-(log p(y) + log prior) / N`` from ``start`` (BoTorch's loss scale)."""
-    n_obs = data.num_observations
+def fit_from(
+    start: Hyperparameters,
+    data: Standardized,
+    settings: FitSettings,
+    scale: Array | None = None,
+) -> FitResult:
+    """L-BFGS-B on ``-(log p(y) + log prior) / N`` from ``start`` (BoTorch's loss scale).
 
-    def loss(theta: Array) -> tuple[float, Array]:
+    Args:
+        start: Where the optimiser starts.
+        data: Standardised replicated data.
+        settings: Fit settings.
+        scale: `3` per-parameter scales of the log-parameters; the optimiser
+            works on ``theta / scale``. The previous fit's curvature (the
+            diagonal of L-BFGS's inverse Hessian) makes a warm start converge
+            in fewer steps; it changes the path, not the objective.
+    """
+    n_obs = data.num_observations
+    s = np.ones(3) if scale is None else scale
+
+    def loss(z: Array) -> tuple[float, Array]:
         try:
-            value, grad = log_posterior_density(_from_theta(theta), data, settings.use_priors)
+            value, grad = log_posterior_density(_from_theta(z * s), data, settings.use_priors)
         except np.linalg.LinAlgError:
             return FAILED_LOSS, np.zeros(3)
         if not math.isfinite(value):
             return FAILED_LOSS, np.zeros(3)
-        return -value / n_obs, -grad / n_obs
+        return -value / n_obs, -grad * s / n_obs
 
     res = minimize(
         loss,
-        _to_theta(start),
+        _to_theta(start) / s,
         jac=True,
         method="L-BFGS-B",
-        bounds=LOG_BOUNDS,
+        bounds=list(zip(_LOG_LOWER / s, _LOG_UPPER / s, strict=True)),
         options={"maxiter": settings.max_iterations},
     )
-    ok = bool(np.isfinite(res.x).all() and math.isfinite(res.fun) and res.fun < FAILED_LOSS)
-    return FitResult(_from_theta(res.x), float(res.fun), ok, int(res.nfev))
+    theta = res.x * s
+    ok = bool(np.isfinite(theta).all() and math.isfinite(res.fun) and res.fun < FAILED_LOSS)
+    curvature = np.diag(res.hess_inv.todense()) * s**2 if ok else None
+    new_scale = None if curvature is None else np.sqrt(np.clip(curvature, 1e-4, 1e2))
+    return FitResult(_from_theta(theta), float(res.fun), ok, int(res.nfev), new_scale)
 
 
 def fit_hyperparameters(
@@ -101,6 +121,7 @@ def fit_hyperparameters(
     data: Standardized,
     settings: FitSettings,
     cold_start: bool,
+    scale: Array | None = None,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
 
@@ -110,12 +131,14 @@ def fit_hyperparameters(
         data: Standardised replicated data.
         settings: Fit settings.
         cold_start: Whether the schedule asks for a cold start now.
+        scale: The last fit's parameter scales for the warm start (see
+            :func:`fit_from`).
 
     Returns:
         The better of the warm and (if run) the cold fit; ``ok`` is False if
         neither produced a finite optimum.
     """
-    warm = fit_from(previous, data, settings)
+    warm = fit_from(previous, data, settings, scale)
     jumped = previous_loss is not None and warm.loss - previous_loss > settings.jump_tolerance
     if not (cold_start or jumped or not warm.ok):
         return warm
@@ -124,4 +147,5 @@ def fit_hyperparameters(
     if not candidates:
         return FitResult(previous, warm.loss, False, warm.evaluations + cold.evaluations)
     best = min(candidates, key=lambda r: r.loss)
-    return FitResult(best.hp, best.loss, True, warm.evaluations + cold.evaluations)
+    evaluations = warm.evaluations + cold.evaluations
+    return FitResult(best.hp, best.loss, True, evaluations, best.scale)

@@ -38,6 +38,7 @@ class GPMap(FieldMap):
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         self.hp = Hyperparameters.initial()
         self._loss: float | None = None
+        self._scale: np.ndarray | None = None
         self._num_fits = 0
         self._state: PosteriorState | None = None
         self.evaluations = 0
@@ -59,13 +60,12 @@ class GPMap(FieldMap):
             return True
         every, first = self.settings.cold_start_every, self.settings.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
-        result = fit_hyperparameters(
-            self.hp, self._loss, Standardized.from_data(self.data), self.settings, cold
-        )
+        data = Standardized.from_data(self.data)
+        result = fit_hyperparameters(self.hp, self._loss, data, self.settings, cold, self._scale)
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
-            self.hp, self._loss = result.hp, result.loss
+            self.hp, self._loss, self._scale = result.hp, result.loss, result.scale
         self._state = None
         return result.ok
 

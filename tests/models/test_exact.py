@@ -150,3 +150,22 @@ def test_failed_fit_keeps_previous_hyperparameters():
     m.add(torch.tensor([1.0, 1.0], dtype=torch.float64), math.nan)
     assert m.refit() is False
     assert m.hp == before
+
+
+def test_scaled_warm_start_reaches_the_same_optimum():
+    from adaptsamp.models.fitting import fit_from
+
+    ws, X, Y = samples(40, 30, seed=5)
+    m = gp_map(ws, X, Y)
+    st = Standardized.from_data(m.data)
+    settings = FitSettings()
+    first = fit_from(Hyperparameters.initial(), st, settings)
+    assert first.ok and first.scale is not None and first.scale.shape == (3,)
+    # Add samples, then refit from the old optimum with and without its curvature.
+    more = gp_map(ws, torch.cat([X, X[2:12] + 0.5]), torch.cat([Y, Y[2:12] - 1.0]))
+    st2 = Standardized.from_data(more.data)
+    plain = fit_from(first.hp, st2, settings)
+    scaled = fit_from(first.hp, st2, settings, first.scale)
+    assert scaled.loss == pytest.approx(plain.loss, abs=1e-7)
+    assert scaled.hp.lengthscale == pytest.approx(plain.hp.lengthscale, rel=1e-3)
+    assert scaled.evaluations <= plain.evaluations + 2
