@@ -62,6 +62,7 @@ from adaptsamp.models import (
     build_gp,
     set_hyperparameters,
 )
+from adaptsamp.models.gp import set_mean_constant
 from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
 from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
 from adaptsamp.study.runs import DEFAULT_TEAMS
@@ -235,7 +236,7 @@ def _map_loss(
     # A fresh model: eval() stores transformed inputs, which train() would transform again.
     gp = build_gp(X, Y, bounds, use_priors=settings.use_priors)
     set_hyperparameters(gp, hp)
-    gp.mean_module.constant.data.fill_(constant)
+    set_mean_constant(gp, constant)
     mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
     with torch.no_grad():
         return -float(mll(gp(*gp.train_inputs), gp.train_targets))

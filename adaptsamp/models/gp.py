@@ -9,6 +9,7 @@ from botorch.models.transforms.outcome import Standardize
 from gpytorch.constraints import GreaterThan
 from gpytorch.kernels import RBFKernel, ScaleKernel
 from gpytorch.likelihoods import GaussianLikelihood
+from gpytorch.means import ConstantMean, Mean, ZeroMean
 from gpytorch.priors import GammaPrior, LogNormalPrior
 from torch import Tensor
 
@@ -47,8 +48,17 @@ def make_likelihood(use_priors: bool = True) -> GaussianLikelihood:
     )
 
 
+#: Prior means: SPEC 3's ``f ~ GP(0, k)`` on standardised outcomes (the default,
+#: and the fast path's), or SingleTaskGP's learned constant.
+MEANS = {"zero": ZeroMean, "constant": ConstantMean}
+
+
 def build_gp(
-    train_X: Tensor, train_Y: Tensor, bounds: Tensor, use_priors: bool = True
+    train_X: Tensor,
+    train_Y: Tensor,
+    bounds: Tensor,
+    use_priors: bool = True,
+    mean: str = "zero",
 ) -> SingleTaskGP:
     """A fresh BoTorch ``SingleTaskGP`` of the map, at the cold-start hyperparameters.
 
@@ -57,6 +67,8 @@ def build_gp(
         train_Y: `n x 1` Tensor of measurements.
         bounds: `2 x 2` workspace bounds; inputs are normalised by their cube.
         use_priors: Whether to put the hyperpriors on (MAP) or fit by pure MLE.
+        mean: ``"zero"`` (SPEC 3, exactly the fast path's model) or ``"constant"``
+            (BoTorch's default: a learned constant, a fourth hyperparameter).
 
     Returns:
         The model, in train mode.
@@ -65,6 +77,7 @@ def build_gp(
         train_X,
         train_Y,
         likelihood=make_likelihood(use_priors),
+        mean_module=MEANS[mean](),
         covar_module=make_kernel(use_priors),
         input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
         outcome_transform=Standardize(m=1),
@@ -80,6 +93,20 @@ def set_hyperparameters(model: SingleTaskGP, hp: Hyperparameters) -> None:
     model.covar_module.base_kernel.lengthscale = torch.tensor(hp.lengthscale, dtype=torch.float64)
     model.covar_module.outputscale = torch.tensor(hp.outputscale, dtype=torch.float64)
     model.likelihood.noise = torch.tensor(hp.noise, dtype=torch.float64)
+
+
+def mean_constant(model: SingleTaskGP) -> float:
+    """The prior mean's constant in standardised units (0 for a zero mean)."""
+    mean: Mean = model.mean_module
+    return float(mean.constant.detach()) if isinstance(mean, ConstantMean) else 0.0
+
+
+def set_mean_constant(model: SingleTaskGP, value: float) -> None:
+    """Set a constant prior mean (standardised units); a zero mean must get 0."""
+    if isinstance(model.mean_module, ConstantMean):
+        model.mean_module.constant.data.fill_(value)
+    elif value != 0.0:
+        raise ValueError("a zero-mean model has no constant to set")
 
 
 def get_hyperparameters(model: SingleTaskGP) -> Hyperparameters:

@@ -30,7 +30,14 @@ from adaptsamp.models import priors as P
 from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
 from adaptsamp.models.exact import MIN_VARIANCE
 from adaptsamp.models.fitting import FitSettings
-from adaptsamp.models.gp import build_gp, get_hyperparameters, set_hyperparameters, square_bounds
+from adaptsamp.models.gp import (
+    build_gp,
+    get_hyperparameters,
+    mean_constant,
+    set_hyperparameters,
+    set_mean_constant,
+    square_bounds,
+)
 from adaptsamp.models.priors import Hyperparameters
 
 DTYPE = torch.float64
@@ -67,8 +74,9 @@ class BoTorchLoopMap(FieldMap):
     Each refit builds :func:`~adaptsamp.models.build_gp` on all raw
     measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
     from the cold start, BoTorch's own retries). That fits the
-    ``SingleTaskGP``'s ``ConstantMean`` too, a fourth hyperparameter kept in
-    :attr:`mean_constant` (standardised units). A failed fit keeps the
+    prior mean is :func:`build_gp`'s (zero, as the fast path's, unless a
+    ``"constant"`` mean is asked for, whose learned value is kept in
+    :attr:`mean_constant`, standardised units). A failed fit keeps the
     previous hyperparameters on the new data, as :class:`GPMap` does.
 
     Args:
@@ -78,7 +86,10 @@ class BoTorchLoopMap(FieldMap):
             the warm/cold-start options belong to the fast path).
     """
 
-    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+    def __init__(
+        self, bounds: Tensor, candidates: Tensor, settings: FitSettings, mean: str = "zero"
+    ) -> None:
+        self.mean = mean
         self.bounds = bounds.to(DTYPE)
         self.extent = float((square_bounds(self.bounds)[1] - self.bounds[0])[0])
         self.candidates = candidates.to(DTYPE)
@@ -101,7 +112,7 @@ class BoTorchLoopMap(FieldMap):
 
     def _build(self) -> SingleTaskGP:
         X, Y = self.samples.tensors()
-        return build_gp(X, Y, self.bounds, use_priors=self.settings.use_priors)
+        return build_gp(X, Y, self.bounds, use_priors=self.settings.use_priors, mean=self.mean)
 
     def refit(self) -> bool:
         """Build a new model on all measurements and fit it if the schedule says so."""
@@ -117,7 +128,7 @@ class BoTorchLoopMap(FieldMap):
             return False
         gp.eval()
         self.gp, self.hp = gp, get_hyperparameters(gp)
-        self.mean_constant = float(gp.mean_module.constant.detach())
+        self.mean_constant = mean_constant(gp)
         return True
 
     def model(self) -> SingleTaskGP:
@@ -126,7 +137,7 @@ class BoTorchLoopMap(FieldMap):
             # Off-schedule or after a failed fit: the current hyperparameters, new data.
             gp = self._build()
             set_hyperparameters(gp, self.hp)
-            gp.mean_module.constant.data.fill_(self.mean_constant)
+            set_mean_constant(gp, self.mean_constant)
             gp.eval()
             self.gp = gp
         return self.gp

@@ -111,8 +111,9 @@ def test_short_run_through_execute(factory):
 
 
 def test_botorch_loop_keeps_its_learned_mean_between_scheduled_fits():
+    # With BoTorch's learned constant mean (not the default zero mean).
     ws = Workspace()
-    m = BoTorchLoopMap(ws.bounds, ws.candidates(), FitSettings(refit_every=2))
+    m = BoTorchLoopMap(ws.bounds, ws.candidates(), FitSettings(refit_every=2), mean="constant")
     ref = filled(BoTorchLoopMap)
     for x, y in zip(ref.samples.X, ref.samples.y, strict=True):
         m.add(x, y)
