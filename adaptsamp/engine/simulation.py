@@ -163,14 +163,15 @@ class Simulation:
         )
 
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
-        allowed = self._request(robot, time).region_candidates.clone()
+        in_cell = self._region(robot, time)(self.candidates)
+        allowed = in_cell.clone()
         for other in self.robots:
             heading = other.heading_to
             if other is not robot and heading is not None:
                 allowed &= ~(self.candidates == heading).all(dim=-1)
         if not allowed.any():
             # Every point of the cell is claimed: fall back to the whole cell.
-            allowed = self._request(robot, time).region_candidates
+            allowed = in_cell
         acqf = self.variant.acquisition(self.map.model(), self.candidates)
         return self.candidates[choose_candidate(acqf, self.candidates, allowed)]
 

@@ -37,6 +37,8 @@ class Standardized:
         means: `m` standardised point means.
         within_ss: Total within-point sum of squares, standardised.
         num_observations: ``N``, all measurements.
+        y_mean: The standardisation mean (raw units).
+        y_std: The standardisation std (raw units).
     """
 
     sqdist: Array
@@ -44,6 +46,8 @@ class Standardized:
     means: Array
     within_ss: float
     num_observations: int
+    y_mean: float = 0.0
+    y_std: float = 1.0
     inverse_counts: Array = field(init=False)
     log_count_sum: float = field(init=False)
 
@@ -62,6 +66,8 @@ class Standardized:
             means=(data.means - mean) / std,
             within_ss=float(data.within_ss.sum()) / std**2,
             num_observations=data.num_observations,
+            y_mean=mean,
+            y_std=std,
         )
 
 
@@ -114,12 +120,10 @@ def log_marginal_likelihood(
     Raises:
         numpy.linalg.LinAlgError: If ``A`` is not positive definite.
     """
-    l2, sf2, s2 = hp.lengthscale**2, hp.outputscale, hp.noise
+    l2, s2 = hp.lengthscale**2, hp.noise
     m, n_obs = data.means.shape[0], data.num_observations
-    K = sf2 * np.exp(-0.5 / l2 * data.sqdist)
-    A = K.copy()
-    A.flat[:: m + 1] += s2 * data.inverse_counts
-    L, alpha = _factor_and_solve(A, data.means)
+    K = _kernel(hp, data.sqdist)
+    L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     logdet = 2.0 * np.log(L.diagonal()).sum()
     value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
     value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
@@ -133,6 +137,17 @@ def log_marginal_likelihood(
         grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
+
+
+def _kernel(hp: Hyperparameters, sqdist: Array) -> Array:
+    """``sigma_f^2 exp(-d^2 / (2 l^2))`` from squared distances (any shape)."""
+    return hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * sqdist)
+
+
+def _add_noise(K: Array, hp: Hyperparameters, data: Standardized) -> Array:
+    """``A = K + diag(s^2 / n_i)`` in place: the noise of each distinct point's mean."""
+    K.flat[:: K.shape[0] + 1] += hp.noise * data.inverse_counts
+    return K
 
 
 # LAPACK is called directly: on the map's small matrices scipy.linalg's
@@ -194,15 +209,11 @@ class PosteriorState:
     y_std: float
 
     @classmethod
-    def build(cls, hp: Hyperparameters, data: ReplicatedData) -> PosteriorState:
-        """Factorise ``A`` for ``data`` at ``hp``."""
-        st = Standardized.from_data(data)
-        m = st.means.shape[0]
-        A = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * st.sqdist)
-        A.flat[:: m + 1] += hp.noise / st.counts
-        L, alpha = _factor_and_solve(A, st.means)
-        y_mean, y_std = data.standardization()
-        return cls(hp, L, alpha, y_mean, y_std)
+    def build(cls, hp: Hyperparameters, data: Standardized) -> PosteriorState:
+        """Factorise ``A`` for standardised ``data`` at ``hp``."""
+        A = _add_noise(_kernel(hp, data.sqdist), hp, data)
+        L, alpha = _factor_and_solve(A, data.means)
+        return cls(hp, L, alpha, data.y_mean, data.y_std)
 
     def predict(self, cross_sqdist: Array) -> tuple[Array, Array]:
         """Posterior mean and latent variance, raw units, from `c x m` squared distances.
@@ -211,7 +222,7 @@ class PosteriorState:
             `c` mean and `c` variance of ``f`` (no observation noise).
         """
         hp = self.hp
-        Kc = hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * cross_sqdist)
+        Kc = _kernel(hp, cross_sqdist)
         mean = Kc @ self.alpha
         V, info = dtrtrs(self.chol, Kc.T, lower=1)
         if info != 0:

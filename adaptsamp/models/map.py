@@ -41,6 +41,7 @@ class GPMap(FieldMap):
         self._scale: np.ndarray | None = None
         self._num_fits = 0
         self._state: PosteriorState | None = None
+        self._standardized: Standardized | None = None
         self.evaluations = 0
 
     @property
@@ -52,6 +53,7 @@ class GPMap(FieldMap):
         """Add one measurement ``y`` at `d` location ``x``."""
         self.data.add(x.numpy(), float(y))
         self._state = None
+        self._standardized = None
 
     def refit(self) -> bool:
         """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
@@ -60,8 +62,9 @@ class GPMap(FieldMap):
             return True
         every, first = self.settings.cold_start_every, self.settings.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
-        data = Standardized.from_data(self.data)
-        result = fit_hyperparameters(self.hp, self._loss, data, self.settings, cold, self._scale)
+        result = fit_hyperparameters(
+            self.hp, self._loss, self.standardized(), self.settings, cold, self._scale
+        )
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
@@ -69,14 +72,20 @@ class GPMap(FieldMap):
         self._state = None
         return result.ok
 
+    def standardized(self) -> Standardized:
+        """The data in the GP's units, computed once per sample (fit and posterior share it)."""
+        if self._standardized is None:
+            self._standardized = Standardized.from_data(self.data)
+        return self._standardized
+
     def _posterior_state(self) -> PosteriorState:
         if self._state is None:
             try:
-                self._state = PosteriorState.build(self.hp, self.data)
+                self._state = PosteriorState.build(self.hp, self.standardized())
             except np.linalg.LinAlgError:
                 # Only reachable with hand-set hyperparameters; nudge the noise up.
                 hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-                self._state = PosteriorState.build(hp, self.data)
+                self._state = PosteriorState.build(hp, self.standardized())
         return self._state
 
     def predict(self) -> MapPrediction:
@@ -86,7 +95,7 @@ class GPMap(FieldMap):
 
     def hyperparameters(self) -> RawHyperparameters:
         """The current hyperparameters in metres and raw units."""
-        y_std = self.data.standardization()[1]
+        y_std = self.standardized().y_std
         return RawHyperparameters(
             self.hp.lengthscale * self.extent,
             self.hp.outputscale * y_std**2,
