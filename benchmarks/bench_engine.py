@@ -62,6 +62,7 @@ from adaptsamp.models import (
     build_gp,
     set_hyperparameters,
 )
+from adaptsamp.models.exact import log_posterior_density
 from adaptsamp.models.gp import set_mean_constant
 from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
 from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
@@ -272,6 +273,48 @@ def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
     )
 
 
+@dataclass
+class PathCheck:
+    """Where adaptsamp's run and the BoTorch loop's run of one seed part, and why.
+
+    Both runs share the walk and the measurement noise, so their paths are
+    identical until one picks a different target. The losses are the MAP loss
+    per datum (lower is better) of each one's hyperparameters on the samples
+    both had when they chose differently.
+    """
+
+    seed: int
+    diverged_at: int | None  # 1-based sample after which the targets differed
+    adaptsamp_loss: float | None = None
+    botorch_loss: float | None = None
+
+
+def path_check(spec: RunSpec, fast: Any, slow: Any) -> PathCheck:
+    """Compare the two runs' paths; at the first difference, compare their fits."""
+    xy_fast, xy_slow = fast[["x", "y"]].to_numpy(), slow[["x", "y"]].to_numpy()
+    n = min(len(xy_fast), len(xy_slow))
+    differs = (xy_fast[:n] != xy_slow[:n]).any(axis=1)
+    if not differs.any() and len(fast) == len(slow):
+        return PathCheck(spec.seed, None)
+    k = int(differs.argmax()) if differs.any() else n  # rows 0..k-1 are shared
+    sim = build(spec)
+    shared = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    for x, value in zip(torch.from_numpy(xy_fast[:k]), fast["value"][:k], strict=True):
+        shared.add(x, float(value))
+    data = shared.standardized()
+    losses = []
+    for frame in (fast, slow):
+        row = frame.iloc[k - 1]
+        hp = Hyperparameters(
+            row.lengthscale / shared.extent,
+            row.outputscale / data.y_std**2,
+            row.noise / data.y_std**2,
+        )
+        value, _ = log_posterior_density(hp, data, sim.setup.fit.use_priors)
+        losses.append(-value / data.num_observations)
+    return PathCheck(spec.seed, k, losses[0], losses[1])
+
+
 def warm_up() -> None:
     """One tiny run per implementation, so lazy imports and first calls are not timed."""
     (spec,) = kind_runs("RW-MaxVar", 1, battery=WARM_UP_BATTERY)
@@ -375,6 +418,7 @@ class KindResult:
 
     impls: dict[str, ImplSummary]
     same_data: list[SameData]
+    paths: list[PathCheck] = field(default_factory=list)
 
     def ratio(self, impl: str, cpu: bool = False) -> float:
         """Median time per sample of ``impl`` over adaptsamp's."""
@@ -419,6 +463,28 @@ def print_kind(kind: str, seeds: int, battery: float | None, res: KindResult) ->
         f"{statistics.fmean(d.botorch_mean_constant for d in sd):.2f} vs the data mean "
         f"{statistics.fmean(d.data_mean for d in sd):.2f} that adaptsamp's GP reverts to"
     )
+    print_paths(res.paths)
+
+
+def print_paths(paths: list[PathCheck]) -> None:
+    """Which seeds' paths stay identical to the BoTorch loop's, and the fits where they part."""
+    same = sum(p.diverged_at is None for p in paths)
+    print(
+        f"paths vs the botorch loop (same walk, same noise): identical in {same}/{len(paths)} seeds"
+    )
+    for i, p in enumerate(paths):
+        if p.diverged_at is None or p.adaptsamp_loss is None or p.botorch_loss is None:
+            continue
+        gap = p.botorch_loss - p.adaptsamp_loss
+        why = (
+            "near-tie of equal fits"
+            if abs(gap) < 1e-6
+            else ("botorch's fit is the worse optimum" if gap > 0 else "adaptsamp's fit is worse")
+        )
+        print(
+            f"  seed #{i + 1}: parted after sample {p.diverged_at}; MAP loss per datum there "
+            f"adaptsamp {p.adaptsamp_loss:.4f} vs botorch {p.botorch_loss:.4f} ({why})"
+        )
 
 
 def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
@@ -445,6 +511,16 @@ def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
                 "target": f"mean final RMSE within {100 * RMSE_TOLERANCE:g}% of botorch loop",
                 "value": f"{fast:.4f} vs {ref:.4f} ({100 * rel:+.1f}%)",
                 "met": abs(rel) <= RMSE_TOLERANCE,
+            }
+        )
+        parted = [p for p in res.paths if p.diverged_at is not None and p.botorch_loss is not None]
+        worse = sum(p.adaptsamp_loss - p.botorch_loss > 1e-6 for p in parted)  # type: ignore[operator]
+        checks.append(
+            {
+                "kind": kind,
+                "target": "(diagnostic) where paths part, adaptsamp's fit no worse",
+                "value": f"{len(parted) - worse}/{len(parted)} parted seeds",
+                "met": worse == 0,
             }
         )
     return checks
@@ -545,14 +621,17 @@ def main(argv: list[str] | None = None) -> int:
     for kind in args.kinds:
         per_impl: dict[str, list[RunResult]] = {i: [] for i in IMPLEMENTATIONS}
         same: list[SameData] = []
+        paths: list[PathCheck] = []
         for spec in kind_runs(kind, args.seeds, args.battery):
             # Implementations take turns seed by seed, so drifts in machine state hit all.
+            frames = {}
             for impl, factory in IMPLEMENTATIONS.items():
-                result, frame, final = timed_run(spec, factory)
+                result, frames[impl], final = timed_run(spec, factory)
                 per_impl[impl].append(result)
                 if impl == "adaptsamp":
-                    same.append(same_data_check(spec, frame, final))
-        results[kind] = KindResult({i: summarise(r) for i, r in per_impl.items()}, same)
+                    same.append(same_data_check(spec, frames[impl], final))
+            paths.append(path_check(spec, frames["adaptsamp"], frames["botorch"]))
+        results[kind] = KindResult({i: summarise(r) for i, r in per_impl.items()}, same, paths)
 
     if not args.skip_memory:
         for (kind, impl), mib in measure_memory(args.kinds, args.battery).items():
@@ -588,6 +667,7 @@ def main(argv: list[str] | None = None) -> int:
                         for impl, s in res.impls.items()
                     },
                     "same_data": [asdict(d) for d in res.same_data],
+                    "paths": [asdict(p) for p in res.paths],
                 }
                 for kind, res in results.items()
             },

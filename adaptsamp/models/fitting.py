@@ -12,6 +12,7 @@ from scipy.optimize import minimize
 from adaptsamp.models import priors as P
 from adaptsamp.models.exact import Standardized, log_posterior_density
 from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.quasi_newton import LossAndGrad, minimize_bfgs
 
 Array = NDArray[np.float64]
 
@@ -24,6 +25,8 @@ LOG_BOUNDS = [
 ]
 _LOG_LOWER, _LOG_UPPER = np.array(LOG_BOUNDS).T
 FAILED_LOSS = 1e25  # returned where A is not PD, so the line search backs off
+#: Stationarity tolerance on the loss per datum's (projected) gradient, both optimisers.
+GTOL = 1e-6
 
 
 @dataclass(frozen=True)
@@ -52,13 +55,17 @@ class FitSettings:
 
 @dataclass(frozen=True)
 class FitResult:
-    """Outcome of one fit: the optimum, its loss per datum, and whether it is usable."""
+    """Outcome of one fit: the optimum, its loss per datum, and whether it is usable.
+
+    ``curvature`` is the optimiser's `3 x 3` inverse-Hessian estimate at the
+    optimum (log-parameters, loss per datum): the next warm start's.
+    """
 
     hp: Hyperparameters
     loss: float
     ok: bool
     evaluations: int
-    scale: Array | None = None
+    curvature: Array | None = None
 
 
 def _to_theta(hp: Hyperparameters) -> Array:
@@ -71,48 +78,63 @@ def _from_theta(theta: Array) -> Hyperparameters:
     return Hyperparameters(float(ls), float(sf2), float(s2))
 
 
+def _loss_function(data: Standardized, settings: FitSettings) -> LossAndGrad:
+    """``theta -> -(log p(y) + log prior) / N`` and its gradient (BoTorch's loss scale)."""
+    n_obs = data.num_observations
+
+    def loss(theta: Array) -> tuple[float, Array]:
+        try:
+            value, grad = log_posterior_density(_from_theta(theta), data, settings.use_priors)
+        except np.linalg.LinAlgError:
+            return FAILED_LOSS, np.zeros(3)
+        if not math.isfinite(value):
+            return FAILED_LOSS, np.zeros(3)
+        return -value / n_obs, -grad / n_obs
+
+    return loss
+
+
+def _result(theta: Array, loss: float, evaluations: int, curvature: Array | None) -> FitResult:
+    ok = bool(np.isfinite(theta).all() and math.isfinite(loss) and loss < FAILED_LOSS)
+    return FitResult(_from_theta(theta), float(loss), ok, evaluations, curvature if ok else None)
+
+
 def fit_from(
     start: Hyperparameters,
     data: Standardized,
     settings: FitSettings,
-    scale: Array | None = None,
+    curvature: Array | None = None,
 ) -> FitResult:
-    """L-BFGS-B on ``-(log p(y) + log prior) / N`` from ``start`` (BoTorch's loss scale).
+    """Minimise the loss per datum over ``log [l, sigma_f^2, s^2]`` from ``start``.
+
+    With the previous fit's ``curvature`` (a warm start), dense BFGS from that
+    inverse Hessian (:func:`~adaptsamp.models.quasi_newton.minimize_bfgs`);
+    without it, or if BFGS does not converge, scipy's L-BFGS-B (from BFGS's
+    best point). Both stop at a stationary point of the same objective; the
+    warm curvature changes the path, not the optimum.
 
     Args:
         start: Where the optimiser starts.
         data: Standardised replicated data.
         settings: Fit settings.
-        scale: `3` per-parameter scales of the log-parameters; the optimiser
-            works on ``theta / scale``. The previous fit's curvature (the
-            diagonal of L-BFGS's inverse Hessian) makes a warm start converge
-            in fewer steps; it changes the path, not the objective.
+        curvature: `3 x 3` inverse Hessian of the last fit, or None (cold).
     """
-    n_obs = data.num_observations
-    s = np.ones(3) if scale is None else scale
-
-    def loss(z: Array) -> tuple[float, Array]:
-        try:
-            value, grad = log_posterior_density(_from_theta(z * s), data, settings.use_priors)
-        except np.linalg.LinAlgError:
-            return FAILED_LOSS, np.zeros(3)
-        if not math.isfinite(value):
-            return FAILED_LOSS, np.zeros(3)
-        return -value / n_obs, -grad * s / n_obs
-
+    loss = _loss_function(data, settings)
+    theta, evaluations = _to_theta(start), 0
+    if curvature is not None:
+        warm = minimize_bfgs(loss, theta, _LOG_LOWER, _LOG_UPPER, curvature, GTOL)
+        if warm.converged:
+            return _result(warm.x, warm.fun, warm.evaluations, warm.inverse_hessian)
+        theta, evaluations = warm.x, warm.evaluations
     res = minimize(
         loss,
-        _to_theta(start) / s,
+        theta,
         jac=True,
         method="L-BFGS-B",
-        bounds=list(zip(_LOG_LOWER / s, _LOG_UPPER / s, strict=True)),
-        options={"maxiter": settings.max_iterations},
+        bounds=LOG_BOUNDS,
+        options={"maxiter": settings.max_iterations, "gtol": GTOL},
     )
-    theta = res.x * s
-    ok = bool(np.isfinite(theta).all() and math.isfinite(res.fun) and res.fun < FAILED_LOSS)
-    curvature = np.diag(res.hess_inv.todense()) * s**2 if ok else None
-    new_scale = None if curvature is None else np.sqrt(np.clip(curvature, 1e-4, 1e2))
-    return FitResult(_from_theta(theta), float(res.fun), ok, int(res.nfev), new_scale)
+    return _result(res.x, res.fun, evaluations + int(res.nfev), res.hess_inv.todense())
 
 
 def fit_hyperparameters(
@@ -121,7 +143,7 @@ def fit_hyperparameters(
     data: Standardized,
     settings: FitSettings,
     cold_start: bool,
-    scale: Array | None = None,
+    curvature: Array | None = None,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
 
@@ -131,14 +153,14 @@ def fit_hyperparameters(
         data: Standardised replicated data.
         settings: Fit settings.
         cold_start: Whether the schedule asks for a cold start now.
-        scale: The last fit's parameter scales for the warm start (see
+        curvature: The last fit's inverse Hessian for the warm start (see
             :func:`fit_from`).
 
     Returns:
         The better of the warm and (if run) the cold fit; ``ok`` is False if
         neither produced a finite optimum.
     """
-    warm = fit_from(previous, data, settings, scale)
+    warm = fit_from(previous, data, settings, curvature)
     jumped = previous_loss is not None and warm.loss - previous_loss > settings.jump_tolerance
     if not (cold_start or jumped or not warm.ok):
         return warm
@@ -148,4 +170,4 @@ def fit_hyperparameters(
         return FitResult(previous, warm.loss, False, warm.evaluations + cold.evaluations)
     best = min(candidates, key=lambda r: r.loss)
     evaluations = warm.evaluations + cold.evaluations
-    return FitResult(best.hp, best.loss, True, evaluations, best.scale)
+    return FitResult(best.hp, best.loss, True, evaluations, best.curvature)

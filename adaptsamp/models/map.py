@@ -38,7 +38,7 @@ class GPMap(FieldMap):
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         self.hp = Hyperparameters.initial()
         self._loss: float | None = None
-        self._scale: np.ndarray | None = None
+        self._curvature: np.ndarray | None = None
         self._num_fits = 0
         self._state: PosteriorState | None = None
         self._standardized: Standardized | None = None
@@ -63,12 +63,12 @@ class GPMap(FieldMap):
         every, first = self.settings.cold_start_every, self.settings.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
         result = fit_hyperparameters(
-            self.hp, self._loss, self.standardized(), self.settings, cold, self._scale
+            self.hp, self._loss, self.standardized(), self.settings, cold, self._curvature
         )
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
-            self.hp, self._loss, self._scale = result.hp, result.loss, result.scale
+            self.hp, self._loss, self._curvature = result.hp, result.loss, result.curvature
         self._state = None
         return result.ok
 

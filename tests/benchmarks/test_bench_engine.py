@@ -44,6 +44,7 @@ def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
         "ratios (median per sample)",
         "same data",
         "MAP loss per datum",
+        "paths vs the botorch loop",
         "== Targets (single-robot runs",
         "== Study wall time:",
     ]:
@@ -51,6 +52,37 @@ def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
     figures = json.loads(out_json.read_text())
     assert set(figures["results"]) == {"RW-MaxVar", "DVP-Alpha0.25"}
     assert figures["quick"]["runs"] == 2
+    assert len(figures["results"]["RW-MaxVar"]["paths"]) == 1
+
+
+def load_bench():
+    import importlib.util
+
+    spec = importlib.util.spec_from_file_location("bench_engine", SCRIPT)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_path_check_finds_where_two_runs_part():
+    from adaptsamp.models import GPMap
+    from adaptsamp.study import execute
+
+    bench = load_bench()
+    spec = bench.kind_runs("RW-MaxVar", 1, 40.0)[0]
+    fast = execute(spec, GPMap)
+    assert bench.path_check(spec, fast, fast.copy()).diverged_at is None
+    # Move one target of a copy: the paths part there, and the fits compared
+    # are those both runs had on the shared samples (here the same one).
+    other = fast.copy()
+    k = len(fast) - 3
+    other.loc[k, "x"] += 1.0
+    check = bench.path_check(spec, fast, other)
+    assert check.diverged_at == k
+    assert check.adaptsamp_loss == check.botorch_loss
+    # A worse fit on the other side shows as a higher loss.
+    other.loc[k - 1, "noise"] *= 10
+    assert bench.path_check(spec, fast, other).botorch_loss > check.adaptsamp_loss
 
 
 def test_benchmark_script_rejects_unknown_kinds():

@@ -152,30 +152,32 @@ def test_failed_fit_keeps_previous_hyperparameters():
     assert m.hp == before
 
 
-def test_scaled_warm_start_reaches_the_same_optimum():
+def test_curvature_warm_start_reaches_the_same_optimum():
     # As in a run: one sample at a time, warm-started from the last optimum,
-    # with and without the last fit's curvature as the scale.
+    # by L-BFGS-B from scratch (no curvature) and by BFGS from the last fit's
+    # inverse Hessian.
     from adaptsamp.models.fitting import fit_from
 
     ws, X, Y = samples(40, 10, seed=5)
     settings = FitSettings()
     m = gp_map(ws, X[:10], Y[:10])
     last = fit_from(Hyperparameters.initial(), Standardized.from_data(m.data), settings)
-    plain_evals = scaled_evals = 0
+    plain_evals = warm_evals = 0
     gaps = []
     for x, y in zip(X[10:], Y[10:], strict=True):
         m.add(x, float(y))
         st = Standardized.from_data(m.data)
         plain = fit_from(last.hp, st, settings)
-        scaled = fit_from(last.hp, st, settings, last.scale)
-        assert scaled.ok and scaled.scale is not None and scaled.scale.shape == (3,)
-        gaps.append(scaled.loss - plain.loss)
+        warm = fit_from(last.hp, st, settings, last.curvature)
+        assert warm.ok and warm.curvature is not None and warm.curvature.shape == (3, 3)
+        assert np.all(np.linalg.eigvalsh(warm.curvature) > 0)
+        gaps.append(warm.loss - plain.loss)
         plain_evals += plain.evaluations
-        scaled_evals += scaled.evaluations
-        last = scaled
+        warm_evals += warm.evaluations
+        last = warm
     # Two local searches from one start: they agree almost always, and where
     # they part (the early, small-data steps) neither is a stuck optimum.
     gaps_arr = np.array(gaps)
-    assert (np.abs(gaps_arr) < 1e-6).mean() >= 0.9
+    assert (np.abs(gaps_arr) < 1e-8).mean() >= 0.9
     assert gaps_arr.max() < 0.05
-    assert scaled_evals < plain_evals
+    assert warm_evals < 0.75 * plain_evals
