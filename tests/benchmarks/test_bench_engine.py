@@ -60,6 +60,7 @@ def load_bench():
 
     spec = importlib.util.spec_from_file_location("bench_engine", SCRIPT)
     module = importlib.util.module_from_spec(spec)
+    sys.modules["bench_engine"] = module  # dataclasses look their module up there
     spec.loader.exec_module(module)
     return module
 
