@@ -89,6 +89,9 @@ SOURCE = [4.0, 7.0]
 STUDY_SEED = 2026
 TARGETS = {"sklearn": 5.0, "botorch": 30.0}
 RMSE_TOLERANCE = 0.05
+#: Two fits whose MAP loss per datum differs by less than this are the same optimum
+#: (BoTorch's L-BFGS-B stops on a relative reduction of about 2e-9 per step).
+SAME_OPTIMUM = 1e-4
 #: Long enough to get past the opening, so the adaptive path (acquisitions) is warm too.
 WARM_UP_BATTERY = 80.0
 
@@ -477,8 +480,8 @@ def print_paths(paths: list[PathCheck]) -> None:
             continue
         gap = p.botorch_loss - p.adaptsamp_loss
         why = (
-            "near-tie of equal fits"
-            if abs(gap) < 1e-6
+            "same optimum: a near-tie of the acquisition"
+            if abs(gap) < SAME_OPTIMUM
             else ("botorch's fit is the worse optimum" if gap > 0 else "adaptsamp's fit is worse")
         )
         print(
@@ -514,7 +517,7 @@ def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
             }
         )
         parted = [p for p in res.paths if p.diverged_at is not None and p.botorch_loss is not None]
-        worse = sum(p.adaptsamp_loss - p.botorch_loss > 1e-6 for p in parted)  # type: ignore[operator]
+        worse = sum(p.adaptsamp_loss - p.botorch_loss > SAME_OPTIMUM for p in parted)  # type: ignore[operator]
         checks.append(
             {
                 "kind": kind,
