@@ -302,7 +302,7 @@ def path_check(spec: RunSpec, fast: Any, slow: Any) -> PathCheck:
     k = int(differs.argmax()) if differs.any() else n  # rows 0..k-1 are shared
     sim = build(spec)
     shared = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
-    for x, value in zip(torch.from_numpy(xy_fast[:k]), fast["value"][:k], strict=True):
+    for x, value in zip(torch.tensor(xy_fast[:k]), fast["value"][:k], strict=True):
         shared.add(x, float(value))
     data = shared.standardized()
     losses = []

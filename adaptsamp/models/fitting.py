@@ -24,6 +24,8 @@ LOG_BOUNDS = [
     (math.log(P.MIN_NOISE), math.log(1e2)),
 ]
 _LOG_LOWER, _LOG_UPPER = np.array(LOG_BOUNDS).T
+#: Two optima whose log-parameters differ by more than this (any one) are in different basins.
+BASIN_SEPARATION = 0.1
 FAILED_LOSS = 1e25  # returned where A is not PD, so the line search backs off
 #: Stationarity tolerance on the loss per datum's (projected) gradient, both optimisers.
 GTOL = 1e-6
@@ -43,14 +45,19 @@ class FitSettings:
         jump_tolerance: Also cold-start when the warm fit's loss per datum
             rose by more than this since the last fit (a stuck warm start).
         max_iterations: L-BFGS-B iteration cap per fit.
+        rival_margin: When a cold start finds a second local optimum (another
+            basin), keep warm-starting it too while its loss per datum is
+            within this of the best, and switch when it becomes the better
+            one (0: track one optimum only).
     """
 
     use_priors: bool = True
     refit_every: int = 1
-    cold_start_every: int = 25
+    cold_start_every: int = 10
     cold_start_first: int = 5
     jump_tolerance: float = 0.25
     max_iterations: int = 200
+    rival_margin: float = 0.25
 
 
 @dataclass(frozen=True)
@@ -59,6 +66,8 @@ class FitResult:
 
     ``curvature`` is the optimiser's `3 x 3` inverse-Hessian estimate at the
     optimum (log-parameters, loss per datum): the next warm start's.
+    ``rival`` is the best other local optimum found (in another basin), which
+    the next fit warm-starts too.
     """
 
     hp: Hyperparameters
@@ -66,6 +75,7 @@ class FitResult:
     ok: bool
     evaluations: int
     curvature: Array | None = None
+    rival: FitResult | None = None
 
 
 def _to_theta(hp: Hyperparameters) -> Array:
@@ -137,37 +147,55 @@ def fit_from(
     return _result(res.x, res.fun, evaluations + int(res.nfev), res.hess_inv.todense())
 
 
+def _distinct(a: FitResult, b: FitResult) -> bool:
+    """Whether two optima lie in different basins of the loss."""
+    return bool(np.abs(_to_theta(a.hp) - _to_theta(b.hp)).max() > BASIN_SEPARATION)
+
+
 def fit_hyperparameters(
-    previous: Hyperparameters,
-    previous_loss: float | None,
+    previous: FitResult | None,
     data: Standardized,
     settings: FitSettings,
     cold_start: bool,
-    curvature: Array | None = None,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
 
+    The last optimum is warm-started (with its curvature), and so is its
+    rival, a second local optimum an earlier cold start found, if any: the
+    loss surface of a growing data set often has two basins (a short and a
+    long lengthscale) whose order changes as samples arrive, and a warm start
+    alone stays in its basin.
+
     Args:
-        previous: Hyperparameters of the last fit (the warm start).
-        previous_loss: Its loss per datum, or None before the first fit.
+        previous: The last fit (its optimum, loss, curvature and rival), or
+            None before the first fit.
         data: Standardised replicated data.
         settings: Fit settings.
         cold_start: Whether the schedule asks for a cold start now.
-        curvature: The last fit's inverse Hessian for the warm start (see
-            :func:`fit_from`).
 
     Returns:
-        The better of the warm and (if run) the cold fit; ``ok`` is False if
-        neither produced a finite optimum.
+        The best of the warm, rival and (if run) cold fits, with the best
+        optimum of another basin as its rival; ``ok`` is False if none
+        produced a finite optimum (then the previous hyperparameters are kept).
     """
-    warm = fit_from(previous, data, settings, curvature)
-    jumped = previous_loss is not None and warm.loss - previous_loss > settings.jump_tolerance
-    if not (cold_start or jumped or not warm.ok):
-        return warm
-    cold = fit_from(Hyperparameters.initial(), data, settings)
-    candidates = [r for r in (warm, cold) if r.ok]
-    if not candidates:
-        return FitResult(previous, warm.loss, False, warm.evaluations + cold.evaluations)
-    best = min(candidates, key=lambda r: r.loss)
-    evaluations = warm.evaluations + cold.evaluations
-    return FitResult(best.hp, best.loss, True, evaluations, best.curvature)
+    # The first fit is itself a cold start: from the initial values, no curvature.
+    start = previous if previous is not None else FitResult(Hyperparameters.initial(), 0.0, True, 0)
+    warm = fit_from(start.hp, data, settings, start.curvature)
+    optima = [warm]
+    if start.rival is not None:
+        optima.append(fit_from(start.rival.hp, data, settings, start.rival.curvature))
+    jumped = previous is not None and warm.loss - previous.loss > settings.jump_tolerance
+    if previous is not None and (cold_start or jumped or not warm.ok):
+        # From the cold-start values but with the current curvature: a cheap
+        # probe of the other basin (L-BFGS-B takes over if BFGS does not converge).
+        optima.append(fit_from(Hyperparameters.initial(), data, settings, start.curvature))
+    evaluations = sum(r.evaluations for r in optima)
+    usable = sorted((r for r in optima if r.ok), key=lambda r: r.loss)
+    if not usable:
+        return FitResult(start.hp, warm.loss, False, evaluations, start.curvature, start.rival)
+    best = usable[0]
+    rivals = [
+        r for r in usable[1:] if _distinct(r, best) and r.loss - best.loss <= settings.rival_margin
+    ]
+    rival = rivals[0] if rivals else None
+    return FitResult(best.hp, best.loss, True, evaluations, best.curvature, rival)

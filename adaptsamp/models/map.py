@@ -8,7 +8,7 @@ from torch import Tensor
 
 from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
 from adaptsamp.models.exact import PosteriorState, Standardized
-from adaptsamp.models.fitting import FitSettings, fit_hyperparameters
+from adaptsamp.models.fitting import FitResult, FitSettings, fit_hyperparameters
 from adaptsamp.models.gp import square_bounds
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
@@ -37,8 +37,7 @@ class GPMap(FieldMap):
         self.settings = settings
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         self.hp = Hyperparameters.initial()
-        self._loss: float | None = None
-        self._curvature: np.ndarray | None = None
+        self._fit: FitResult | None = None
         self._num_fits = 0
         self._state: PosteriorState | None = None
         self._standardized: Standardized | None = None
@@ -62,13 +61,11 @@ class GPMap(FieldMap):
             return True
         every, first = self.settings.cold_start_every, self.settings.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
-        result = fit_hyperparameters(
-            self.hp, self._loss, self.standardized(), self.settings, cold, self._curvature
-        )
+        result = fit_hyperparameters(self._fit, self.standardized(), self.settings, cold)
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
-            self.hp, self._loss, self._curvature = result.hp, result.loss, result.curvature
+            self.hp, self._fit = result.hp, result
         self._state = None
         return result.ok
 

@@ -10,6 +10,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    NonNegativeFloat,
     NonNegativeInt,
     PositiveFloat,
     PositiveInt,
@@ -91,10 +92,11 @@ class ModelConfig(Strict):
 
     priors: bool = True
     refit_every: PositiveInt = 1
-    cold_start_every: NonNegativeInt = 25
+    cold_start_every: NonNegativeInt = 10
     cold_start_first: NonNegativeInt = 5
     jump_tolerance: PositiveFloat = 0.25
     max_iterations: PositiveInt = 200
+    rival_margin: NonNegativeFloat = 0.25
 
 
 class AcquisitionConfig(Strict):

@@ -180,6 +180,7 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         cold_start_first=m.cold_start_first,
         jump_tolerance=m.jump_tolerance,
         max_iterations=m.max_iterations,
+        rival_margin=m.rival_margin,
     )
     acq = AcquisitionSettings(scale=spec.acquisition.scale, threshold=spec.acquisition.threshold)
     variant = VARIANTS.build(spec.variant, settings=acq)
