@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import asdict, dataclass, field
+from dataclasses import dataclass, field, fields
 from typing import Any
 
 import pandas as pd
@@ -67,7 +67,9 @@ class RunRecord:
 
     def to_frame(self) -> pd.DataFrame:
         """One row per sample; the ``info`` columns first."""
-        body = pd.DataFrame([asdict(r) for r in self.rows], columns=list(SampleRow.__annotations__))
+        # vars(), not asdict(): asdict deep-copies every row's team lists (a third of the time).
+        columns = [f.name for f in fields(SampleRow)]
+        body = pd.DataFrame([vars(r) for r in self.rows], columns=columns)
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body

@@ -10,6 +10,7 @@ callers fall back to scipy's L-BFGS-B whenever it does not converge.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -47,6 +48,8 @@ class Minimum:
 
 def projected_gradient(x: Array, g: Array, lower: Array, upper: Array) -> Array:
     """``g`` with the components that push out of the box at an active bound set to 0."""
+    if (x > lower).all() and (x < upper).all():
+        return g  # the usual case, inside the box
     blocked = ((x <= lower) & (g > 0)) | ((x >= upper) & (g < 0))
     return np.where(blocked, 0.0, g)
 
@@ -54,19 +57,29 @@ def projected_gradient(x: Array, g: Array, lower: Array, upper: Array) -> Array:
 def _direction(H: Array, g: Array, pg: Array) -> Array:
     """Quasi-Newton step on the free coordinates; steepest descent if that is not downhill."""
     free = pg != 0
-    p = np.zeros_like(g)
-    p[free] = -H[np.ix_(free, free)] @ g[free]
+    if free.all():
+        p = -(H @ g)
+    else:
+        p = np.zeros_like(g)
+        p[free] = -H[np.ix_(free, free)] @ g[free]
     return p if g @ p < 0 else -pg
 
 
 def _bfgs_update(H: Array, s: Array, y: Array) -> Array:
-    """The BFGS inverse-Hessian update; skipped unless the curvature ``s.y`` is positive."""
+    """The BFGS inverse-Hessian update; skipped unless the curvature ``s.y`` is positive.
+
+    ``(I - rho s y^T) H (I - rho y s^T) + rho s s^T``, expanded to avoid the
+    `p x p` products.
+    """
     sy = float(s @ y)
-    if sy <= 1e-12 * float(np.linalg.norm(s) * np.linalg.norm(y)):
+    if sy <= 1e-12 * math.sqrt(float(s @ s) * float(y @ y)):
         return H
-    rho = 1.0 / sy
-    V = np.eye(len(s)) - rho * np.outer(s, y)
-    return V @ H @ V.T + rho * np.outer(s, s)
+    Hy = H @ y
+    return (
+        H
+        + ((sy + float(y @ Hy)) / sy**2) * np.outer(s, s)
+        - (np.outer(Hy, s) + np.outer(s, Hy)) / sy
+    )
 
 
 def minimize_bfgs(
