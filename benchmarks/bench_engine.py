@@ -314,7 +314,7 @@ def path_check(spec: RunSpec, fast: Any, slow: Any) -> PathCheck:
             row.noise / data.y_std**2,
         )
         value, _ = log_posterior_density(hp, data, sim.setup.fit.use_priors)
-        losses.append(-value / data.num_observations)
+        losses.append(float(-value / data.num_observations))
     return PathCheck(spec.seed, k, losses[0], losses[1])
 
 
@@ -517,7 +517,7 @@ def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
             }
         )
         parted = [p for p in res.paths if p.diverged_at is not None and p.botorch_loss is not None]
-        worse = sum(p.adaptsamp_loss - p.botorch_loss > SAME_OPTIMUM for p in parted)  # type: ignore[operator]
+        worse = int(sum(p.adaptsamp_loss - p.botorch_loss > SAME_OPTIMUM for p in parted))  # type: ignore[operator]
         checks.append(
             {
                 "kind": kind,

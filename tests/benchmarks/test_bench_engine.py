@@ -3,6 +3,7 @@
 import json
 import subprocess
 import sys
+from dataclasses import asdict
 from pathlib import Path
 
 import yaml
@@ -83,7 +84,15 @@ def test_path_check_finds_where_two_runs_part():
     assert check.adaptsamp_loss == check.botorch_loss
     # A worse fit on the other side shows as a higher loss.
     other.loc[k - 1, "noise"] *= 10
-    assert bench.path_check(spec, fast, other).botorch_loss > check.adaptsamp_loss
+    worse = bench.path_check(spec, fast, other)
+    assert worse.botorch_loss > check.adaptsamp_loss
+    # Parted paths reach the targets table and the --json figures.
+    summary = bench.summarise([bench.RunResult(spec.seed, 2, [1.0], [1.0], 1.0, 1.0, 0, 1.0)])
+    impls = {"adaptsamp": summary, "sklearn": summary, "botorch": summary}
+    checks = bench.check_targets({"RW-MaxVar": bench.KindResult(impls, [], [check, worse])})
+    diagnostic = [c for c in checks if c["target"].startswith("(diagnostic)")]
+    assert diagnostic[0]["value"] == "2/2 parted seeds" and diagnostic[0]["met"] is True
+    json.dumps({"targets": checks, "paths": [asdict(worse)]})
 
 
 def test_benchmark_script_rejects_unknown_kinds():
