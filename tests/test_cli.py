@@ -77,6 +77,10 @@ def _bad(cfg_edit):
 
 BAD = {
     "unknown top key": (lambda c: c.update(colour="red"), "colour: unknown key"),
+    "negative rival margin": (
+        lambda c: c.update(model={"rival_margin": -1}),
+        "model.rival_margin: Input should be greater than or equal to 0",
+    ),
     "unknown nested key": (
         lambda c: c["sweep"].update(trails=3),
         "sweep.trails: unknown key",
