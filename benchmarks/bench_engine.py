@@ -258,9 +258,7 @@ def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
     fast_hp, slow_hp = final.hyperparameters(), ref.hyperparameters()
     # Back to the model's units: the raw figures over the cube side and Standardize's std^2.
     y_var = slow_hp.noise / ref.hp.noise
-    fast_unit = Hyperparameters(
-        fast_hp.lengthscale / ref.extent, fast_hp.outputscale / y_var, fast_hp.noise / y_var
-    )
+    fast_unit = fast_hp.to_model(ref.extent, y_var)
     data = (xy, torch.tensor(frame["value"].to_numpy()).unsqueeze(-1), ref.bounds, ref.settings)
     y_mean, y_std = float(frame["value"].mean()), float(frame["value"].std())
     return SameData(
@@ -308,11 +306,8 @@ def path_check(spec: RunSpec, fast: Any, slow: Any) -> PathCheck:
     losses = []
     for frame in (fast, slow):
         row = frame.iloc[k - 1]
-        hp = Hyperparameters(
-            row.lengthscale / shared.extent,
-            row.outputscale / data.y_std**2,
-            row.noise / data.y_std**2,
-        )
+        raw = RawHyperparameters(row.lengthscale, row.outputscale, row.noise)
+        hp = raw.to_model(shared.extent, data.y_std**2)
         value, _ = log_posterior_density(hp, data, sim.setup.fit.use_priors)
         losses.append(float(-value / data.num_observations))
     return PathCheck(spec.seed, k, losses[0], losses[1])

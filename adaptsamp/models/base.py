@@ -8,6 +8,8 @@ from dataclasses import dataclass
 from botorch.models.model import Model
 from torch import Tensor
 
+from adaptsamp.models.priors import Hyperparameters
+
 
 @dataclass(frozen=True)
 class MapPrediction:
@@ -35,6 +37,17 @@ class RawHyperparameters:
     lengthscale: float
     outputscale: float
     noise: float
+
+    @classmethod
+    def from_model(cls, hp: Hyperparameters, extent: float, y_var: float) -> RawHyperparameters:
+        """From the GP's units: inputs over the cube side ``extent``, outcomes over ``y_var``."""
+        return cls(hp.lengthscale * extent, hp.outputscale * y_var, hp.noise * y_var)
+
+    def to_model(self, extent: float, y_var: float) -> Hyperparameters:
+        """Back to the GP's units (the inverse of :meth:`from_model`)."""
+        return Hyperparameters(
+            self.lengthscale / extent, self.outputscale / y_var, self.noise / y_var
+        )
 
 
 class FieldMap(ABC):

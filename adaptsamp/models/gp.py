@@ -28,6 +28,15 @@ def square_bounds(bounds: Tensor) -> Tensor:
     return torch.stack([bounds[0], bounds[0] + extent])
 
 
+def normalising_cube(bounds: Tensor) -> tuple[Tensor, float]:
+    """Lower corner (`d` Tensor) and side of :func:`square_bounds`.
+
+    Inputs map to the unit cube as ``(x - lower) / side``.
+    """
+    cube = square_bounds(bounds)
+    return cube[0], float(cube[1, 0] - cube[0, 0])
+
+
 def make_kernel(use_priors: bool = True) -> ScaleKernel:
     """``sigma_f^2 exp(-|q - q'|^2 / (2 l^2))`` with BoTorch-style priors."""
     ls_prior = LogNormalPrior(P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE) if use_priors else None

@@ -9,7 +9,7 @@ from torch import Tensor
 from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
 from adaptsamp.models.exact import PosteriorState, Standardized
 from adaptsamp.models.fitting import FitResult, FitSettings, fit_hyperparameters
-from adaptsamp.models.gp import square_bounds
+from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP
@@ -30,9 +30,7 @@ class GPMap(FieldMap):
     """
 
     def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
-        cube = square_bounds(bounds)
-        self.lower = cube[0]
-        self.extent = float(cube[1, 0] - cube[0, 0])
+        self.lower, self.extent = normalising_cube(bounds)
         self.candidates = candidates
         self.settings = settings
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
@@ -93,11 +91,7 @@ class GPMap(FieldMap):
     def hyperparameters(self) -> RawHyperparameters:
         """The current hyperparameters in metres and raw units."""
         y_std = self.standardized().y_std
-        return RawHyperparameters(
-            self.hp.lengthscale * self.extent,
-            self.hp.outputscale * y_std**2,
-            self.hp.noise * y_std**2,
-        )
+        return RawHyperparameters.from_model(self.hp, self.extent, y_std**2)
 
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions)."""

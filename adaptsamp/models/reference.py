@@ -34,9 +34,9 @@ from adaptsamp.models.gp import (
     build_gp,
     get_hyperparameters,
     mean_constant,
+    normalising_cube,
     set_hyperparameters,
     set_mean_constant,
-    square_bounds,
 )
 from adaptsamp.models.priors import Hyperparameters
 
@@ -68,7 +68,38 @@ def _scheduled(n: int, settings: FitSettings) -> bool:
     return n > 0 and (n - 1) % settings.refit_every == 0
 
 
-class BoTorchLoopMap(FieldMap):
+class _LoopMap(FieldMap):
+    """What both reference loops share: every raw measurement and the workspace cube.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: Fit settings.
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+        self.bounds = bounds.to(DTYPE)
+        self.lower, self.extent = normalising_cube(self.bounds)
+        self.candidates = candidates.to(DTYPE)
+        self.settings = settings
+        self.samples = _RawSamples(bounds.shape[-1])
+        self.failed_fits = 0
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return len(self.samples)
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        self.samples.add(x, y)
+        self._data_changed()
+
+    def _data_changed(self) -> None:
+        """Mark the fitted model as behind the data."""
+
+
+class BoTorchLoopMap(_LoopMap):
     """The plain BoTorch loop: a new ``SingleTaskGP`` fitted from scratch after every sample.
 
     Each refit builds :func:`~adaptsamp.models.build_gp` on all raw
@@ -89,25 +120,13 @@ class BoTorchLoopMap(FieldMap):
     def __init__(
         self, bounds: Tensor, candidates: Tensor, settings: FitSettings, mean: str = "zero"
     ) -> None:
+        super().__init__(bounds, candidates, settings)
         self.mean = mean
-        self.bounds = bounds.to(DTYPE)
-        self.extent = float((square_bounds(self.bounds)[1] - self.bounds[0])[0])
-        self.candidates = candidates.to(DTYPE)
-        self.settings = settings
-        self.samples = _RawSamples(bounds.shape[-1])
         self.hp = Hyperparameters.initial()
         self.mean_constant = 0.0
         self.gp: SingleTaskGP | None = None
-        self.failed_fits = 0
 
-    @property
-    def num_samples(self) -> int:
-        """All measurements taken so far."""
-        return len(self.samples)
-
-    def add(self, x: Tensor, y: float) -> None:
-        """Add one measurement ``y`` at `d` location ``x``."""
-        self.samples.add(x, y)
+    def _data_changed(self) -> None:
         self.gp = None
 
     def _build(self) -> SingleTaskGP:
@@ -163,11 +182,7 @@ class BoTorchLoopMap(FieldMap):
         # Standardize's std (n - 1 convention, 1 for a single measurement).
         stdvs: Tensor = self.model().outcome_transform.stdvs  # type: ignore[union-attr,assignment]
         y_std = float(stdvs.squeeze())
-        return RawHyperparameters(
-            self.hp.lengthscale * self.extent,
-            self.hp.outputscale * y_std**2,
-            self.hp.noise * y_std**2,
-        )
+        return RawHyperparameters.from_model(self.hp, self.extent, y_std**2)
 
 
 class SklearnPosteriorModel(Model):
@@ -239,7 +254,7 @@ class SklearnPosteriorModel(Model):
         return posterior
 
 
-class SklearnLoopMap(FieldMap):
+class SklearnLoopMap(_LoopMap):
     """The scikit-learn loop: ``GaussianProcessRegressor`` refitted on every measurement.
 
     Kernel ``ConstantKernel * RBF + WhiteKernel`` with ``normalize_y=True``,
@@ -260,28 +275,15 @@ class SklearnLoopMap(FieldMap):
     def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
         from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
 
-        cube = square_bounds(bounds.to(DTYPE))
-        self.lower = cube[0]
-        self.extent = float(cube[1, 0] - cube[0, 0])
-        self.candidates = candidates.to(DTYPE)
-        self.settings = settings
-        self.samples = _RawSamples(bounds.shape[-1])
+        super().__init__(bounds, candidates, settings)
         hp = Hyperparameters.initial()
         self.kernel = ConstantKernel(hp.outputscale, (1e-6, 1e4)) * RBF(
             hp.lengthscale, (P.MIN_LENGTHSCALE, 1e2)
         ) + WhiteKernel(hp.noise, (P.MIN_NOISE, 1e2))
         self.regressor: Any = None
         self._stale = True
-        self.failed_fits = 0
 
-    @property
-    def num_samples(self) -> int:
-        """All measurements taken so far."""
-        return len(self.samples)
-
-    def add(self, x: Tensor, y: float) -> None:
-        """Add one measurement ``y`` at `d` location ``x``."""
-        self.samples.add(x, y)
+    def _data_changed(self) -> None:
         self._stale = True
 
     def _fit(self, kernel: Any, optimize: bool) -> Any:

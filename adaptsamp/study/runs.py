@@ -172,16 +172,8 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         )
     except (TypeError, ValueError) as err:
         raise ConfigError(f"scenarios.{spec.scenario}: {err}") from None
-    m = spec.model
-    fit = FitSettings(
-        use_priors=m.priors,
-        refit_every=m.refit_every,
-        cold_start_every=m.cold_start_every,
-        cold_start_first=m.cold_start_first,
-        jump_tolerance=m.jump_tolerance,
-        max_iterations=m.max_iterations,
-        rival_margin=m.rival_margin,
-    )
+    # ModelConfig's keys are FitSettings' own, but for priors -> use_priors.
+    fit = FitSettings(use_priors=spec.model.priors, **spec.model.model_dump(exclude={"priors"}))
     acq = AcquisitionSettings(scale=spec.acquisition.scale, threshold=spec.acquisition.threshold)
     variant = VARIANTS.build(spec.variant, settings=acq)
     setup = RunSetup(field, ws, scenario, spec.variant, fit, spec.seed)
