@@ -304,7 +304,7 @@ def test_an_out_that_is_a_file_exits_2(where, tmp_path, write_config, capsys):
     ],
 )
 def test_bad_scenario_options_exit_2(override, expected, capsys):
-    quick = Path(__file__).parent.parent / "configs" / "quick.yaml"
+    quick = Path(__file__).parents[2] / "configs" / "quick.yaml"
     assert main(["validate", str(quick), "--set", override]) == 2
     err = capsys.readouterr().err
     assert expected in err and len(err.strip().splitlines()) == 1

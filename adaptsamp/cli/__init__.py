@@ -1,0 +1,68 @@
+"""The command line: ``adaptsamp <command>``; each module here registers its commands.
+
+Bad input of any command exits 2 with one message per error and no traceback.
+"""
+
+from __future__ import annotations
+
+import importlib
+import os
+import pkgutil
+import sys
+from collections.abc import Sequence
+
+from adaptsamp.cli.base import (
+    COMMANDS,
+    EXIT_FAILED,
+    EXIT_INTERRUPTED,
+    EXIT_USAGE,
+    Parser,
+)
+from adaptsamp.study.errors import ConfigError
+
+__all__ = ["COMMANDS", "main"]
+
+DESCRIPTION = "adaptive information sampling with mobile robots on Gaussian-process maps"
+
+
+def _load_commands() -> None:
+    # Every module of this package but base registers its commands when imported.
+    for info in sorted(pkgutil.iter_modules(__path__), key=lambda m: m.name):
+        if info.name != "base":
+            importlib.import_module(f"{__name__}.{info.name}")
+
+
+def _parser() -> Parser:
+    _load_commands()
+    p = Parser(prog="adaptsamp", description=DESCRIPTION)
+    sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
+    for cmd in COMMANDS.values():
+        cmd.arguments(sub.add_parser(cmd.name, help=cmd.help))
+    return p
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Entry point; bad input exits 2 with one message and no traceback."""
+    try:
+        args = _parser().parse_args(argv)
+    except SystemExit as exit_:  # argparse: --help, or a usage error already printed
+        return int(exit_.code or 0)
+    try:
+        return COMMANDS[args.command].handler(args)
+    except ConfigError as err:
+        print(f"adaptsamp: error: {err}", file=sys.stderr)
+        return EXIT_USAGE
+    except BrokenPipeError:  # e.g. `adaptsamp schema | head`: the reader has gone
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_FAILED
+    except KeyboardInterrupt:
+        print(
+            "adaptsamp: interrupted; the runs in flight were finished and kept, "
+            "rerun the same command to resume",
+            file=sys.stderr,
+        )
+        return EXIT_INTERRUPTED
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,145 @@
+"""Study commands: ``adaptsamp run | validate | summarize | schema``."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import signal
+import sys
+from collections import Counter
+from collections.abc import Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from types import FrameType
+
+import pandas as pd
+
+from adaptsamp.cli.base import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
+from adaptsamp.study import StudyConfig, check, expand, load_study
+from adaptsamp.study.executors import EXECUTORS
+from adaptsamp.study.results import (
+    LOCALIZATION_CSV,
+    SUMMARY_CSV,
+    StudyResults,
+    load_results,
+    write_tables,
+)
+from adaptsamp.study.runner import run_study
+
+
+def _run_arguments(p: argparse.ArgumentParser) -> None:
+    config_arguments(p)
+    p.add_argument("--out", type=Path, required=True, help="study output directory")
+    p.add_argument(
+        "--jobs", type=int, help="worker processes of the process executor (default: every core)"
+    )
+    p.add_argument(
+        "--executor",
+        default="process",
+        help=f"where runs execute: {', '.join(EXECUTORS.names())} (default: process)",
+    )
+    p.add_argument("--scheduler", help="Dask scheduler address, tcp://host:port")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _fmt(frame: pd.DataFrame) -> str:
+    return frame.to_string(index=False, float_format=lambda v: f"{v:.3f}")
+
+
+def print_tables(results: StudyResults) -> None:
+    """The summary and localisation tables of a study, on stdout."""
+    if not results.summary.empty:
+        print(_fmt(results.summary))
+        wide = results.localization.pivot_table(
+            index=["scenario", "variant"], columns="checkpoint", values="accuracy_pct", sort=False
+        )
+        print("\nlocalisation accuracy (% of runs)")
+        print(wide.reset_index().to_string(index=False, float_format=lambda v: f"{v:.0f}"))
+    print(f"\nwrote {results.out / SUMMARY_CSV} and {results.out / LOCALIZATION_CSV}")
+
+
+def _report_unfinished(results: StudyResults) -> int:
+    """One stderr line per run that raised, one for those not run; the exit code."""
+    for run in results.failed:
+        where = f"{run.scenario} {run.variant} source {run.source} trial {run.trial}"
+        print(f"adaptsamp: run {run.run_id} ({where}) failed: {run.error}", file=sys.stderr)
+    for error, count in Counter(r.error or "not run" for r in results.pending).items():
+        print(f"adaptsamp: {count} runs pending, {error}", file=sys.stderr)
+    return EXIT_OK if results.ok else EXIT_FAILED
+
+
+@contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does."""
+
+    def interrupt(signum: int, frame: FrameType | None) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGTERM, previous)
+
+
+@command("run", "run a study (resumes one that is under way)", _run_arguments)
+def run(args: argparse.Namespace) -> int:
+    """Run a study and print its tables."""
+    with sigterm_as_interrupt():
+        results = run_study(
+            args.config,
+            args.out,
+            args.jobs,
+            executor=args.executor,
+            scheduler=args.scheduler,
+            overrides=args.overrides,
+            progress=not args.quiet,
+        )
+    print_tables(results)
+    return _report_unfinished(results)
+
+
+@command("validate", "check a config, count its runs", config_arguments)
+def validate(args: argparse.Namespace) -> int:
+    """Check a config and every component's options; count its runs."""
+    study = load_study(args.config, args.overrides)
+    runs = expand(study)
+    check(runs)
+    sweep = study.sweep
+    shape = (
+        f"{len(sweep.scenarios)} scenarios x {len(sweep.variants)} variants x "
+        f"{len(sweep.sources or [None])} sources x {sweep.trials} trials"
+    )
+    print(f"{args.config}: valid; {len(runs)} runs ({shape})")
+    return EXIT_OK
+
+
+def _summarize_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("out", type=Path, help="study directory")
+
+
+@command("summarize", "rebuild a study's tables from its run files", _summarize_arguments)
+def summarize(args: argparse.Namespace) -> int:
+    """Rebuild ``summary.csv`` and ``localization.csv`` from the run files."""
+    results = load_results(args.out)
+    write_tables(results)
+    have = results.steps["run_id"].nunique() if len(results.steps) else 0
+    if have < len(results.manifest.runs):
+        print(
+            f"adaptsamp: {len(results.manifest.runs) - have} of {len(results.manifest.runs)} "
+            "runs have no complete file; the tables cover the others",
+            file=sys.stderr,
+        )
+    print_tables(results)
+    return EXIT_OK
+
+
+@command("schema", "print the JSON schema of a study config", no_arguments)
+def schema(args: argparse.Namespace) -> int:
+    """Print the JSON schema of a study config."""
+    print(json.dumps(StudyConfig.model_json_schema(), indent=2))
+    return EXIT_OK
