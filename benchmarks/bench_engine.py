@@ -66,7 +66,6 @@ from adaptsamp.models.exact import log_posterior_density
 from adaptsamp.models.gp import set_mean_constant
 from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
 from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
-from adaptsamp.study.runs import DEFAULT_TEAMS
 
 ROOT = Path(__file__).resolve().parent.parent
 MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
@@ -113,17 +112,7 @@ def kind_runs(kind: str, seeds: int, battery: float | None) -> list[RunSpec]:
         },
     }
     if battery is not None:
-        team = DEFAULT_TEAMS[scenario]
-        cfg["scenarios"] = {
-            scenario: {
-                "team": {
-                    "starts": [list(r.start) for r in team],
-                    "speed": [r.speed for r in team],
-                    "battery_s": battery,
-                    "sample_time_s": [r.sample_time_s for r in team],
-                }
-            }
-        }
+        cfg["scenarios"] = {scenario: {"team": {"battery_s": battery}}}
     return expand(parse_study(cfg))
 
 

@@ -43,7 +43,7 @@ def small_study(
         "FVP": short_team([[3, 2], [3, 10], [7, 7]], 0.8, 3.2, battery),
         "DVP": short_team([[3, 2], [3, 10], [7, 7]], 0.8, 3.2, battery),
     }
-    opts = {"HT": {"rows": 3, "cols": 3}, "RW": {"walk_samples": 5}}
+    opts = {"HT": {"opening": {"rows": 3, "cols": 3}}, "RW": {"opening": {"samples": 5}}}
     cfg: dict[str, Any] = {
         "name": "small",
         "seed": 7,

@@ -4,7 +4,7 @@ import unittest
 
 from adaptsamp.acquisition import MeanVariance
 from adaptsamp.fields import WiFiPathLoss
-from adaptsamp.robots import StraightLine, TimeBudget
+from adaptsamp.robots import DistanceBudget, EnergyBudget, StraightLine, TimeBudget
 from adaptsamp.testing import (
     AcquisitionTestCase,
     CostModelTestCase,
@@ -31,7 +31,17 @@ class TestStraightLine(MotionModelTestCase, unittest.TestCase):
 
 class TestTimeBudget(CostModelTestCase, unittest.TestCase):
     def create_cost_model(self):
-        return TimeBudget(battery_s=500.0, sample_time_s=3.2)
+        return TimeBudget(battery_s=500.0)
+
+
+class TestEnergyBudget(CostModelTestCase, unittest.TestCase):
+    def create_cost_model(self):
+        return EnergyBudget(capacity_j=2e4, j_per_m=15.0, j_per_sample=2.0, power_w=10.0)
+
+
+class TestDistanceBudget(CostModelTestCase, unittest.TestCase):
+    def create_cost_model(self):
+        return DistanceBudget(max_m=300.0, m_per_sample=0.5)
 
 
 class TestMeanVariance(AcquisitionTestCase, unittest.TestCase):

@@ -1,76 +1,121 @@
-"""The variants of a scenario: named information functions with their run state (SPEC 4)."""
+"""The variants of a scenario: named information functions with their run state.
+
+A variant is instantiated once per run (it may remember things, such as
+MaxVarMaxMean's switch). Each time a robot asks for a waypoint the engine hands
+it a :class:`Decision` (the map as a BoTorch model, the candidates, which of them
+the robot may choose, where it is, where the others are heading); the variant
+returns a BoTorch acquisition function over the candidates, and the waypoint
+is the allowed candidate that maximises it (:func:`choose_candidate`).
+"""
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Literal
 
 import torch
 from botorch.acquisition import AcquisitionFunction
+from botorch.acquisition.analytic import PosteriorStandardDeviation, UpperConfidenceBound
 from botorch.models.model import Model
 from botorch.optim import optimize_acqf_discrete
 from torch import Tensor
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.options import Finite, Positive
 from adaptsamp.registry import Registry
+
+#: How the information function's terms are scaled: raw units, or min-max over the candidates.
+Scale = Literal["raw", "minmax"]
 
 
 @dataclass(frozen=True)
-class AcquisitionSettings:
-    """Settings shared by the variants of a study.
+class Decision:
+    """What a variant knows when a robot asks for its next waypoint.
 
     Args:
-        scale: ``"raw"`` or ``"minmax"`` (see :class:`MeanVariance`).
-        threshold: MaxVarMaxMean's switch level of mean posterior variance.
+        model: The current map as a BoTorch model (raw units).
+        candidates: `c x d` Tensor of all candidates.
+        allowed: `c` bool Tensor, the candidates this robot may choose (its
+            region, minus points other robots are heading to).
+        position: `d` Tensor, the robot's position.
+        pending: `p x d` Tensor, the targets other robots are heading to.
+        robot: The asking robot's index in the team.
+        time: Simulated seconds since the start.
     """
 
-    scale: str = "raw"
-    threshold: float = 5.0
+    model: Model
+    candidates: Tensor
+    allowed: Tensor
+    position: Tensor
+    pending: Tensor
+    robot: int = 0
+    time: float = 0.0
 
 
 class Variant(ABC):
-    """One variant of a scenario, instantiated per run (it may carry run state)."""
+    """One variant of a scenario, instantiated per run (it may carry run state).
+
+    A new variant declares its options in ``__init__``'s signature (see
+    :mod:`adaptsamp.options`) and implements :meth:`acquisition`.
+    """
 
     #: False for the scenario's non-adaptive baseline.
     adaptive: bool = True
 
     @abstractmethod
-    def acquisition(self, model: Model, candidates: Tensor) -> AcquisitionFunction:
-        """The information function for the next choice, given the current map."""
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
+        """The information function for this decision, given the current map."""
+
+    def choose(self, decision: Decision) -> int:
+        """Index of the candidate to go to next: the allowed argmax of :meth:`acquisition`."""
+        acqf = self.acquisition(decision)
+        return choose_candidate(acqf, decision.candidates, decision.allowed)
 
 
 class WeightedVariant(Variant):
-    """``alpha * mean + beta * variance`` with fixed weights."""
+    """``alpha * mean + beta * variance`` with fixed weights (the study's five variants).
 
-    def __init__(self, alpha: float, beta: float, settings: AcquisitionSettings) -> None:
-        self.alpha, self.beta, self.settings = alpha, beta, settings
+    Args:
+        alpha: Weight of the posterior mean (exploitation).
+        beta: Weight of the posterior variance (exploration).
+        scale: ``raw`` (mean in the field's units, variance in units^2, as the
+            study applies the formula) or ``minmax`` (each term normalised to
+            [0, 1] over the candidates).
+    """
 
-    def acquisition(self, model: Model, candidates: Tensor) -> AcquisitionFunction:
+    def __init__(self, alpha: Finite, beta: Finite, scale: Scale = "raw") -> None:
+        self.alpha, self.beta, self.scale = alpha, beta, scale
+
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """A :class:`MeanVariance` with this variant's weights."""
         return MeanVariance(
-            model,
-            self.alpha,
-            self.beta,
-            scale=self.settings.scale,
-            candidates=candidates,
+            decision.model, self.alpha, self.beta, scale=self.scale, candidates=decision.candidates
         )
 
 
 class SwitchingVariant(Variant):
-    """MaxVar, then MaxMean for good once the map is certain enough; remembers the switch."""
+    """MaxVar until the mean posterior variance over the candidates falls below a
+    threshold, then MaxMean for good (the study's MaxVarMaxMean).
 
-    def __init__(self, settings: AcquisitionSettings) -> None:
-        self.settings = settings
+    Args:
+        threshold: Mean posterior variance (the field's units^2) that ends exploration.
+            The study gives no value; 5 dBm^2 is this project's default.
+        scale: ``raw`` or ``minmax``, as in :class:`WeightedVariant`.
+    """
+
+    def __init__(self, threshold: Positive = 5.0, scale: Scale = "raw") -> None:
+        self.threshold, self.scale = threshold, scale
         self.switched = False
 
-    def acquisition(self, model: Model, candidates: Tensor) -> AcquisitionFunction:
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """A :class:`MaxVarMaxMean`; records whether it has switched."""
         acqf = MaxVarMaxMean(
-            model,
-            candidates,
-            threshold=self.settings.threshold,
+            decision.model,
+            decision.candidates,
+            threshold=self.threshold,
             switched=self.switched,
-            scale=self.settings.scale,
+            scale=self.scale,
         )
         self.switched = acqf.switched
         return acqf
@@ -81,15 +126,37 @@ class BaselineVariant(Variant):
 
     adaptive = False
 
-    def __init__(self, settings: AcquisitionSettings) -> None:
-        self.settings = settings
-
-    def acquisition(self, model: Model, candidates: Tensor) -> AcquisitionFunction:
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """Never called: a baseline run does not consult an information function."""
         raise TypeError("the baseline variant has no information function")
 
 
-VARIANTS: Registry[Variant] = Registry("variant")
+class UCBVariant(Variant):
+    """BoTorch's upper confidence bound ``mu + sqrt(beta) * sigma`` (the std, not the
+    variance: unlike the study's alpha/beta variants).
+
+    Args:
+        beta: Exploration weight on the posterior variance under the square root.
+    """
+
+    def __init__(self, beta: Positive = 4.0) -> None:
+        self.beta = beta
+
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
+        """``UpperConfidenceBound(model, beta)``."""
+        return UpperConfidenceBound(decision.model, beta=self.beta)
+
+
+class StdDevVariant(Variant):
+    """Pure exploration by BoTorch's posterior standard deviation (ranks as MaxVar)."""
+
+    def acquisition(self, decision: Decision) -> AcquisitionFunction:
+        """``PosteriorStandardDeviation(model)``."""
+        return PosteriorStandardDeviation(decision.model)
+
+
+VARIANTS: Registry[Variant] = Registry("variant", base=Variant)
+VARIANTS.add("weighted", WeightedVariant)
 for _name, _alpha in [
     ("MaxMean", 1.0),
     ("Alpha0.75", 0.75),
@@ -97,9 +164,17 @@ for _name, _alpha in [
     ("Alpha0.25", 0.25),
     ("MaxVar", 0.0),
 ]:
-    VARIANTS.add(_name, WeightedVariant, alpha=_alpha, beta=1.0 - _alpha)
+    VARIANTS.add(
+        _name,
+        WeightedVariant,
+        description=f"alpha = {_alpha:g}, beta = {1 - _alpha:g} (the study's)",
+        alpha=_alpha,
+        beta=1.0 - _alpha,
+    )
 VARIANTS.add("MaxVarMaxMean", SwitchingVariant)
 VARIANTS.add("baseline", BaselineVariant)
+VARIANTS.add("UCB", UCBVariant)
+VARIANTS.add("PosteriorStdDev", StdDevVariant)
 
 #: The seven variants of every scenario, in the study's order.
 STUDY_VARIANTS = [

@@ -23,6 +23,8 @@ class SampleRow:
         variance: Mean posterior variance of ``f`` on the candidates.
         distance: Cumulative distance travelled by the team (m).
         robot_distance: Cumulative distance of the measuring robot (m).
+        robot_budget_used: What the measuring robot has spent of its budget so
+            far, in its cost model's unit (seconds, joules, metres).
         localized: Whether the argmax of the mean lies within 1 m of the source.
         fit_ok: False if this sample's hyperparameter fit failed (kept the old ones).
         phase: ``"opening"`` or ``"adaptive"``.
@@ -43,6 +45,7 @@ class SampleRow:
     variance: float
     distance: float
     robot_distance: float
+    robot_budget_used: float
     localized: bool
     fit_ok: bool
     phase: str

@@ -16,7 +16,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from adaptsamp.acquisition import Variant, choose_candidate
+from adaptsamp.acquisition import Decision, Variant
 from adaptsamp.engine.records import RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
@@ -24,7 +24,7 @@ from adaptsamp.metrics import localized, mean_variance, rmse
 from adaptsamp.models import FieldMap, FitSettings, GPMap
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
-from adaptsamp.scenarios import Opening, Request, Scenario
+from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
 from adaptsamp.scenarios.openings import RegionTest
 from adaptsamp.workspace import Workspace
 
@@ -36,7 +36,7 @@ class RunSetup:
     Args:
         field: The process to sample.
         workspace: The area and its candidates.
-        scenario: The team, its partition and openings.
+        scenario: The team, its opening and its partition.
         variant_name: Name of the variant (recorded).
         fit: How the map re-learns its hyperparameters.
         seed: The run's seed (shared by all variants of a cell of the study).
@@ -72,17 +72,15 @@ class Simulation:
         self.truth = setup.field.evaluate_true(self.candidates)
         self.sources = setup.field.sources
         self.map = map_factory(bounds, self.candidates, setup.fit)
-        specs = setup.scenario.robots
-        self.robots = [make_robot_state(i, s) for i, s in enumerate(specs)]
-        starts = torch.stack([r.position for r in self.robots])
+        scenario = setup.scenario
+        self.robots = [make_robot_state(i, s) for i, s in enumerate(scenario.team)]
         self.partition: Partition | None = None
-        if setup.scenario.partition is not None:
-            self.partition = PARTITIONS.build(
-                setup.scenario.partition, bounds=bounds, initial_positions=starts
-            )
+        if scenario.partition is not None:
+            self.partition = PARTITIONS.build(scenario.partition, bounds=bounds, team=scenario.team)
         baseline = not variant.adaptive
         self.openings: list[Opening | None] = [
-            setup.scenario.opening(r.index, r.position, baseline) for r in self.robots
+            OPENINGS.build(scenario.opening, bounds=bounds, start=r.position, baseline=baseline)
+            for r in self.robots
         ]
         self.walks = [generator(setup.seed, "walk", r.index) for r in self.robots]
         self.noise = generator(setup.seed, "noise")
@@ -109,9 +107,10 @@ class Simulation:
         if not robot.battery.can_afford(leg):
             robot.done = True
             return
-        cost = robot.battery.spend(leg)
+        robot.battery.spend(leg)
         robot.leg, robot.departed = leg, time
-        heapq.heappush(self._events, (time + cost, robot.index))
+        # The clock runs on travel and sampling time; the budget is the cost model's.
+        heapq.heappush(self._events, (time + robot.busy_for(leg), robot.index))
 
     def _complete(self, robot: RobotState, time: float) -> None:
         """``robot`` has measured at the end of its leg: update the map, record, go on."""
@@ -165,15 +164,25 @@ class Simulation:
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
         in_cell = self._region(robot, time)(self.candidates)
         allowed = in_cell.clone()
+        pending = []
         for other in self.robots:
             heading = other.heading_to
             if other is not robot and heading is not None:
                 allowed &= ~(self.candidates == heading).all(dim=-1)
+                pending.append(heading)
         if not allowed.any():
             # Every point of the cell is claimed: fall back to the whole cell.
             allowed = in_cell
-        acqf = self.variant.acquisition(self.map.model(), self.candidates)
-        return self.candidates[choose_candidate(acqf, self.candidates, allowed)]
+        decision = Decision(
+            model=self.map.model(),
+            candidates=self.candidates,
+            allowed=allowed,
+            position=robot.position,
+            pending=torch.stack(pending) if pending else self.candidates[:0],
+            robot=robot.index,
+            time=time,
+        )
+        return self.candidates[self.variant.choose(decision)]
 
     # Records ------------------------------------------------------------------
     def _record(
@@ -194,6 +203,7 @@ class Simulation:
                 variance=mean_variance(pred.variance),
                 distance=sum(r.distance for r in self.robots),
                 robot_distance=robot.distance,
+                robot_budget_used=robot.battery.used,
                 localized=localized(pred.mean, self.candidates, self.sources),
                 fit_ok=fit_ok,
                 phase="opening" if self.openings[robot.index] is not None else "adaptive",

@@ -4,7 +4,12 @@ from adaptsamp.fields.base import Field
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 
-FIELDS: Registry[Field] = Registry("field")
-FIELDS.add("wifi", WiFiPathLoss, description="log-distance path-loss RSS of one access point")
+#: Fields: factories called with the workspace ``bounds`` (`2 x d`), then their options.
+FIELDS: Registry[Field] = Registry("field", context=("bounds",), base=Field)
+FIELDS.add(
+    "wifi",
+    WiFiPathLoss,
+    description="Wi-Fi signal strength of one access point (log-distance path loss)",
+)
 
 __all__ = ["FIELDS", "Field", "WiFiPathLoss"]

@@ -3,15 +3,19 @@
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from typing import Annotated, Literal
 
 import torch
+from pydantic import BeforeValidator
 from torch import Tensor
 
 from adaptsamp.fields.base import Field
+from adaptsamp.options import Finite, NonNegative, Point, Positive
 
 SPEED_OF_LIGHT = 299_792_458.0  # m/s
 LOG_BASES = {"e": math.e, "10": 10.0}
+#: ``e`` or ``10`` (a YAML ``10`` is read as the string ``"10"``).
+LogBase = Annotated[Literal["e", "10"], BeforeValidator(lambda v: "10" if v == 10 else v)]
 
 
 class WiFiPathLoss(Field):
@@ -37,13 +41,13 @@ class WiFiPathLoss(Field):
     def __init__(
         self,
         bounds: Tensor,
-        source: Sequence[float],
-        tx_power_dbm: float = 20.0,
-        frequency_hz: float = 2.4e9,
-        path_loss_exponent: float = 3.0,
-        noise_variance: float = 0.65,
-        reference_distance: float = 1.0,
-        log_base: str = "e",
+        source: Point,
+        tx_power_dbm: Finite = 20.0,
+        frequency_hz: Positive = 2.4e9,
+        path_loss_exponent: NonNegative = 3.0,
+        noise_variance: Positive = 0.65,
+        reference_distance: Positive = 1.0,
+        log_base: LogBase = "e",
     ) -> None:
         if noise_variance <= 0:
             raise ValueError(f"noise_variance must be > 0, got {noise_variance}")

@@ -2,12 +2,16 @@
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+from typing import Any
+
 import numpy as np
 import shapely
 import torch
 from shapely.errors import ShapelyError
 from torch import Tensor
 
+from adaptsamp.options import Switch
 from adaptsamp.partition.base import Partition, validate_bounds
 from adaptsamp.registry import Registry
 
@@ -357,6 +361,19 @@ class FixedVoronoi(_VoronoiPartition):
         return list(self._cells)
 
 
-PARTITIONS: Registry[Partition] = Registry("partition")
-PARTITIONS.add("fixed", FixedVoronoi, description="Voronoi cells of the initial positions")
-PARTITIONS.add("dynamic", DynamicVoronoi, description="Voronoi cells of current positions")
+def voronoi(bounds: Tensor, team: Sequence[Any], fixed: Switch = False) -> Partition:
+    """Voronoi cells of the robots, clipped to the workspace: of their start positions for
+    the whole run (``fixed``, FVP), or of their positions at every request (DVP).
+
+    Args:
+        bounds: `2 x 2` workspace rectangle.
+        team: The robots (their specs' ``start`` give the initial positions).
+        fixed: Keep the initial cells.
+    """
+    starts = torch.tensor([list(r.start) for r in team], dtype=torch.float64)
+    return FixedVoronoi(bounds, starts) if fixed else DynamicVoronoi(bounds, starts)
+
+
+#: Partitions: factories called with the workspace ``bounds`` and the ``team`` (robot specs).
+PARTITIONS: Registry[Partition] = Registry("partition", context=("bounds", "team"))
+PARTITIONS.add("voronoi", voronoi)

@@ -1,27 +1,23 @@
-"""Robots: specifications, motion models and cost models (all pluggable)."""
+"""Robots: specifications, teams, motion models and cost models (all pluggable)."""
 
-from adaptsamp.registry import Registry
-from adaptsamp.robots.cost import Battery, CostModel, TimeBudget
-from adaptsamp.robots.motion import Leg, MotionModel, StraightLine
-from adaptsamp.robots.robot import UAV, UGVS, RobotSpec, RobotState
-
-MOTION_MODELS: Registry[MotionModel] = Registry("motion_model")
-MOTION_MODELS.add("straight_line", StraightLine, description="constant speed, straight legs")
-
-COST_MODELS: Registry[CostModel] = Registry("cost_model")
-COST_MODELS.add("time_budget", TimeBudget, description="travel time + fixed time per sample")
+from adaptsamp.robots.cost import (
+    COST_MODELS,
+    Battery,
+    CostModel,
+    DistanceBudget,
+    EnergyBudget,
+    TimeBudget,
+)
+from adaptsamp.robots.motion import MOTION_MODELS, Leg, MotionModel, StraightLine
+from adaptsamp.robots.robot import UAV, UGVS, RobotSpec, RobotState, straight_line
+from adaptsamp.robots.team import Team, override_team
 
 
 def make_robot_state(index: int, spec: RobotSpec) -> RobotState:
     """A fresh :class:`RobotState` for ``spec``, its models built from the registries."""
-    motion = MOTION_MODELS.build(spec.motion, speed=spec.speed, **spec.motion_options)
-    cost = COST_MODELS.build(
-        spec.cost,
-        battery_s=spec.battery_s,
-        sample_time_s=spec.sample_time_s,
-        **spec.cost_options,
-    )
-    return RobotState(index=index, spec=spec, motion=motion, battery=Battery(cost))
+    motion = MOTION_MODELS.build(spec.motion)
+    battery = Battery(COST_MODELS.build(spec.cost), spec.sample_time_s)
+    return RobotState(index=index, spec=spec, motion=motion, battery=battery)
 
 
 __all__ = [
@@ -31,11 +27,16 @@ __all__ = [
     "UGVS",
     "Battery",
     "CostModel",
+    "DistanceBudget",
+    "EnergyBudget",
     "Leg",
     "MotionModel",
     "RobotSpec",
     "RobotState",
     "StraightLine",
+    "Team",
     "TimeBudget",
     "make_robot_state",
+    "override_team",
+    "straight_line",
 ]

@@ -1,49 +1,135 @@
-"""Cost models: what a leg plus a measurement costs, and the battery that pays for it."""
+"""Cost models: a robot's budget in its own unit, and what a leg plus a measurement costs.
+
+A cost model never moves the clock: the engine advances simulated time by the
+motion model's leg duration plus the robot's sampling time. The cost model
+only says how much of its budget (seconds, joules, metres) that leg and the
+measurement at its end use, so that a robot never starts what it cannot pay for.
+"""
 
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
 
+from adaptsamp.options import NonNegative, Positive
+from adaptsamp.registry import Registry
 from adaptsamp.robots.motion import Leg
 
 
 class CostModel(ABC):
-    """Charges legs and measurements against a budget; never overspends it."""
+    """Charges legs and measurements against a budget.
 
-    @abstractmethod
-    def cost(self, leg: Leg) -> float:
-        """Budget consumed by travelling ``leg`` and measuring at its end."""
+    Attributes:
+        unit: The budget's unit, for the records (``"s"``, ``"J"``, ``"m"``).
+    """
+
+    unit: str = ""
 
     @property
     @abstractmethod
     def budget(self) -> float:
         """The full budget at the start of a run."""
 
+    @abstractmethod
+    def cost(self, leg: Leg, sample_time_s: float) -> float:
+        """Budget used by travelling ``leg`` and then measuring for ``sample_time_s``."""
+
+
+def _positive(name: str, value: float) -> None:
+    if not value > 0:
+        raise ValueError(f"{name} must be > 0, got {value}")
+
 
 class TimeBudget(CostModel):
-    """Battery as a time budget: travel time plus a fixed time per sample (SPEC 5).
+    """A battery that lasts a fixed time: travel time plus the sampling time (the study's).
 
     Args:
         battery_s: Battery life in seconds.
-        sample_time_s: Time to measure, update the model and ask for the next point.
     """
 
-    def __init__(self, battery_s: float, sample_time_s: float) -> None:
-        if battery_s <= 0:
-            raise ValueError(f"battery_s must be > 0, got {battery_s}")
-        if sample_time_s <= 0:
-            raise ValueError(f"sample_time_s must be > 0, got {sample_time_s}")
+    unit = "s"
+
+    def __init__(self, battery_s: Positive = 500.0) -> None:
+        _positive("battery_s", battery_s)
         self.battery_s = float(battery_s)
-        self.sample_time_s = float(sample_time_s)
 
     @property
     def budget(self) -> float:
         """Battery life in seconds."""
         return self.battery_s
 
-    def cost(self, leg: Leg) -> float:
+    def cost(self, leg: Leg, sample_time_s: float) -> float:
         """Seconds of battery for the leg and the measurement after it."""
-        return leg.duration + self.sample_time_s
+        return leg.duration + sample_time_s
+
+
+class EnergyBudget(CostModel):
+    """A battery of given energy: joules per metre travelled and per measurement, plus power
+    drawn all the time (a UAV's hover, a ground robot's electronics).
+
+    Args:
+        capacity_j: Usable battery energy in joules.
+        j_per_m: Energy per metre travelled.
+        j_per_sample: Energy per measurement (the sensor, the radio).
+        power_w: Power drawn while travelling and while measuring, in watts.
+    """
+
+    unit = "J"
+
+    def __init__(
+        self,
+        capacity_j: Positive,
+        j_per_m: NonNegative = 0.0,
+        j_per_sample: NonNegative = 0.0,
+        power_w: NonNegative = 0.0,
+    ) -> None:
+        _positive("capacity_j", capacity_j)
+        if min(j_per_m, j_per_sample, power_w) < 0:
+            raise ValueError("j_per_m, j_per_sample and power_w must be >= 0")
+        if not (j_per_sample > 0 or power_w > 0):
+            raise ValueError("a measurement must cost energy: set j_per_sample or power_w > 0")
+        self.capacity_j = float(capacity_j)
+        self.j_per_m = float(j_per_m)
+        self.j_per_sample = float(j_per_sample)
+        self.power_w = float(power_w)
+
+    @property
+    def budget(self) -> float:
+        """Battery energy in joules."""
+        return self.capacity_j
+
+    def cost(self, leg: Leg, sample_time_s: float) -> float:
+        """Joules for the leg and the measurement after it."""
+        moving = self.j_per_m * leg.length
+        return moving + self.j_per_sample + self.power_w * (leg.duration + sample_time_s)
+
+
+class DistanceBudget(CostModel):
+    """A budget of distance travelled (a tether, a fuel range), plus a distance
+    equivalent per measurement.
+
+    Args:
+        max_m: Distance the robot may travel, in metres.
+        m_per_sample: Budget charged per measurement, in metres: what measuring
+            costs in distance terms. It must be > 0, or a robot that keeps
+            measuring where it stands would never spend its budget.
+    """
+
+    unit = "m"
+
+    def __init__(self, max_m: Positive, m_per_sample: Positive) -> None:
+        _positive("max_m", max_m)
+        _positive("m_per_sample", m_per_sample)
+        self.max_m = float(max_m)
+        self.m_per_sample = float(m_per_sample)
+
+    @property
+    def budget(self) -> float:
+        """The distance budget in metres."""
+        return self.max_m
+
+    def cost(self, leg: Leg, sample_time_s: float) -> float:
+        """Metres of budget for the leg and the measurement after it."""
+        return leg.length + self.m_per_sample
 
 
 class Battery:
@@ -51,21 +137,34 @@ class Battery:
 
     Args:
         model: The cost model.
+        sample_time_s: The robot's time per measurement.
     """
 
-    def __init__(self, model: CostModel) -> None:
+    def __init__(self, model: CostModel, sample_time_s: float) -> None:
         self.model = model
+        self.sample_time_s = float(sample_time_s)
         self.remaining = model.budget
+
+    @property
+    def used(self) -> float:
+        """Budget spent so far, in the cost model's unit."""
+        return self.model.budget - self.remaining
 
     def can_afford(self, leg: Leg) -> bool:
         """Whether the leg and its measurement fit in what is left."""
         # A hair of tolerance so a leg that exactly empties the battery still fits.
-        return self.model.cost(leg) <= self.remaining + 1e-9
+        return self.model.cost(leg, self.sample_time_s) <= self.remaining + 1e-9
 
     def spend(self, leg: Leg) -> float:
         """Pay for the leg and its measurement; returns the cost."""
         if not self.can_afford(leg):
             raise ValueError("the battery cannot pay for this leg and measurement")
-        cost = self.model.cost(leg)
+        cost = self.model.cost(leg, self.sample_time_s)
         self.remaining -= cost
         return cost
+
+
+COST_MODELS: Registry[CostModel] = Registry("cost_model", base=CostModel)
+COST_MODELS.add("time_budget", TimeBudget)
+COST_MODELS.add("energy", EnergyBudget)
+COST_MODELS.add("distance_budget", DistanceBudget)

@@ -1,4 +1,4 @@
-"""Motion models: how a robot gets from one waypoint to the next."""
+"""Motion models: where a robot is along a leg between waypoints, and how long it takes."""
 
 from __future__ import annotations
 
@@ -6,6 +6,9 @@ from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
 from torch import Tensor
+
+from adaptsamp.options import Positive
+from adaptsamp.registry import Registry
 
 
 @dataclass(frozen=True)
@@ -26,7 +29,11 @@ class Leg:
 
 
 class MotionModel(ABC):
-    """Plans a leg between two points and tells where the robot is along it."""
+    """Plans a leg between two points and tells where the robot is along it.
+
+    The engine's clock advances by a leg's :attr:`Leg.duration` (plus the
+    robot's sampling time); what the leg costs is the cost model's business.
+    """
 
     @abstractmethod
     def leg(self, start: Tensor, end: Tensor) -> Leg:
@@ -34,18 +41,18 @@ class MotionModel(ABC):
 
     @abstractmethod
     def position(self, leg: Leg, elapsed: float) -> Tensor:
-        """`d` position ``elapsed`` seconds after the leg began (clamped to its end)."""
+        """`d` position ``elapsed`` seconds after the leg began (clamped to its ends)."""
 
 
 class StraightLine(MotionModel):
-    """Straight line at constant speed (SPEC 5).
+    """Straight line at constant speed; a leg's length is the Euclidean distance.
 
     Args:
         speed: Speed in metres per second.
     """
 
-    def __init__(self, speed: float) -> None:
-        if speed <= 0:
+    def __init__(self, speed: Positive) -> None:
+        if not speed > 0:
             raise ValueError(f"speed must be > 0, got {speed}")
         self.speed = float(speed)
 
@@ -60,3 +67,7 @@ class StraightLine(MotionModel):
             return leg.end
         frac = max(elapsed, 0.0) / leg.duration
         return leg.start + frac * (leg.end - leg.start)
+
+
+MOTION_MODELS: Registry[MotionModel] = Registry("motion_model", base=MotionModel)
+MOTION_MODELS.add("straight_line", StraightLine)

@@ -1,7 +1,16 @@
-"""Scenarios of the study: HT and RW (one UAV), FVP and DVP (three UGVs)."""
+"""Scenarios of the study: HT and RW (one UAV), FVP and DVP (three UGVs), and openings."""
 
 from adaptsamp.registry import Registry
-from adaptsamp.scenarios.openings import MOVES, Opening, RandomWalk, Request, Sweep
+from adaptsamp.scenarios.openings import (
+    MOVES,
+    OPENINGS,
+    Opening,
+    RandomWalk,
+    Request,
+    Sweep,
+    random_walk,
+    sweep,
+)
 from adaptsamp.scenarios.scenario import (
     Scenario,
     dynamic_voronoi,
@@ -10,14 +19,16 @@ from adaptsamp.scenarios.scenario import (
     sweep_first,
 )
 
+#: Scenario presets: name -> a factory of the :class:`Scenario` (team, opening, partition).
 SCENARIOS: Registry[Scenario] = Registry("scenario")
-SCENARIOS.add("HT", sweep_first, description="UAV: sweep first, then adaptive")
-SCENARIOS.add("RW", random_walk_first, description="UAV: random walk first, then adaptive")
-SCENARIOS.add("FVP", fixed_voronoi, description="3 UGVs: fixed Voronoi partition")
-SCENARIOS.add("DVP", dynamic_voronoi, description="3 UGVs: dynamic Voronoi partition")
+SCENARIOS.add("HT", sweep_first)
+SCENARIOS.add("RW", random_walk_first)
+SCENARIOS.add("FVP", fixed_voronoi)
+SCENARIOS.add("DVP", dynamic_voronoi)
 
 __all__ = [
     "MOVES",
+    "OPENINGS",
     "SCENARIOS",
     "Opening",
     "RandomWalk",
@@ -26,6 +37,8 @@ __all__ = [
     "Sweep",
     "dynamic_voronoi",
     "fixed_voronoi",
+    "random_walk",
     "random_walk_first",
+    "sweep",
     "sweep_first",
 ]

@@ -5,9 +5,14 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Annotated
 
 import torch
+from pydantic import Field, Strict
 from torch import Tensor
+
+from adaptsamp.options import Positive, PositiveInt
+from adaptsamp.registry import Registry
 
 #: Maps `n x d` points to an `n` bool mask: whether each lies in the robot's region.
 RegionTest = Callable[[Tensor], Tensor]
@@ -33,7 +38,13 @@ class Request:
 
 
 class Opening(ABC):
-    """Yields waypoints until it is over (then the information function takes over)."""
+    """Yields waypoints until it is over (then the information function takes over).
+
+    Openings are registered in :data:`OPENINGS` by factories called with the
+    workspace ``bounds`` (`2 x 2`), the robot's ``start`` (`2`) and ``baseline``
+    (whether the run's variant is the scenario's non-adaptive baseline, for
+    openings that then go on until the budget is spent), then their options.
+    """
 
     @abstractmethod
     def next_target(self, request: Request) -> Tensor | None:
@@ -120,3 +131,27 @@ def _nearest_candidate(request: Request) -> Tensor:
     index = request.region_candidates.nonzero().squeeze(-1)
     dist = (request.candidates[index] - request.position).norm(dim=-1)
     return request.candidates[index[int(torch.argmin(dist))]]
+
+
+#: Rows or points per row of a sweep: it needs both ends of a row and both end rows.
+SweepCount = Annotated[int, Strict(), Field(ge=2)]
+
+
+def sweep(
+    bounds: Tensor, start: Tensor, baseline: bool, rows: SweepCount = 6, cols: SweepCount = 6
+) -> Sweep:
+    """A boustrophedon sweep of ``rows`` x ``cols`` points; the baseline is the sweep alone."""
+    return Sweep(bounds, start, rows, cols)
+
+
+def random_walk(
+    bounds: Tensor, start: Tensor, baseline: bool, samples: PositiveInt = 15, step: Positive = 3.0
+) -> RandomWalk:
+    """A random walk of ``samples`` steps of ``step`` m; the baseline walks on until the
+    budget is spent."""
+    return RandomWalk(None if baseline else samples, step)
+
+
+OPENINGS: Registry[Opening] = Registry("opening", context=("bounds", "start", "baseline"))
+OPENINGS.add("sweep", sweep)
+OPENINGS.add("random_walk", random_walk)

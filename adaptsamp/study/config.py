@@ -1,44 +1,77 @@
-"""The YAML schema of a study: shared settings, per-scenario overrides, and the sweep."""
+"""The YAML schema of a study: shared settings, per-scenario changes, and the sweep.
+
+Every component is named the same way: a string (``MaxVar``) or a mapping
+(``{name: UCB, beta: 4.0}``), its options checked against the factory's
+signature (:mod:`adaptsamp.registry`). Where a config changes a default
+component (a scenario's opening or partition, the field of one scenario), a
+mapping without ``name`` keeps the component and changes its options.
+"""
 
 from __future__ import annotations
 
-import inspect
-from collections.abc import Callable
-from typing import Any, Literal
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import Annotated, Any
 
+import torch
 from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
-    NonNegativeFloat,
-    NonNegativeInt,
-    PositiveFloat,
-    PositiveInt,
+    ValidationError,
     field_validator,
     model_validator,
 )
+from pydantic_core import PydanticCustomError
 
-from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale
 from adaptsamp.fields import FIELDS
-from adaptsamp.registry import UnknownNameError
-from adaptsamp.robots import COST_MODELS, MOTION_MODELS
-from adaptsamp.scenarios import SCENARIOS
+from adaptsamp.options import (
+    Integer,
+    NonNegative,
+    NonNegativeInt,
+    Point,
+    Positive,
+    PositiveInt,
+    Switch,
+)
+from adaptsamp.partition import PARTITIONS
+from adaptsamp.registry import (
+    Component,
+    ComponentOf,
+    DynamicSchema,
+    Registry,
+    UnknownNameError,
+    patch_json_schema,
+)
+from adaptsamp.robots import Team, override_team
+from adaptsamp.robots.team import team_json_schema
+from adaptsamp.scenarios import OPENINGS, SCENARIOS, Scenario
+from adaptsamp.workspace import Workspace
 
-Point = tuple[float, float]
+#: Bounds on what a config may ask for, checked before anything is allocated.
+MAX_CANDIDATES = 1_000_000
+MAX_RUNS = 1_000_000
+
+#: The field a mapping without ``name`` means.
+DEFAULT_FIELD = "wifi"
+
+FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
+VariantSpec = Annotated[Component, ComponentOf(VARIANTS)]
 
 
 class Strict(BaseModel):
     """Base of every config block: unknown keys are errors, values are immutable."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class WorkspaceConfig(Strict):
-    """The rectangle and the candidate grid spacing (SPEC 1)."""
+    """The rectangle and the candidate grid spacing (metres)."""
 
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
-    spacing: PositiveFloat = 1.0
+    spacing: Positive = 1.0
 
     @field_validator("x", "y")
     @classmethod
@@ -47,158 +80,127 @@ class WorkspaceConfig(Strict):
             raise ValueError(f"must be [low, high] with low < high, got {list(v)}")
         return v
 
+    @model_validator(mode="after")
+    def _grid(self) -> WorkspaceConfig:
+        side = min(self.x[1] - self.x[0], self.y[1] - self.y[0])
+        if self.spacing > side:
+            raise _error(("spacing",), f"must be at most the workspace's shorter side ({side:g} m)")
+        if self.num_candidates() > MAX_CANDIDATES:
+            raise _error(
+                ("spacing",),
+                f"gives {self.num_candidates():,} candidates, more than {MAX_CANDIDATES:,}",
+            )
+        return self
+
+    def num_candidates(self) -> int:
+        """How many grid points the candidate set has."""
+        nx = int(round((self.x[1] - self.x[0]) / self.spacing)) + 1
+        ny = int(round((self.y[1] - self.y[0]) / self.spacing)) + 1
+        return nx * ny
+
+    def grid(self) -> Workspace:
+        """The workspace and its candidates."""
+        return Workspace(self.x, self.y, self.spacing)
+
     def contains(self, p: Point) -> bool:
         """Whether point ``p`` lies in the rectangle (boundary included)."""
         return self.x[0] <= p[0] <= self.x[1] and self.y[0] <= p[1] <= self.y[1]
 
 
-def _known_params(factory: Callable[..., Any], skip: set[str]) -> list[str]:
-    sig = inspect.signature(factory)
-    return [n for n in sig.parameters if n not in skip]
-
-
-def _check_options(
-    kind: str, factory: Callable[..., Any], options: dict[str, Any], skip: set[str]
-) -> None:
-    known = _known_params(factory, skip)
-    for key in options:
-        if key not in known:
-            raise ValueError(f"{key!r} is not an option of {kind}; known: {', '.join(known)}")
-
-
-class FieldConfig(BaseModel):
-    """The process: a registered field name and its options (e.g. wifi's SPEC 2 values)."""
-
-    model_config = ConfigDict(extra="allow", frozen=True)
-    name: str = "wifi"
-
-    @model_validator(mode="after")
-    def _options_known(self) -> FieldConfig:
-        try:
-            factory = FIELDS.entry(self.name).factory
-        except UnknownNameError as err:
-            raise ValueError(str(err)) from None
-        _check_options(f"field {self.name!r}", factory, self.options, {"bounds", "self"})
-        return self
-
-    @property
-    def options(self) -> dict[str, Any]:
-        """Everything but ``name``, passed to the field's constructor."""
-        return dict(self.model_extra or {})
-
-
 class ModelConfig(Strict):
-    """How the GP map learns (SPEC 3; see :class:`adaptsamp.models.FitSettings`)."""
+    """How the GP map learns (see :class:`adaptsamp.models.FitSettings`)."""
 
-    priors: bool = True
+    priors: Switch = True
     refit_every: PositiveInt = 1
     cold_start_every: NonNegativeInt = 10
     cold_start_first: NonNegativeInt = 5
-    jump_tolerance: PositiveFloat = 0.25
+    jump_tolerance: Positive = 0.25
     max_iterations: PositiveInt = 200
-    rival_margin: NonNegativeFloat = 0.25
+    rival_margin: NonNegative = 0.25
 
 
 class AcquisitionConfig(Strict):
-    """Settings shared by the information functions (SPEC 4)."""
+    """Options given to every variant that takes them (unset: each variant's own default)."""
 
-    scale: Literal["raw", "minmax"] = "raw"
-    threshold: PositiveFloat = 5.0
+    scale: Scale | None = None
+    threshold: Positive | None = None
 
-
-class TeamConfig(Strict):
-    """The robots of a scenario; each per-robot value is a scalar or one per robot."""
-
-    starts: list[Point] = Field(min_length=1)
-    speed: PositiveFloat | list[PositiveFloat]
-    battery_s: PositiveFloat | list[PositiveFloat]
-    sample_time_s: PositiveFloat | list[PositiveFloat]
-    motion: str = "straight_line"
-    cost: str = "time_budget"
-
-    @model_validator(mode="after")
-    def _lists_match(self) -> TeamConfig:
-        n = len(self.starts)
-        for key in ("speed", "battery_s", "sample_time_s"):
-            value = getattr(self, key)
-            if isinstance(value, list) and len(value) != n:
-                raise ValueError(f"{key} has {len(value)} values for {n} robots")
-        for i, p in enumerate(self.starts):
-            for j in range(i):
-                if tuple(self.starts[j]) == tuple(p):
-                    raise ValueError(
-                        f"robots {j} and {i} start at the same point {list(p)}: "
-                        "their Voronoi partition is degenerate"
-                    )
-        for name, registry in (("motion", MOTION_MODELS), ("cost", COST_MODELS)):
-            if getattr(self, name) not in registry:
-                raise ValueError(
-                    str(UnknownNameError(registry.kind, getattr(self, name), registry.names()))
-                )
-        return self
-
-    def per_robot(self, key: str) -> list[float]:
-        """The value of ``key`` for each robot."""
-        value = getattr(self, key)
-        return list(value) if isinstance(value, list) else [value] * len(self.starts)
+    def given(self) -> dict[str, Any]:
+        """The options this block sets."""
+        return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
-class ScenarioConfig(BaseModel):
-    """Overrides for one scenario: its team, field/model/acquisition, and its options
-    (``rows``/``cols`` for HT, ``walk_samples``/``step`` for RW, FVP and DVP)."""
+def _openings() -> dict[str, Any]:
+    return patch_json_schema(OPENINGS)
 
-    model_config = ConfigDict(extra="allow", frozen=True)
-    team: TeamConfig | None = None
-    field: dict[str, Any] | None = None
+
+def _partitions() -> dict[str, Any]:
+    return patch_json_schema(PARTITIONS)
+
+
+def _fields() -> dict[str, Any]:
+    return patch_json_schema(FIELDS)
+
+
+class ScenarioConfig(Strict):
+    """Changes to one scenario: its team, opening and partition, and the shared settings
+    (field, model, acquisition) for its runs alone."""
+
+    team: Annotated[dict[str, Any] | None, DynamicSchema(team_json_schema)] = None
+    opening: Annotated[str | dict[str, Any] | None, DynamicSchema(_openings)] = None
+    partition: Annotated[str | dict[str, Any] | None, DynamicSchema(_partitions)] = None
+    field: Annotated[dict[str, Any] | None, DynamicSchema(_fields)] = None
     model: ModelConfig | None = None
     acquisition: AcquisitionConfig | None = None
 
-    @property
-    def options(self) -> dict[str, Any]:
-        """The scenario's own options, passed to its factory."""
-        return dict(self.model_extra or {})
-
 
 class SweepConfig(Strict):
-    """The study design: scenarios x variants x sources x trials (SPEC 8)."""
+    """The study design: scenarios x variants x sources x trials."""
 
     scenarios: list[str] = Field(min_length=1)
-    variants: list[str] = Field(default_factory=lambda: list(STUDY_VARIANTS), min_length=1)
+    variants: list[VariantSpec] = Field(
+        default_factory=lambda: [Component(n) for n in STUDY_VARIANTS], min_length=1
+    )
     sources: list[Point] | None = Field(default=None, min_length=1)
     trials: PositiveInt = 1
 
-    @field_validator("scenarios", "variants")
-    @classmethod
-    def _unique(cls, v: list[str]) -> list[str]:
-        dup = sorted({n for n in v if v.count(n) > 1})
-        if dup:
-            raise ValueError(f"duplicate names: {', '.join(dup)}")
-        return v
-
     @field_validator("scenarios")
     @classmethod
-    def _scenarios_known(cls, v: list[str]) -> list[str]:
+    def _scenarios(cls, v: list[str]) -> list[str]:
+        _unique(v)
         return [_known(SCENARIOS, n) for n in v]
 
     @field_validator("variants")
     @classmethod
-    def _variants_known(cls, v: list[str]) -> list[str]:
-        return [_known(VARIANTS, n) for n in v]
+    def _variants(cls, v: list[Component]) -> list[Component]:
+        _unique([c.title for c in v], hint="give each a label: {name: ..., label: ...}")
+        return v
 
 
-def _known(registry: Any, name: str) -> str:
-    if name not in registry:
-        raise ValueError(str(UnknownNameError(registry.kind, name, registry.names())))
-    return name
+@dataclass(frozen=True)
+class ScenarioSetup:
+    """Everything the runs of one scenario share, resolved from the config.
+
+    Args:
+        scenario: The scenario with its team, opening and partition.
+        field: The field (its options may still lack the sweep's source).
+        model: How the map learns.
+        acquisition: Options for the variants that take them.
+    """
+
+    scenario: Scenario
+    field: Component
+    model: ModelConfig
+    acquisition: AcquisitionConfig
 
 
 class StudyConfig(Strict):
     """A whole study: what every run shares, and the sweep that expands into runs."""
 
     name: str = "study"
-    seed: int = 0
+    seed: Integer = 0
     workspace: WorkspaceConfig = WorkspaceConfig()
-    field: FieldConfig = FieldConfig()
+    field: FieldSpec = Component(DEFAULT_FIELD)
     model: ModelConfig = ModelConfig()
     acquisition: AcquisitionConfig = AcquisitionConfig()
     scenarios: dict[str, ScenarioConfig] = Field(default_factory=dict)
@@ -206,29 +208,160 @@ class StudyConfig(Strict):
 
     @model_validator(mode="after")
     def _consistent(self) -> StudyConfig:
+        errors: list[Any] = []
         for name in self.scenarios:
-            _known(SCENARIOS, name)
-        for name, sc in self.scenarios.items():
-            skip = {"bounds", "robots"}
-            try:
-                _check_options(
-                    f"scenario {name!r}",
-                    SCENARIOS.entry(name).factory,
-                    sc.options,
-                    skip,
-                )
-            except ValueError as err:
-                raise ValueError(f"scenarios.{name}: {err}") from None
-            if sc.team is not None:
-                for i, p in enumerate(sc.team.starts):
-                    if not self.workspace.contains(p):
-                        raise ValueError(
-                            f"scenarios.{name}.team.starts[{i}]: {list(p)} is outside the workspace"
-                        )
+            if name not in SCENARIOS:
+                unknown = UnknownNameError("scenario", name, SCENARIOS.names())
+                errors.append(_line(("scenarios", name), str(unknown), name))
+        for name in dict.fromkeys([*self.sweep.scenarios, *self.scenarios]):
+            if name in SCENARIOS:
+                try:
+                    self.setup(name)
+                except ValidationError as err:
+                    errors.extend(_lines(err))
         for i, p in enumerate(self.sweep.sources or []):
             if not self.workspace.contains(p):
-                raise ValueError(f"sweep.sources[{i}]: {list(p)} is outside the workspace")
-        source = self.field.options.get("source")
-        if source is not None and not self.workspace.contains(tuple(source)):
-            raise ValueError(f"field.source: {list(source)} is outside the workspace")
+                errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
+        runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
+        runs *= len(self.sweep.sources or [None])
+        if runs > MAX_RUNS:
+            errors.append(_line(("sweep",), f"asks for {runs:,} runs, more than {MAX_RUNS:,}", ""))
+        if errors:
+            raise ValidationError.from_exception_data("StudyConfig", errors)
         return self
+
+    def setup(self, name: str) -> ScenarioSetup:
+        """The resolved scenario ``name`` and its shared settings.
+
+        Raises:
+            pydantic.ValidationError: Located at the config key that is wrong.
+        """
+        change = self.scenarios.get(name, ScenarioConfig())
+        at = ("scenarios", name)
+        errors: list[Any] = []
+        default = SCENARIOS.build(name)
+        team = _resolved(lambda: _team(default.team, change.team), (*at, "team"), errors)
+        opening = _resolved(
+            lambda: _patch(OPENINGS, default.opening, change.opening), (*at, "opening"), errors
+        )
+        partition = _resolved(
+            lambda: _patch(PARTITIONS, default.partition, change.partition),
+            (*at, "partition"),
+            errors,
+        )
+        where = (*at, "field") if change.field is not None else ("field",)
+        field = _resolved(lambda: _patch(FIELDS, self.field, change.field, True), where, errors)
+        if team is not None:
+            for i, robot in enumerate(team):
+                if not self.workspace.contains(robot.start):
+                    errors.append(
+                        _line((*at, "team", "starts", i), _outside(robot.start), list(robot.start))
+                    )
+        if team is not None and not errors:
+            errors.extend(self._trial_build(at, team, opening, partition))
+        if field is not None and "source" in field.options:
+            source = tuple(field.options["source"])
+            if not self.workspace.contains(source):
+                errors.append(_line((*where, "source"), _outside(source), list(source)))
+        if errors:
+            raise ValidationError.from_exception_data("StudyConfig", errors)
+        assert team is not None and opening is not None and field is not None
+        scenario = replace(default, team=team, opening=opening, partition=partition)
+        return ScenarioSetup(
+            scenario,
+            field,
+            change.model or self.model,
+            change.acquisition or self.acquisition,
+        )
+
+    def _trial_build(
+        self, at: tuple[Any, ...], team: Team, opening: Component, partition: Component | None
+    ) -> list[Any]:
+        """Errors of the components' own checks that no option type expresses."""
+        bounds = self.workspace.grid().bounds
+        start = torch.tensor(team[0].start, dtype=torch.float64)
+        builds: list[tuple[str, Component | None, Any]] = [
+            (
+                "opening",
+                opening,
+                lambda c: OPENINGS.build(c, bounds=bounds, start=start, baseline=False),
+            ),
+            ("partition", partition, lambda c: PARTITIONS.build(c, bounds=bounds, team=team)),
+        ]
+        errors = []
+        for key, component, make in builds:
+            if component is None:
+                continue
+            try:
+                make(component)
+            except (TypeError, ValueError) as err:
+                errors.append(_line((*at, key), f"{component.name}: {err}", component.to_config()))
+        return errors
+
+    def variant(self, spec: Component, acquisition: AcquisitionConfig) -> Component:
+        """``spec`` with the acquisition block's options it takes, labelled as the config has it."""
+        entry = VARIANTS.entry(spec.name)
+        shared = {k: v for k, v in acquisition.given().items() if k in entry.options.model_fields}
+        resolved = entry.validate({**shared, **spec.options})
+        return Component(spec.name, entry.minimal(resolved), spec.title)
+
+
+def _team(default: Team, change: Mapping[str, Any] | None) -> Team:
+    return tuple(default) if change is None else override_team(default, change)
+
+
+def _patch(
+    registry: Registry[Any],
+    default: Component | None,
+    change: str | Mapping[str, Any] | None,
+    partial: bool = False,
+) -> Component | None:
+    """``default`` changed by a config value: a name or a mapping with ``name`` replaces it,
+    a mapping without one changes its options."""
+    if change is None:
+        return default
+    if isinstance(change, Mapping) and "name" not in change:
+        if default is None:
+            raise _error((), f"names no {registry.kind}: give its name")
+        change = {**default.options, **change, "name": default.name}
+    return registry.component(change, partial=partial)
+
+
+def _resolved(make: Any, at: tuple[Any, ...], errors: list[Any]) -> Any:
+    """``make()``, or None with its errors (located under ``at``) added to ``errors``."""
+    try:
+        return make()
+    except ValidationError as err:
+        errors.extend(_lines(err, at))
+    except (KeyError, ValueError) as err:
+        errors.append(_line(at, str(err).strip("'\""), None))
+    return None
+
+
+def _line(loc: tuple[Any, ...], message: str, value: Any, kind: str = "config") -> Any:
+    text = message.replace("{", "{{").replace("}", "}}")
+    return {"type": PydanticCustomError(kind, text), "loc": loc, "input": value}
+
+
+def _lines(err: ValidationError, at: tuple[Any, ...] = ()) -> list[Any]:
+    return [_line((*at, *e["loc"]), e["msg"], e["input"], e["type"]) for e in err.errors()]
+
+
+def _error(loc: tuple[Any, ...], message: str) -> ValidationError:
+    return ValidationError.from_exception_data("config", [_line(loc, message, None)])
+
+
+def _outside(p: Any) -> str:
+    return f"{list(p)} is outside the workspace"
+
+
+def _unique(names: list[str], hint: str = "") -> None:
+    dup = sorted({n for n in names if names.count(n) > 1})
+    if dup:
+        raise ValueError(f"duplicate names: {', '.join(dup)}" + (f"; {hint}" if hint else ""))
+
+
+def _known(registry: Registry[Any], name: str) -> str:
+    if name not in registry:
+        raise ValueError(str(UnknownNameError(registry.kind, name, registry.names())))
+    return name

@@ -22,7 +22,9 @@ from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.worker import init_pool_worker
 
 #: Opens an executor for (jobs, scheduler).
-EXECUTORS: Registry[AbstractContextManager[Executor]] = Registry("executor")
+EXECUTORS: Registry[AbstractContextManager[Executor]] = Registry(
+    "executor", context=("jobs", "scheduler")
+)
 
 #: BLAS / OpenMP libraries read these when a worker loads them, before any code runs.
 THREAD_ENV = ("OMP_NUM_THREADS", "MKL_NUM_THREADS", "OPENBLAS_NUM_THREADS")

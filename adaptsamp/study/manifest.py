@@ -70,7 +70,7 @@ class RunEntry(BaseModel):
         return cls(
             run_id=spec.run_id,
             scenario=spec.scenario,
-            variant=spec.variant,
+            variant=spec.variant.title,
             source=spec.source,
             trial=spec.trial,
             seed=spec.seed,

@@ -11,56 +11,62 @@ import torch
 from pydantic import BaseModel, ConfigDict, ValidationError
 from threadpoolctl import threadpool_limits
 
-from adaptsamp.acquisition import VARIANTS, AcquisitionSettings
+from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import RunSetup, Simulation, derive_seed
 from adaptsamp.engine.simulation import MapFactory
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import FitSettings, GPMap
-from adaptsamp.robots import UAV, UGVS, RobotSpec
-from adaptsamp.scenarios import SCENARIOS
-from adaptsamp.study.config import (
-    AcquisitionConfig,
-    FieldConfig,
-    ModelConfig,
-    Point,
-    StudyConfig,
-    TeamConfig,
-    WorkspaceConfig,
-)
+from adaptsamp.registry import Component
+from adaptsamp.robots import RobotSpec
+from adaptsamp.scenarios import Scenario
+from adaptsamp.study.config import ModelConfig, Point, StudyConfig, WorkspaceConfig
 from adaptsamp.study.errors import ConfigError, from_validation_error
-from adaptsamp.workspace import Workspace
 
-#: Default teams of the study's scenarios (SPEC 5), when a config names none.
-DEFAULT_TEAMS: dict[str, list[RobotSpec]] = {
-    "HT": [UAV],
-    "RW": [UAV],
-    "FVP": list(UGVS),
-    "DVP": list(UGVS),
-}
+#: Changes whenever a change of the code would change a run's results: it is part of
+#: every run's id, so a study directory is never resumed with runs of older code.
+ALGORITHM_VERSION = 2
 
 
 class RunSpec(BaseModel):
     """Everything that defines one run, fully resolved; its hash is the ``run_id``."""
 
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, arbitrary_types_allowed=True)
     study: str
     scenario: str
-    variant: str
+    variant: Component
     source: Point | None
     trial: int
     seed: int
     workspace: WorkspaceConfig
-    field: FieldConfig
+    field: Component
     model: ModelConfig
-    acquisition: AcquisitionConfig
-    scenario_options: dict[str, Any]
-    robots: list[dict[str, Any]]
+    team: tuple[RobotSpec, ...]
+    opening: Component
+    partition: Component | None
 
     @property
     def run_id(self) -> str:
-        """A stable 16-hex-digit id: the hash of the resolved spec and seed."""
-        payload = json.dumps(self.model_dump(mode="json"), sort_keys=True)
+        """A stable 16-hex-digit id of what makes the run's results.
+
+        It hashes the run's settings that differ from the defaults (so a new
+        option with a default changes no id), its seed, and
+        :data:`ALGORITHM_VERSION` (so results of older code are never reused).
+        The study's name is not part of it.
+        """
+        payload = json.dumps(
+            {"algorithm": ALGORITHM_VERSION, **self.identity()}, sort_keys=True, default=str
+        )
         return hashlib.sha256(payload.encode()).hexdigest()[:16]
+
+    def identity(self) -> dict[str, Any]:
+        """What the run id hashes: every setting that differs from its default."""
+        dump = self.model_dump(mode="json", exclude_defaults=True, exclude={"study"})
+        dump["variant"] = _plain_component(self.variant, with_label=False)
+        dump["field"] = _plain_component(self.field)
+        dump["opening"] = _plain_component(self.opening)
+        dump["partition"] = _plain_component(self.partition)
+        dump["team"] = [_robot_identity(r) for r in self.team]
+        return dump
 
     def info(self) -> dict[str, Any]:
         """Run-level columns repeated on every row of the run's table."""
@@ -68,45 +74,36 @@ class RunSpec(BaseModel):
         return {
             "run_id": self.run_id,
             "scenario": self.scenario,
-            "variant": self.variant,
+            "variant": self.variant.title,
             "source_x": float(sx),
             "source_y": float(sy),
             "trial": self.trial,
             "seed": self.seed,
         }
 
-
-def _team(name: str, team: TeamConfig | None) -> list[dict[str, Any]]:
-    if team is None:
-        return [vars(r) | {"start": list(r.start)} for r in DEFAULT_TEAMS.get(name, [UAV])]
-    speeds, batteries, times = (team.per_robot(k) for k in ("speed", "battery_s", "sample_time_s"))
-    return [
-        {
-            "start": list(p),
-            "speed": speeds[i],
-            "battery_s": batteries[i],
-            "sample_time_s": times[i],
-            "motion": team.motion,
-            "cost": team.cost,
-            "name": f"robot{i}",
-            "motion_options": {},
-            "cost_options": {},
-        }
-        for i, p in enumerate(team.starts)
-    ]
+    def scenario_setup(self) -> Scenario:
+        """The run's scenario: its team, opening and partition."""
+        return Scenario(self.scenario, self.team, self.opening, self.partition)
 
 
-def _field_for(study: StudyConfig, scenario: str, source: Point | None) -> FieldConfig:
-    merged = study.field.model_dump()
-    override = study.scenarios.get(scenario)
-    if override is not None and override.field:
-        merged.update(override.field)
-    if source is not None:
-        merged["source"] = list(source)
-    try:
-        return FieldConfig.model_validate(merged)
-    except ValidationError as err:
-        raise from_validation_error(err, prefix=f"scenarios.{scenario}.field") from None
+def _plain_component(c: Component | None, with_label: bool = True) -> Any:
+    if c is None:
+        return None
+    plain = c.to_config()
+    if not with_label and isinstance(plain, dict):
+        plain.pop("label", None)
+        if set(plain) == {"name"}:
+            plain = plain["name"]
+    return plain
+
+
+def _robot_identity(robot: RobotSpec) -> dict[str, Any]:
+    return {
+        "start": list(robot.start),
+        "sample_time_s": robot.sample_time_s,
+        "motion": _plain_component(robot.motion),
+        "cost": _plain_component(robot.cost),
+    }
 
 
 def expand(study: StudyConfig) -> list[RunSpec]:
@@ -114,22 +111,21 @@ def expand(study: StudyConfig) -> list[RunSpec]:
 
     Seeds come from (study seed, scenario, source, trial), never the variant,
     so all variants of one cell share their random-walk start and noise stream
-    (common random numbers, SPEC 8).
+    (common random numbers).
+
+    Raises:
+        ConfigError: If a run's field lacks a required option (e.g. the source).
     """
     runs = []
     sources: list[Point | None] = [*study.sweep.sources] if study.sweep.sources else [None]
     for scenario in study.sweep.scenarios:
-        sc = study.scenarios.get(scenario)
-        team = _team(scenario, sc.team if sc else None)
-        for i, robot in enumerate(team):
-            if not study.workspace.contains(tuple(robot["start"])):
-                where = f"scenarios.{scenario}.team.starts[{i}]"
-                raise ConfigError(f"{where}: {robot['start']} is outside the workspace")
+        setup = study.setup(scenario)
+        variants = [study.variant(v, setup.acquisition) for v in study.sweep.variants]
         for source in sources:
-            field = _field_for(study, scenario, source)
+            field = _field_for(setup.field, source, scenario, study)
             for trial in range(study.sweep.trials):
                 seed = derive_seed(study.seed, scenario, source, trial)
-                for variant in study.sweep.variants:
+                for variant in variants:
                     runs.append(
                         RunSpec(
                             study=study.name,
@@ -140,12 +136,10 @@ def expand(study: StudyConfig) -> list[RunSpec]:
                             seed=seed,
                             workspace=study.workspace,
                             field=field,
-                            model=(sc.model if sc and sc.model else study.model),
-                            acquisition=(
-                                sc.acquisition if sc and sc.acquisition else study.acquisition
-                            ),
-                            scenario_options=sc.options if sc else {},
-                            robots=team,
+                            model=setup.model,
+                            team=setup.scenario.team,
+                            opening=setup.scenario.opening,
+                            partition=setup.scenario.partition,
                         )
                     )
     ids = [r.run_id for r in runs]
@@ -154,51 +148,78 @@ def expand(study: StudyConfig) -> list[RunSpec]:
     return runs
 
 
+def _field_for(
+    field: Component, source: Point | None, scenario: str, study: StudyConfig
+) -> Component:
+    """The field of the runs with ``source``: the sweep's source set, every option checked."""
+    options = dict(field.options)
+    if source is not None:
+        options["source"] = list(source)
+    where = (
+        f"scenarios.{scenario}.field"
+        if scenario in study.scenarios and (study.scenarios[scenario].field is not None)
+        else "field"
+    )
+    try:
+        return FIELDS.component({"name": field.name, **options})
+    except ValidationError as err:
+        missing = [e for e in err.errors() if e["type"] == "missing"]
+        if any(e["loc"] == ("source",) for e in missing) and source is None:
+            raise ConfigError(
+                f"{where}.source: the {field.name} field needs a source; "
+                "set sweep.sources or field.source"
+            ) from None
+        raise from_validation_error(err, prefix=where) from None
+
+
 def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
     """The simulation of one run, its components taken from the registries.
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
     """
-    ws = Workspace(spec.workspace.x, spec.workspace.y, spec.workspace.spacing)
+    ws = spec.workspace.grid()
     try:
-        field = FIELDS.build(spec.field.name, bounds=ws.bounds, **spec.field.options)
+        field = FIELDS.build(spec.field, bounds=ws.bounds)
     except (TypeError, ValueError) as err:
-        raise ConfigError(f"field: {err}") from None
-    robots = [RobotSpec(**{**r, "start": tuple(r["start"])}) for r in spec.robots]
-    try:
-        scenario = SCENARIOS.build(
-            spec.scenario, bounds=ws.bounds, robots=robots, **spec.scenario_options
-        )
-    except (TypeError, ValueError) as err:
-        raise ConfigError(f"scenarios.{spec.scenario}: {err}") from None
+        raise ConfigError(f"field ({spec.field.name}): {err}") from None
     # ModelConfig's keys are FitSettings' own, but for priors -> use_priors.
     fit = FitSettings(use_priors=spec.model.priors, **spec.model.model_dump(exclude={"priors"}))
-    acq = AcquisitionSettings(scale=spec.acquisition.scale, threshold=spec.acquisition.threshold)
-    variant = VARIANTS.build(spec.variant, settings=acq)
-    setup = RunSetup(field, ws, scenario, spec.variant, fit, spec.seed)
-    return Simulation(setup, variant, map_factory)
+    try:
+        variant = VARIANTS.build(spec.variant)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"sweep.variants ({spec.variant.title}): {err}") from None
+    setup = RunSetup(field, ws, spec.scenario_setup(), spec.variant.title, fit, spec.seed)
+    try:
+        return Simulation(setup, variant, map_factory)
+    except (TypeError, ValueError) as err:
+        raise ConfigError(f"scenarios.{spec.scenario}: cannot set up a run ({err})") from None
 
 
 def check(runs: list[RunSpec]) -> None:
-    """Build one run of every (scenario, source) so bad options fail before any run starts.
+    """Build one run of every (scenario, source), and every variant, so that bad options
+    fail before any run starts.
 
     Raises:
         ConfigError: The first component that rejects its options.
     """
     seen: set[tuple[str, Point | None]] = set()
+    variants: set[str] = set()
     for spec in runs:
         key = (spec.scenario, spec.source)
-        if key not in seen:
-            seen.add(key)
-            try:
+        try:
+            if key not in seen:
+                seen.add(key)
                 build(spec)
-            except ConfigError:
-                raise
-            except Exception as err:  # an option no schema types, e.g. a scenario's
-                raise ConfigError(
-                    f"scenarios.{spec.scenario}: cannot build a run ({type(err).__name__}: {err})"
-                ) from None
+            elif spec.variant.title not in variants:
+                VARIANTS.build(spec.variant)
+        except ConfigError:
+            raise
+        except Exception as err:  # a component's own check that no type expresses
+            raise ConfigError(
+                f"scenarios.{spec.scenario}: cannot build a run ({type(err).__name__}: {err})"
+            ) from None
+        variants.add(spec.variant.title)
 
 
 def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:

@@ -94,7 +94,7 @@ class CostModelTestCase:
         """The cost model under test."""
 
     def test_battery_never_overspends(self) -> None:
-        battery = Battery(self.create_cost_model())
+        battery = Battery(self.create_cost_model(), sample_time_s=1.0)
         leg = Leg(torch.zeros(2, dtype=D), torch.ones(2, dtype=D), math.sqrt(2), 1.0)
         spent = 0.0
         for _ in range(100_000):
@@ -103,7 +103,17 @@ class CostModelTestCase:
             spent += battery.spend(leg)
         self.assertTrue(battery.remaining >= -1e-9)
         self.assertTrue(spent <= battery.model.budget + 1e-9)
-        self.assertTrue(battery.model.cost(leg) > 0, "a measurement is never free")
+        self.assertTrue(math.isfinite(battery.model.budget) and battery.model.budget > 0)
+
+    def test_costs_are_finite_and_a_measurement_is_never_free(self) -> None:
+        model = self.create_cost_model()
+        here = torch.zeros(2, dtype=D)
+        stay = Leg(here, here, 0.0, 0.0)
+        move = Leg(here, torch.tensor([3.0, 4.0], dtype=D), 5.0, 2.0)
+        self.assertTrue(model.cost(stay, 1.0) > 0, "measuring where one stands must cost")
+        self.assertTrue(math.isfinite(model.cost(move, 1.0)))
+        self.assertTrue(model.cost(move, 1.0) >= model.cost(stay, 1.0), "moving never refunds")
+        self.assertTrue(isinstance(model.unit, str) and model.unit, "say the budget's unit")
 
 
 class AcquisitionTestCase:

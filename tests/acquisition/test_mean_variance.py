@@ -7,7 +7,7 @@ from botorch.utils.testing import MockModel, MockPosterior
 
 from adaptsamp.acquisition import (
     VARIANTS,
-    AcquisitionSettings,
+    Decision,
     MaxVarMaxMean,
     MeanVariance,
     choose_candidate,
@@ -71,6 +71,12 @@ def test_rejects_q_greater_than_one():
         acqf(torch.zeros(1, 2, 2, dtype=D))
 
 
+def decision(model, C):
+    """A decision over every candidate of ``C`` for a lone robot at the origin."""
+    allowed = torch.ones(len(C), dtype=torch.bool)
+    return Decision(model, C, allowed, torch.zeros(2, dtype=D), C[:0])
+
+
 def test_maxvarmaxmean_switches_on_the_threshold_and_stays():
     C = torch.zeros(3, 2, dtype=D)
     high = mock([-40.0, -50.0, -45.0], [9.0, 8.0, 7.0])  # mean var 8 > 5: MaxVar
@@ -82,9 +88,9 @@ def test_maxvarmaxmean_switches_on_the_threshold_and_stays():
     assert acqf.switched
     torch.testing.assert_close(acqf(C.unsqueeze(-2)), torch.tensor([-40.0, -50.0, -45.0], dtype=D))
     # The run's variant remembers the switch even if the variance rises again.
-    variant = VARIANTS.build("MaxVarMaxMean", settings=AcquisitionSettings(threshold=5.0))
-    variant.acquisition(low, C)
-    again = variant.acquisition(high, C)
+    variant = VARIANTS.build({"name": "MaxVarMaxMean", "threshold": 5.0})
+    variant.acquisition(decision(low, C))
+    again = variant.acquisition(decision(high, C))
     assert variant.switched and again.switched
 
 
@@ -120,7 +126,7 @@ def test_ties_go_to_the_lowest_allowed_index():
 
 @pytest.mark.parametrize("name", ["MaxMean", "Alpha0.75", "Alpha0.5", "Alpha0.25", "MaxVar"])
 def test_registry_weights(name):
-    v = VARIANTS.build(name, settings=AcquisitionSettings())
+    v = VARIANTS.build(name)
     weights = {"MaxMean": 1.0, "MaxVar": 0.0}
     alpha = weights[name] if name in weights else float(name.removeprefix("Alpha"))
     assert (v.alpha, v.beta) == (alpha, 1 - alpha)
@@ -128,4 +134,4 @@ def test_registry_weights(name):
 
 def test_unknown_variant_lists_known_names():
     with pytest.raises(KeyError, match="did you mean 'MaxVar'"):
-        VARIANTS.build("MaxVarr", settings=AcquisitionSettings())
+        VARIANTS.build("MaxVarr")

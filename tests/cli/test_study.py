@@ -99,7 +99,7 @@ BAD = {
     ),
     "unknown field option": (
         lambda c: c.update(field={"name": "wifi", "power": 3}),
-        "'power' is not an option",
+        "field.power: unknown key",
     ),
     "source outside": (
         lambda c: c["sweep"].update(sources=[[4, 20]]),
@@ -123,7 +123,7 @@ BAD = {
     ),
     "zero noise": (
         lambda c: c.update(field={"name": "wifi", "noise_variance": 0}),
-        "noise_variance must be > 0",
+        "field.noise_variance",
     ),
     "bad log base": (
         lambda c: c.update(field={"name": "wifi", "log_base": "2"}),
@@ -298,9 +298,11 @@ def test_an_out_that_is_a_file_exits_2(where, tmp_path, write_config, capsys):
 @pytest.mark.parametrize(
     "override,expected",
     [
-        ("scenarios.RW.walk_samples=-3", "scenarios.RW: walk_samples must be >= 1, got -3"),
-        ("scenarios.DVP.step=0", "scenarios.DVP: step must be > 0, got 0"),
-        ("scenarios.HT.rows=1", "scenarios.HT: rows must be >= 2, got 1"),
+        ("scenarios.RW.opening.samples=-3", "scenarios.RW.opening.samples"),
+        ("scenarios.DVP.opening.step=0", "scenarios.DVP.opening.step"),
+        ("scenarios.HT.opening.rows=1", "scenarios.HT.opening.rows"),
+        ("scenarios.FVP.partition={name: voronoi, fixed: 3}", "scenarios.FVP.partition.fixed"),
+        ("scenarios.FVP.team.batery_s=3", "scenarios.FVP.team.batery_s: unknown team key"),
     ],
 )
 def test_bad_scenario_options_exit_2(override, expected, capsys):

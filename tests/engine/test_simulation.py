@@ -11,7 +11,7 @@ from tests.conftest import small_study
 
 
 def runs_of(cfg):
-    return {(r.scenario, r.variant): r for r in expand(parse_study(cfg))}
+    return {(r.scenario, r.variant.title): r for r in expand(parse_study(cfg))}
 
 
 @pytest.fixture(scope="module")

@@ -15,7 +15,7 @@ STARTS = torch.tensor([[3.0, 2.0], [3.0, 10.0], [7.0, 7.0]], dtype=D)
 
 
 def runs_of(cfg):
-    return {(r.scenario, r.variant): r for r in expand(parse_study(cfg))}
+    return {(r.scenario, r.variant.title): r for r in expand(parse_study(cfg))}
 
 
 @pytest.fixture(scope="module")
@@ -101,7 +101,7 @@ def two_robot_study(speeds, battery=15.0, variant="baseline"):
             "battery_s": battery,
             "sample_time_s": 1.0,
         },
-        "walk_samples": 1,
+        "opening": {"samples": 1},
     }
     return runs_of(cfg)[("FVP", variant)]
 
@@ -141,7 +141,7 @@ def test_equal_event_times_go_to_the_lower_robot_index():
 TEAM_BAD = {
     "same start": ({"starts": [[3, 2], [3, 2]]}, "robots 0 and 1 start at the same point"),
     "no robots": ({"starts": []}, "scenarios.FVP.team.starts"),
-    "mismatched list": ({"speed": [0.8, 0.8]}, "speed has 2 values for 3 robots"),
+    "mismatched list": ({"speed": [0.8, 0.8]}, "team.speed: has 2 values for 3 robots"),
     "outside": ({"starts": [[3, 2], [3, 20], [7, 7]]}, "starts[1]: [3.0, 20.0] is outside"),
 }
 

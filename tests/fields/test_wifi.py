@@ -55,7 +55,7 @@ def test_noise_is_reproducible_and_has_the_configured_variance():
 
 
 def test_batch_shapes():
-    field = FIELDS.build("wifi", bounds=BOUNDS, source=(1.0, 1.0))
+    field = FIELDS.build({"name": "wifi", "source": (1.0, 1.0)}, bounds=BOUNDS)
     X = torch.rand(3, 5, 2, dtype=torch.float64)
     assert field.evaluate_true(X).shape == (3, 5)
     assert field.sources.shape == (1, 2)

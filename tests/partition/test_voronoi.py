@@ -22,6 +22,8 @@ from adaptsamp.partition import (
     voronoi_cells,
 )
 from adaptsamp.partition.voronoi import _geos_cells, _halfplane_cells
+from adaptsamp.registry import Component
+from adaptsamp.robots import RobotSpec, straight_line
 
 BOUNDS = torch.tensor([[0.0, 0.0], [9.0, 14.0]], dtype=torch.float64)
 AREA = 9.0 * 14.0
@@ -90,10 +92,19 @@ near_coincident = st.builds(
 any_positions = st.one_of(general, collinear, near_coincident).map(_as_positions)
 
 
+def team_at(positions: Tensor) -> list[RobotSpec]:
+    """Robots starting at ``positions`` (`r x 2`), for the partitions' ``team`` context."""
+    return [
+        RobotSpec(start=(float(x), float(y)), sample_time_s=1.0, motion=straight_line(1.0))
+        for x, y in positions.tolist()
+    ]
+
+
 @PROPERTY
-@given(positions=any_positions, kind=st.sampled_from(PARTITIONS.names()))
-def test_every_candidate_in_exactly_one_cell(positions: Tensor, kind: str) -> None:
-    partition = PARTITIONS.build(kind, bounds=BOUNDS, initial_positions=positions)
+@given(positions=any_positions, fixed=st.booleans())
+def test_every_candidate_in_exactly_one_cell(positions: Tensor, fixed: bool) -> None:
+    voronoi = Component("voronoi", {"fixed": fixed})
+    partition = PARTITIONS.build(voronoi, bounds=BOUNDS, team=team_at(positions))
     labels = partition.labels(positions, GRID)
     member = torch.stack([partition.contains(positions, i, GRID) for i in range(len(positions))])
     assert labels.dtype == torch.long and labels.shape == (len(GRID),)
@@ -273,10 +284,12 @@ def test_fixed_voronoi_label_cache_is_not_stale() -> None:
 
 
 def test_registry_builds_both_schemes() -> None:
-    assert {"fixed", "dynamic"} <= set(PARTITIONS.names())
-    for name, cls in [("fixed", FixedVoronoi), ("dynamic", DynamicVoronoi)]:
-        built = PARTITIONS.build(name, bounds=BOUNDS, initial_positions=ROBOTS)
+    assert "voronoi" in PARTITIONS.names()
+    for fixed, cls in [(True, FixedVoronoi), (False, DynamicVoronoi)]:
+        voronoi = Component("voronoi", {"fixed": fixed})
+        built = PARTITIONS.build(voronoi, bounds=BOUNDS, team=team_at(ROBOTS))
         assert isinstance(built, cls) and isinstance(built, Partition)
+        assert torch.equal(built.sites(ROBOTS), ROBOTS)
 
 
 def test_contains_rejects_unknown_robot() -> None:

@@ -22,14 +22,14 @@ def test_override_scalars_lists_and_nested_keys(path):
             "sweep.trials=3",
             "sweep.variants=[MaxVar]",
             "field.path_loss_exponent=2",
-            "scenarios.RW.walk_samples=4",
+            "scenarios.RW.opening.samples=4",
             "acquisition.scale=minmax",
         ],
     )
     assert (base.seed, study.seed) == (7, 11)
-    assert study.sweep.trials == 3 and study.sweep.variants == ["MaxVar"]
+    assert study.sweep.trials == 3 and [v.title for v in study.sweep.variants] == ["MaxVar"]
     assert study.field.options["path_loss_exponent"] == 2
-    assert study.scenarios["RW"].options == {"walk_samples": 4}
+    assert study.setup("RW").scenario.opening.options == {"samples": 4}
     assert study.acquisition.scale == "minmax"
     assert len(expand(study)) == 2 * 1 * 1 * 3
 
@@ -78,5 +78,7 @@ def test_resolve_takes_objects_mappings_and_paths_alike(path):
 
 
 def test_an_option_that_only_fails_when_built_is_caught_before_any_run(path):
-    with pytest.raises(ConfigError, match=r"^scenarios\.HT: "):
-        check(expand(load_study(path, ["scenarios.HT.rows=0"])))
+    # Each option is valid alone; together measuring would cost nothing.
+    change = "scenarios.HT.team={cost: energy, capacity_j: 100}"
+    with pytest.raises(ConfigError, match=r"^scenarios\.HT\.team\.cost: energy: a measurement"):
+        check(expand(load_study(path, [change])))

@@ -5,7 +5,8 @@ from pathlib import Path
 
 import pytest
 
-from adaptsamp.acquisition import STUDY_VARIANTS
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
+from adaptsamp.fields import FIELDS
 from adaptsamp.study import expand, load_study
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
@@ -26,11 +27,12 @@ def test_preset_expands_to_its_distinct_runs(preset, runs, scenarios, exponent):
     assert len(specs) == runs
     assert len({s.run_id for s in specs}) == runs
     assert study.sweep.scenarios == scenarios
-    assert study.sweep.variants == STUDY_VARIANTS
+    assert [v.title for v in study.sweep.variants] == STUDY_VARIANTS
     for spec in specs:
-        assert spec.field.options["path_loss_exponent"] == exponent
-        assert spec.field.options["log_base"] == "e"
-        assert spec.acquisition.scale == "raw"
+        field = FIELDS.resolve(spec.field)
+        assert field["path_loss_exponent"] == exponent
+        assert field["log_base"] == "e"
+        assert VARIANTS.resolve(spec.variant).get("scale", "raw") == "raw"
 
 
 @pytest.mark.parametrize("preset", ["paper.yaml", "paper_n2.yaml"])
@@ -38,14 +40,15 @@ def test_paper_presets_sweep_the_five_sources_and_five_trials(preset):
     study = load_study(CONFIGS / preset)
     assert [tuple(s) for s in study.sweep.sources] == SOURCES
     assert study.sweep.trials == 5
-    assert study.field.options["noise_variance"] == 0.65
+    field = FIELDS.entry(study.field.name).validate(study.field.options, partial=True)
+    assert field["noise_variance"] == 0.65
 
 
 def test_common_random_numbers_variants_of_a_cell_share_their_seed():
     specs = expand(load_study(CONFIGS / "paper.yaml"))
     cells = defaultdict(set)
     for spec in specs:
-        cells[(spec.scenario, spec.source, spec.trial)].add((spec.variant, spec.seed))
+        cells[(spec.scenario, spec.source, spec.trial)].add((spec.variant.title, spec.seed))
     assert len(cells) == 4 * 5 * 5
     seeds = []
     for cell in cells.values():

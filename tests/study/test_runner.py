@@ -119,7 +119,7 @@ def test_the_manifest_records_config_versions_and_every_run(reference):
     for run, spec in zip(data["runs"], specs, strict=True):
         assert (run["scenario"], run["variant"], run["seed"]) == (
             spec.scenario,
-            spec.variant,
+            spec.variant.title,
             spec.seed,
         )
         assert run["status"] == "done" and run["error"] is None
