@@ -334,6 +334,10 @@ class Registry(Generic[T]):
             raise ValueError(f"{self.kind} {name!r} is already registered")
         self._entries[name] = self._entry(name, factory, description, source, defaults)
 
+    def remove(self, name: str) -> None:
+        """Unregister ``name`` (a component registered at run time, e.g. by a test)."""
+        del self._entries[name]
+
     def _entry(
         self,
         name: str,

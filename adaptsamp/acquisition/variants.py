@@ -139,7 +139,7 @@ class UCBVariant(Variant):
         beta: Exploration weight on the posterior variance under the square root.
     """
 
-    def __init__(self, beta: Positive = 4.0) -> None:
+    def __init__(self, beta: Positive = 2.0) -> None:
         self.beta = beta
 
     def acquisition(self, decision: Decision) -> AcquisitionFunction:

@@ -9,7 +9,9 @@ import importlib
 import os
 import pkgutil
 import sys
+import warnings
 from collections.abc import Sequence
+from typing import Any
 
 from adaptsamp.cli.base import (
     COMMANDS,
@@ -18,7 +20,8 @@ from adaptsamp.cli.base import (
     EXIT_USAGE,
     Parser,
 )
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.registry import PluginWarning
+from adaptsamp.study.errors import ConfigError, StudyWarning
 
 __all__ = ["COMMANDS", "main"]
 
@@ -41,8 +44,20 @@ def _parser() -> Parser:
     return p
 
 
+def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+    """adaptsamp's own warnings as one ``adaptsamp: warning:`` line; others as Python shows them."""
+    if issubclass(category, (PluginWarning, StudyWarning)):
+        print(f"adaptsamp: warning: {message}", file=sys.stderr)
+    else:
+        _python_show_warning(message, category, *args, **kwargs)
+
+
+_python_show_warning = warnings.showwarning
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Entry point; bad input exits 2 with one message and no traceback."""
+    warnings.showwarning = _show_warning
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed

@@ -9,6 +9,10 @@ class ConfigError(ValueError):
     """A config is invalid; ``str(err)`` names the key and what is wrong with it."""
 
 
+class StudyWarning(UserWarning):
+    """Something about a study the user should know, that does not stop it."""
+
+
 def _location(loc: tuple[int | str, ...]) -> str:
     parts: list[str] = []
     for item in loc:

@@ -11,6 +11,7 @@ from __future__ import annotations
 import json
 import platform
 import time
+import warnings
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
@@ -19,7 +20,7 @@ from typing import Any
 from pydantic import BaseModel, ConfigDict, ValidationError, computed_field
 
 from adaptsamp.study.config import Point, StudyConfig
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.study.errors import ConfigError, StudyWarning
 from adaptsamp.study.runs import RunSpec
 from adaptsamp.study.storage import write_text_atomic
 from adaptsamp.study.worker import RunOutcome, Status
@@ -145,6 +146,29 @@ def read_manifest(out: Path) -> Manifest | None:
     except (OSError, ValueError, ValidationError) as err:
         first = str(err).splitlines()[0]
         raise ConfigError(f"{path}: not a readable manifest ({first})") from None
+
+
+def warn_if_versions_changed(out: Path, previous: Manifest | None) -> None:
+    """Warn when a study is resumed with other package versions than it was begun with.
+
+    Its finished runs are kept (a run's id changes with the algorithm version,
+    not with a library's), so the warning says which versions differ.
+    """
+    if previous is None:
+        return
+    now = package_versions()
+    changed = [
+        f"{name} {was} -> {now.get(name, 'absent')}"
+        for name, was in previous.versions.items()
+        if now.get(name) != was
+    ]
+    if changed:
+        warnings.warn(
+            f"--out {out}: resuming a study begun with other package versions "
+            f"({'; '.join(changed)}); its finished runs are kept",
+            StudyWarning,
+            stacklevel=2,
+        )
 
 
 def check_same_study(out: Path, previous: Manifest | None, runs: list[RunSpec]) -> None:

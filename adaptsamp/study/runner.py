@@ -25,6 +25,7 @@ from adaptsamp.study.manifest import (
     check_same_study,
     new_manifest,
     read_manifest,
+    warn_if_versions_changed,
 )
 from adaptsamp.study.results import StudyResults, collect, write_tables
 from adaptsamp.study.runs import RunSpec, check, expand
@@ -105,6 +106,7 @@ def run_study(
     check_out(out)
     previous = read_manifest(out) if out.is_dir() else None
     check_same_study(out, previous, runs)
+    warn_if_versions_changed(out, previous)
     invocation = {"executor": executor, "jobs": jobs, "scheduler": scheduler}
     with open_executor(executor, jobs, scheduler) as pool:
         # Nothing is written before here: every check above may still refuse.

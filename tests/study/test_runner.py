@@ -167,3 +167,17 @@ def test_the_quick_preset_end_to_end_through_the_cli(tmp_path):
     results = load_results(out)
     assert results.ok and len(run_files(out)) == 28
     assert len(results.summary) == 28 and len(results.localization) == 28 * 7
+
+
+def test_a_resumed_study_warns_when_package_versions_changed(reference, tmp_path, capsys):
+    from adaptsamp.cli import main
+
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    manifest = json.loads((out / "manifest.json").read_text())
+    manifest["versions"]["torch"] = "0.0.1"
+    (out / "manifest.json").write_text(json.dumps(manifest))
+    path = write_yaml(tmp_path / "study.yaml", reference_config())
+    assert main(["run", str(path), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
+    err = capsys.readouterr().err
+    assert "adaptsamp: warning: --out" in err and "torch 0.0.1 -> " in err, err

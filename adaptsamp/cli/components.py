@@ -1,0 +1,108 @@
+"""``adaptsamp list [KIND]``: every registered component, where it comes from, its options."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from typing import Any
+
+from pydantic.fields import FieldInfo
+
+from adaptsamp.acquisition import VARIANTS
+from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
+from adaptsamp.fields import FIELDS
+from adaptsamp.partition import PARTITIONS
+from adaptsamp.registry import Entry, Registry
+from adaptsamp.robots import COST_MODELS, MOTION_MODELS
+from adaptsamp.scenarios import OPENINGS, SCENARIOS
+from adaptsamp.study.executors import EXECUTORS
+
+#: Every kind of component, by the name ``adaptsamp list`` takes.
+KINDS: dict[str, Registry[Any]] = {
+    r.kind: r
+    for r in (
+        FIELDS,
+        VARIANTS,
+        SCENARIOS,
+        OPENINGS,
+        PARTITIONS,
+        MOTION_MODELS,
+        COST_MODELS,
+        EXECUTORS,
+    )
+}
+
+
+def _arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument("kind", nargs="?", help=f"one of: {', '.join(KINDS)} (default: all)")
+
+
+def render(schema: dict[str, Any]) -> str:
+    """A JSON schema of one option in a few words: ``number > 0``, ``'e' | '10'``, ``[x, y]``."""
+    if "anyOf" in schema:
+        return " | ".join(render(s) for s in schema["anyOf"])
+    if "enum" in schema:
+        return " | ".join(repr(v) for v in schema["enum"])
+    if "const" in schema:
+        return repr(schema["const"])
+    kind = schema.get("type")
+    if kind == "array":
+        if "prefixItems" in schema:
+            return "[" + ", ".join(render(s) for s in schema["prefixItems"]) + "]"
+        return f"list of {render(schema.get('items', {}))}"
+    words = {
+        "number": "number",
+        "integer": "whole number",
+        "boolean": "true | false",
+        "null": "none",
+    }
+    text = words.get(kind, "text" if kind == "string" else "any")
+    for key, sign in [
+        ("exclusiveMinimum", ">"),
+        ("minimum", ">="),
+        ("exclusiveMaximum", "<"),
+        ("maximum", "<="),
+    ]:
+        if key in schema:
+            text += f" {sign} {schema[key]:g}"
+    return text
+
+
+def _option(name: str, info: FieldInfo, schema: dict[str, Any]) -> str:
+    if info.is_required():
+        default = "required"
+    else:
+        default = f"default {info.get_default(call_default_factory=True)!r}"
+    text = f"      {name}: {render(schema)}, {default}"
+    if info.description:
+        text += f". {info.description}"
+    return text
+
+
+def describe(entry: Entry[Any]) -> list[str]:
+    """Lines describing one component: name, source, description, options."""
+    lines = [f"  {entry.name}  ({entry.source})  {entry.description}".rstrip()]
+    try:
+        schemas = entry.options.model_json_schema().get("properties", {})
+    except Exception:  # an option of a type JSON schema cannot describe
+        schemas = {}
+    lines += [_option(k, f, schemas.get(k, {})) for k, f in entry.options.model_fields.items()]
+    return lines
+
+
+@command("list", "list registered components, their package and options", _arguments)
+def list_components(args: argparse.Namespace) -> int:
+    """Print every component of ``args.kind`` (or of every kind)."""
+    if args.kind is not None and args.kind not in KINDS:
+        known = ", ".join(KINDS)
+        print(f"adaptsamp: error: unknown kind {args.kind!r}; known: {known}", file=sys.stderr)
+        return EXIT_USAGE
+    for kind, registry in KINDS.items():
+        if args.kind not in (None, kind):
+            continue
+        print(f"{kind}s (entry-point group {registry.group}):")
+        for entry in registry.entries():
+            print("\n".join(describe(entry)))
+        for name, problem in registry.problems().items():
+            print(f"  {name}  NOT AVAILABLE: {problem}")
+    return EXIT_OK
