@@ -2,14 +2,19 @@
 
 import unittest
 
-from adaptsamp.acquisition import MeanVariance
+from adaptsamp.acquisition import VARIANTS, MeanVariance
 from adaptsamp.fields import WiFiPathLoss
+from adaptsamp.partition import PARTITIONS
 from adaptsamp.robots import DistanceBudget, EnergyBudget, StraightLine, TimeBudget
+from adaptsamp.scenarios import OPENINGS
 from adaptsamp.testing import (
     AcquisitionTestCase,
     CostModelTestCase,
     FieldTestCase,
     MotionModelTestCase,
+    OpeningTestCase,
+    PartitionTestCase,
+    VariantTestCase,
 )
 from adaptsamp.testing.cases import WORKSPACE
 
@@ -52,3 +57,43 @@ class TestMeanVariance(AcquisitionTestCase, unittest.TestCase):
 class TestMeanVarianceMinmax(AcquisitionTestCase, unittest.TestCase):
     def create_acquisition(self, model):
         return MeanVariance(model, 0.25, 0.75, scale="minmax", candidates=WORKSPACE.candidates())
+
+
+# Every registered variant, partition and opening of the package passes its mixin.
+def _variant_case(name):
+    class Case(VariantTestCase, unittest.TestCase):
+        def create_variant(self):
+            return VARIANTS.build(name)
+
+    Case.__name__ = Case.__qualname__ = f"TestVariant_{name.replace('.', '_')}"
+    return Case
+
+
+for _name in [e.name for e in VARIANTS.entries() if e.source == "adaptsamp"]:
+    if _name not in ("weighted",):  # weighted has no default weights; its presets run
+        globals()[f"TestVariant_{_name.replace('.', '_')}"] = _variant_case(_name)
+
+
+class TestWeightedVariant(VariantTestCase, unittest.TestCase):
+    def create_variant(self):
+        return VARIANTS.build({"name": "weighted", "alpha": 0.2, "beta": 0.8, "scale": "minmax"})
+
+
+class TestFixedVoronoi(PartitionTestCase, unittest.TestCase):
+    def create_partition(self, bounds, team):
+        return PARTITIONS.build({"name": "voronoi", "fixed": True}, bounds=bounds, team=team)
+
+
+class TestDynamicVoronoi(PartitionTestCase, unittest.TestCase):
+    def create_partition(self, bounds, team):
+        return PARTITIONS.build("voronoi", bounds=bounds, team=team)
+
+
+class TestSweep(OpeningTestCase, unittest.TestCase):
+    def create_opening(self, bounds, start, baseline):
+        return OPENINGS.build("sweep", bounds=bounds, start=start, baseline=baseline)
+
+
+class TestRandomWalk(OpeningTestCase, unittest.TestCase):
+    def create_opening(self, bounds, start, baseline):
+        return OPENINGS.build("random_walk", bounds=bounds, start=start, baseline=baseline)

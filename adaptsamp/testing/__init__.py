@@ -5,6 +5,10 @@ A new component's test is one line of setup::
     class TestMyField(FieldTestCase, unittest.TestCase):
         def create_field(self):
             return MyField(bounds=WORKSPACE.bounds, noise_variance=0.1)
+
+Each mixin checks the contract the engine relies on for its kind: shapes,
+dtypes, finite values, determinism under a generator, budgets that are never
+overspent, partitions that cover the workspace without overlap.
 """
 
 from adaptsamp.testing.cases import (
@@ -13,5 +17,14 @@ from adaptsamp.testing.cases import (
     FieldTestCase,
     MotionModelTestCase,
 )
+from adaptsamp.testing.decisions import OpeningTestCase, PartitionTestCase, VariantTestCase
 
-__all__ = ["AcquisitionTestCase", "CostModelTestCase", "FieldTestCase", "MotionModelTestCase"]
+__all__ = [
+    "AcquisitionTestCase",
+    "CostModelTestCase",
+    "FieldTestCase",
+    "MotionModelTestCase",
+    "OpeningTestCase",
+    "PartitionTestCase",
+    "VariantTestCase",
+]
