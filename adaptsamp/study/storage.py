@@ -73,6 +73,11 @@ def write_text_atomic(text: str, path: Path) -> None:
     _write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
+def write_bytes_atomic(data: bytes, path: Path) -> None:
+    """Write ``data`` (a rendered figure, say), atomically."""
+    _write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
+
+
 def is_complete(path: Path) -> bool:
     """Whether ``path`` holds a whole run file.
 

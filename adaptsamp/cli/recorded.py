@@ -1,0 +1,228 @@
+"""Commands on recorded measurements: ``adaptsamp map | replay``.
+
+Everything is read, checked and computed before the first file is written;
+each file is written atomically, so bad input leaves ``--out`` as it was.
+"""
+
+from __future__ import annotations
+
+import argparse
+import inspect
+import io
+import json
+import math
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
+from pathlib import Path
+from typing import Any
+
+from adaptsamp.acquisition import AcquisitionSettings
+from adaptsamp.cli.base import EXIT_OK, command
+from adaptsamp.online import (
+    OptionError,
+    RecordingError,
+    Survey,
+    map_figure,
+    map_survey,
+    read_recording,
+    replay,
+    survey,
+)
+from adaptsamp.online.bags import RosBagReader
+from adaptsamp.study.config import AcquisitionConfig
+from adaptsamp.study.errors import ConfigError, from_validation_error
+from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
+
+
+def _number(text: str) -> float:
+    """An argparse type: a finite number (NaN and inf are bad input)."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
+    if not math.isfinite(value):
+        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
+    return value
+
+
+def _default(func: Callable[..., Any], name: str) -> Any:
+    """The default of option ``name``, read from the signature that declares it."""
+    return inspect.signature(func).parameters[name].default
+
+
+def _flag(option: str) -> str:
+    return "--" + option.replace("_", "-")
+
+
+def _data_arguments(p: argparse.ArgumentParser) -> None:
+    p.add_argument(
+        "file",
+        type=Path,
+        help="a CSV or Parquet file (columns x, y, value[, time, robot]), a ROS 1 .bag, "
+        "or a ROS 2 bag (its directory, .db3 or .mcap file)",
+    )
+    bag = p.add_argument_group("bags")
+    bag.add_argument("--pose-topic", help="topic of the robot's pose (required for a bag)")
+    bag.add_argument("--value-topic", help="topic of the values (required for a bag)")
+    bag.add_argument(
+        "--max-dt",
+        type=_number,
+        metavar="S",
+        help="pair a value with the pose nearest in time if within S seconds (default "
+        f"{_default(RosBagReader, 'max_dt')})",
+    )
+    bag.add_argument(
+        "--stamps",
+        help="'header': header stamps where messages have them, else receive times; "
+        f"'receive': receive times only (default {_default(RosBagReader, 'stamps')})",
+    )
+    area = p.add_argument_group("workspace")
+    area.add_argument(
+        "--x",
+        type=_number,
+        nargs=2,
+        metavar=("LOW", "HIGH"),
+        help="x range in metres "
+        "(default: the data's); measurements outside are counted and left out",
+    )
+    area.add_argument("--y", type=_number, nargs=2, metavar=("LOW", "HIGH"), help="y range")
+    area.add_argument(
+        "--spacing",
+        type=_number,
+        metavar="M",
+        help=f"candidate grid spacing in metres (default {_default(survey, 'spacing')})",
+    )
+
+
+def _out_dir(out: Path | None) -> None:
+    if out is not None and out.exists() and not out.is_dir():
+        raise ConfigError(f"--out: {out} exists and is not a directory")
+
+
+@contextmanager
+def _bad_input() -> Iterator[None]:
+    """A recording's errors as the CLI's bad input: one line naming the option or file."""
+    try:
+        yield
+    except OptionError as err:
+        raise ConfigError(f"{_flag(err.option)}: {err}") from None
+    except RecordingError as err:
+        raise ConfigError(str(err)) from None
+
+
+def _survey(args: argparse.Namespace) -> Survey:
+    recording = read_recording(
+        args.file,
+        pose_topic=args.pose_topic,
+        value_topic=args.value_topic,
+        max_dt=args.max_dt,
+        stamps=args.stamps,
+    )
+    options = {"spacing": args.spacing, "x": args.x, "y": args.y}
+    given = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items() if v is not None}
+    return survey(recording, **given)
+
+
+def _json(data: dict[str, Any]) -> str:
+    return json.dumps(data, indent=2) + "\n"
+
+
+def _map_arguments(p: argparse.ArgumentParser) -> None:
+    _data_arguments(p)
+    p.add_argument("--out", type=Path, required=True, help="output directory")
+    p.add_argument(
+        "--max-points",
+        type=int,
+        metavar="N",
+        help="most distinct positions the GP is fit on exactly; more are binned "
+        f"(default {_default(map_survey, 'max_points')})",
+    )
+    p.add_argument(
+        "--unit",
+        help=f"unit of the values, for the figure (default {_default(map_figure, 'unit')})",
+    )
+
+
+@command("map", "map recorded measurements (CSV, Parquet, ROS 1/2 bag)", _map_arguments)
+def map_command(args: argparse.Namespace) -> int:
+    """Write the GP map of a recording: map.parquet, map.json, map.png."""
+    _out_dir(args.out)
+    with _bad_input():
+        data = _survey(args)
+        given = {} if args.max_points is None else {"max_points": args.max_points}
+        result = map_survey(data, **given)
+    figure = map_figure(
+        data.workspace,
+        result.mean,
+        result.variance,
+        data.points,
+        **({} if args.unit is None else {"unit": args.unit}),
+        title=f"{args.file.name}: {data.used} measurements",
+    )
+    png = io.BytesIO()
+    figure.savefig(png, format="png", dpi=120)
+    summary = _json(result.summary())
+    out: Path = args.out
+    out.mkdir(parents=True, exist_ok=True)
+    write_atomic(result.frame(), out / "map.parquet")
+    write_text_atomic(summary, out / "map.json")
+    write_bytes_atomic(png.getvalue(), out / "map.png")
+    hp, binned = result.hyperparameters, result.binned
+    print(f"{args.file}: {data.describe()}")
+    if binned.cell is not None:
+        print(
+            f"{binned.distinct} distinct positions binned into {binned.locations} cells of "
+            f"{binned.cell:.3g} m"
+        )
+    fit = "" if result.fit_ok else " (the fit failed: initial values kept)"
+    print(
+        f"lengthscale {hp.lengthscale:.3g} m, outputscale {hp.outputscale:.3g}, "
+        f"noise {hp.noise:.3g}{fit}"
+    )
+    print(f"wrote {out / 'map.parquet'}, {out / 'map.json'} and {out / 'map.png'}")
+    return EXIT_OK
+
+
+def _replay_arguments(p: argparse.ArgumentParser) -> None:
+    _data_arguments(p)
+    p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
+    p.add_argument("--out", type=Path, help="write replay.parquet and replay.json here")
+    p.add_argument("--scale", help="information function scale: raw or minmax (default raw)")
+    p.add_argument(
+        "--threshold",
+        type=_number,
+        help="MaxVarMaxMean's switch level of mean posterior variance",
+    )
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _acquisition(args: argparse.Namespace) -> AcquisitionSettings:
+    given = {
+        k: v for k, v in (("scale", args.scale), ("threshold", args.threshold)) if v is not None
+    }
+    try:
+        config = AcquisitionConfig.model_validate(given)
+    except ValueError as err:
+        raise from_validation_error(err, prefix="--") from None
+    return AcquisitionSettings(scale=config.scale, threshold=config.threshold)
+
+
+@command(
+    "replay", "what-if: the targets a variant would have chosen on recorded data", _replay_arguments
+)
+def replay_command(args: argparse.Namespace) -> int:
+    """Replay a recording with a variant; print the summary, write the table with --out."""
+    _out_dir(args.out)
+    settings = _acquisition(args)
+    with _bad_input():
+        data = _survey(args)
+        result = replay(data, args.variant, settings, progress=not args.quiet)
+    print(result.describe())
+    if args.out is not None:
+        summary = _json(result.summary())
+        out: Path = args.out
+        out.mkdir(parents=True, exist_ok=True)
+        write_atomic(result.table, out / "replay.parquet")
+        write_text_atomic(summary, out / "replay.json")
+        print(f"wrote {out / 'replay.parquet'} and {out / 'replay.json'}")
+    return EXIT_OK

@@ -1,0 +1,100 @@
+"""Recorded measurements as read from a file, and the errors a bad recording raises."""
+
+from __future__ import annotations
+
+import functools
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any, TypeVar
+
+import numpy as np
+from numpy.typing import NDArray
+from pydantic import ConfigDict, ValidationError, validate_call
+
+F = TypeVar("F", bound=Callable[..., Any])
+
+
+class RecordingError(ValueError):
+    """A recording cannot be used; ``str(err)`` names the file and where in it."""
+
+
+class OptionError(RecordingError):
+    """An option of a reader, a survey or a map is bad.
+
+    Args:
+        option: The option's name as its signature spells it (``max_dt``).
+        message: What is wrong with its value.
+    """
+
+    def __init__(self, option: str, message: str) -> None:
+        super().__init__(message)
+        self.option = option
+
+
+class UnknownOptionError(OptionError):
+    """An option the component does not take."""
+
+
+def validated(func: F) -> F:
+    """Check a call's options against the types of ``func``'s signature.
+
+    The signature (with the types of :mod:`adaptsamp.options`) is the one
+    place an option and its default are declared; a bad value raises
+    :class:`OptionError` naming the option.
+    """
+    checked = validate_call(config=ConfigDict(arbitrary_types_allowed=True))(func)
+
+    @functools.wraps(func)
+    def call(*args: Any, **kwargs: Any) -> Any:
+        try:
+            return checked(*args, **kwargs)
+        except ValidationError as err:
+            first = err.errors()[0]
+            option = str(first["loc"][0]) if first["loc"] else "?"
+            if first["type"] == "unexpected_keyword_argument":
+                raise UnknownOptionError(option, "not an option here") from None
+            got = first.get("input")
+            raise OptionError(option, f"{first['msg']}, got {got!r}") from None
+
+    return call  # type: ignore[return-value]
+
+
+Array = NDArray[np.float64]
+
+
+@dataclass(frozen=True)
+class Recording:
+    """Measurements as a reader found them, before any is screened out.
+
+    Args:
+        source: The file or bag read (for messages and the summary).
+        format: The reader's name (``csv``, ``parquet``, ``ros1``, ``ros2``).
+        points: `n x 2` array of positions in metres; may hold NaN or inf.
+        values: `n` array of measured values; may hold NaN or inf.
+        times: `n` array of times in seconds, or None if the file has none.
+        robots: `n` int array of robot indices (0 where the file has none).
+        dropped: Records the reader could not make a measurement of, counted
+            by reason (a bag's values without a pose near enough in time).
+        settings: How the reader was set up (topics, pairing), for the summary.
+    """
+
+    source: str
+    format: str
+    points: Array
+    values: Array
+    times: Array | None
+    robots: NDArray[np.int64]
+    dropped: dict[str, int] = field(default_factory=dict)
+    settings: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        n = self.values.shape[0]
+        if self.points.shape != (n, 2) or self.robots.shape != (n,):
+            raise ValueError("points, values and robots must describe the same records")
+        if self.times is not None and self.times.shape != (n,):
+            raise ValueError("times must have one entry per record")
+
+    @property
+    def records(self) -> int:
+        """Every record the file held: the measurements plus those dropped."""
+        return int(self.values.shape[0]) + sum(self.dropped.values())
