@@ -16,6 +16,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
+from pydantic import ValidationError
+
 from adaptsamp.acquisition import AcquisitionSettings
 from adaptsamp.cli.base import EXIT_OK, command
 from adaptsamp.online import (
@@ -187,11 +189,23 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
     _data_arguments(p)
     p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
     p.add_argument("--out", type=Path, help="write replay.parquet and replay.json here")
-    p.add_argument("--scale", help="information function scale: raw or minmax (default raw)")
+    p.add_argument(
+        "--scale",
+        help="scale of the information function's terms: raw or minmax "
+        f"(default {_default(AcquisitionSettings, 'scale')})",
+    )
     p.add_argument(
         "--threshold",
         type=_number,
-        help="MaxVarMaxMean's switch level of mean posterior variance",
+        help="MaxVarMaxMean's switch level of mean posterior variance "
+        f"(default {_default(AcquisitionSettings, 'threshold')})",
+    )
+    p.add_argument(
+        "--start",
+        type=int,
+        metavar="K",
+        help="first step after which the variant is asked (earlier ones only feed the map; "
+        f"default {_default(replay, 'start')})",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
@@ -202,8 +216,8 @@ def _acquisition(args: argparse.Namespace) -> AcquisitionSettings:
     }
     try:
         config = AcquisitionConfig.model_validate(given)
-    except ValueError as err:
-        raise from_validation_error(err, prefix="--") from None
+    except ValidationError as err:  # its keys are the flags' names
+        raise ConfigError(f"--{from_validation_error(err)}") from None
     return AcquisitionSettings(scale=config.scale, threshold=config.threshold)
 
 
@@ -216,7 +230,8 @@ def replay_command(args: argparse.Namespace) -> int:
     settings = _acquisition(args)
     with _bad_input():
         data = _survey(args)
-        result = replay(data, args.variant, settings, progress=not args.quiet)
+        given = {} if args.start is None else {"start": args.start}
+        result = replay(data, args.variant, settings, progress=not args.quiet, **given)
     print(result.describe())
     if args.out is not None:
         summary = _json(result.summary())

@@ -23,9 +23,10 @@ from tqdm import tqdm
 
 from adaptsamp.acquisition import VARIANTS, AcquisitionSettings, choose_candidate
 from adaptsamp.models import FieldMap, FitSettings, GPMap
-from adaptsamp.online.records import RecordingError
+from adaptsamp.online.records import RecordingError, validated
 from adaptsamp.online.survey import Survey
 from adaptsamp.online.threads import one_thread
+from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.registry import UnknownNameError
 
 #: Chooses the next candidate (an index) on a map over the given `c x 2` candidates.
@@ -67,7 +68,7 @@ class Replay:
         survey: The measurements walked.
         table: One row per step: the measurement (``step, robot, [time,] x, y,
             value``), the variant's choice (``choice`` index, ``choice_x``,
-            ``choice_y``), the same robot's next measurement (``next_step``,
+            ``choice_y``; empty before ``start``), the same robot's next measurement (``next_step``,
             ``next_x``, ``next_y``; empty at its last), the ``distance`` between
             them, the candidate nearest to the next measurement
             (``next_candidate``) and whether it is the choice (``same_candidate``).
@@ -121,12 +122,14 @@ def _next_of_same_robot(robots: np.ndarray) -> np.ndarray:
     return following
 
 
+@validated
 def replay(
     survey: Survey,
     variant: str,
     settings: AcquisitionSettings | None = None,
     fit: FitSettings | None = None,
-    progress: bool = False,
+    start: PositiveInt = 1,
+    progress: Switch = False,
 ) -> Replay:
     """Walk ``survey`` in order and record the choice of ``variant`` after each measurement.
 
@@ -135,6 +138,10 @@ def replay(
         variant: A name of :data:`~adaptsamp.acquisition.VARIANTS` (not the baseline).
         settings: The variants' settings (their defaults if None).
         fit: How the map re-learns (the engine's defaults if None).
+        start: The first step after which the variant is asked; earlier
+            measurements only feed the map. A variant with memory (MaxVarMaxMean
+            switches once for good) depends on when it is first asked: to
+            follow a run that opened with ``k`` non-adaptive samples, start at ``k``.
         progress: Show a progress bar on stderr.
 
     Raises:
@@ -144,13 +151,14 @@ def replay(
     ws = survey.workspace
     candidates = ws.candidates()
     fmap = GPMap(ws.bounds, candidates, fit or FitSettings())
-    choices = np.empty(survey.used, dtype=np.int64)
+    choices = np.full(survey.used, -1, dtype=np.int64)
     steps = tqdm(range(survey.used), desc="replay", unit="step", disable=not progress)
     with one_thread():
         for k in steps:
             fmap.add(survey.points[k], float(survey.values[k]))
             fmap.refit()
-            choices[k] = choose(fmap, candidates)
+            if k + 1 >= start:
+                choices[k] = choose(fmap, candidates)
     return Replay(variant, survey, _table(survey, candidates, choices))
 
 
@@ -170,7 +178,8 @@ def _table(survey: Survey, candidates: Tensor, choices: np.ndarray) -> pd.DataFr
     has_next = following >= 0
     next_xy = np.full_like(points, math.nan)
     next_xy[has_next] = points[following[has_next]]
-    chosen_xy = cand[choices]
+    asked = choices >= 0
+    chosen_xy = np.where(asked[:, None], cand[choices.clip(0)], math.nan)
     distance = np.linalg.norm(chosen_xy - next_xy, axis=1)
     nearest = np.full(points.shape[0], -1, dtype=np.int64)
     nearest[has_next] = _nearest(next_xy[has_next], cand)
@@ -184,7 +193,7 @@ def _table(survey: Survey, candidates: Tensor, choices: np.ndarray) -> pd.DataFr
         "x": points[:, 0],
         "y": points[:, 1],
         "value": survey.values.numpy(),
-        "choice": choices,
+        "choice": pd.array(np.where(asked, choices, 0), dtype="Int64"),
         "choice_x": chosen_xy[:, 0],
         "choice_y": chosen_xy[:, 1],
         "next_step": pd.array(np.where(has_next, following + 1, 0), dtype="Int64"),
@@ -192,8 +201,9 @@ def _table(survey: Survey, candidates: Tensor, choices: np.ndarray) -> pd.DataFr
         "next_y": next_xy[:, 1],
         "distance": distance,
         "next_candidate": pd.array(nearest, dtype="Int64"),
-        "same_candidate": has_next & (nearest == choices),
+        "same_candidate": asked & has_next & (nearest == choices),
     }
     table = pd.DataFrame(columns)
+    table.loc[~asked, "choice"] = pd.NA
     table.loc[~has_next, ["next_step", "next_candidate"]] = pd.NA
     return table
