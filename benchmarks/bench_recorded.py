@@ -66,7 +66,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
 
 def wifi_survey(n: int, source: tuple[float, float], seed: int) -> tuple[pd.DataFrame, Any]:
     """``n`` noisy measurements at uniform random positions, and the field measured."""
-    field = FIELDS.build("wifi", bounds=AREA.bounds, source=list(source))
+    field = FIELDS.build({"name": "wifi", "source": list(source)}, bounds=AREA.bounds)
     gen = torch.Generator().manual_seed(seed)
     extent = AREA.bounds[1] - AREA.bounds[0]
     points = AREA.bounds[0] + torch.rand(n, 2, generator=gen, dtype=torch.float64) * extent

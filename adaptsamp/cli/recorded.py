@@ -16,14 +16,14 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from pydantic import ValidationError
+import yaml
 
-from adaptsamp.acquisition import AcquisitionSettings
 from adaptsamp.cli.base import EXIT_OK, command
 from adaptsamp.online import (
     OptionError,
     RecordingError,
     Survey,
+    VariantOptionError,
     map_figure,
     map_survey,
     read_recording,
@@ -31,8 +31,7 @@ from adaptsamp.online import (
     survey,
 )
 from adaptsamp.online.bags import RosBagReader
-from adaptsamp.study.config import AcquisitionConfig
-from adaptsamp.study.errors import ConfigError, from_validation_error
+from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
 
 
@@ -106,6 +105,8 @@ def _bad_input() -> Iterator[None]:
     """A recording's errors as the CLI's bad input: one line naming the option or file."""
     try:
         yield
+    except VariantOptionError as err:
+        raise ConfigError(f"--option {err.option}: {err}") from None
     except OptionError as err:
         raise ConfigError(f"{_flag(err.option)}: {err}") from None
     except RecordingError as err:
@@ -190,15 +191,13 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
     p.add_argument("--out", type=Path, help="write replay.parquet and replay.json here")
     p.add_argument(
-        "--scale",
-        help="scale of the information function's terms: raw or minmax "
-        f"(default {_default(AcquisitionSettings, 'scale')})",
-    )
-    p.add_argument(
-        "--threshold",
-        type=_number,
-        help="MaxVarMaxMean's switch level of mean posterior variance "
-        f"(default {_default(AcquisitionSettings, 'threshold')})",
+        "--option",
+        dest="options",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="an option of the variant, e.g. --option threshold=3 for MaxVarMaxMean "
+        "(repeatable; YAML values)",
     )
     p.add_argument(
         "--start",
@@ -210,15 +209,18 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
-def _acquisition(args: argparse.Namespace) -> AcquisitionSettings:
-    given = {
-        k: v for k, v in (("scale", args.scale), ("threshold", args.threshold)) if v is not None
-    }
-    try:
-        config = AcquisitionConfig.model_validate(given)
-    except ValidationError as err:  # its keys are the flags' names
-        raise ConfigError(f"--{from_validation_error(err)}") from None
-    return AcquisitionSettings(scale=config.scale, threshold=config.threshold)
+def _variant(args: argparse.Namespace) -> dict[str, Any]:
+    """The variant as a config names it: its name and the ``--option`` values."""
+    spec: dict[str, Any] = {"name": args.variant}
+    for item in args.options:
+        key, sep, text = item.partition("=")
+        if not sep or not key.strip():
+            raise ConfigError(f"--option {item!r}: expected KEY=VALUE")
+        try:
+            spec[key.strip()] = yaml.safe_load(text)
+        except yaml.YAMLError:
+            raise ConfigError(f"--option {item!r}: the value is not YAML") from None
+    return spec
 
 
 @command(
@@ -227,11 +229,11 @@ def _acquisition(args: argparse.Namespace) -> AcquisitionSettings:
 def replay_command(args: argparse.Namespace) -> int:
     """Replay a recording with a variant; print the summary, write the table with --out."""
     _out_dir(args.out)
-    settings = _acquisition(args)
+    variant = _variant(args)
     with _bad_input():
         data = _survey(args)
         given = {} if args.start is None else {"start": args.start}
-        result = replay(data, args.variant, settings, progress=not args.quiet, **given)
+        result = replay(data, variant=variant, progress=not args.quiet, **given)
     print(result.describe())
     if args.out is not None:
         summary = _json(result.summary())

@@ -10,7 +10,7 @@ from adaptsamp.online import bags, tables  # noqa: F401  (each registers its rea
 from adaptsamp.online.figure import map_figure
 from adaptsamp.online.mapping import RecordedMap, map_survey
 from adaptsamp.online.readers import READERS, RecordReader, read_recording, reader_for
-from adaptsamp.online.records import OptionError, Recording, RecordingError
+from adaptsamp.online.records import OptionError, Recording, RecordingError, VariantOptionError
 from adaptsamp.online.replay import Replay, replay
 from adaptsamp.online.survey import Survey, survey
 
@@ -23,6 +23,7 @@ __all__ = [
     "RecordingError",
     "Replay",
     "Survey",
+    "VariantOptionError",
     "map_figure",
     "map_survey",
     "read_recording",

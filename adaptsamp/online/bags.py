@@ -19,7 +19,7 @@ from rosbags.interfaces import Nodetype
 from rosbags.typesys import Stores, get_typestore
 
 from adaptsamp.online.readers import READERS, RecordReader
-from adaptsamp.online.records import OptionError, Recording, RecordingError, validated
+from adaptsamp.online.records import OptionError, Recording, RecordingError
 from adaptsamp.options import Positive
 
 #: How to find the position ``(x, y)`` in a pose message, by message type.
@@ -98,7 +98,6 @@ class RosBagReader(RecordReader):
     name: ClassVar[str] = "bag"
     kind: ClassVar[str] = "ROS bag"
 
-    @validated
     def __init__(
         self,
         pose_topic: str | None = None,

@@ -77,7 +77,7 @@ def feed(fmap: FieldMap, points: Tensor, values: Tensor) -> None:
 
 @validated
 def map_survey(
-    survey: Survey, max_points: PositiveInt = 1000, fit: FitSettings | None = None
+    survey: Survey, /, max_points: PositiveInt = 1000, fit: FitSettings | None = None
 ) -> RecordedMap:
     """Map ``survey`` with :class:`~adaptsamp.models.GPMap`, learning its hyperparameters.
 

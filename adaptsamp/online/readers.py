@@ -6,11 +6,14 @@ from abc import ABC, abstractmethod
 from pathlib import Path
 from typing import Any, ClassVar
 
+from pydantic import ValidationError
+
 from adaptsamp.online.records import (
     OptionError,
     Recording,
     RecordingError,
     UnknownOptionError,
+    option_error,
 )
 from adaptsamp.registry import Registry
 
@@ -19,7 +22,8 @@ class RecordReader(ABC):
     """Reads one kind of file into a :class:`Recording`.
 
     A reader declares its options as keyword parameters of ``__init__`` with
-    the types of :mod:`adaptsamp.options`, and the file names it reads.
+    the types of :mod:`adaptsamp.options` (the registry validates them), and
+    the file names it reads.
     """
 
     #: Name endings (lower case, with the dot) of the files this reader reads.
@@ -38,7 +42,7 @@ class RecordReader(ABC):
 
 
 #: Readers by format name; ``adaptsamp.online`` registers csv, parquet, ros1, ros2.
-READERS: Registry[RecordReader] = Registry("reader")
+READERS: Registry[RecordReader] = Registry("reader", base=RecordReader)
 
 
 def reader_for(path: Path) -> str:
@@ -85,7 +89,10 @@ def read_recording(path: Path | str, **options: Any) -> Recording:
     name = reader_for(path)
     given = {k: v for k, v in options.items() if v is not None}
     try:
-        reader = READERS.build(name, **given)
-    except UnknownOptionError as err:
-        raise OptionError(err.option, f"not an option of {name} files") from None
+        reader = READERS.build({"name": name, **given})
+    except ValidationError as err:
+        error = option_error(err)
+        if isinstance(error, UnknownOptionError):
+            raise OptionError(error.option, f"not an option of {name} files") from None
+        raise error from None
     return reader.read(path)

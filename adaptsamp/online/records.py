@@ -3,13 +3,16 @@
 from __future__ import annotations
 
 import functools
+import inspect
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, TypeVar
 
 import numpy as np
 from numpy.typing import NDArray
-from pydantic import ConfigDict, ValidationError, validate_call
+from pydantic import ValidationError
+
+from adaptsamp.registry import options_model
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -35,26 +38,49 @@ class UnknownOptionError(OptionError):
     """An option the component does not take."""
 
 
-def validated(func: F) -> F:
-    """Check a call's options against the types of ``func``'s signature.
+class VariantOptionError(OptionError):
+    """An option of the variant a replay is given is bad (``option`` names it)."""
 
-    The signature (with the types of :mod:`adaptsamp.options`) is the one
-    place an option and its default are declared; a bad value raises
-    :class:`OptionError` naming the option.
+
+def option_error(err: ValidationError) -> OptionError:
+    """The first error of an options model's validation, naming its option."""
+    first = err.errors()[0]
+    option = str(first["loc"][0]) if first["loc"] else "?"
+    if first["type"] == "extra_forbidden":
+        return UnknownOptionError(option, "not an option here")
+    if first["type"] == "missing":
+        return OptionError(option, "required")
+    return OptionError(option, f"{first['msg']}, got {first.get('input')!r}")
+
+
+def validated(func: F) -> F:
+    """Check a call's options against ``func``'s signature, as the registries do.
+
+    The parameters of ``func`` after its positional-only ones (what the
+    options apply to) are its options: the registries' options model
+    (:func:`adaptsamp.registry.options_model`: the types of
+    :mod:`adaptsamp.options`, unknown keys and NaN/inf refused) is built from
+    the signature, the one place each option and its default are declared.
+
+    Raises:
+        OptionError: On a call with a bad option, naming it.
     """
-    checked = validate_call(config=ConfigDict(arbitrary_types_allowed=True))(func)
+    signature = inspect.signature(func)
+    subjects = [p.name for p in signature.parameters.values() if p.kind == p.POSITIONAL_ONLY]
+    model = options_model("options", func.__name__, func, (), {})
 
     @functools.wraps(func)
     def call(*args: Any, **kwargs: Any) -> Any:
+        unknown = [k for k in kwargs if k not in signature.parameters or k in subjects]
+        if unknown:
+            raise UnknownOptionError(unknown[0], "not an option here")
+        bound = signature.bind(*args, **kwargs)
+        given = {k: v for k, v in bound.arguments.items() if k not in subjects}
         try:
-            return checked(*args, **kwargs)
+            resolved = dict(model.model_validate(given))
         except ValidationError as err:
-            first = err.errors()[0]
-            option = str(first["loc"][0]) if first["loc"] else "?"
-            if first["type"] == "unexpected_keyword_argument":
-                raise UnknownOptionError(option, "not an option here") from None
-            got = first.get("input")
-            raise OptionError(option, f"{first['msg']}, got {got!r}") from None
+            raise option_error(err) from None
+        return func(*(bound.arguments[name] for name in subjects), **resolved)
 
     return call  # type: ignore[return-value]
 

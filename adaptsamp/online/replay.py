@@ -11,50 +11,77 @@ adaptive targets.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
 import pandas as pd
 import torch
+from pydantic import ValidationError
 from torch import Tensor
 from tqdm import tqdm
 
-from adaptsamp.acquisition import VARIANTS, AcquisitionSettings, choose_candidate
+from adaptsamp.acquisition import VARIANTS, Decision
 from adaptsamp.models import FieldMap, FitSettings, GPMap
-from adaptsamp.online.records import RecordingError, validated
+from adaptsamp.online.records import (
+    RecordingError,
+    UnknownOptionError,
+    VariantOptionError,
+    option_error,
+    validated,
+)
 from adaptsamp.online.survey import Survey
 from adaptsamp.online.threads import one_thread
 from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.registry import UnknownNameError
 
-#: Chooses the next candidate (an index) on a map over the given `c x 2` candidates.
-Planner = Callable[[FieldMap, Tensor], int]
+#: The next candidate (an index) on a map, after a measurement of ``robot`` at ``position``.
+Planner = Callable[[FieldMap, Tensor, Tensor, int, float], int]
+#: A variant as a config names it: a name, or a mapping with a name and options.
+VariantSpec = str | Mapping[str, Any]
 
 
-def planner(variant: str, settings: AcquisitionSettings) -> Planner:
+def planner(variant: VariantSpec) -> Planner:
     """The choice of ``variant`` on a map: the one place replay calls the variants' API.
 
-    The whole workspace is allowed (a recording knows no partition of a team).
-    A variant that keeps state (MaxVarMaxMean's switch) keeps it across calls.
+    The whole workspace is allowed and no other robot is heading anywhere (a
+    recording knows no partition of a team). A variant that keeps state
+    (MaxVarMaxMean's switch) keeps it across calls.
 
     Raises:
-        RecordingError: If the variant is unknown or not adaptive.
+        RecordingError: If the variant is unknown or not adaptive;
+            :class:`VariantOptionError` for a bad option of it.
     """
     try:
-        chosen = VARIANTS.build(variant, settings=settings)
+        chosen = VARIANTS.build(variant)
     except UnknownNameError as err:
         raise RecordingError(str(err)) from None
+    except ValidationError as err:
+        error = option_error(err)
+        message = (
+            "not an option of this variant" if isinstance(error, UnknownOptionError) else error
+        )
+        raise VariantOptionError(error.option, str(message)) from None
     if not chosen.adaptive:
         raise RecordingError(
-            f"variant {variant!r} is not adaptive: it has no information function to replay"
+            f"variant {VARIANTS.component(variant).name!r} is not adaptive: "
+            "it has no information function to replay"
         )
 
-    def choose(fmap: FieldMap, candidates: Tensor) -> int:
-        acqf = chosen.acquisition(fmap.model(), candidates)
-        allowed = torch.ones(candidates.shape[0], dtype=torch.bool)
-        return choose_candidate(acqf, candidates, allowed)
+    def choose(
+        fmap: FieldMap, candidates: Tensor, position: Tensor, robot: int, time: float
+    ) -> int:
+        decision = Decision(
+            model=fmap.model(),
+            candidates=candidates,
+            allowed=torch.ones(candidates.shape[0], dtype=torch.bool),
+            position=position,
+            pending=candidates[:0],
+            robot=robot,
+            time=time,
+        )
+        return chosen.choose(decision)
 
     return choose
 
@@ -64,7 +91,7 @@ class Replay:
     """A replay's table (one row per measurement) and what it says.
 
     Args:
-        variant: The variant replayed.
+        variant: The variant replayed (its title: the name, with options if any).
         survey: The measurements walked.
         table: One row per step: the measurement (``step, robot, [time,] x, y,
             value``), the variant's choice (``choice`` index, ``choice_x``,
@@ -125,8 +152,8 @@ def _next_of_same_robot(robots: np.ndarray) -> np.ndarray:
 @validated
 def replay(
     survey: Survey,
-    variant: str,
-    settings: AcquisitionSettings | None = None,
+    /,
+    variant: VariantSpec,
     fit: FitSettings | None = None,
     start: PositiveInt = 1,
     progress: Switch = False,
@@ -135,8 +162,9 @@ def replay(
 
     Args:
         survey: The measurements, in the order they were taken.
-        variant: A name of :data:`~adaptsamp.acquisition.VARIANTS` (not the baseline).
-        settings: The variants' settings (their defaults if None).
+        variant: A variant of :data:`~adaptsamp.acquisition.VARIANTS` (not the
+            baseline): its name, or a mapping of its name and options
+            (``{"name": "MaxVarMaxMean", "threshold": 3.0}``), as a config names it.
         fit: How the map re-learns (the engine's defaults if None).
         start: The first step after which the variant is asked; earlier
             measurements only feed the map. A variant with memory (MaxVarMaxMean
@@ -145,21 +173,25 @@ def replay(
         progress: Show a progress bar on stderr.
 
     Raises:
-        RecordingError: If the variant is unknown or not adaptive.
+        RecordingError: If the variant is unknown or not adaptive
+            (:class:`VariantOptionError` for a bad option of it).
     """
-    choose = planner(variant, settings or AcquisitionSettings())
+    choose = planner(variant)
+    title = VARIANTS.component(variant).title
     ws = survey.workspace
     candidates = ws.candidates()
     fmap = GPMap(ws.bounds, candidates, fit or FitSettings())
     choices = np.full(survey.used, -1, dtype=np.int64)
+    robots = survey.robots.tolist()
     steps = tqdm(range(survey.used), desc="replay", unit="step", disable=not progress)
     with one_thread():
         for k in steps:
             fmap.add(survey.points[k], float(survey.values[k]))
             fmap.refit()
             if k + 1 >= start:
-                choices[k] = choose(fmap, candidates)
-    return Replay(variant, survey, _table(survey, candidates, choices))
+                time = 0.0 if survey.times is None else float(survey.times[k])
+                choices[k] = choose(fmap, candidates, survey.points[k], robots[k], time)
+    return Replay(title, survey, _table(survey, candidates, choices))
 
 
 def _nearest(points: np.ndarray, candidates: np.ndarray, chunk: int = 256) -> np.ndarray:

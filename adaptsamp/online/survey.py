@@ -115,6 +115,7 @@ def _check_grid(workspace: Workspace) -> None:
 @validated
 def survey(
     recording: Recording,
+    /,
     spacing: Positive = 1.0,
     x: Point | None = None,
     y: Point | None = None,

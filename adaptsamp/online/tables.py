@@ -21,7 +21,7 @@ import pyarrow as pa
 import pyarrow.parquet as pq
 
 from adaptsamp.online.readers import READERS, RecordReader
-from adaptsamp.online.records import Recording, RecordingError, validated
+from adaptsamp.online.records import Recording, RecordingError
 
 REQUIRED = ("x", "y", "value")
 #: Accepted names of the time column, in order of preference.
@@ -118,10 +118,6 @@ class CsvReader(RecordReader):
 
     suffixes = (".csv",)
 
-    @validated
-    def __init__(self) -> None:
-        pass
-
     def read(self, path: Path) -> Recording:
         """The measurements of the CSV file ``path``."""
         rows = csv.reader(io.StringIO(_text(path)))
@@ -191,10 +187,6 @@ class ParquetReader(RecordReader):
     """A Parquet file (rows are numbered from 1 in messages)."""
 
     suffixes = (".parquet", ".pq")
-
-    @validated
-    def __init__(self) -> None:
-        pass
 
     def read(self, path: Path) -> Recording:
         """The measurements of the Parquet file ``path``."""

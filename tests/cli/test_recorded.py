@@ -181,14 +181,29 @@ BAD = {
         ["replay", "{csv}", "--variant", "baseline"],
         "variant 'baseline' is not adaptive",
     ),
-    "bad scale": (["replay", "{csv}", "--variant", "MaxVar", "--scale", "log"], "--scale: "),
+    "bad scale": (
+        ["replay", "{csv}", "--variant", "MaxVar", "--option", "scale=log"],
+        "--option scale: Input should be 'raw' or 'minmax'",
+    ),
     "inf threshold": (
-        ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--threshold", "inf"],
-        "--threshold: not a finite number: 'inf'",
+        ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=.inf"],
+        "--option threshold: Input should be a finite number",
+    ),
+    "nan threshold": (
+        ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=.nan"],
+        "--option threshold: Input should be a finite number",
     ),
     "negative threshold": (
-        ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--threshold", "-1"],
-        "--threshold: Input should be greater than 0",
+        ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=-1"],
+        "--option threshold: Input should be greater than 0",
+    ),
+    "unknown variant option": (
+        ["replay", "{csv}", "--variant", "UCB", "--option", "alpha=1"],
+        "--option alpha: not an option of this variant",
+    ),
+    "malformed option": (
+        ["replay", "{csv}", "--variant", "UCB", "--option", "beta"],
+        "--option 'beta': expected KEY=VALUE",
     ),
     "zero start": (
         ["replay", "{csv}", "--variant", "MaxVar", "--start", "0"],

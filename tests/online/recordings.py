@@ -42,7 +42,7 @@ class Walk:
 def wifi_walk(n: int = 40, seed: int = 0) -> Walk:
     """``n`` noisy Wi-Fi measurements at random points of the study's area, 0.5 s apart."""
     ws = Workspace()
-    field = FIELDS.build("wifi", bounds=ws.bounds, source=[4.0, 7.0])
+    field = FIELDS.build({"name": "wifi", "source": [4.0, 7.0]}, bounds=ws.bounds)
     gen = torch.Generator().manual_seed(seed)
     extent = torch.tensor([9.0, 14.0], dtype=torch.float64)
     points = torch.rand(n, 2, generator=gen, dtype=torch.float64) * extent

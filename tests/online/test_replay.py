@@ -6,8 +6,7 @@ import numpy as np
 import pandas as pd
 import pytest
 
-from adaptsamp.acquisition import AcquisitionSettings
-from adaptsamp.online import RecordingError, read_recording, replay, survey
+from adaptsamp.online import RecordingError, VariantOptionError, read_recording, replay, survey
 from adaptsamp.online.replay import planner
 from adaptsamp.study import execute, expand, parse_study
 from tests.conftest import small_study
@@ -32,7 +31,7 @@ def test_replay_picks_exactly_the_targets_the_run_picked(tmp_path, scenario, var
     frame, walked = recorded_run(tmp_path, scenario, variant)
     opening = int((frame["phase"] == "opening").sum())
     # MaxVarMaxMean remembers its switch: ask it first where the run first did.
-    result = replay(walked, variant, start=opening if variant == "MaxVarMaxMean" else 1)
+    result = replay(walked, variant=variant, start=opening if variant == "MaxVarMaxMean" else 1)
     table = result.table
     assert len(table) == len(frame)
     adaptive = (frame["phase"] == "adaptive").to_numpy()[1:]  # row k + 1 chosen after row k
@@ -47,7 +46,7 @@ def test_replay_picks_exactly_the_targets_the_run_picked(tmp_path, scenario, var
 
 def test_a_different_variant_chooses_differently_and_the_summary_says_so(tmp_path):
     frame, walked = recorded_run(tmp_path, "RW", "MaxMean")
-    result = replay(walked, "MaxVar")
+    result = replay(walked, variant="MaxVar")
     s = result.summary()
     assert s["steps"] == len(frame) and s["compared"] == len(frame) - 1
     assert s["same_candidate"] < s["compared"]
@@ -58,7 +57,7 @@ def test_a_different_variant_chooses_differently_and_the_summary_says_so(tmp_pat
 
 def test_start_leaves_the_first_steps_unasked(tmp_path):
     _, walked = recorded_run(tmp_path, "RW", "MaxVar", battery=40.0)
-    table = replay(walked, "MaxVar", start=4).table
+    table = replay(walked, variant="MaxVar", start=4).table
     assert table["choice"].isna().tolist()[:4] == [True, True, True, False]
     assert not table["same_candidate"].iloc[:3].any()
     assert (
@@ -78,14 +77,26 @@ def test_in_a_team_the_next_measurement_is_the_same_robots(tmp_path):
             "value": [-50.0, -60.0, -51.0, -61.0, -52.0],
         }
     ).to_csv(path, index=False)
-    table = replay(survey(read_recording(path), **STUDY_AREA), "MaxVar").table
+    table = replay(survey(read_recording(path), **STUDY_AREA), variant="MaxVar").table
     assert table["next_step"].tolist()[:3] == [3, 4, 5]
     assert table["next_x"].tolist()[:3] == [1.0, 8.0, 2.0]
     assert table["next_step"].isna().tolist()[3:] == [True, True]
 
 
-def test_the_baseline_and_unknown_variants_are_refused():
+def test_the_baseline_unknown_variants_and_bad_options_are_refused():
     with pytest.raises(RecordingError, match="'baseline' is not adaptive"):
-        planner("baseline", AcquisitionSettings())
+        planner("baseline")
     with pytest.raises(RecordingError, match="unknown variant 'MaxVariance'.*did you mean"):
-        planner("MaxVariance", AcquisitionSettings())
+        planner("MaxVariance")
+    with pytest.raises(VariantOptionError, match="greater than 0") as err:
+        planner({"name": "MaxVarMaxMean", "threshold": -1.0})
+    assert err.value.option == "threshold"
+    with pytest.raises(VariantOptionError, match="not an option of this variant"):
+        planner({"name": "UCB", "scale": "raw"})
+
+
+def test_a_variant_with_options_is_replayed_under_its_title(tmp_path):
+    _, walked = recorded_run(tmp_path, "RW", "MaxVar", battery=40.0)
+    result = replay(walked, variant={"name": "UCB", "beta": 9.0})
+    assert result.variant == "UCB(beta=9)"
+    assert result.summary()["variant"] == "UCB(beta=9)"
