@@ -43,11 +43,20 @@ def map_figure(
         float(ys[-1]) + half,
     )
     width, height = extent[1] - extent[0], extent[3] - extent[2]
-    # Panels of equal aspect, about 4.5 in tall (or 5 in wide), plus their colour bars.
-    scale = min(4.5 / height, 5.0 / width)
-    fig = Figure(figsize=(2 * (width * scale + 1.6), height * scale + (1.1 if title else 0.8)))
+    top = 0.5 if title else 0.2
+    # Equal-aspect panels side by side with colour bars on the right; an area much
+    # wider than tall stacks them, colour bars below, so that labels fit.
+    wide = width > 1.5 * height
+    if wide:
+        panel_w = 8.0
+        panel_h = max(panel_w * height / width, 0.6)
+        fig = Figure(figsize=(panel_w + 0.8, 2 * (panel_h + 1.5) + top))
+        axes = fig.subplots(2, 1)
+    else:
+        scale = min(4.5 / height, 5.0 / width)
+        fig = Figure(figsize=(2 * (width * scale + 1.6), height * scale + 0.8 + top))
+        axes = fig.subplots(1, 2)
     fig.set_layout_engine("compressed")
-    axes = fig.subplots(1, 2)
     panels = [
         (mean, "posterior mean", f"[{unit}]", "viridis"),
         (variance, "posterior variance", f"[{unit}²]", "magma"),
@@ -73,7 +82,7 @@ def map_figure(
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.set_title(name)
-        fig.colorbar(image, ax=ax, label=f"{name} {units}")
+        fig.colorbar(image, ax=ax, label=f"{name} {units}", location="bottom" if wide else "right")
     if title:
         fig.suptitle(title)
     return fig

@@ -11,6 +11,7 @@ import numpy as np
 import pandas as pd
 import torch
 from rosbags.rosbag1 import Writer as Ros1Writer
+from rosbags.rosbag2 import StoragePlugin
 from rosbags.rosbag2 import Writer as Ros2Writer
 from rosbags.typesys import Stores, get_typestore
 
@@ -122,11 +123,12 @@ def write_bag(
     pose_topic: str = "/robot/pose",
     value_topic: str = "/wifi/rssi",
     extra_topics: Sequence[tuple[str, str]] = (),
+    storage: StoragePlugin = StoragePlugin.SQLITE3,
 ) -> Path:
     """Write a ROS 1 bag (``path`` ends in ``.bag``) or a ROS 2 bag (a directory)."""
     ros1 = path.suffix == ".bag"
     m = Messages(ros1)
-    writer = Ros1Writer(path) if ros1 else Ros2Writer(path, version=9)
+    writer = Ros1Writer(path) if ros1 else Ros2Writer(path, version=9, storage_plugin=storage)
     with writer:
         pose_conn = writer.add_connection(pose_topic, pose_type, typestore=m.store)
         value_conn = writer.add_connection(value_topic, value_type, typestore=m.store)

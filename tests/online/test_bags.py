@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from rosbags.rosbag2 import StoragePlugin
 
 from adaptsamp.online import OptionError, RecordingError, read_recording
 from adaptsamp.online.bags import UNPAIRED, nearest_in_time
@@ -33,11 +34,17 @@ def test_a_bag_gives_the_walk_back(tmp_path, walk, bag):
     assert rec.dropped == {} and rec.settings["poses"] == len(walk.values)
 
 
-def test_a_ros2_storage_file_is_read_like_its_directory(tmp_path, walk):
-    path = walk_bag(tmp_path / "walk_ros2", walk)
-    (db3,) = path.glob("*.db3")
-    rec = read_recording(db3, **TOPICS)
-    np.testing.assert_array_equal(rec.values, walk.values)
+@pytest.mark.parametrize(
+    ("storage", "suffix"), [(StoragePlugin.SQLITE3, ".db3"), (StoragePlugin.MCAP, ".mcap")]
+)
+def test_a_ros2_storage_file_is_read_like_its_directory(tmp_path, walk, storage, suffix):
+    path = walk_bag(tmp_path / "walk_ros2", walk, storage=storage)
+    (file,) = path.glob(f"*{suffix}")
+    for where in (path, file):
+        rec = read_recording(where, **TOPICS)
+        assert rec.format == "ros2"
+        np.testing.assert_array_equal(rec.values, walk.values)
+        np.testing.assert_array_equal(rec.points, walk.points)
 
 
 def _pairs(tmp_path, name, max_dt=None, stamps=None):

@@ -12,6 +12,7 @@ from matplotlib.image import imread
 from adaptsamp.models import FitSettings, GPMap
 from adaptsamp.online import OptionError, map_figure, map_survey, read_recording, survey
 from adaptsamp.online.threads import one_thread
+from adaptsamp.workspace import Workspace
 from tests.online.recordings import wifi_walk
 
 
@@ -83,3 +84,15 @@ def test_the_map_figure_has_two_panels_with_colour_bars_and_units(walk_survey):
     png = io.BytesIO()
     fig.savefig(png, format="png")
     assert imread(io.BytesIO(png.getvalue())).shape[2] in (3, 4)
+
+
+def test_a_wide_area_stacks_the_panels_with_colour_bars_below():
+    ws = Workspace((0.0, 40.0), (0.0, 5.0), 1.0)
+    c = ws.candidates().shape[0]
+    fig = map_figure(ws, torch.zeros(c), torch.ones(c), unit="°C")
+    maps = [a for a in fig.get_axes() if a.get_title()]
+    bars = [a for a in fig.get_axes() if not a.get_title()]
+    assert [a.get_xlabel() for a in bars] == ["posterior mean [°C]", "posterior variance [°C²]"]
+    top, bottom = (a.get_position() for a in maps)
+    assert top.y0 > bottom.y1 and maps[0].get_aspect() == 1.0
+    assert not any(a.collections for a in maps)  # no measurements given, none drawn
