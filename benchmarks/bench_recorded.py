@@ -60,6 +60,7 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     )
     p.add_argument("--warmup", type=int, default=1, help="untimed runs of each command first")
     p.add_argument("--skip-speed", action="store_true", help="the accuracy part only")
+    p.add_argument("--skip-accuracy", action="store_true", help="the speed part only")
     p.add_argument("--json", type=Path, help="also write the figures here")
     return p.parse_args(argv)
 
@@ -216,7 +217,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     with tempfile.TemporaryDirectory() as tmp:
         figures = {} if args.skip_speed else {"speed": speed(args, Path(tmp))}
-        figures["accuracy"] = accuracy(args, Path(tmp))
+        if not args.skip_accuracy:
+            figures["accuracy"] = accuracy(args, Path(tmp))
     print(f"\nload average at the end: {os.getloadavg()[0]:.2f}")
     if args.json:
         args.json.write_text(json.dumps(figures, indent=2))
