@@ -11,6 +11,7 @@ from pydantic.fields import FieldInfo
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
 from adaptsamp.fields import FIELDS
+from adaptsamp.online import READERS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
@@ -29,6 +30,7 @@ KINDS: dict[str, Registry[Any]] = {
         MOTION_MODELS,
         COST_MODELS,
         EXECUTORS,
+        READERS,
     )
 }
 
