@@ -2,10 +2,29 @@
 
 from __future__ import annotations
 
+import re
 from dataclasses import dataclass, field, fields
 from typing import Any
 
+import numpy as np
 import pandas as pd
+
+#: The column saying whether every source of a several-source field is found.
+ALL_FOUND = "all_found"
+
+
+_FOUND = re.compile(r"found_(\d+)")
+
+
+def found_column(j: int) -> str:
+    """The column saying whether source ``j`` (0-based) is found."""
+    return f"found_{j}"
+
+
+def found_source(column: str) -> int | None:
+    """The source ``j`` of a ``found_<j>`` column; None for any other column."""
+    match = _FOUND.fullmatch(column)
+    return int(match.group(1)) if match else None
 
 
 @dataclass(frozen=True)
@@ -25,7 +44,8 @@ class SampleRow:
         robot_distance: Cumulative distance of the measuring robot (m).
         robot_budget_used: What the measuring robot has spent of its budget so
             far, in its cost model's unit (seconds, joules, metres).
-        localized: Whether the argmax of the mean lies within 1 m of the source.
+        localized: Whether the candidate of highest posterior mean lies within 1 m
+            of a source (the study's metric).
         fit_ok: False if this sample's hyperparameter fit failed (kept the old ones).
         phase: ``"opening"`` or ``"adaptive"``.
         lengthscale: Fitted RBF lengthscale, in metres.
@@ -33,6 +53,9 @@ class SampleRow:
         noise: Fitted noise variance (raw units^2).
         team_x: x of every robot at this moment (to redraw the partition).
         team_y: y of every robot at this moment.
+        found: Per source of a field with several, whether it is found
+            (:func:`adaptsamp.metrics.sources_found`); empty for one source or
+            none, where ``localized`` is that metric already.
     """
 
     robot: int
@@ -54,6 +77,11 @@ class SampleRow:
     noise: float
     team_x: list[float]
     team_y: list[float]
+    found: tuple[bool, ...] = ()
+
+
+#: Columns of a run's table that are not :class:`SampleRow` fields one to one.
+_EXPANDED = {"found"}
 
 
 @dataclass
@@ -69,10 +97,23 @@ class RunRecord:
     info: dict[str, Any] = field(default_factory=dict)
 
     def to_frame(self) -> pd.DataFrame:
-        """One row per sample; the ``info`` columns first."""
+        """One row per sample; the ``info`` columns first.
+
+        A run of a field with several sources also has, right after
+        ``localized``, one bool column ``found_<j>`` per source ``j`` (in the
+        order of the field's ``sources``) and ``all_found``. A run with one
+        source has neither: its ``localized`` is both.
+        """
         # vars(), not asdict(): asdict deep-copies every row's team lists (a third of the time).
-        columns = [f.name for f in fields(SampleRow)]
+        columns = [f.name for f in fields(SampleRow) if f.name not in _EXPANDED]
         body = pd.DataFrame([vars(r) for r in self.rows], columns=columns)
+        k = len(self.rows[0].found) if self.rows else 0
+        if k:
+            found = np.array([r.found for r in self.rows], dtype=bool).reshape(-1, k)
+            at = columns.index("localized") + 1
+            for j in range(k):
+                body.insert(at + j, found_column(j), found[:, j])
+            body.insert(at + k, ALL_FOUND, found.all(axis=1))
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body

@@ -20,7 +20,7 @@ from adaptsamp.acquisition import Decision, Variant
 from adaptsamp.engine.records import RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
-from adaptsamp.metrics import localized, mean_variance, rmse
+from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
 from adaptsamp.models import FieldMap, FitSettings, GPMap
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
@@ -212,5 +212,12 @@ class Simulation:
                 noise=hp.noise,
                 team_x=team[:, 0].tolist(),
                 team_y=team[:, 1].tolist(),
+                found=self._found(pred.mean),
             )
         )
+
+    def _found(self, mean: Tensor) -> tuple[bool, ...]:
+        """Per source, whether it is found; nothing for one source (``localized`` says it)."""
+        if self.sources.shape[0] < 2:
+            return ()
+        return tuple(sources_found(mean, self.candidates, self.sources).tolist())

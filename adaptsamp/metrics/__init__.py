@@ -1,5 +1,6 @@
 """Metrics: what is recorded about the map and the team after every sample."""
 
-from adaptsamp.metrics.map_quality import localized, mean_variance, rmse
+from adaptsamp.metrics.localization import localized, nearest_source, sources_found
+from adaptsamp.metrics.map_quality import mean_variance, rmse
 
-__all__ = ["localized", "mean_variance", "rmse"]
+__all__ = ["localized", "mean_variance", "nearest_source", "rmse", "sources_found"]

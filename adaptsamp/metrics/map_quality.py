@@ -1,4 +1,4 @@
-"""Metrics of the map after every sample (SPEC 7): RMSE, variance, localisation."""
+"""Metrics of the map's quality after every sample: RMSE and mean variance."""
 
 from __future__ import annotations
 
@@ -14,18 +14,3 @@ def rmse(mean: Tensor, truth: Tensor) -> float:
 def mean_variance(variance: Tensor) -> float:
     """Mean of the `c` posterior variances of ``f`` over the candidates."""
     return float(variance.mean())
-
-
-def localized(mean: Tensor, candidates: Tensor, sources: Tensor, radius: float = 1.0) -> bool:
-    """Whether the candidate of highest posterior mean lies within ``radius`` of a source.
-
-    Args:
-        mean: `c` posterior means.
-        candidates: `c x d` candidate points.
-        sources: `k x d` true source positions (False if `k` is 0).
-        radius: Localisation radius in metres (1 m in the study).
-    """
-    if sources.numel() == 0:
-        return False
-    best = candidates[int(torch.argmax(mean))]
-    return bool(((sources - best).norm(dim=-1) <= radius + 1e-9).any())

@@ -6,6 +6,8 @@ import math
 
 import pandas as pd
 
+from adaptsamp.engine.records import ALL_FOUND, found_column, found_source
+
 METRICS = ["samples", "rmse", "variance", "distance"]
 GROUP = ["scenario", "variant"]
 #: Where localisation is read (SPEC 7): after so many samples, half of the run's, its last.
@@ -60,34 +62,72 @@ def localization(
     fewer samples than a numeric checkpoint, read at their last sample, see
     :func:`checkpoint_sample`) and ``accuracy_pct``. Checkpoints are strings
     (``"10"``, ..., ``"half"``, ``"last"``).
+
+    When runs have several sources (their tables have ``found_<j>`` columns,
+    see :func:`adaptsamp.metrics.sources_found`), the per-source breakdown
+    follows: ``found_<j>_pct``, the percentage of runs that found source
+    ``j``, and ``all_found_pct``, of runs that found every source. In a study
+    that mixes fields, a one-source run counts its ``localized`` as its
+    ``found_0`` and ``all_found``, and a run without a source ``j`` is left
+    out of ``found_<j>_pct``. A study whose runs all have one source has no
+    breakdown: ``accuracy_pct`` is that.
     """
+    flags = _flags(steps)
     if steps.empty:
-        return pd.DataFrame(columns=LOCALIZATION_COLUMNS)
+        return pd.DataFrame(columns=[*LOCALIZATION_COLUMNS, *_pct(flags)[1:]])
     runs = steps.groupby("run_id", sort=False).agg(
         scenario=("scenario", "first"), variant=("variant", "first"), samples=("sample", "max")
     )
     # Each (scenario, variant) together, in study order; its checkpoints in the given order.
     runs["group"] = runs.groupby(GROUP, sort=False).ngroup()
-    localized = steps.set_index(["run_id", "sample"])["localized"]
+    read = _flag_frame(steps, flags)
     reads = []
     for order, checkpoint in enumerate(checkpoints):
         at = [checkpoint_sample(checkpoint, n) for n in runs["samples"]]
         short = runs["samples"] < checkpoint if isinstance(checkpoint, int) else False
+        values = read.loc[list(zip(runs.index, at, strict=True))]
         reads.append(
-            runs[[*GROUP, "group"]].assign(
-                checkpoint=str(checkpoint),
-                order=order,
-                localized=localized.loc[list(zip(runs.index, at, strict=True))].to_numpy(),
-                ended_before=short,
-            )
+            runs[[*GROUP, "group"]]
+            .assign(checkpoint=str(checkpoint), order=order, ended_before=short)
+            .assign(**{flag: values[flag].to_numpy() for flag in flags})
         )
     long = pd.concat(reads).sort_values(["group", "order"], kind="stable")
     grouped = long.groupby([*GROUP, "checkpoint"], sort=False)
+    pcts = zip(flags, _pct(flags), strict=True)
     table = pd.DataFrame(
         {
             "runs": grouped.size(),
             "ended_before": grouped["ended_before"].sum().astype(int),
-            "accuracy_pct": 100.0 * grouped["localized"].mean(),
+            **{pct: 100.0 * grouped[flag].mean() for flag, pct in pcts},
         }
     )
-    return table.reset_index()[LOCALIZATION_COLUMNS]
+    return table.reset_index()[[*LOCALIZATION_COLUMNS, *_pct(flags)[1:]]]
+
+
+def _flags(steps: pd.DataFrame) -> list[str]:
+    """``localized``, then ``found_<j>`` by source and ``all_found`` if any run has them."""
+    sources = [j for c in steps.columns if (j := found_source(str(c))) is not None]
+    if not sources:
+        return ["localized"]
+    return ["localized", *(found_column(j) for j in range(max(sources) + 1)), ALL_FOUND]
+
+
+def _pct(flags: list[str]) -> list[str]:
+    """The table's column for each flag (``localized`` -> ``accuracy_pct``)."""
+    return ["accuracy_pct", *(f"{flag}_pct" for flag in flags[1:])]
+
+
+def _flag_frame(steps: pd.DataFrame, flags: list[str]) -> pd.DataFrame:
+    """The flags of every row as floats (1, 0; NaN where a run has no such source),
+    indexed by (run_id, sample)."""
+    localized = steps["localized"].astype(float)
+    out = pd.DataFrame({"localized": localized})
+    # A one-source run (no found columns): its localized is its found_0 and all_found.
+    one_source = steps[ALL_FOUND].isna() if ALL_FOUND in steps else None
+    for flag in flags[1:]:
+        value = steps[flag].astype(float) if flag in steps else pd.Series(float("nan"), steps.index)
+        if one_source is not None and flag in (found_column(0), ALL_FOUND):
+            value = value.where(~one_source, localized)
+        out[flag] = value
+    out.index = pd.MultiIndex.from_arrays([steps["run_id"], steps["sample"]])
+    return out

@@ -146,3 +146,64 @@ def test_empty_study_tables_have_their_columns(table):
 
     func = summary.summarize if table == "summary" else summary.localization
     assert func(pd.DataFrame()).empty and len(func(pd.DataFrame()).columns) > 3
+
+
+def _multi(run_id, variant, localized, *found):
+    frame = pd.DataFrame(
+        {
+            "run_id": run_id,
+            "scenario": "RW",
+            "variant": variant,
+            "sample": range(1, len(localized) + 1),
+            "localized": localized,
+        }
+    )
+    for j, flags in enumerate(found):
+        frame[f"found_{j}"] = flags
+    if found:
+        frame["all_found"] = [all(f) for f in zip(*found, strict=True)]
+    return frame
+
+
+def test_localization_breaks_several_sources_down():
+    steps = pd.concat(
+        [
+            # Source 0 found from sample 2, source 1 at sample 4 only.
+            _multi("a", "MaxMean", [0, 1, 1, 1], [0, 1, 1, 1], [0, 0, 0, 1]),
+            # Source 1 found throughout, source 0 never.
+            _multi("b", "MaxMean", [1, 1, 1, 1], [0, 0, 0, 0], [1, 1, 1, 1]),
+        ],
+        ignore_index=True,
+    )
+    table = localization(steps, (2, 4)).set_index(KEY + ["checkpoint"])
+    assert list(table.columns) == [
+        "runs", "ended_before", "accuracy_pct", "found_0_pct", "found_1_pct", "all_found_pct"
+    ]  # fmt: skip
+    mm = table.loc[("RW", "MaxMean")]
+    assert mm["accuracy_pct"].tolist() == [100.0, 100.0]
+    assert mm["found_0_pct"].tolist() == [50.0, 50.0]
+    assert mm["found_1_pct"].tolist() == [50.0, 100.0]
+    assert mm["all_found_pct"].tolist() == [0.0, 50.0]
+
+
+def test_one_source_runs_in_a_mixed_study_count_localized_as_found():
+    steps = pd.concat(
+        [
+            _multi("a", "MaxMean", [0, 1], [1, 1], [0, 1]),
+            _multi("b", "MaxMean", [0, 1]),  # a one-source run: no found columns
+        ],
+        ignore_index=True,
+    )
+    table = localization(steps, ("last",)).set_index(KEY + ["checkpoint"])
+    row = table.loc[("RW", "MaxMean", "last")]
+    assert row["found_0_pct"] == 100.0 and row["all_found_pct"] == 100.0
+    assert row["found_1_pct"] == 100.0  # over the one run that has a source 1
+    first = localization(steps, (1,)).set_index(KEY + ["checkpoint"]).loc[("RW", "MaxMean", "1")]
+    assert first["found_0_pct"] == 50.0 and first["all_found_pct"] == 0.0
+
+
+def test_one_source_studies_have_no_breakdown(reference):
+    assert list(reference.localization.columns) == [
+        *KEY, "checkpoint", "runs", "ended_before", "accuracy_pct"
+    ]  # fmt: skip
+    assert not any(c.startswith("found_") for c in reference.steps.columns)
