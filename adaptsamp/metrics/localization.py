@@ -48,9 +48,7 @@ def nearest_source(candidates: Tensor, sources: Tensor) -> Tensor:
     return torch.cdist(candidates, sources).argmin(dim=-1)
 
 
-def sources_found(
-    mean: Tensor, candidates: Tensor, sources: Tensor, radius: float = 1.0
-) -> Tensor:
+def sources_found(mean: Tensor, candidates: Tensor, sources: Tensor, radius: float = 1.0) -> Tensor:
     """`k` bool Tensor: whether each source is found by the map (see the module's definition).
 
     Source ``j`` is found when the candidate of highest posterior mean among
