@@ -1,13 +1,16 @@
 # Two commands for a fresh machine: `make demo` (install + the quick study) and
-# `make test` (install + the test suite). Both create ./.venv on first use.
+# `make test` (install + the test suite, the plugins' included). Both create ./.venv
+# on first use; `install` also installs every package of plugins/ (editable).
 VENV ?= .venv
 PY := $(VENV)/bin/python
 PIP := $(PY) -m pip
 OUT ?= results/quick
 # The CPU build of PyTorch first, so the project's torch range installs nothing more.
 TORCH_SPEC ?= torch==2.13.0
+# Every plugin package: plugins/<name>/pyproject.toml.
+PLUGINS := $(wildcard plugins/*/pyproject.toml)
 
-.PHONY: install demo paper test test-all lint bench clean
+.PHONY: install plugins demo paper test test-all lint bench clean
 
 $(VENV)/.installed: pyproject.toml
 	python3 -m venv $(VENV)
@@ -16,7 +19,13 @@ $(VENV)/.installed: pyproject.toml
 	$(PIP) install -q -e ".[dev]"
 	touch $@
 
-install: $(VENV)/.installed
+$(VENV)/.plugins: $(VENV)/.installed $(PLUGINS)
+	$(PIP) install -q $(addprefix -e ,$(dir $(PLUGINS)))
+	touch $@
+
+plugins: $(VENV)/.plugins
+
+install: $(VENV)/.installed $(VENV)/.plugins
 
 demo: install
 	$(VENV)/bin/adaptsamp run configs/quick.yaml --out $(OUT)
@@ -31,7 +40,7 @@ test-all: install
 	$(PY) -m pytest -q -m ""
 
 lint: install
-	$(VENV)/bin/ruff check adaptsamp tests benchmarks examples
+	$(VENV)/bin/ruff check adaptsamp tests benchmarks examples plugins
 
 bench: install
 	$(PY) benchmarks/bench_engine.py

@@ -97,3 +97,19 @@ class TestSweep(OpeningTestCase, unittest.TestCase):
 class TestRandomWalk(OpeningTestCase, unittest.TestCase):
     def create_opening(self, bounds, start, baseline):
         return OPENINGS.build("random_walk", bounds=bounds, start=start, baseline=baseline)
+
+
+def test_a_throwaway_environment_sees_this_one_but_the_hidden(tmp_path):
+    import yaml
+
+    from adaptsamp.testing.environment import ThrowawayEnvironment, hidden_entries
+
+    assert {p.name for p in hidden_entries(["pyyaml"])} >= {"yaml"}
+    assert hidden_entries(["no-such-distribution"]) == set()
+    env = ThrowawayEnvironment(tmp_path, hide=["pyyaml"])
+    seen = env.python("-c", "import adaptsamp, torch; print(adaptsamp.__file__)")
+    assert seen.returncode == 0, seen.stderr
+    assert seen.stdout.strip() == __import__("adaptsamp").__file__
+    hidden = env.python("-c", "import yaml")
+    assert hidden.returncode == 1 and "No module named 'yaml'" in hidden.stderr
+    assert yaml.__file__  # still here, in this environment

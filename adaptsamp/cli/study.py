@@ -46,15 +46,32 @@ def _fmt(frame: pd.DataFrame) -> str:
     return frame.to_string(index=False, float_format=lambda v: f"{v:.3f}")
 
 
+def _percentages(frame: pd.DataFrame) -> str:
+    return frame.reset_index().to_string(index=False, float_format=lambda v: f"{v:.0f}")
+
+
 def print_tables(results: StudyResults) -> None:
-    """The summary and localisation tables of a study, on stdout."""
+    """The summary and localisation tables of a study, on stdout.
+
+    A study of several sources also gets the percentage of runs that found
+    all of them at each checkpoint, and each source at the last sample.
+    """
     if not results.summary.empty:
         print(_fmt(results.summary))
-        wide = results.localization.pivot_table(
-            index=["scenario", "variant"], columns="checkpoint", values="accuracy_pct", sort=False
-        )
-        print("\nlocalisation accuracy (% of runs)")
-        print(wide.reset_index().to_string(index=False, float_format=lambda v: f"{v:.0f}"))
+        table, key = results.localization, ["scenario", "variant"]
+        for column, title in (
+            ("accuracy_pct", "localisation accuracy (% of runs)"),
+            ("all_found_pct", "all sources found (% of runs)"),
+        ):
+            if column in table:
+                wide = table.pivot_table(index=key, columns="checkpoint", values=column, sort=False)
+                print(f"\n{title}")
+                print(_percentages(wide))
+        per_source = [c for c in table.columns if c.startswith("found_")]
+        if per_source:
+            last = table[table["checkpoint"] == "last"].set_index(key)[per_source]
+            print("\neach source found at the last sample (% of runs)")
+            print(_percentages(last))
     print(f"\nwrote {results.out / SUMMARY_CSV} and {results.out / LOCALIZATION_CSV}")
 
 

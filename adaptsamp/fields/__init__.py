@@ -1,6 +1,6 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
-from adaptsamp.fields.base import Field
+from adaptsamp.fields.base import Field, source_points
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 
@@ -12,4 +12,4 @@ FIELDS.add(
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
 
-__all__ = ["FIELDS", "Field", "WiFiPathLoss"]
+__all__ = ["FIELDS", "Field", "WiFiPathLoss", "source_points"]

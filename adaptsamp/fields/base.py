@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
 
 import torch
 from torch import Tensor
@@ -57,3 +58,30 @@ class Field(torch.nn.Module, ABC):
     def sources(self) -> Tensor:
         """`k x d` Tensor of the source positions to localise (empty if none)."""
         return torch.empty(0, self.dim, dtype=torch.float64)
+
+
+def source_points(sources: Sequence[Sequence[float]], bounds: Tensor) -> Tensor:
+    """The `k x d` Tensor of a field's ``sources``, checked: finite, distinct, in ``bounds``.
+
+    Args:
+        sources: `k` points of `d` coordinates each, `k >= 1`.
+        bounds: `2 x d` Tensor of the workspace bounds.
+
+    Raises:
+        ValueError: Naming the first bad source (``sources[k]: ...``).
+    """
+    points = torch.as_tensor(sources, dtype=torch.float64)
+    d = int(bounds.shape[-1])
+    if points.ndim != 2 or points.shape[0] == 0 or points.shape[1] != d:
+        raise ValueError(f"sources must be a non-empty list of ({d}-d) points")
+    lo, hi = bounds.to(torch.float64)
+    for k, p in enumerate(points):
+        where = f"sources[{k}]: {p.tolist()}"
+        if not bool(torch.isfinite(p).all()):
+            raise ValueError(f"{where} is not a finite point")
+        if not bool(((p >= lo) & (p <= hi)).all()):
+            raise ValueError(f"{where} is outside the workspace")
+        for j in range(k):
+            if torch.equal(points[j], p):
+                raise ValueError(f"{where} repeats sources[{j}]")
+    return points

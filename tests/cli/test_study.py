@@ -95,7 +95,8 @@ BAD = {
     ),
     "unknown field": (
         lambda c: c.update(field={"name": "radon"}),
-        "unknown field 'radon'; known: wifi",
+        # The known names are the built-in wifi and whatever plugins are installed.
+        "unknown field 'radon'; known: ",
     ),
     "unknown field option": (
         lambda c: c.update(field={"name": "wifi", "power": 3}),

@@ -1,0 +1,151 @@
+"""A throwaway Python environment for testing that a plugin package installs and uninstalls.
+
+A plugin's test wants ``pip install`` of its folder to make its components
+appear by name and ``pip uninstall`` to make them go, without touching the
+environment the tests run in, and without installing torch and the rest
+again. :class:`ThrowawayEnvironment` is a fresh venv that sees every package
+of the running environment, except the distributions it is told to hide (the
+plugin under test, which ``make test`` installs here too)::
+
+    env = ThrowawayEnvironment(tmp_path, hide=["adaptsamp-terrain"])
+    env.install("plugins/adaptsamp-terrain")
+    env.adaptsamp("validate", "configs/terrain.yaml")
+    env.uninstall("adaptsamp-terrain")
+
+The running environment's site-packages are mirrored by symbolic links (less
+the hidden distributions' files) into a directory the venv adds as a site
+directory, so their ``.pth`` files, editable installs included, work as
+they do here. Whatever pip installs goes into the venv's own site-packages,
+first on the path, and leaves with the venv.
+"""
+
+from __future__ import annotations
+
+import os
+import shutil
+import subprocess
+import sys
+import sysconfig
+from collections.abc import Iterable
+from importlib import metadata
+from pathlib import Path
+
+
+def hidden_entries(names: Iterable[str]) -> set[Path]:
+    """The top-level site-packages entries of the installed distributions ``names``.
+
+    A distribution that is not installed has none.
+    """
+    entries: set[Path] = set()
+    for name in names:
+        try:
+            dist = metadata.distribution(name)
+        except metadata.PackageNotFoundError:
+            continue
+        for file in dist.files or ():
+            located = Path(str(dist.locate_file(file)))
+            top = located.parents[len(file.parts) - 2] if len(file.parts) > 1 else located
+            entries.add(top.resolve())
+    return entries
+
+
+class ThrowawayEnvironment:
+    """A venv under ``root`` that sees this environment's packages but ``hide``.
+
+    Args:
+        root: An empty directory to build it in (a test's ``tmp_path``).
+        hide: Distribution names (``adaptsamp-terrain``) to leave out.
+        timeout: Seconds any one command may take before it is stopped.
+    """
+
+    def __init__(self, root: Path, hide: Iterable[str] = (), timeout: float = 300.0) -> None:
+        self.root = Path(root)
+        self.timeout = timeout
+        self.venv = self.root / "venv"
+        subprocess.run(
+            [sys.executable, "-m", "venv", "--without-pip", str(self.venv)],
+            check=True,
+            capture_output=True,
+            timeout=timeout,
+        )
+        mirror = self.root / "parent-site"
+        mirror.mkdir()
+        skip = hidden_entries(hide)
+        for site in dict.fromkeys(sysconfig.get_paths()[k] for k in ("purelib", "platlib")):
+            for entry in sorted(Path(site).iterdir()):
+                target = mirror / entry.name
+                hidden = entry.resolve() in skip or entry.name == "__pycache__"
+                if not hidden and not target.exists():
+                    target.symlink_to(entry)
+        own_site = self._own_site()
+        (own_site / "_parent_site.pth").write_text(
+            f"import site; site.addsitedir({str(mirror)!r})\n"
+        )
+
+    def _own_site(self) -> Path:
+        out = subprocess.run(
+            [
+                str(self.python_path),
+                "-c",
+                "import sysconfig; print(sysconfig.get_paths()['purelib'])",
+            ],
+            check=True,
+            capture_output=True,
+            text=True,
+            timeout=self.timeout,
+        )
+        return Path(out.stdout.strip())
+
+    @property
+    def python_path(self) -> Path:
+        """The venv's interpreter."""
+        return self.venv / ("Scripts/python.exe" if os.name == "nt" else "bin/python")
+
+    def python(self, *args: str, cwd: str | Path | None = None) -> subprocess.CompletedProcess[str]:
+        """Run the venv's ``python ARGS``; output captured as text, never raises on failure."""
+        env = {k: v for k, v in os.environ.items() if k not in ("PYTHONPATH", "PYTHONHOME")}
+        return subprocess.run(
+            [str(self.python_path), *args],
+            capture_output=True,
+            text=True,
+            cwd=cwd,
+            env=env,
+            timeout=self.timeout,
+        )
+
+    def pip(self, *args: str) -> subprocess.CompletedProcess[str]:
+        """``python -m pip ARGS`` in the venv (this environment's pip, installing into the venv)."""
+        return self.python("-m", "pip", "--disable-pip-version-check", "--no-input", *args)
+
+    def adaptsamp(
+        self, *args: str, cwd: str | Path | None = None
+    ) -> subprocess.CompletedProcess[str]:
+        """``python -m adaptsamp ARGS`` in the venv."""
+        return self.python("-m", "adaptsamp", *args, cwd=cwd)
+
+    def install(self, folder: str | Path) -> None:
+        """``pip install`` the package in ``folder`` into the venv (no dependencies).
+
+        The folder is copied first, so the build leaves nothing in it.
+
+        Raises:
+            RuntimeError: With pip's output, if the install fails.
+        """
+        source = Path(folder)
+        copy = self.root / "sources" / source.name
+        ignore = shutil.ignore_patterns("build", "dist", "*.egg-info", "__pycache__")
+        shutil.copytree(source, copy, ignore=ignore)
+        self._check(self.pip("install", "--no-deps", "--no-build-isolation", str(copy)))
+
+    def uninstall(self, name: str) -> None:
+        """``pip uninstall`` the distribution ``name`` from the venv.
+
+        Raises:
+            RuntimeError: With pip's output, if it fails.
+        """
+        self._check(self.pip("uninstall", "--yes", name))
+
+    @staticmethod
+    def _check(done: subprocess.CompletedProcess[str]) -> None:
+        if done.returncode != 0:
+            raise RuntimeError(f"{' '.join(done.args)} failed:\n{done.stdout}\n{done.stderr}")

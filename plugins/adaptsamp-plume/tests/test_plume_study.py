@@ -1,0 +1,78 @@
+"""The plume study: run files and the localisation table report every source and all found."""
+
+from pathlib import Path
+
+import pandas as pd
+import pytest
+import torch
+
+from adaptsamp import run_study
+from adaptsamp.metrics import sources_found
+from adaptsamp.study import expand, load_study
+from adaptsamp.study.runs import build
+
+CONFIG = Path(__file__).resolve().parents[3] / "configs" / "plume.yaml"
+#: Short batteries, so the test runs in seconds: one UAV, and the three UGVs of DVP.
+SHORT = [
+    "scenarios.RW.team={starts: [[4.5, 0]], speed: 3.6, battery_s: 110, sample_time_s: 2.15}",
+    "scenarios.DVP.team={starts: [[3, 2], [3, 10], [7, 7]], speed: 0.8, battery_s: 110,"
+    " sample_time_s: 3.2}",
+    "sweep.variants=[Alpha0.5, MaxVar]",
+]
+
+
+@pytest.fixture(scope="module")
+def plume_study(tmp_path_factory):
+    out = tmp_path_factory.mktemp("plume")
+    return run_study(CONFIG, out=out, jobs=1, overrides=SHORT, progress=False)
+
+
+def test_localisation_columns_cover_every_source(plume_study):
+    table = pd.read_csv(plume_study.out / "localization.csv")
+    assert list(table.columns) == [
+        "scenario", "variant", "checkpoint", "runs", "ended_before",
+        "accuracy_pct", "found_0_pct", "found_1_pct", "all_found_pct",
+    ]  # fmt: skip
+    assert len(table) == 4 * 7  # (RW, DVP) x 2 variants x 7 checkpoints
+    for column in ("found_0_pct", "found_1_pct", "all_found_pct"):
+        assert table[column].between(0, 100).all()
+    # All found is never more than either source alone.
+    assert (table["all_found_pct"] <= table[["found_0_pct", "found_1_pct"]].min(axis=1)).all()
+
+
+def test_run_files_have_a_column_per_source(plume_study):
+    steps = plume_study.steps
+    assert steps["run_id"].nunique() == 4
+    assert (steps["all_found"] == (steps["found_0"] & steps["found_1"])).all()
+    assert steps["found_0"].dtype == bool and "found_2" not in steps
+    # Not vacuous: some runs find a source at some sample, and miss one at others.
+    assert steps["found_0"].any() and steps["found_1"].any() and not steps["all_found"].all()
+
+
+def test_found_flags_are_the_final_maps_own(plume_study):
+    specs = {(r.scenario, r.variant): r for r in expand(load_study(CONFIG, SHORT))}
+    sim = build(specs[("RW", "Alpha0.5")])
+    record = sim.run()
+    mean = sim.map.predict().mean
+    expected = sources_found(mean, sim.candidates, sim.sources).tolist()
+    assert list(record.rows[-1].found) == expected
+    frame = plume_study.steps[plume_study.steps["run_id"] == specs[("RW", "Alpha0.5")].run_id]
+    assert frame[["found_0", "found_1"]].iloc[-1].tolist() == expected
+
+
+def test_three_radiation_sources(tmp_path):
+    field = "field={name: radiation, sources: [[1, 1], [8, 7], [3, 13]], strengths: [80, 50, 120]}"
+    results = run_study(
+        CONFIG,
+        out=tmp_path / "radiation",
+        jobs=1,
+        overrides=[*SHORT, field, "sweep.scenarios=[RW]", "sweep.variants=[MaxVar]"],
+        progress=False,
+    )
+    columns = list(results.localization.columns)
+    assert columns[-4:] == ["found_0_pct", "found_1_pct", "found_2_pct", "all_found_pct"]
+    assert {"found_0", "found_1", "found_2", "all_found"} <= set(results.steps.columns)
+    assert torch.equal(
+        build(expand(load_study(CONFIG, [*SHORT, field]))[0]).sources,
+        torch.tensor([[1.0, 1.0], [8.0, 7.0], [3.0, 13.0]], dtype=torch.float64),
+    )
