@@ -76,3 +76,30 @@ def test_three_radiation_sources(tmp_path):
         build(expand(load_study(CONFIG, [*SHORT, field]))[0]).sources,
         torch.tensor([[1.0, 1.0], [8.0, 7.0], [3.0, 13.0]], dtype=torch.float64),
     )
+
+
+@pytest.mark.parametrize(
+    ("setting", "message"),
+    [
+        ("field.wind_speed=.nan", "field: wind_speed: Input should be a finite number"),
+        ("field.wind_speed=0", "field: wind_speed: Input should be greater than 0"),
+        ("field.release_rates=[1, .inf]", "field: release_rates[1]: Input should be a finite"),
+        ("field.release_rates=[1]", "field: release_rates has 1 values for 2 sources"),
+        ("field.sources=[[2, 2], [3, .nan]]", "field: sources[1][1]: Input should be a finite"),
+        ("field.sources=[[2, 2], [9.5, 3]]", "field: sources[1]: [9.5, 3.0] is outside"),
+        ("field.sources=[[2, 2], [2, 2]]", "field: sources[1]: [2.0, 2.0] repeats sources[0]"),
+        ("field.dispersion_y=[0.4]", "field: dispersion_y[1]"),
+        ("field.background=yes", "field: background: Input should be a valid number"),
+        ("field.wind_speed='2'", "field: wind_speed: Input should be a valid number"),
+        ("field={name: radiation, attenuation: -1}", "field: attenuation: Input should be greater"),
+        ("field.colour=red", "field: 'colour' is not an option of field 'plume'"),
+    ],
+)
+def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, setting, message):
+    from adaptsamp.cli import main
+
+    out = tmp_path / "out"
+    assert main(["run", str(CONFIG), "--out", str(out), "--quiet", "--set", setting]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"adaptsamp: error: {message}"), err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()
