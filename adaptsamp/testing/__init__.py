@@ -9,6 +9,9 @@ A new component's test is one line of setup::
 Each mixin checks the contract the engine relies on for its kind: shapes,
 dtypes, finite values, determinism under a generator, budgets that are never
 overspent, partitions that cover the workspace without overlap.
+
+A plugin package's install test is a few attributes
+(:class:`PluginPackageTestCase`).
 """
 
 from adaptsamp.testing.cases import (
@@ -18,6 +21,7 @@ from adaptsamp.testing.cases import (
     MotionModelTestCase,
 )
 from adaptsamp.testing.decisions import OpeningTestCase, PartitionTestCase, VariantTestCase
+from adaptsamp.testing.environment import PluginPackageTestCase, ThrowawayEnvironment
 
 __all__ = [
     "AcquisitionTestCase",
@@ -27,4 +31,6 @@ __all__ = [
     "OpeningTestCase",
     "PartitionTestCase",
     "VariantTestCase",
+    "PluginPackageTestCase",
+    "ThrowawayEnvironment",
 ]

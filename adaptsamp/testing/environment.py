@@ -26,9 +26,11 @@ import shutil
 import subprocess
 import sys
 import sysconfig
+import tempfile
 from collections.abc import Iterable
 from importlib import metadata
 from pathlib import Path
+from typing import Any
 
 
 def hidden_entries(names: Iterable[str]) -> set[Path]:
@@ -149,3 +151,58 @@ class ThrowawayEnvironment:
     def _check(done: subprocess.CompletedProcess[str]) -> None:
         if done.returncode != 0:
             raise RuntimeError(f"{' '.join(done.args)} failed:\n{done.stdout}\n{done.stderr}")
+
+
+class PluginPackageTestCase:
+    """Mix into ``unittest.TestCase``: installing a plugin package makes its components
+    known by name, a study config using them runs, and uninstalling removes them.
+
+    All of it happens in a :class:`ThrowawayEnvironment` that hides the package,
+    so the environment the tests run in is left as it was. Set the class
+    attributes; override :meth:`check_study` to check what the run wrote.
+    """
+
+    #: The package's folder (holding its ``pyproject.toml``).
+    folder: Path
+    #: Its distribution name (``adaptsamp-terrain``).
+    distribution: str
+    #: A study config that uses its components.
+    config: Path
+    #: What ``adaptsamp validate`` says of the config without the package
+    #: (``unknown field 'dem'``).
+    unknown: str
+    #: ``--set`` overrides for the run (e.g. fewer variants, to keep it short).
+    overrides: tuple[str, ...] = ()
+
+    assertEqual: Any
+    assertIn: Any
+    assertTrue: Any
+
+    def check_study(self, out: Path, stdout: str) -> None:
+        """What the run wrote in ``out`` (and printed); by default the usual tables exist."""
+        for name in ("manifest.json", "summary.csv", "localization.csv"):
+            self.assertTrue((out / name).is_file(), name)
+        self.assertTrue(any((out / "runs").glob("*.parquet")), "no run files")
+
+    def test_install_run_uninstall(self) -> None:
+        with tempfile.TemporaryDirectory() as tmp:
+            root = Path(tmp)
+            env = ThrowawayEnvironment(root / "env", hide=[self.distribution])
+            self._assert_unknown(env.adaptsamp("validate", str(self.config)))
+            env.install(self.folder)
+            module = self.folder.name.replace("-", "_")
+            where = env.python("-c", f"import {module}; print({module}.__file__)")
+            self.assertTrue(where.stdout.startswith(str(env.venv)), where)
+            out = root / "study"
+            sets = [arg for o in self.overrides for arg in ("--set", o)]
+            args = ["run", str(self.config), "--out", str(out), "--jobs", "1", "--quiet", *sets]
+            run = env.adaptsamp(*args)
+            self.assertEqual(run.returncode, 0, run.stderr)
+            self.check_study(out, run.stdout)
+            env.uninstall(self.distribution)
+            self._assert_unknown(env.adaptsamp("validate", str(self.config)))
+            self.assertEqual(env.python("-c", f"import {module}").returncode, 1)
+
+    def _assert_unknown(self, done: subprocess.CompletedProcess[str]) -> None:
+        self.assertEqual(done.returncode, 2, done.stderr)
+        self.assertIn(self.unknown, done.stderr)

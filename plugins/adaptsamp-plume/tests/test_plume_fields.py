@@ -157,4 +157,5 @@ def test_bad_sources_and_rates_are_refused(factory, options, message):
 
 def test_registered_by_name():
     assert isinstance(FIELDS.build("plume", bounds=B), GaussianPlume)
-    assert isinstance(FIELDS.build("radiation", bounds=B, background=0.0), PointSources)
+    built = FIELDS.build({"name": "radiation", "background": 0.0}, bounds=B)
+    assert isinstance(built, PointSources) and built.background == 0.0

@@ -50,7 +50,7 @@ def test_run_files_have_a_column_per_source(plume_study):
 
 
 def test_found_flags_are_the_final_maps_own(plume_study):
-    specs = {(r.scenario, r.variant): r for r in expand(load_study(CONFIG, SHORT))}
+    specs = {(r.scenario, r.variant.title): r for r in expand(load_study(CONFIG, SHORT))}
     sim = build(specs[("RW", "Alpha0.5")])
     record = sim.run()
     mean = sim.map.predict().mean
@@ -81,18 +81,18 @@ def test_three_radiation_sources(tmp_path):
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
-        ("field.wind_speed=.nan", "field: wind_speed: Input should be a finite number"),
-        ("field.wind_speed=0", "field: wind_speed: Input should be greater than 0"),
-        ("field.release_rates=[1, .inf]", "field: release_rates[1]: Input should be a finite"),
-        ("field.release_rates=[1]", "field: release_rates has 1 values for 2 sources"),
-        ("field.sources=[[2, 2], [3, .nan]]", "field: sources[1][1]: Input should be a finite"),
-        ("field.sources=[[2, 2], [9.5, 3]]", "field: sources[1]: [9.5, 3.0] is outside"),
-        ("field.sources=[[2, 2], [2, 2]]", "field: sources[1]: [2.0, 2.0] repeats sources[0]"),
-        ("field.dispersion_y=[0.4]", "field: dispersion_y[1]"),
-        ("field.background=yes", "field: background: Input should be a valid number"),
-        ("field.wind_speed='2'", "field: wind_speed: Input should be a valid number"),
-        ("field={name: radiation, attenuation: -1}", "field: attenuation: Input should be greater"),
-        ("field.colour=red", "field: 'colour' is not an option of field 'plume'"),
+        ("field.wind_speed=.nan", "field.wind_speed: Input should be a finite number"),
+        ("field.wind_speed=0", "field.wind_speed: Input should be greater than 0"),
+        ("field.release_rates=[1, .inf]", "field.release_rates[1]: Input should be a finite"),
+        ("field.release_rates=[1]", "field (plume): release_rates has 1 values for 2 sources"),
+        ("field.sources=[[2, 2], [3, .nan]]", "field.sources[1][1]: Input should be a finite"),
+        ("field.sources=[[2, 2], [9.5, 3]]", "field (plume): sources[1]: [9.5, 3.0] is outside"),
+        ("field.sources=[[2, 2], [2, 2]]", "field (plume): sources[1]: [2.0, 2.0] repeats"),
+        ("field.dispersion_y=[0.4]", "field.dispersion_y[1]: Field required"),
+        ("field.background=yes", "field.background: Input should be a valid number"),
+        ("field.wind_speed='2'", "field.wind_speed: Input should be a valid number"),
+        ("field={name: radiation, attenuation: -1}", "field.attenuation: Input should be greater"),
+        ("field.colour=red", "field.colour: unknown key"),
     ],
 )
 def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, setting, message):

@@ -168,22 +168,23 @@ def test_a_window_off_the_dem_is_refused(options, message):
 
 def test_registered_by_name():
     assert "dem" in FIELDS and "gridded" in FIELDS
-    field = FIELDS.build("dem", bounds=WORKSPACE.bounds, rows=20, cols=20)
+    field = FIELDS.build({"name": "dem", "rows": 20, "cols": 20}, bounds=WORKSPACE.bounds)
     assert isinstance(field, DEM) and field.window == (276, 205, 20, 20)
 
 
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
-        ("field.rows=2.5", "field: rows: Input should be a valid integer"),
-        ("field.row=-1", "field: row: Input should be greater than or equal to 0"),
-        ("field.row=330", "field: row 330 + rows 43 leaves the DEM, which has 344 rows"),
-        ("field.vertical_scale=0", "field: vertical_scale: Input should be greater than 0"),
-        ("field.noise_variance=.inf", "field: noise_variance: Input should be a finite number"),
-        ("field.noise_variance=.nan", "field: noise_variance: Input should be a finite number"),
-        ("field={name: gridded}", "field: Gridded.__init__() missing 1 required"),
-        ("field={name: gridded, path: 3}", "field: path: Input should be a valid string"),
-        ("field={name: gridded, path: x.npy, origin: top}", "field: origin: Input should be"),
+        ("field.rows=2.5", "field.rows: Input should be a valid integer"),
+        ("field.row=-1", "field.row: Input should be greater than or equal to 0"),
+        ("field.row=330", "field (dem): row 330 + rows 43 leaves the DEM, which has 344 rows"),
+        ("field.vertical_scale=0", "field.vertical_scale: Input should be greater than 0"),
+        ("field.noise_variance=.inf", "field.noise_variance: Input should be a finite number"),
+        ("field.noise_variance=.nan", "field.noise_variance: Input should be a finite number"),
+        ("field={name: gridded}", "field.path: Field required"),
+        ("field={name: gridded, path: 3}", "field.path: Input should be a valid string"),
+        ("field={name: gridded, path: x.npy, origin: top}", "field.origin: Input should be"),
+        ("field={name: gridded, path: x.npy}", "field (gridded): x.npy: no such file"),
     ],
 )
 def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, setting, message):

@@ -170,7 +170,7 @@ def study(path: Path, battery: float = 40.0) -> dict:
                     "battery_s": battery,
                     "sample_time_s": 2.15,
                 },
-                "walk_samples": 5,
+                "opening": {"samples": 5},
             }
         },
         "sweep": {"scenarios": ["RW"], "variants": ["MaxMean", "MaxVar"], "trials": 1},
@@ -206,6 +206,6 @@ def test_the_cli_refuses_a_bad_file_naming_it_and_writes_nothing(tmp_path):
     )
     assert res.returncode == 2
     assert res.stderr.strip() == (
-        f"adaptsamp: error: field: {bad}: line 2, column 2: 'x' is not a number"
+        f"adaptsamp: error: field (gridded): {bad}: line 2, column 2: 'x' is not a number"
     )
     assert "Traceback" not in res.stderr and not out.exists()
