@@ -141,6 +141,10 @@ _READERS: dict[str, Callable[[Path, str | None], np.ndarray]] = {
 class Gridded(GridField):
     """A user's grid of values (a survey, a simulation) as the field to map.
 
+    A run's id hashes the config, so the file's path, not its contents: after
+    changing a file, run the study into a new ``--out`` (a rerun in the old one
+    would keep the runs made from the old values).
+
     Args:
         bounds: `2 x 2` Tensor of the workspace bounds.
         path: The file holding the grid (``.npy``, ``.npz`` or ``.csv``,
