@@ -15,6 +15,7 @@ ROW = SampleRow(
     variance=1.0,
     distance=2.2,
     robot_distance=2.2,
+    robot_budget_used=6.0,
     localized=True,
     fit_ok=True,
     phase="opening",
