@@ -51,6 +51,7 @@ class GaussianPlume(Field):
 
     points: Tensor
     rates: Tensor
+    wind: Tensor
 
     def __init__(
         self,
