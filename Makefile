@@ -41,6 +41,8 @@ test-all: install
 
 lint: install
 	$(VENV)/bin/ruff check adaptsamp tests benchmarks examples plugins
+	$(VENV)/bin/ruff format --check adaptsamp tests benchmarks examples plugins
+	$(VENV)/bin/mypy
 
 bench: install
 	$(PY) benchmarks/bench_engine.py

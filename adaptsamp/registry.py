@@ -252,10 +252,8 @@ def _adapter(model: type[BaseModel], key: str) -> TypeAdapter[Any]:
     """A validator of one option of ``model`` alone (for partial validation)."""
     if (model, key) not in _ADAPTERS:
         info = model.model_fields[key]
-        _ADAPTERS[model, key] = TypeAdapter(
-            Annotated[info.annotation, info],
-            config=OPTIONS_CONFIG,  # type: ignore[name-defined]
-        )
+        annotated: Any = Annotated[info.annotation, info]  # type: ignore[name-defined]
+        _ADAPTERS[model, key] = TypeAdapter(annotated, config=OPTIONS_CONFIG)
     return _ADAPTERS[model, key]
 
 

@@ -58,7 +58,7 @@ def render(schema: dict[str, Any]) -> str:
         "boolean": "true | false",
         "null": "none",
     }
-    text = words.get(kind, "text" if kind == "string" else "any")
+    text = words.get(str(kind), "text" if kind == "string" else "any")
     for key, sign in [
         ("exclusiveMinimum", ">"),
         ("minimum", ">="),

@@ -122,7 +122,9 @@ def _survey(args: argparse.Namespace) -> Survey:
         stamps=args.stamps,
     )
     options = {"spacing": args.spacing, "x": args.x, "y": args.y}
-    given = {k: tuple(v) if isinstance(v, list) else v for k, v in options.items() if v is not None}
+    given: dict[str, Any] = {
+        k: tuple(v) if isinstance(v, list) else v for k, v in options.items() if v is not None
+    }
     return survey(recording, **given)
 
 

@@ -142,7 +142,8 @@ class RosBagReader(RecordReader):
                 f"{path}: topic {self.pose_topic!r} is {pose_info.msgtype}, not a pose; "
                 f"pose types: {', '.join(POSE_TYPES)}"
             )
-        data = dict(reader.typestore.fielddefs[value_info.msgtype][1]).get("data")
+        msgtype = str(value_info.msgtype)
+        data = dict(reader.typestore.fielddefs[msgtype][1]).get("data")
         if not (data and data[0] == Nodetype.BASE and data[1][0] in NUMERIC):
             raise RecordingError(
                 f"{path}: topic {self.value_topic!r} is {value_info.msgtype}, "
@@ -166,7 +167,7 @@ class RosBagReader(RecordReader):
                 pose_xy.append((float(p.x), float(p.y)))
             else:
                 value_ns.append(ns)
-                values.append(float(message.data))
+                values.append(float(message.data))  # type: ignore[attr-defined]
         order = np.argsort(np.asarray(pose_ns, dtype=np.int64), kind="stable")
         poses_ns = np.asarray(pose_ns, dtype=np.int64)[order]
         poses_xy = np.asarray(pose_xy, dtype=np.float64)[order]

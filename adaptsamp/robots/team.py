@@ -183,7 +183,7 @@ def _with_models(
             built[slot] = registry.component(specs[slot])
         except ValidationError as err:
             for e in err.errors():
-                key = e["loc"][0] if e["loc"] else slot
+                key = str(e["loc"][0]) if e["loc"] else slot
                 listed = key in changes and isinstance(changes[key], list)
                 loc = (key, i, *e["loc"][1:]) if listed else (key, *e["loc"][1:])
                 if key not in changes and slot not in changes:
