@@ -44,7 +44,7 @@ TEAMS = ("FVP", "DVP")
 TEAM_CHECKPOINT = "25"
 #: Grid step of the variance-against-time curves (simulated seconds).
 CURVE_STEP_S = 1.0
-#: A variance curve has converged once it stays within this share of its final value.
+#: A variance curve has converged once it stays within this share of its fall of its end.
 SETTLING_BAND = 0.1
 #: Findings whose orderings finding 9 asks to see again at n = 2.
 ORDERING_FINDINGS = (1, 2, 3, 4, 7)
@@ -241,12 +241,13 @@ def variance_curve(steps: pd.DataFrame, grid: np.ndarray) -> np.ndarray:
 
 
 def settling_time(steps: pd.DataFrame) -> float:
-    """When a group of runs' mean variance curve settles: the time after which it stays
-    within :data:`SETTLING_BAND` (relative) of its final value.
+    """When a group of runs' mean variance curve converges: the time after which it
+    stays within :data:`SETTLING_BAND` of its total fall from its final value.
 
-    This is the usual settling time of a step response. A curve that keeps
-    falling until its runs end settles late; one that stalls early settles
-    early, whatever value it stalls at.
+    This is the usual settling time of a step response, measured on the fall
+    from the curve's first value (after every run's first sample) to its
+    last. A curve that keeps falling until its runs end settles late; one that
+    drops at once and then stalls settles early, whatever value it stalls at.
 
     Args:
         steps: The rows of the group's runs.
@@ -256,8 +257,9 @@ def settling_time(steps: pd.DataFrame) -> float:
     """
     grid = np.arange(0.0, float(steps["time_s"].max()) + CURVE_STEP_S, CURVE_STEP_S)
     curve = variance_curve(steps, grid)
-    final = float(curve[-1])
-    outside = np.flatnonzero(~(np.abs(curve - final) <= SETTLING_BAND * abs(final)))
+    finite = np.flatnonzero(np.isfinite(curve))
+    first, final = float(curve[finite[0]]), float(curve[-1])
+    outside = np.flatnonzero(~(np.abs(curve - final) <= SETTLING_BAND * abs(first - final)))
     return float(grid[min(outside[-1] + 1, len(grid) - 1)]) if outside.size else 0.0
 
 
