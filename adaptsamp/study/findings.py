@@ -361,19 +361,20 @@ def _switching_explores(t: StudyTables, n2: StudyTables | None) -> Verdict:
     if not {"Alpha0.25", "MaxVar", "MaxVarMaxMean"} <= set(dist):
         return Verdict.missing("HT with Alpha0.25, MaxVar and MaxVarMaxMean")
     lo, hi = sorted((dist["Alpha0.25"], dist["MaxVar"]))
-    ok = lo < dist["MaxVarMaxMean"] < hi
-    # Common random numbers: a cell's runs share their data until they first differ, so
-    # an exploring first adaptive choice is MaxVar's.
+    between = lo < dist["MaxVarMaxMean"] < hi
+    # "Explores first": common random numbers give a cell's runs the same data until
+    # their paths part, so a run that explores first makes MaxVar's first choice.
     switching = _first_adaptive(_group(t.steps, "HT", "MaxVarMaxMean"))
     maxvar = _first_adaptive(_group(t.steps, "HT", "MaxVar"))
     same = [switching[k] == maxvar[k] for k in switching if k in maxvar]
-    explored = f"{sum(same)} of {len(same)}" if same else "no"
+    explores = 2 * sum(same) > len(same)
     return Verdict.of(
-        ok,
+        between and explores,
         [
             f"HT distance: Alpha0.25 {_fmt(dist['Alpha0.25'])}, MaxVarMaxMean "
-            f"{_fmt(dist['MaxVarMaxMean'])}, MaxVar {_fmt(dist['MaxVar'])} ({_mark(ok)})",
-            f"first adaptive sample is MaxVar's in {explored} runs",
+            f"{_fmt(dist['MaxVarMaxMean'])}, MaxVar {_fmt(dist['MaxVar'])} ({_mark(between)})",
+            f"explores first (MaxVar's first adaptive sample) in {sum(same)} of {len(same)} "
+            f"runs ({_mark(explores)})",
         ],
     )
 

@@ -182,6 +182,9 @@ def test_finding_4_switching_distance_between_alpha025_and_maxvar_in_ht() -> Non
     assert verdict(4, tables(*alpha_family("HT"))) == HOLDS
     switched_early = alpha_family("HT", MaxVarMaxMean={"distance": 300.0})
     assert verdict(4, tables(*switched_early)) == FAILS
+    # Its distance lies between, but it did not start where MaxVar did: no exploring first.
+    exploited_first = alpha_family("HT", MaxVarMaxMean={"repeat": True})
+    assert verdict(4, tables(*exploited_first)) == FAILS
     assert verdict(4, tables(*alpha_family("RW"))) == NOT_APPLICABLE
 
 
