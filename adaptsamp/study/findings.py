@@ -197,14 +197,19 @@ def _extreme(
     return ok, f"{_fmt(values[best])} vs {runner} {_fmt(rivals[runner])}"
 
 
-def _strictly_most(values: dict[str, float], best: str) -> tuple[bool, str]:
-    """Whether ``best`` is strictly above every other (a tie is no "most")."""
-    rivals = {v: x for v, x in values.items() if v != best and not math.isnan(x)}
+def _worst_not_tied(
+    values: dict[str, float], best: str, others: Sequence[str], lowest: bool
+) -> tuple[bool, str]:
+    """Whether ``best`` is at least as low (high) as every other and not merely tied
+    with all of them: a measure on which every variant scores the same ranks none."""
+    rivals = [values[v] for v in others if v in values and v != best and not math.isnan(values[v])]
     if not rivals:
-        return True, "no other variant"
-    runner = max(rivals, key=lambda v: rivals[v])
-    ok = values[best] > rivals[runner]
-    return ok, f"{_fmt(values[best])} vs {runner} {_fmt(rivals[runner])}"
+        return False, "no other variant"
+    x = values[best]
+    ok = (
+        (x <= min(rivals) and x < max(rivals)) if lowest else (x >= max(rivals) and x > min(rivals))
+    )
+    return ok, f"{_fmt(x)} vs others {_fmt(min(rivals))}-{_fmt(max(rivals))}"
 
 
 def _strictly(values: Sequence[float], rising: bool) -> bool:
@@ -309,8 +314,6 @@ def _maxmean_worst(t: StudyTables, n2: StudyTables | None) -> Verdict:
     oks, figures = [], []
     for s in scenarios:
         acc = t.accuracy(s)
-        rivals = [acc[v] for v in ADAPTIVE if v in acc and v != "MaxMean"]
-        worst = bool(rivals) and acc["MaxMean"] <= min(rivals) and acc["MaxMean"] < max(rivals)
         shares = {
             v: repeat_share(_group(t.steps, s, v)) for v in ADAPTIVE if v in t.metric(s, "rmse")
         }
@@ -318,12 +321,8 @@ def _maxmean_worst(t: StudyTables, n2: StudyTables | None) -> Verdict:
             ("distance shortest", *_extreme(t.metric(s, "distance"), "MaxMean", ADAPTIVE, True)),
             ("RMSE highest", *_extreme(t.metric(s, "rmse"), "MaxMean", ADAPTIVE, False)),
             ("variance highest", *_extreme(t.metric(s, "variance"), "MaxMean", ADAPTIVE, False)),
-            (
-                "localises worst",
-                worst,
-                f"{_fmt(acc['MaxMean'])}% vs best other {_fmt(max(rivals, default=math.nan))}%",
-            ),
-            ("repeats most", *_strictly_most(shares, "MaxMean")),
+            ("localises worst (%)", *_worst_not_tied(acc, "MaxMean", ADAPTIVE, True)),
+            ("repeats most", *_worst_not_tied(shares, "MaxMean", ADAPTIVE, False)),
         ]
         oks += [ok for _, ok, _ in checks]
         figures.append(f"{s}: " + "; ".join(f"{n} {_mark(ok)} ({f})" for n, ok, f in checks))
@@ -384,9 +383,10 @@ def _dvp_vs_fvp(t: StudyTables, n2: StudyTables | None) -> Verdict:
         return Verdict.missing("both FVP and DVP")
     f_dist, d_dist = t.metric("FVP", "distance"), t.metric("DVP", "distance")
     f_var, d_var = t.metric("FVP", "variance"), t.metric("DVP", "variance")
-    variants = [v for v in f_dist if v in d_dist]
+    # The baseline is left out: its random walk travels 3 m a sample in both, by construction.
+    variants = [v for v in ADAPTIVE if v in f_dist and v in d_dist]
     if not variants:
-        return Verdict.missing("a variant run in both FVP and DVP")
+        return Verdict.missing("an adaptive variant run in both FVP and DVP")
     shorter = [v for v in variants if d_dist[v] < f_dist[v]]
     better = [v for v in variants if f_var[v] < d_var[v]]
     faster = []
