@@ -273,9 +273,15 @@ def _not_own_position(sim: Simulation) -> None:
     original = sim._region
 
     def region(self: Simulation, robot: Any, time: float) -> Any:
-        test = original(robot, time)
-        here = robot.position
-        return lambda points: test(points) & ~(points == here).all(dim=-1)
+        test, here = original(robot, time), robot.position
+
+        def inside(points: Tensor) -> Tensor:
+            mask = test(points)
+            elsewhere = mask & ~(points == here).all(dim=-1)
+            # A cell holding no other candidate keeps the robot's own point.
+            return elsewhere if elsewhere.any() else mask
+
+        return inside
 
     sim._region = types.MethodType(region, sim)  # type: ignore[method-assign]
 
@@ -367,6 +373,18 @@ CHOICES: dict[str, Choice] = {
             "(P_tx 125 dBm: the zero prior mean lies below the data)",
             prototype(**LIBGP, variance="y"),
             overrides=("field.tx_power_dbm=125",),
+        ),
+        Choice(
+            "libgp-datamean-y-minmax",
+            "libgp's fixed hyperparameters, data-mean prior, y-var, min-max scale",
+            prototype(units="raw", mean="data", hyper="fixed", start="libgp", variance="y"),
+            overrides=("acquisition.scale=minmax",),
+        ),
+        Choice(
+            "libgp-datamean-y-t2",
+            "libgp's fixed hyperparameters, data-mean prior, y-var, MaxVarMaxMean threshold 2",
+            prototype(units="raw", mean="data", hyper="fixed", start="libgp", variance="y"),
+            overrides=("acquisition.threshold=2.0",),
         ),
         Choice(
             "ties-nearest",
