@@ -48,7 +48,7 @@ CURVE_STEP_S = 1.0
 SETTLING_BAND = 0.1
 #: Findings whose orderings finding 9 asks to see again at n = 2.
 ORDERING_FINDINGS = (1, 2, 3, 4, 7)
-TABLE_COLUMNS = ["finding", "statement", "verdict", "figures"]
+TABLE_COLUMNS = ["finding", "statement", "verdict", "checks", "figures"]
 
 
 @dataclass(frozen=True)
@@ -58,15 +58,22 @@ class Verdict:
     Args:
         verdict: :data:`HOLDS`, :data:`FAILS` or :data:`NOT_APPLICABLE`.
         figures: The numbers the verdict rests on, one short clause each.
+        passed: How many of the finding's checks pass (a scenario's ordering, a
+            variant's comparison, ...).
+        checked: How many checks there are.
     """
 
     verdict: str
     figures: tuple[str, ...] = ()
+    passed: int = 0
+    checked: int = 0
 
     @classmethod
-    def of(cls, ok: bool, figures: Sequence[str]) -> Verdict:
-        """:data:`HOLDS` if ``ok`` else :data:`FAILS`."""
-        return cls(HOLDS if ok else FAILS, tuple(figures))
+    def of(cls, checks: Sequence[bool], figures: Sequence[str]) -> Verdict:
+        """:data:`HOLDS` if every one of the finding's ``checks`` passes, else :data:`FAILS`."""
+        passed = sum(bool(c) for c in checks)
+        ok = bool(checks) and passed == len(checks)
+        return cls(HOLDS if ok else FAILS, tuple(figures), passed, len(checks))
 
     @classmethod
     def missing(cls, what: str) -> Verdict:
@@ -304,7 +311,7 @@ def _maxvar_extremes(t: StudyTables, n2: StudyTables | None) -> Verdict:
         ]
         oks += [ok for _, ok, _ in checks]
         figures.append(f"{s}: " + "; ".join(f"{n} {_mark(ok)} ({f})" for n, ok, f in checks))
-    return Verdict.of(all(oks), figures)
+    return Verdict.of(oks, figures)
 
 
 def _maxmean_worst(t: StudyTables, n2: StudyTables | None) -> Verdict:
@@ -326,7 +333,7 @@ def _maxmean_worst(t: StudyTables, n2: StudyTables | None) -> Verdict:
         ]
         oks += [ok for _, ok, _ in checks]
         figures.append(f"{s}: " + "; ".join(f"{n} {_mark(ok)} ({f})" for n, ok, f in checks))
-    return Verdict.of(all(oks), figures)
+    return Verdict.of(oks, figures)
 
 
 def _alpha_order(t: StudyTables, n2: StudyTables | None) -> Verdict:
@@ -343,7 +350,7 @@ def _alpha_order(t: StudyTables, n2: StudyTables | None) -> Verdict:
             f"{s}: distance {_mark(d_ok)} ({_seq(dist, ALPHA_ORDER)}); samples {_mark(n_ok)} "
             f"({' > '.join(_fmt(samples[v]) for v in ALPHA_ORDER)})"
         )
-    return Verdict.of(all(oks), figures)
+    return Verdict.of(oks, figures)
 
 
 def _first_adaptive(steps: pd.DataFrame) -> dict[tuple[float, float, int], tuple[float, float]]:
@@ -368,7 +375,7 @@ def _switching_explores(t: StudyTables, n2: StudyTables | None) -> Verdict:
     same = [switching[k] == maxvar[k] for k in switching if k in maxvar]
     explores = 2 * sum(same) > len(same)
     return Verdict.of(
-        between and explores,
+        [between, explores],
         [
             f"HT distance: Alpha0.25 {_fmt(dist['Alpha0.25'])}, MaxVarMaxMean "
             f"{_fmt(dist['MaxVarMaxMean'])}, MaxVar {_fmt(dist['MaxVar'])} ({_mark(between)})",
@@ -394,13 +401,14 @@ def _dvp_vs_fvp(t: StudyTables, n2: StudyTables | None) -> Verdict:
         if settling_time(_group(t.steps, "FVP", v)) < settling_time(_group(t.steps, "DVP", v)):
             faster.append(v)
     n = len(variants)
-    ok = len(shorter) == n and len(better) == n and len(faster) == n
+    checks = [v in shorter for v in variants] + [v in better for v in variants]
+    checks += [v in faster for v in variants]
 
     def pairs(a: dict[str, float], b: dict[str, float]) -> str:
         return ", ".join(f"{v} {_fmt(a[v])}/{_fmt(b[v])}" for v in variants)
 
     return Verdict.of(
-        ok,
+        checks,
         [
             f"DVP shorter in {len(shorter)} of {n} (DVP/FVP m: {pairs(d_dist, f_dist)})",
             f"FVP lower variance in {len(better)} of {n} (FVP/DVP: {pairs(f_var, d_var)})",
@@ -421,7 +429,7 @@ def _teams_localise_faster(t: StudyTables, n2: StudyTables | None) -> Verdict:
     single, team = np.mean([per[s] for s in singles]), np.mean([per[s] for s in teams])
     ok = bool(team > single)
     return Verdict.of(
-        ok,
+        [ok],
         [
             f"accuracy at {TEAM_CHECKPOINT} samples, mean of the adaptive variants: "
             + ", ".join(f"{s} {_fmt(per[s])}%" for s in [*singles, *teams]),
@@ -453,7 +461,7 @@ def _baselines(t: StudyTables, n2: StudyTables | None) -> Verdict:
         figures.append(f"RW baseline converges last {_mark(ok)} ({_fmt(times['baseline'])} s {vs})")
     if not oks:
         return Verdict.missing("the baseline in HT or RW")
-    return Verdict.of(all(oks), figures)
+    return Verdict.of(oks, figures)
 
 
 def _is_corner(x: float, y: float, bounds: tuple[tuple[float, float], ...]) -> bool:
@@ -488,7 +496,7 @@ def _far_sources(t: StudyTables, n2: StudyTables | None) -> Verdict:
             figures.append(f"{v} {word} {_mark(ok)} (corners {_fmt(far)}% vs {_fmt(near)}%)")
     if not oks:
         return Verdict.missing("a high-alpha or high-beta variant")
-    return Verdict.of(all(oks), ["localised at the last sample: " + "; ".join(figures)])
+    return Verdict.of(oks, ["localised at the last sample: " + "; ".join(figures)])
 
 
 def _lower_exponent(t: StudyTables, n2: StudyTables | None) -> Verdict:
@@ -503,9 +511,9 @@ def _lower_exponent(t: StudyTables, n2: StudyTables | None) -> Verdict:
     ]
     if not cells:
         return Verdict.missing("a (scenario, variant) run in both studies")
-    rmse = sum(n2.metric(s, "rmse")[v] < t.metric(s, "rmse")[v] for s, v in cells)
-    var = sum(n2.metric(s, "variance")[v] < t.metric(s, "variance")[v] for s, v in cells)
-    better = rmse == len(cells) and var == len(cells)
+    rmse_ok = [n2.metric(s, "rmse")[v] < t.metric(s, "rmse")[v] for s, v in cells]
+    var_ok = [n2.metric(s, "variance")[v] < t.metric(s, "variance")[v] for s, v in cells]
+    rmse, var = sum(rmse_ok), sum(var_ok)
     # "Still": the orderings that hold at n = 3 (on the n = 2 study's scenarios) hold at n = 2.
     shared = [s for s in t.scenarios() if s in n2.scenarios()]
     t_shared = _restrict(t, shared)
@@ -516,9 +524,8 @@ def _lower_exponent(t: StudyTables, n2: StudyTables | None) -> Verdict:
             after = finding.rule(n2, None).verdict
             if before == HOLDS:
                 (kept if after == HOLDS else lost).append(str(finding.number))
-    ok = better and not lost
     return Verdict.of(
-        ok,
+        [*rmse_ok, *var_ok, *(n in kept for n in kept + lost)],
         [
             f"n = 2 lower RMSE in {rmse} of {len(cells)} cells, lower variance in {var} of "
             f"{len(cells)}",
@@ -607,6 +614,7 @@ def evaluate_tables(tables: StudyTables, n2: StudyTables | None = None) -> pd.Da
                 "finding": finding.number,
                 "statement": finding.statement,
                 "verdict": verdict.verdict,
+                "checks": f"{verdict.passed}/{verdict.checked}",
                 "figures": " | ".join(verdict.figures),
             }
         )
@@ -636,8 +644,10 @@ def evaluate(results: StudyResults, n2: StudyResults | None = None) -> pd.DataFr
 
 def to_markdown(table: pd.DataFrame) -> str:
     """The fidelity table as a Markdown table (figures joined by ``<br>``)."""
-    lines = ["| # | finding | verdict | figures |", "|---|---|---|---|"]
+    lines = ["| # | finding | verdict | checks | figures |", "|---|---|---|---|---|"]
     for row in table.itertuples():
         figures = str(row.figures).replace(" | ", "<br>").replace("|", "\\|")
-        lines.append(f"| {row.finding} | {row.statement} | {row.verdict} | {figures} |")
+        lines.append(
+            f"| {row.finding} | {row.statement} | {row.verdict} | {row.checks} | {figures} |"
+        )
     return "\n".join(lines) + "\n"

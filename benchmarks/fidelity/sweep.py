@@ -155,7 +155,8 @@ def report(
     lines = [f"trials per source: {args.trials}; n = 2 repeat: {'yes' if args.n2 else 'no'}", ""]
     lines += ["| finding | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for f in FINDINGS:
-        cells = [MARK.get(verdicts[n].loc[f.number - 1, "verdict"], "no") for n in names]
+        rows = [verdicts[n].loc[f.number - 1] for n in names]
+        cells = [f"{MARK.get(r['verdict'], 'no')} {r['checks']}" for r in rows]
         lines.append(f"| {f.number} | " + " | ".join(cells) + " |")
     held = [str(sum(verdicts[n]["verdict"] == HOLDS)) for n in names]
     lines.append("| holds | " + " | ".join(held) + " |")

@@ -173,7 +173,8 @@ def test_finding_3_alpha_order_is_strict_in_every_scenario() -> None:
     # HT's collapse: four variants with the same runs.
     same = dict(samples=60, distance=82.0)
     collapsed = alpha_family("HT", **{v: same for v in ALPHA_ORDER[:4]})
-    assert verdict(3, tables(*collapsed, *alpha_family("DVP"))) == FAILS
+    result = FINDINGS[2].rule(tables(*collapsed, *alpha_family("DVP")), None)
+    assert (result.verdict, result.passed, result.checked) == (FAILS, 2, 4)
     fewer = [r for r in alpha_family("HT") if r[0]["variant"] != "Alpha0.5"]
     assert verdict(3, tables(*fewer)) == NOT_APPLICABLE
 
