@@ -112,7 +112,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--choices", nargs="+", default=list(CHOICES), choices=list(CHOICES))
     p.add_argument("--trials", type=int, default=2, help="trials per source (paper: 5)")
-    p.add_argument("--n2", action="store_true", help="also run the n = 2 repeat (finding 9)")
+    p.add_argument(
+        "--n2",
+        action="store_true",
+        help="also run the n = 2 repeat (finding 9); a cached repeat is used either way",
+    )
     p.add_argument("--out", type=Path, default=ROOT / "results" / "fidelity")
     p.add_argument(
         "--set",
@@ -133,7 +137,7 @@ def main(argv: Sequence[str] | None = None) -> None:
             MAIN, choice, args.trials, args.out / name / "steps.parquet", args.overrides
         )
         n2 = None
-        if args.n2:
+        if args.n2 or (args.out / name / "steps_n2.parquet").exists():
             n2_steps = run_study(
                 REPEAT, choice, args.trials, args.out / name / "steps_n2.parquet", args.overrides
             )
@@ -152,7 +156,7 @@ def report(
 ) -> str:
     """The verdict matrix (findings x choices) and the figures per choice, in Markdown."""
     names = list(verdicts)
-    lines = [f"trials per source: {args.trials}; n = 2 repeat: {'yes' if args.n2 else 'no'}", ""]
+    lines = [f"trials per source: {args.trials}", ""]
     lines += ["| finding | " + " | ".join(names) + " |", "|---" * (len(names) + 1) + "|"]
     for f in FINDINGS:
         rows = [verdicts[n].loc[f.number - 1] for n in names]
