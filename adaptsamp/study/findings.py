@@ -15,9 +15,8 @@ localises every run.
 
 from __future__ import annotations
 
-import inspect
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -26,7 +25,7 @@ import pandas as pd
 
 from adaptsamp.fields import FIELDS
 from adaptsamp.registry import UnknownNameError
-from adaptsamp.study.config import FieldConfig, WorkspaceConfig
+from adaptsamp.study.config import DEFAULT_FIELD, WorkspaceConfig
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.results import StudyResults
 from adaptsamp.study.summary import final_rows, localization, summarize
@@ -116,7 +115,7 @@ class StudyTables:
         """The tables of a study read back with :func:`adaptsamp.load_results`."""
         config = results.manifest.config
         ws = WorkspaceConfig.model_validate(config.get("workspace", {}))
-        exponent = _path_loss_exponent(config.get("field", {}))
+        exponent = _path_loss_exponent(config.get("field", DEFAULT_FIELD))
         return cls(
             results.steps,
             results.summary,
@@ -151,18 +150,17 @@ class StudyTables:
         return self._finals
 
 
-def _path_loss_exponent(field_config: dict[str, Any]) -> float | None:
-    """The field's path-loss exponent: the config's, else its factory's default."""
-    if "path_loss_exponent" in field_config:
-        return float(field_config["path_loss_exponent"])
+def _path_loss_exponent(field_spec: Any) -> float | None:
+    """The study's path-loss exponent: its field's option, or that option's default."""
+    if isinstance(field_spec, Mapping) and "name" not in field_spec:
+        field_spec = {"name": DEFAULT_FIELD, **field_spec}
     try:
-        factory = FIELDS.entry(field_config.get("name", FieldConfig().name)).factory
-    except UnknownNameError:
+        component = FIELDS.component(field_spec, partial=True)
+        options = FIELDS.entry(component.name).validate(component.options, partial=True)
+    except (UnknownNameError, ValueError, TypeError):
         return None
-    param = inspect.signature(factory).parameters.get("path_loss_exponent")
-    if param is None or param.default is inspect.Parameter.empty:
-        return None
-    return float(param.default)
+    value = options.get("path_loss_exponent")
+    return None if value is None else float(value)
 
 
 @dataclass(frozen=True)

@@ -29,6 +29,7 @@ import torch
 from scipy.optimize import minimize
 from torch import Tensor
 
+from adaptsamp.acquisition import Decision
 from adaptsamp.engine import Simulation
 from adaptsamp.models import FieldMap, FitSettings, GPMap, MapPrediction, RawHyperparameters
 from adaptsamp.models.exact import PosteriorState, Standardized, log_posterior_density
@@ -235,26 +236,20 @@ class PrototypeMap(FieldMap):
 # Engine choices (patches of a built Simulation) -------------------------------------------
 def _ties_nearest(sim: Simulation) -> None:
     """Among candidates whose score equals the best (to 1e-9 relative), the nearest wins."""
+    variant = sim.variant
 
-    def adaptive_target(self: Simulation, robot: Any, time: float) -> Tensor:
-        in_cell = self._region(robot, time)(self.candidates)
-        allowed = in_cell.clone()
-        for other in self.robots:
-            if other is not robot and other.heading_to is not None:
-                allowed &= ~(self.candidates == other.heading_to).all(dim=-1)
-        if not allowed.any():
-            allowed = in_cell
-        acqf = self.variant.acquisition(self.map.model(), self.candidates)
+    def choose(decision: Decision) -> int:
+        acqf = variant.acquisition(decision)
         with torch.no_grad():
-            score = acqf(self.candidates.unsqueeze(-2))
-        score = torch.where(allowed, score, -torch.inf)
+            score = acqf(decision.candidates.unsqueeze(-2))
+        score = torch.where(decision.allowed, score, -torch.inf)
         best = score.max()
-        tie = allowed & (score >= best - 1e-9 * max(1.0, float(best.abs())))
-        dist = (self.candidates - robot.position).norm(dim=-1)
-        dist = torch.where(tie, dist, torch.inf)
-        return self.candidates[int(torch.argmin(dist))]
+        tie = decision.allowed & (score >= best - 1e-9 * max(1.0, float(best.abs())))
+        dist = (decision.candidates - decision.position).norm(dim=-1)
+        return int(torch.argmin(torch.where(tie, dist, torch.inf)))
 
-    sim._adaptive_target = types.MethodType(adaptive_target, sim)  # type: ignore[method-assign]
+    if variant.adaptive:
+        variant.choose = choose  # type: ignore[method-assign]
 
 
 def _cells_from_targets(sim: Simulation) -> None:

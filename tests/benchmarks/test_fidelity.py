@@ -91,8 +91,9 @@ def test_sweep_runs_and_tabulates_every_choice(tmp_path: Path, capsys) -> None:
             "--set", "sweep.sources=[[0, 0]]",
             "--set", "sweep.scenarios=[HT, RW]",
             "--set", "sweep.variants=[MaxMean, MaxVar, baseline]",
-            "--set", f"scenarios.HT.team={team}", "--set", "scenarios.HT.rows=3",
-            "--set", "scenarios.HT.cols=3", "--set", f"scenarios.RW.team={team}",
+            "--set", f"scenarios.HT.team={team}",
+            "--set", "scenarios.HT.opening={rows: 3, cols: 3}",
+            "--set", f"scenarios.RW.team={team}",
         ]
     )  # fmt: skip
     text = (tmp_path / "fidelity.md").read_text()
