@@ -515,7 +515,8 @@ def _lower_exponent(t: StudyTables, n2: StudyTables | None) -> Verdict:
     # "Still": the orderings that hold at n = 3 (on the n = 2 study's scenarios) hold at n = 2.
     shared = [s for s in t.scenarios() if s in n2.scenarios()]
     t_shared = _restrict(t, shared)
-    kept, lost = [], []
+    kept: list[str] = []
+    lost: list[str] = []
     for finding in FINDINGS:
         if finding.number in ORDERING_FINDINGS:
             before = finding.rule(t_shared, None).verdict
