@@ -8,6 +8,7 @@ from typing import Any
 
 import numpy as np
 import pandas as pd
+import pyarrow as pa
 
 #: The column saying whether every source of a several-source field is found.
 ALL_FOUND = "all_found"
@@ -84,6 +85,23 @@ class SampleRow:
 _EXPANDED = {"found"}
 
 
+@dataclass(frozen=True)
+class MapSnapshot:
+    """The posterior on the candidates right after one sample.
+
+    Kept in float32: a map is for figures, and float32 holds dBm to ~1e-5.
+
+    Args:
+        sample: The sample it follows (1-based, as :attr:`SampleRow.sample`).
+        mean: `c` float32 array, posterior mean of ``f`` on the candidates.
+        variance: `c` float32 array, posterior variance of ``f`` on the candidates.
+    """
+
+    sample: int
+    mean: np.ndarray
+    variance: np.ndarray
+
+
 @dataclass
 class RunRecord:
     """The trace of one run: its rows, in the order the samples were taken.
@@ -91,10 +109,12 @@ class RunRecord:
     Args:
         rows: One :class:`SampleRow` per measurement.
         info: Run-level values repeated on every row of the table (run_id, ...).
+        maps: The posterior maps kept (see :attr:`RunSetup.maps_every`), in sample order.
     """
 
     rows: list[SampleRow] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
+    maps: list[MapSnapshot] = field(default_factory=list)
 
     def to_frame(self) -> pd.DataFrame:
         """One row per sample; the ``info`` columns first.
@@ -117,3 +137,15 @@ class RunRecord:
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body
+
+    def maps_table(self) -> pa.Table:
+        """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""
+        size = len(self.maps[0].mean) if self.maps else 0
+
+        def column(name: str) -> pa.FixedSizeListArray:
+            flat = [getattr(m, name) for m in self.maps]
+            values = np.concatenate(flat) if flat else np.empty(0, np.float32)
+            return pa.FixedSizeListArray.from_arrays(pa.array(values, pa.float32()), size)
+
+        samples = pa.array([m.sample for m in self.maps], pa.int32())
+        return pa.table({"sample": samples, "mean": column("mean"), "variance": column("variance")})

@@ -13,11 +13,12 @@ import heapq
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import numpy as np
 import torch
 from torch import Tensor
 
 from adaptsamp.acquisition import Decision, Variant
-from adaptsamp.engine.records import RunRecord, SampleRow
+from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
 from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
@@ -40,6 +41,8 @@ class RunSetup:
         variant_name: Name of the variant (recorded).
         fit: How the map re-learns its hyperparameters.
         seed: The run's seed (shared by all variants of a cell of the study).
+        maps_every: Keep the posterior maps after every ``maps_every``-th sample
+            (and after the last one, always) in :attr:`RunRecord.maps`.
     """
 
     field: Field
@@ -48,6 +51,7 @@ class RunSetup:
     variant_name: str
     fit: FitSettings
     seed: int
+    maps_every: int = 1
 
 
 #: Builds a run's map from (workspace bounds `2 x d`, candidates `c x d`, fit settings).
@@ -86,6 +90,7 @@ class Simulation:
         self.noise = generator(setup.seed, "noise")
         self._events: list[tuple[float, int]] = []
         self.record = RunRecord()
+        self._last_map: MapSnapshot | None = None
 
     # The loop -----------------------------------------------------------------
     def run(self) -> RunRecord:
@@ -95,6 +100,9 @@ class Simulation:
         while self._events:
             time, index = heapq.heappop(self._events)
             self._complete(self.robots[index], time)
+        maps = self.record.maps
+        if self._last_map is not None and (not maps or maps[-1] is not self._last_map):
+            maps.append(self._last_map)  # the final map, whatever the thinning
         return self.record
 
     def _dispatch(self, robot: RobotState, time: float) -> None:
@@ -191,6 +199,7 @@ class Simulation:
         pred = self.map.predict()
         team = self._team_positions(time)
         hp = self.map.hyperparameters()
+        self._keep_map(pred.mean, pred.variance)
         self.record.rows.append(
             SampleRow(
                 robot=robot.index,
@@ -221,3 +230,14 @@ class Simulation:
         if self.sources.shape[0] < 2:
             return ()
         return tuple(sources_found(mean, self.candidates, self.sources).tolist())
+
+    def _keep_map(self, mean: Tensor, variance: Tensor) -> None:
+        """Keep the `c` posterior mean and variance of this sample if the thinning says so."""
+        sample = self.map.num_samples
+        self._last_map = MapSnapshot(
+            sample,
+            np.asarray(mean.detach(), dtype=np.float32),
+            np.asarray(variance.detach(), dtype=np.float32),
+        )
+        if sample % self.setup.maps_every == 0:
+            self.record.maps.append(self._last_map)

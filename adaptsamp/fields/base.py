@@ -19,9 +19,13 @@ class Field(torch.nn.Module, ABC):
     Args:
         bounds: `2 x d` Tensor of the workspace bounds.
         noise_variance: Variance of the additive Gaussian measurement noise.
+
+    Attributes:
+        unit: The unit of the field's values (``"dBm"``), for figures; empty if none.
     """
 
     bounds: Tensor
+    unit: str = ""
 
     def __init__(self, bounds: Tensor, noise_variance: float) -> None:
         super().__init__()

@@ -37,6 +37,7 @@ class WiFiPathLoss(Field):
     """
 
     source: Tensor
+    unit = "dBm"
 
     def __init__(
         self,

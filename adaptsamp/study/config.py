@@ -194,6 +194,16 @@ class ScenarioSetup:
     acquisition: AcquisitionConfig
 
 
+class RecordConfig(Strict):
+    """What a run keeps besides its per-sample rows: the posterior maps on the candidates.
+
+    ``maps_every``: keep the map after every so many samples (and the last one
+    always); 1, every sample, suits runs of the reference study's size.
+    """
+
+    maps_every: PositiveInt = 1
+
+
 class StudyConfig(Strict):
     """A whole study: what every run shares, and the sweep that expands into runs."""
 
@@ -205,6 +215,7 @@ class StudyConfig(Strict):
     acquisition: AcquisitionConfig = AcquisitionConfig()
     scenarios: dict[str, ScenarioConfig] = Field(default_factory=dict)
     sweep: SweepConfig
+    record: RecordConfig = RecordConfig()
 
     @model_validator(mode="after")
     def _consistent(self) -> StudyConfig:

@@ -9,7 +9,7 @@ import pandas as pd
 
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.manifest import MANIFEST, Manifest, RunEntry, read_manifest
-from adaptsamp.study.storage import is_complete, read_run, run_path, write_csv_atomic
+from adaptsamp.study.storage import read_run, run_done, run_path, write_csv_atomic
 from adaptsamp.study.summary import localization, summarize
 
 SUMMARY_CSV = "summary.csv"
@@ -53,12 +53,8 @@ class StudyResults:
 
 
 def collect(out: Path, manifest: Manifest) -> StudyResults:
-    """Read the complete run files of ``manifest``'s runs and build the tables."""
-    frames = [
-        read_run(path)
-        for path in (run_path(out, r.run_id) for r in manifest.runs)
-        if is_complete(path)
-    ]
+    """Read the run files of ``manifest``'s complete runs and build the tables."""
+    frames = [read_run(run_path(out, r.run_id)) for r in manifest.runs if run_done(out, r.run_id)]
     steps = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
     return StudyResults(out, manifest, steps, summarize(steps), localization(steps))
 

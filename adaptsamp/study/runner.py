@@ -1,7 +1,7 @@
 """Running a whole study: resolve, expand, skip what is done, execute the rest, tabulate.
 
 This is the one code path behind ``adaptsamp run`` and :func:`run_study`.
-Resuming is the same call again: a run is done iff its file is complete, so
+Resuming is the same call again: a run is done iff its files (table and maps) are complete, so
 a study killed at any moment loses at most the runs in flight, and a rerun
 computes exactly those (each run is bit-for-bit the same wherever it runs).
 """
@@ -29,7 +29,7 @@ from adaptsamp.study.manifest import (
 )
 from adaptsamp.study.results import StudyResults, collect, write_tables
 from adaptsamp.study.runs import RunSpec, check, expand
-from adaptsamp.study.storage import RUNS_DIR, clean_stale, is_complete, run_path
+from adaptsamp.study.storage import MAPS_DIR, RUNS_DIR, clean_stale, run_done
 from adaptsamp.study.worker import run_one
 
 StudySource = StudyConfig | Mapping[str, Any] | str | Path
@@ -110,8 +110,9 @@ def run_study(
     invocation = {"executor": executor, "jobs": jobs, "scheduler": scheduler}
     with open_executor(executor, jobs, scheduler) as pool:
         # Nothing is written before here: every check above may still refuse.
-        (out / RUNS_DIR).mkdir(parents=True, exist_ok=True)
-        clean_stale(out / RUNS_DIR)
+        for files in (RUNS_DIR, MAPS_DIR):
+            (out / files).mkdir(parents=True, exist_ok=True)
+            clean_stale(out / files)
         writer = ManifestWriter(out / MANIFEST, new_manifest(study, runs, previous, invocation))
         todo = _not_done(out, runs, writer)
         writer.flush()
@@ -126,7 +127,7 @@ def run_study(
 def _not_done(out: Path, runs: list[RunSpec], writer: ManifestWriter) -> list[RunSpec]:
     todo = []
     for spec in runs:
-        if is_complete(run_path(out, spec.run_id)):
+        if run_done(out, spec.run_id):
             writer.mark_done(spec.run_id)
         else:
             writer.entry(spec.run_id).clear()
@@ -180,11 +181,7 @@ def _record(future: Future, spec: RunSpec, writer: ManifestWriter) -> int:
 
 def _check_visible(out: Path, writer: ManifestWriter) -> None:
     """Runs reported done must have their file here, or the tables would silently lack them."""
-    lost = [
-        r
-        for r in writer.manifest.runs
-        if r.status == "done" and not is_complete(run_path(out, r.run_id))
-    ]
+    lost = [r for r in writer.manifest.runs if r.status == "done" and not run_done(out, r.run_id)]
     for entry in lost:
         entry.clear()
         entry.error = NOT_VISIBLE

@@ -12,14 +12,14 @@ from pydantic import BaseModel, ConfigDict, ValidationError
 from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS
-from adaptsamp.engine import RunSetup, Simulation, derive_seed
+from adaptsamp.engine import RunRecord, RunSetup, Simulation, derive_seed
 from adaptsamp.engine.simulation import MapFactory
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import FitSettings, GPMap
 from adaptsamp.registry import Component
 from adaptsamp.robots import RobotSpec
 from adaptsamp.scenarios import Scenario
-from adaptsamp.study.config import ModelConfig, Point, StudyConfig, WorkspaceConfig
+from adaptsamp.study.config import ModelConfig, Point, RecordConfig, StudyConfig, WorkspaceConfig
 from adaptsamp.study.errors import ConfigError, from_validation_error
 
 #: Changes whenever a change of the code would change a run's results: it is part of
@@ -43,6 +43,7 @@ class RunSpec(BaseModel):
     team: tuple[RobotSpec, ...]
     opening: Component
     partition: Component | None
+    record: RecordConfig = RecordConfig()
 
     @property
     def run_id(self) -> str:
@@ -140,6 +141,7 @@ def expand(study: StudyConfig) -> list[RunSpec]:
                             team=setup.scenario.team,
                             opening=setup.scenario.opening,
                             partition=setup.scenario.partition,
+                            record=study.record,
                         )
                     )
     ids = [r.run_id for r in runs]
@@ -189,7 +191,15 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         variant = VARIANTS.build(spec.variant)
     except (TypeError, ValueError) as err:
         raise ConfigError(f"sweep.variants ({spec.variant.title}): {err}") from None
-    setup = RunSetup(field, ws, spec.scenario_setup(), spec.variant.title, fit, spec.seed)
+    setup = RunSetup(
+        field,
+        ws,
+        spec.scenario_setup(),
+        spec.variant.title,
+        fit,
+        spec.seed,
+        spec.record.maps_every,
+    )
     try:
         return Simulation(setup, variant, map_factory)
     except (TypeError, ValueError) as err:
@@ -222,8 +232,8 @@ def check(runs: list[RunSpec]) -> None:
         variants.add(spec.variant.title)
 
 
-def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:
-    """Run one run on one thread (bit-for-bit whatever the pool) -> its sample table."""
+def simulate(spec: RunSpec, map_factory: MapFactory = GPMap) -> RunRecord:
+    """Run one run on one thread (bit-for-bit whatever the pool) -> its record (rows, maps)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
@@ -232,4 +242,9 @@ def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:
     finally:
         torch.set_num_threads(threads)
     record.info = spec.info()
-    return record.to_frame()
+    return record
+
+
+def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:
+    """Run one run on one thread -> its sample table (see :func:`simulate`)."""
+    return simulate(spec, map_factory).to_frame()

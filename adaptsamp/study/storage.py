@@ -1,4 +1,4 @@
-"""Files of a study directory, each written atomically: run tables, manifest, summaries.
+"""Files of a study directory, each written atomically: run tables and maps, manifest, summaries.
 
 Every write goes to a temporary ``.<name>.<random>.tmp`` file in the target's
 directory and is renamed into place once it is complete and flushed, so a
@@ -12,10 +12,14 @@ import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
+import numpy as np
 import pandas as pd
+import pyarrow as pa
 import pyarrow.parquet as pq
 
 RUNS_DIR = "runs"
+#: The posterior maps of each run, one file per run beside its table.
+MAPS_DIR = "maps"
 #: Temporary files of interrupted writes; never taken for results.
 TMP_PATTERN = ".*.tmp"
 # mkstemp creates files readable by their owner only; results should follow the umask.
@@ -28,7 +32,13 @@ def run_path(out: Path, run_id: str) -> Path:
     return out / RUNS_DIR / f"{run_id}.parquet"
 
 
-def _write_atomic(path: Path, write: Callable[[str], object]) -> None:
+def maps_path(out: Path, run_id: str) -> Path:
+    """Where the posterior maps of run ``run_id`` live under the study directory ``out``."""
+    return out / MAPS_DIR / f"{run_id}.parquet"
+
+
+def write_file_atomic(path: Path, write: Callable[[str], object]) -> None:
+    """Call ``write(tmp)`` to write a temporary file beside ``path``, then rename it into place."""
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
     os.close(fd)
@@ -60,17 +70,35 @@ def _fsync_dir(directory: Path) -> None:
 
 def write_atomic(frame: pd.DataFrame, path: Path) -> None:
     """Write ``frame`` as Parquet under a temporary name, then rename it into place."""
-    _write_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
+    write_file_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
+
+
+def write_maps_atomic(table: pa.Table, path: Path) -> None:
+    """Write a run's maps table (``sample``, ``mean``, ``variance``) atomically.
+
+    Floats are stored byte-stream-split under zstd, which packs smooth maps
+    tighter than plain encoding.
+    """
+    write_file_atomic(
+        path,
+        lambda tmp: pq.write_table(
+            table,
+            tmp,
+            compression="zstd",
+            use_dictionary=False,
+            use_byte_stream_split=["mean.list.element", "variance.list.element"],
+        ),
+    )
 
 
 def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
     """Write ``frame`` as CSV (no index), atomically."""
-    _write_atomic(path, lambda tmp: frame.to_csv(tmp, index=False))
+    write_file_atomic(path, lambda tmp: frame.to_csv(tmp, index=False))
 
 
 def write_text_atomic(text: str, path: Path) -> None:
     """Write ``text`` (UTF-8), atomically."""
-    _write_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+    write_file_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
 
 
 def write_bytes_atomic(data: bytes, path: Path) -> None:
@@ -94,6 +122,11 @@ def is_complete(path: Path) -> bool:
     return True
 
 
+def run_done(out: Path, run_id: str) -> bool:
+    """Whether run ``run_id`` of study ``out`` is complete: its table and its maps."""
+    return is_complete(run_path(out, run_id)) and is_complete(maps_path(out, run_id))
+
+
 def clean_stale(directory: Path) -> int:
     """Delete temporary files left by interrupted writes in ``directory``; how many."""
     count = 0
@@ -106,3 +139,15 @@ def clean_stale(directory: Path) -> int:
 def read_run(path: Path) -> pd.DataFrame:
     """The table of one run file."""
     return pd.read_parquet(path)
+
+
+def read_maps(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """The maps of one run: samples `m`, means `m x c` and variances `m x c` (float32)."""
+    table = pq.read_table(path)
+    samples = table.column("sample").to_numpy()
+
+    def matrix(name: str) -> np.ndarray:
+        flat = table.column(name).combine_chunks().flatten().to_numpy()
+        return flat.reshape(len(samples), -1)
+
+    return samples, matrix("mean"), matrix("variance")

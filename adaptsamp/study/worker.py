@@ -23,8 +23,8 @@ from typing import Literal
 
 import torch
 
-from adaptsamp.study.runs import RunSpec, execute
-from adaptsamp.study.storage import run_path, write_atomic
+from adaptsamp.study.runs import RunSpec, simulate
+from adaptsamp.study.storage import maps_path, run_path, write_atomic, write_maps_atomic
 
 Status = Literal["pending", "done", "failed"]
 
@@ -56,14 +56,18 @@ class RunOutcome:
 
 
 def run_one(spec: RunSpec, out: str) -> RunOutcome:
-    """Execute ``spec`` and write its table atomically under the study directory ``out``.
+    """Execute ``spec`` and write its maps and table atomically under the study directory ``out``.
 
-    A run that raises is reported as failed rather than raised, so one bad run
-    never stops the others; only a dying worker surfaces through the executor.
+    The maps go first, so a table under its final name has its maps beside it
+    (the run is done only when both are). A run that raises is reported as
+    failed rather than raised, so one bad run never stops the others; only a
+    dying worker surfaces through the executor.
     """
     start = time.perf_counter()
     try:
-        frame = execute(spec)
+        record = simulate(spec)
+        frame = record.to_frame()
+        write_maps_atomic(record.maps_table(), maps_path(Path(out), spec.run_id))
         write_atomic(frame, run_path(Path(out), spec.run_id))
     except Exception as err:  # a run's failure is data, recorded in the manifest
         return _outcome(spec, "failed", None, start, err)
