@@ -1,0 +1,27 @@
+"""Report: a study's run files -> figures, tables, a self-contained HTML page and Markdown.
+
+data (a study directory opened for figures) + scene (what a run's spec rebuilds:
+truth, candidates, sources, cells) -> timeseries, maps, localization, sources
+(the figures, drawn in one style) + tables -> pages (report.html, report.md)
+-> writer (the report directory); animation draws one run sample by sample.
+"""
+
+from adaptsamp.report.animation import animate_run
+from adaptsamp.report.data import RunData, Study, locate_run, open_study
+from adaptsamp.report.maps import run_figure
+from adaptsamp.report.scene import Scene, scene_of
+from adaptsamp.report.writer import Report, Selection, write_report
+
+__all__ = [
+    "Report",
+    "RunData",
+    "Scene",
+    "Selection",
+    "Study",
+    "animate_run",
+    "locate_run",
+    "open_study",
+    "run_figure",
+    "scene_of",
+    "write_report",
+]
