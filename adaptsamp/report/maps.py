@@ -36,7 +36,7 @@ MARGIN_WIDTH_IN = 1.6
 MARGIN_HEIGHT_IN = 0.95
 #: The variance scale spans at most this ratio (the smallest variances, near
 #: repeated samples, would otherwise stretch it over many decades).
-VARIANCE_DECADES = 3
+VARIANCE_DECADES = 4
 #: How the cell boundaries are drawn: dark dashes with a light halo, visible on any map.
 CELL_EFFECTS = [patheffects.withStroke(linewidth=1.9, foreground="white", alpha=0.8)]
 

@@ -1,4 +1,9 @@
-"""The study's metrics broken down by source position: which variants degrade for far sources."""
+"""The study's metrics broken down by source position: which variants degrade for far sources.
+
+Final values per (scenario, variant, source), mean +- one std over the runs;
+on the logarithmic variance axis a bar reaching 0 is cut a decade below the
+mean, as the bands of the metrics against time.
+"""
 
 from __future__ import annotations
 
@@ -11,7 +16,7 @@ from matplotlib.lines import Line2D
 
 from adaptsamp.report import style
 from adaptsamp.report.data import Study
-from adaptsamp.report.timeseries import metric_label
+from adaptsamp.report.timeseries import LOG_BAND_CUT, metric_label
 from adaptsamp.study.summary import GROUP, localization, summarize
 
 SOURCE = ["source_x", "source_y"]
@@ -73,11 +78,7 @@ def sources_figure(studies: Sequence[Study], scenarios: Sequence[str]) -> Figure
     variants = list(dict.fromkeys(v for s in studies for v in s.variants))
     styles = style.variant_styles(variants)
     tables = [by_source(s.steps) for s in studies]
-    sources = list(
-        dict.fromkeys(
-            (x, y) for t in tables for x, y in zip(t["source_x"], t["source_y"], strict=True)
-        )
-    )
+    sources = list(dict.fromkeys(label for t in tables for label in _labels(t)))
     slots = len(variants) * len(studies)
     offsets = (np.arange(slots) - (slots - 1) / 2) * (SPREAD / max(slots, 1))
     with style.figure(*figure_size(len(scenarios))) as fig:
@@ -95,7 +96,7 @@ def sources_figure(studies: Sequence[Study], scenarios: Sequence[str]) -> Figure
                 if metric == "localized":
                     ax.set_ylim(-5, 105)
                     ax.set_yticks([0, 50, 100])
-                ax.set_xticks(range(len(sources)), [source_label(*s) for s in sources])
+                ax.set_xticks(range(len(sources)), sources)
                 ax.tick_params(axis="x", labelrotation=45)
                 if row == 0:
                     ax.set_title(_title(metric, studies[0].unit))
@@ -113,17 +114,25 @@ def _title(metric: str, unit: str) -> str:
     return "final " + metric_label(metric, unit)
 
 
-def _points(ax, rows: pd.DataFrame, sources, metric: str, offset: float, line, study: int) -> None:
-    where = [sources.index((x, y)) for x, y in zip(rows["source_x"], rows["source_y"], strict=True)]
-    x = np.asarray(where, dtype=float) + offset
+def _labels(table: pd.DataFrame) -> list[str]:
+    return [source_label(x, y) for x, y in zip(table["source_x"], table["source_y"], strict=True)]
+
+
+def _points(
+    ax, rows: pd.DataFrame, sources: list[str], metric: str, offset: float, line, study: int
+) -> None:
+    x = np.array([sources.index(label) for label in _labels(rows)], dtype=float) + offset
     if metric == "localized":
         y, err = rows["localized_last_pct"].to_numpy(), None
     else:
-        y, err = rows[f"{metric}_mean"].to_numpy(), rows[f"{metric}_std"].to_numpy()
+        y, std = rows[f"{metric}_mean"].to_numpy(), rows[f"{metric}_std"].to_numpy()
+        err = None if np.isnan(std).all() else np.vstack([std, std])
+        if err is not None and dict(PANELS)[metric] == "log":
+            err[0] = np.minimum(std, y - y / LOG_BAND_CUT)  # as the bands of the time plots
     ax.errorbar(
         x,
         y,
-        yerr=None if err is None or np.isnan(err).all() else err,
+        yerr=err,
         color=line.color,
         marker=line.marker,
         markersize=3,

@@ -6,6 +6,10 @@ its final map and distance, as the localisation table reads it too). The
 curve of a variant is the mean over its runs on a common time grid, with a
 band of one standard deviation (ddof 1, as the summary table), so its last
 point, where every run has ended, is the summary's mean of the final values.
+
+The mean variance falls by orders of magnitude and is drawn on a logarithmic
+axis; there a band whose lower edge reaches 0 (std above the mean) is cut a
+decade below the mean, where it would otherwise flicker down to the axis.
 """
 
 from __future__ import annotations
@@ -31,6 +35,12 @@ METRICS: tuple[tuple[str, str, str, str], ...] = (
     ("variance", "mean variance", "squared", "log"),
     ("distance", "distance", "m", "linear"),
 )
+#: A logarithmic axis ends this factor below the lowest mean drawn, and a band on it
+#: at most this other factor below its mean.
+LOG_FLOOR = 3.0
+LOG_BAND_CUT = 10.0
+#: Opacity of the bands of one std (seven of them overlap).
+BAND_ALPHA = 0.08
 #: Size of a metrics figure, in inches: one paper column.
 SIZE_IN = (style.COLUMN_WIDTH_IN, 5.6)
 
@@ -106,13 +116,19 @@ def metrics_figure(studies: Sequence[Study], scenario: str) -> Figure:
     with style.figure(*SIZE_IN) as fig:
         axes = fig.subplots(len(METRICS), 1, sharex=True)
         for ax, (metric, _, _, scale) in zip(axes, METRICS, strict=True):
+            lowest = np.inf
             for k, (study, frame) in enumerate(zip(studies, frames, strict=True)):
                 for variant, curve in curves(frame, metric, grid).items():
                     label = variant if len(studies) == 1 else f"{variant} [{study.label}]"
-                    _draw(ax, curve, styles[variant], style.STUDY_LINESTYLES[k], label)
+                    _draw(ax, curve, styles[variant], style.STUDY_LINESTYLES[k], label, scale)
+                    lowest = min(lowest, float(np.nanmin(curve.mean)))
             ax.set_ylabel(metric_label(metric, studies[0].unit))
             if scale == "log":
+                # A band whose lower edge is <= 0 runs down to the axis: the axis stops
+                # below the lowest mean instead of decades under it.
                 ax.set_yscale("log", nonpositive="clip")
+                if lowest > 0:
+                    ax.set_ylim(bottom=lowest / LOG_FLOOR)
             else:
                 ax.set_ylim(bottom=0)
             ax.margins(x=0)
@@ -121,7 +137,7 @@ def metrics_figure(studies: Sequence[Study], scenario: str) -> Figure:
     return fig
 
 
-def _draw(ax, curve: Curve, line: style.LineStyle, linestyle: str, label: str) -> None:
+def _draw(ax, curve: Curve, line: style.LineStyle, linestyle: str, label: str, scale: str) -> None:
     every = max(len(curve.time) // MARKERS_PER_LINE, 1)
     ax.plot(
         curve.time,
@@ -134,12 +150,15 @@ def _draw(ax, curve: Curve, line: style.LineStyle, linestyle: str, label: str) -
         label=label,
     )
     if curve.runs > 1:
+        low = curve.mean - curve.std
+        if scale == "log":
+            low = np.maximum(low, curve.mean / LOG_BAND_CUT)
         ax.fill_between(
             curve.time,
-            curve.mean - curve.std,
+            low,
             curve.mean + curve.std,
             color=line.color,
-            alpha=0.15,
+            alpha=BAND_ALPHA,
             linewidth=0,
         )
 
