@@ -1,4 +1,5 @@
-"""Shared fixtures: the study's workspace, candidates and a small study config."""
+"""Shared fixtures: the study's workspace, candidates, a small study config, and small real
+studies run once (for the report and its commands)."""
 
 from __future__ import annotations
 
@@ -9,6 +10,7 @@ import pytest
 import torch
 import yaml
 
+from adaptsamp import run_study
 from adaptsamp.workspace import Workspace
 
 
@@ -67,3 +69,36 @@ def write_config(tmp_path: Path):
         return path
 
     return write
+
+
+#: Variants of the report studies: pure exploitation, pure exploration, the baseline.
+REPORT_VARIANTS = ["MaxMean", "MaxVar", "baseline"]
+REPORT_SOURCES = [[4, 7], [0, 14]]
+
+
+def report_study_config(scenarios: list[str] | None = None, **field: Any) -> dict[str, Any]:
+    """Every scenario x three variants x two sources x two trials, runs of ~10-20 samples."""
+    cfg = small_study(scenarios or ["HT", "RW", "FVP", "DVP"], REPORT_VARIANTS, battery=45.0)
+    cfg["sweep"]["sources"] = REPORT_SOURCES
+    cfg["sweep"]["trials"] = 2
+    if field:
+        cfg["field"] = {"name": "wifi", **field}
+    return cfg
+
+
+@pytest.fixture(scope="session")
+def study_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """A real study of 48 runs, on a local pool of two processes."""
+    out = tmp_path_factory.mktemp("study")
+    run_study(report_study_config(), out=out, jobs=2, progress=False)
+    return out
+
+
+@pytest.fixture(scope="session")
+def n2_dir(tmp_path_factory: pytest.TempPathFactory) -> Path:
+    """The single-robot scenarios again with path-loss exponent 2 (24 runs)."""
+    out = tmp_path_factory.mktemp("study_n2")
+    cfg = report_study_config(["HT", "RW"], path_loss_exponent=2)
+    cfg["name"] = "small-n2"
+    run_study(cfg, out=out, jobs=2, progress=False)
+    return out

@@ -1,8 +1,16 @@
-"""A run's table: one row per sample, per-source columns only for several sources."""
+"""What a run keeps: its table (one row per sample, per-source columns only for several
+sources) and its posterior maps on the candidates (thinned, the last always kept)."""
 
 from dataclasses import fields, replace
 
+import numpy as np
+import pyarrow as pa
+import pytest
+
 from adaptsamp.engine import RunRecord, SampleRow
+from adaptsamp.study import build, expand, parse_study
+from adaptsamp.study.runs import simulate
+from tests.conftest import small_study
 
 ROW = SampleRow(
     robot=0,
@@ -49,3 +57,47 @@ def test_several_sources_add_found_columns_after_localized():
     assert frame["found_2"].tolist() == [True, True, True]
     assert frame["all_found"].tolist() == [False, False, True]
     assert frame["all_found"].dtype == bool
+
+
+def record_of(scenario, variant, every):
+    cfg = small_study([scenario], [variant], battery=40.0, record={"maps_every": every})
+    (spec,) = expand(parse_study(cfg))
+    return spec, simulate(spec)
+
+
+@pytest.mark.parametrize("every", [1, 3])
+def test_maps_are_kept_every_so_many_samples_and_after_the_last(every):
+    _, record = record_of("DVP", "Alpha0.5", every)
+    n = len(record.rows)
+    expected = [s for s in range(1, n + 1) if s % every == 0]
+    expected += [] if expected[-1] == n else [n]
+    assert [m.sample for m in record.maps] == expected
+    for m in record.maps:
+        assert m.mean.dtype == np.float32 and m.mean.shape == (150,)
+        assert m.variance.dtype == np.float32 and (m.variance > 0).all()
+
+
+def test_a_map_is_the_posterior_its_row_was_measured_on():
+    spec, record = record_of("RW", "MaxVar", 1)
+    truth = build(spec).truth.numpy()
+    for row, m in zip(record.rows, record.maps, strict=True):
+        assert m.sample == row.sample
+        rmse = float(np.sqrt(np.mean((m.mean.astype(np.float64) - truth) ** 2)))
+        assert rmse == pytest.approx(row.rmse, rel=1e-5)
+        assert float(m.variance.astype(np.float64).mean()) == pytest.approx(row.variance, rel=1e-5)
+
+
+def test_maps_do_not_change_the_run():
+    # Thinning the maps changes what is kept, never the run itself.
+    _, every1 = record_of("DVP", "MaxVar", 1)
+    _, every7 = record_of("DVP", "MaxVar", 7)
+    assert every1.rows == every7.rows
+
+
+def test_maps_table_is_one_row_per_kept_map():
+    _, record = record_of("HT", "MaxVar", 2)
+    table = record.maps_table()
+    assert table.schema.field("mean").type == pa.list_(pa.float32(), 150)
+    assert table.column("sample").to_pylist() == [m.sample for m in record.maps]
+    means = np.array(table.column("mean").to_pylist(), dtype=np.float32)
+    np.testing.assert_array_equal(means, np.stack([m.mean for m in record.maps]))

@@ -72,3 +72,30 @@ def test_write_text_atomic_replaces_in_place(tmp_path):
     write_text_atomic("one", path)
     write_text_atomic("two", path)
     assert path.read_text() == "two" and [p.name for p in tmp_path.iterdir()] == ["manifest.json"]
+
+
+def test_maps_round_trip_and_a_run_is_done_only_with_both_files(tmp_path):
+    import numpy as np
+
+    from adaptsamp.engine import MapSnapshot, RunRecord
+    from adaptsamp.study.storage import maps_path, read_maps, run_done, write_maps_atomic
+
+    rng = np.random.default_rng(0)
+    record = RunRecord(
+        maps=[
+            MapSnapshot(s, rng.normal(-60, 5, 150).astype("f4"), rng.random(150).astype("f4"))
+            for s in (2, 4, 5)
+        ]
+    )
+    assert not run_done(tmp_path, "abc")
+    write_atomic(pd.DataFrame({"sample": [1, 2]}), run_path(tmp_path, "abc"))
+    assert not run_done(tmp_path, "abc")  # the table alone is not a complete run
+    write_maps_atomic(record.maps_table(), maps_path(tmp_path, "abc"))
+    assert run_done(tmp_path, "abc")
+    samples, mean, variance = read_maps(maps_path(tmp_path, "abc"))
+    assert samples.tolist() == [2, 4, 5]
+    np.testing.assert_array_equal(mean, np.stack([m.mean for m in record.maps]))
+    np.testing.assert_array_equal(variance, np.stack([m.variance for m in record.maps]))
+    assert not list((tmp_path / "maps").glob(".*"))
+    maps_path(tmp_path, "abc").write_bytes(b"PAR1 cut short")
+    assert not run_done(tmp_path, "abc")
