@@ -1,5 +1,5 @@
-# Two commands for a fresh machine: `make demo` (install + the quick study) and
-# `make test` (install + the test suite, the plugins' included). Both create ./.venv
+# Two commands for a fresh machine: `make demo` (install + the quick study + its report)
+# and `make test` (install + the test suite, the plugins' included). Both create ./.venv
 # on first use; `install` also installs every package of plugins/ (editable).
 VENV ?= .venv
 PY := $(VENV)/bin/python
@@ -29,6 +29,7 @@ install: $(VENV)/.installed $(VENV)/.plugins
 
 demo: install
 	$(VENV)/bin/adaptsamp run configs/quick.yaml --out $(OUT)
+	$(VENV)/bin/adaptsamp report $(OUT)
 
 paper: install
 	$(VENV)/bin/adaptsamp run configs/paper.yaml --out results/paper

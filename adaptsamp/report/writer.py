@@ -13,6 +13,7 @@ import os
 import re
 import secrets
 import shutil
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -58,11 +59,14 @@ class Report:
         out: The report directory.
         files: Every file in it, in the order written.
         studies: The studies it reports.
+        seconds: Wall seconds of each step: ``read <label>``, each figure (drawn
+            and rendered) by file stem, ``pages``.
     """
 
     out: Path
     files: list[Path]
     studies: list[Study]
+    seconds: dict[str, float]
 
     @property
     def html(self) -> Path:
@@ -295,10 +299,13 @@ def write_report(
         disable=not progress,
         dynamic_ncols=True,
     )
+    seconds: dict[str, float] = {}
     with bar:
         for study in studies:
             bar.set_postfix_str(f"reading {study.label}")
+            start = time.perf_counter()
             _ = study.results  # read the run files once, here, so the bar shows it
+            seconds[f"read {study.label}"] = time.perf_counter() - start
             bar.update()
         target.parent.mkdir(parents=True, exist_ok=True)
         for stale in target.parent.glob(f".{target.name}.*.tmp"):
@@ -309,6 +316,7 @@ def write_report(
             files, images = [], []
             for stem, title, formats, draw in tasks:
                 bar.set_postfix_str(stem)
+                start = time.perf_counter()
                 fig = draw()
                 if fig is not None:
                     for fmt in formats:
@@ -317,18 +325,21 @@ def write_report(
                         files.append(target / f"{stem}.{fmt}")
                         if fmt == "png":
                             images.append(Image(f"{stem}.png", title, data))
+                seconds[stem] = time.perf_counter() - start
                 bar.update()
             bar.set_postfix_str("pages")
+            start = time.perf_counter()
             page = Page(_title(studies), studies, _tables(studies), images)
             (tmp / HTML).write_text(render_html(page), encoding="utf-8")
             (tmp / MARKDOWN).write_text(render_markdown(page), encoding="utf-8")
             files += [target / HTML, target / MARKDOWN]
-            bar.update()
             _replace_dir(tmp, target)
+            seconds["pages"] = time.perf_counter() - start
+            bar.update()
         except BaseException:
             shutil.rmtree(tmp, ignore_errors=True)
             raise
-    return Report(target, files, list(studies))
+    return Report(target, files, list(studies), seconds)
 
 
 def _title(studies: Sequence[Study]) -> str:
