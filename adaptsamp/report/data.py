@@ -211,6 +211,22 @@ class Study:
             f"ids are the file names under {RUNS_DIR}/)"
         )
 
+    def spec_of(self, entry: RunEntry) -> RunSpec | None:
+        """The spec of a manifest entry: by its run id, or else by its cell (scenario,
+        variant, source, trial) for runs written by a version of adaptsamp whose ids
+        differ; the truth, candidates and cells a figure needs are the config's."""
+        spec = self.specs.get(entry.run_id)
+        if spec is not None:
+            return spec
+        return self._by_cell.get(_cell(entry.scenario, entry.variant, entry.source, entry.trial))
+
+    @cached_property
+    def _by_cell(self) -> dict[tuple, RunSpec]:
+        return {
+            _cell(s.scenario, s.info()["variant"], s.source, s.trial): s
+            for s in self.specs.values()
+        }
+
     def run(self, run_id: str) -> RunData:
         """Read one complete run's files and rebuild its scene.
 
@@ -221,7 +237,7 @@ class Study:
         if not run_done(self.out, run_id):
             state = entry.status if entry.status != "done" else "missing its files"
             raise ConfigError(f"run {run_id} of {self.out}: {state}, nothing to draw")
-        spec = self.specs.get(run_id)
+        spec = self.spec_of(entry)
         if spec is None:
             raise ConfigError(
                 f"run {run_id}: the manifest's config no longer expands to it "
@@ -237,6 +253,11 @@ class Study:
         )
 
 
+def _cell(scenario: str, variant: str, source, trial: int) -> tuple:
+    where = None if source is None else tuple(round(float(v), 9) for v in source)
+    return (scenario, variant, where, int(trial))
+
+
 def open_study(out: str | Path, label: str | None = None) -> Study:
     """Open study directory ``out`` for figures.
 
@@ -249,7 +270,12 @@ def open_study(out: str | Path, label: str | None = None) -> Study:
     manifest = read_manifest(out)
     if manifest is None:
         raise ConfigError(f"{out}: no {MANIFEST} here; not a study directory")
-    specs = {s.run_id: s for s in expand(parse_study(manifest.config))}
+    try:
+        specs = {s.run_id: s for s in expand(parse_study(manifest.config))}
+    except ConfigError as err:
+        raise ConfigError(
+            f"{out / MANIFEST}: its config is not valid for this version of adaptsamp ({err})"
+        ) from None
     return Study(out, label or manifest.study, manifest, specs)
 
 

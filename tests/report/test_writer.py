@@ -157,3 +157,25 @@ def test_a_study_without_complete_runs_has_nothing_to_report(tmp_path):
     with pytest.raises(ConfigError, match="none of its 1 runs is complete"):
         write_report([tmp_path / "s"], progress=False)
     assert not (tmp_path / "s" / "report").exists()
+
+
+def test_runs_written_under_other_ids_are_drawn_from_their_cell(study_dir, tmp_path):
+    # An older adaptsamp hashed run ids differently: the run is found by its cell.
+    import shutil
+
+    from adaptsamp.report import open_study
+
+    copy = tmp_path / "old"
+    shutil.copytree(study_dir, copy, ignore=shutil.ignore_patterns("report", "compare_*"))
+    manifest = json.loads((copy / "manifest.json").read_text())
+    entry = next(r for r in manifest["runs"] if r["scenario"] == "DVP")
+    old, new = entry["run_id"], "0123456789abcdef"
+    entry["run_id"] = new
+    for folder in ("runs", "maps"):
+        os.rename(copy / folder / f"{old}.parquet", copy / folder / f"{new}.parquet")
+    (copy / "manifest.json").write_text(json.dumps(manifest))
+    study = open_study(copy)
+    assert new not in study.specs
+    run = study.run(new)
+    assert run.spec.run_id == old and run.entry.run_id == new
+    assert len(run.scene.cells(run.team_at(1))) == 3
