@@ -5,10 +5,12 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 from pathlib import Path
 
 from adaptsamp.cli.base import EXIT_OK, command
 from adaptsamp.report import Selection, animate_run, locate_run, run_figure, style, write_report
+from adaptsamp.report.writer import check_out
 from adaptsamp.study import ConfigError
 from adaptsamp.study.storage import write_file_atomic
 
@@ -16,24 +18,22 @@ from adaptsamp.study.storage import write_file_atomic
 LISTED = 10
 
 
-def _positive(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-    if number < 1:
-        raise argparse.ArgumentTypeError(f"must be >= 1, got {number}")
-    return number
+def _whole(low: int) -> Callable[[str], int]:
+    """An argument type: a whole number >= ``low``."""
+
+    def parse(value: str) -> int:
+        try:
+            number = int(value)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
+        if number < low:
+            raise argparse.ArgumentTypeError(f"must be >= {low}, got {number}")
+        return number
+
+    return parse
 
 
-def _non_negative(value: str) -> int:
-    try:
-        number = int(value)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {value!r}") from None
-    if number < 0:
-        raise argparse.ArgumentTypeError(f"must be >= 0, got {number}")
-    return number
+_positive, _non_negative = _whole(1), _whole(0)
 
 
 def _finite(value: str) -> float:
@@ -157,13 +157,7 @@ def _plot_arguments(p: argparse.ArgumentParser) -> None:
 def _check_out_file(out: Path, suffixes: tuple[str, ...]) -> None:
     if out.suffix.lower() not in suffixes:
         raise ConfigError(f"--out {out}: must end with {' or '.join(suffixes)}")
-    if out.is_dir():
-        raise ConfigError(f"--out {out}: is a directory")
-    for parent in out.parents:
-        if parent.exists():
-            if not parent.is_dir():
-                raise ConfigError(f"--out {out}: {parent} is a file, not a directory")
-            break
+    check_out(out, directory=False)
 
 
 @command("plot", "draw one run: truth, GP mean and variance, paths, cells", _plot_arguments)

@@ -257,9 +257,17 @@ def default_out(studies: Sequence[Study]) -> Path:
     return first / f"compare_{_safe(studies[0].label)}_{_safe(studies[1].label)}"
 
 
-def _check_out(out: Path) -> None:
-    if out.exists() and not out.is_dir():
+def check_out(out: Path, directory: bool = True) -> None:
+    """Refuse an ``--out`` that cannot be written: a file where a directory is wanted (or a
+    directory where a file is), or a path under a file.
+
+    Raises:
+        ConfigError: Naming ``--out``.
+    """
+    if directory and out.exists() and not out.is_dir():
         raise ConfigError(f"--out {out}: is a file, not a directory")
+    if not directory and out.is_dir():
+        raise ConfigError(f"--out {out}: is a directory")
     for parent in out.parents:
         if parent.exists():
             if not parent.is_dir():
@@ -290,7 +298,7 @@ def write_report(
     studies = open_studies(dirs, labels)
     check_selection(studies, selection)
     target = Path(out) if out is not None else default_out(studies)
-    _check_out(target)
+    check_out(target)
     tasks = _tasks(studies, selection)
     bar = tqdm(
         total=len(studies) + len(tasks) + 1,
