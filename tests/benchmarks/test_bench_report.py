@@ -4,6 +4,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
 import yaml
 
 from tests.conftest import small_study
@@ -11,6 +12,7 @@ from tests.conftest import small_study
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_report.py"
 
 
+@pytest.mark.slow
 def test_benchmark_script_runs_on_a_tiny_setting(tmp_path, study_dir):
     config = tmp_path / "tiny.yaml"
     config.write_text(yaml.safe_dump(small_study(["RW"], ["MaxVar", "baseline"], battery=15.0)))

@@ -24,6 +24,7 @@ def test_report_prints_the_path_of_report_html(study_dir, tmp_path, capsys):
     assert (out / "maps_DVP.png").is_file()
 
 
+@pytest.mark.slow
 def test_report_shows_a_progress_bar_unless_quiet(study_dir, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "adaptsamp", "report", str(study_dir), "--out", str(tmp_path / "r")],

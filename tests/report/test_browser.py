@@ -77,6 +77,7 @@ def test_report_renders_with_every_image_and_no_error(chromium, report, tmp_path
         assert len(grey.getcolors(maxcolors=1 << 16) or range(1 << 16)) > 64
 
 
+@pytest.mark.slow
 def test_report_of_a_copy_elsewhere_still_renders(chromium, report, tmp_path):
     # Self-contained: moved alone to another folder, nothing it shows goes missing.
     alone = tmp_path / "alone" / "page.html"
