@@ -9,10 +9,10 @@ from collections.abc import Callable
 from pathlib import Path
 
 from adaptsamp.cli.base import EXIT_OK, command
-from adaptsamp.report import Selection, animate_run, locate_run, run_figure, style, write_report
-from adaptsamp.report.writer import check_out
 from adaptsamp.study import ConfigError
-from adaptsamp.study.storage import write_file_atomic
+
+# adaptsamp.report (matplotlib, Pillow) is imported by these commands' handlers only:
+# every command of the CLI loads this module, and `adaptsamp run` needs none of it.
 
 #: Missing runs listed one per line on stderr; beyond, a count.
 LISTED = 10
@@ -100,6 +100,8 @@ def _report_arguments(p: argparse.ArgumentParser) -> None:
 @command("report", "write a study's figures, tables, report.html and report.md", _report_arguments)
 def report(args: argparse.Namespace) -> int:
     """Write the report of one study, or compare two; print the path of report.html."""
+    from adaptsamp.report import Selection, write_report
+
     selection = Selection(
         source=None if args.source is None else (args.source[0], args.source[1]),
         trial=args.trial,
@@ -155,6 +157,8 @@ def _plot_arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _check_out_file(out: Path, suffixes: tuple[str, ...]) -> None:
+    from adaptsamp.report.writer import check_out
+
     if out.suffix.lower() not in suffixes:
         raise ConfigError(f"--out {out}: must end with {' or '.join(suffixes)}")
     check_out(out, directory=False)
@@ -163,6 +167,9 @@ def _check_out_file(out: Path, suffixes: tuple[str, ...]) -> None:
 @command("plot", "draw one run: truth, GP mean and variance, paths, cells", _plot_arguments)
 def plot(args: argparse.Namespace) -> int:
     """Write the map figure of one run; print its path."""
+    from adaptsamp.report import locate_run, run_figure, style
+    from adaptsamp.study.storage import write_file_atomic
+
     study, run_id = locate_run(args.run, args.study)
     out = args.out if args.out is not None else Path(f"{run_id}.png")
     _check_out_file(out, (".png", ".svg"))
@@ -189,6 +196,8 @@ def _animate_arguments(p: argparse.ArgumentParser) -> None:
 @command("animate", "animate one run sample by sample as a GIF", _animate_arguments)
 def animate(args: argparse.Namespace) -> int:
     """Write the GIF of one run; print its path and frame count."""
+    from adaptsamp.report import animate_run, locate_run
+
     study, run_id = locate_run(args.run, args.study)
     _check_out_file(args.out, (".gif",))
     frames = animate_run(study.run(run_id), args.out, args.every, args.fps)
