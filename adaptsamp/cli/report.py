@@ -168,14 +168,14 @@ def _check_out_file(out: Path, suffixes: tuple[str, ...]) -> None:
 def plot(args: argparse.Namespace) -> int:
     """Write the map figure of one run; print its path."""
     from adaptsamp.report import locate_run, run_figure, style
-    from adaptsamp.study.storage import write_file_atomic
+    from adaptsamp.study.storage import write_bytes_atomic
 
     study, run_id = locate_run(args.run, args.study)
     out = args.out if args.out is not None else Path(f"{run_id}.png")
     _check_out_file(out, (".png", ".svg"))
     fig = run_figure(study.run(run_id), args.at)
     data = style.render(fig, out.suffix.lower().lstrip("."))
-    write_file_atomic(out, lambda tmp: Path(tmp).write_bytes(data))
+    write_bytes_atomic(data, out)
     print(out)
     return EXIT_OK
 

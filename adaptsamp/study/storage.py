@@ -103,7 +103,7 @@ def write_text_atomic(text: str, path: Path) -> None:
 
 def write_bytes_atomic(data: bytes, path: Path) -> None:
     """Write ``data`` (a rendered figure, say), atomically."""
-    _write_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
+    write_file_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
 def is_complete(path: Path) -> bool:
