@@ -28,8 +28,12 @@ class FailingWiFi(WiFiPathLoss):
         return super().forward(X, generator)
 
 
-if "report_failing_wifi" not in FIELDS:
+@pytest.fixture(scope="module")
+def failing_field():
+    """``report_failing_wifi`` registered for this module's tests only."""
     FIELDS.add("report_failing_wifi", FailingWiFi)
+    yield "report_failing_wifi"
+    FIELDS.remove("report_failing_wifi")
 
 FILES = {
     *(f"metrics_{s}.{ext}" for s in ("HT", "RW", "FVP", "DVP") for ext in ("png", "svg")),
@@ -59,10 +63,10 @@ def test_a_new_report_replaces_the_old_one_whole(study_dir, tmp_path):
 
 
 @pytest.fixture(scope="module")
-def failing_dir(tmp_path_factory):
+def failing_dir(tmp_path_factory, failing_field):
     """HT runs complete, RW runs fail (their sensor raises), in this process."""
     cfg = small_study(["HT", "RW"], ["MaxVar", "baseline"], battery=30.0)
-    cfg["scenarios"]["RW"]["field"] = {"name": "report_failing_wifi"}
+    cfg["scenarios"]["RW"]["field"] = {"name": failing_field}
     out = tmp_path_factory.mktemp("failing")
     results = run_study(cfg, out=out, executor="serial", progress=False)
     assert len(results.failed) == 2
@@ -150,9 +154,9 @@ def test_two_studies_without_a_shared_scenario_cannot_be_compared(n2_dir, tmp_pa
     assert not (n2_dir / "compare_small-n2_small").exists()
 
 
-def test_a_study_without_complete_runs_has_nothing_to_report(tmp_path):
+def test_a_study_without_complete_runs_has_nothing_to_report(tmp_path, failing_field):
     cfg = small_study(["RW"], ["MaxVar"], battery=20.0)
-    cfg["scenarios"]["RW"]["field"] = {"name": "report_failing_wifi"}
+    cfg["scenarios"]["RW"]["field"] = {"name": failing_field}
     run_study(cfg, out=tmp_path / "s", executor="serial", progress=False)
     with pytest.raises(ConfigError, match="none of its 1 runs is complete"):
         write_report([tmp_path / "s"], progress=False)
