@@ -237,14 +237,15 @@ def _tables(studies: Sequence[Study]) -> list[Table]:
         ]
     if len(studies) == 2:
         a, b = studies
-        out.append(
+        out.insert(  # a comparison is read from its differences first
+            0,
             Table(
                 "differences",
                 f"Differences: {b.label} - {a.label}",
                 tables.difference_table(studies),
                 "Means of the final values in each study and their difference, per "
                 "(scenario, variant) both studies have.",
-            )
+            ),
         )
     return out
 
