@@ -6,6 +6,7 @@ from adaptsamp.partition.voronoi import (
     DynamicVoronoi,
     FixedVoronoi,
     nearest_site,
+    power_cells,
     validate_sites,
     voronoi_cells,
 )
@@ -16,6 +17,7 @@ __all__ = [
     "FixedVoronoi",
     "Partition",
     "nearest_site",
+    "power_cells",
     "validate_bounds",
     "validate_sites",
     "voronoi_cells",

@@ -1,4 +1,5 @@
-"""Voronoi partitions of the workspace: cells, membership and the FVP/DVP schemes."""
+"""Voronoi partitions of the workspace: cells, membership and the FVP/DVP schemes; the
+power diagram's cells (Voronoi cells with weights) for partitions of unequal robots."""
 
 from __future__ import annotations
 
@@ -62,12 +63,16 @@ def validate_sites(sites: Tensor, bounds: Tensor) -> None:
         )
 
 
-def nearest_site(sites: Tensor, points: Tensor) -> Tensor:
+def nearest_site(sites: Tensor, points: Tensor, weights: Tensor | None = None) -> Tensor:
     """Index of the nearest site for each point, ties going to the lowest index.
+
+    With ``weights``, "nearest" is in the power distance ``|q - p_i|^2 - w_i``
+    (the power diagram's cells, :func:`power_cells`).
 
     Args:
         sites: `r x 2` generator sites, `r >= 1`.
         points: `n x 2` query points.
+        weights: `r` power weights in m^2 (None: all zero, the Voronoi cells).
 
     Returns:
         LongTensor of shape `n` on the device of `points`.
@@ -79,6 +84,9 @@ def nearest_site(sites: Tensor, points: Tensor) -> Tensor:
     sites = _as_xy(sites, "sites").to(points.device)
     if sites.shape[0] == 0:
         raise ValueError("nearest_site needs at least one site")
+    w = None if weights is None else torch.as_tensor(weights, dtype=torch.float64)
+    if w is not None and w.shape != (sites.shape[0],):
+        raise ValueError(f"weights must have shape {sites.shape[0]}, got {tuple(w.shape)}")
     best = torch.zeros(points.shape[0], dtype=torch.long, device=points.device)
     # A running champion, replaced only on a strict win, is the argmin with
     # ties to the lowest index and always yields exactly one label per point.
@@ -89,6 +97,8 @@ def nearest_site(sites: Tensor, points: Tensor) -> Tensor:
         # keeping labels consistent with the cell polygons; it is also exact
         # (so ties are exact) for grid points and grid-aligned sites.
         gap = ((sites[j] - champion) * (2 * points - champion - sites[j])).sum(dim=1)
+        if w is not None:  # |q-p_c|^2 - w_c - (|q-p_j|^2 - w_j)
+            gap = gap + (w[j] - w[best])
         best = torch.where(gap > 0, j, best)
     return best
 
@@ -114,14 +124,72 @@ def _halfplanes(sites: np.ndarray, i: int, centre: np.ndarray, radius: float) ->
     # Rescale before normalising so subnormal offsets do not underflow to 0/0.
     normal = normal / np.abs(normal).max(axis=1, keepdims=True)
     normal = normal / np.hypot(normal[:, 0], normal[:, 1])[:, None]
-    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
     midpoint = (others + sites[i]) / 2.0
-    foot = midpoint + ((centre - midpoint) * tangent).sum(axis=1, keepdims=True) * tangent
+    return _rectangles(normal, midpoint, centre, radius)
+
+
+def _rectangles(
+    normal: np.ndarray, through: np.ndarray, centre: np.ndarray, radius: float
+) -> np.ndarray:
+    """Rectangles standing in for the half-planes `{q : n_k . (q - t_k) <= 0}`: one side on
+    the line, `radius` from its point nearest `centre` along and across it.
+
+    Args:
+        normal: `k x 2` unit normals `n_k`, pointing out of the half-planes.
+        through: `k x 2` points `t_k` of the lines.
+        centre: `2` centre of the workspace.
+        radius: Half-width and depth of each rectangle.
+    """
+    tangent = np.stack([-normal[:, 1], normal[:, 0]], axis=1)
+    foot = through + ((centre - through) * tangent).sum(axis=1, keepdims=True) * tangent
     along, away = radius * tangent, radius * normal
     corners = np.stack(
         [foot + along, foot - along, foot - along - away, foot + along - away], axis=1
     )
     return shapely.polygons(corners)
+
+
+def _power_halfplanes(
+    sites: np.ndarray,
+    i: int,
+    box: np.ndarray,
+    centre: np.ndarray,
+    radius: float,
+    weights: np.ndarray,
+) -> np.ndarray | None:
+    """Rectangles standing in for `{q : |q - p_i|^2 - w_i <= |q - p_j|^2 - w_j}` for the
+    `j != i` whose power bisector cuts the workspace; None if one excludes all of it.
+
+    The power bisector is the ordinary one moved by `(w_i - w_j) / (2 |p_j - p_i|)`
+    towards `p_j`; it may miss the workspace (then its half-plane holds all of
+    it, or none). One that cuts it passes within half a diagonal of `centre`.
+
+    Args:
+        sites: `r x 2` float64 sites.
+        i: Index of the site whose cell is built.
+        box: `4 x 2` corners of the workspace.
+        centre: `2` centre of the workspace.
+        radius: Half-width and depth of each rectangle.
+        weights: `r` float64 power weights.
+    """
+    others = np.delete(sites, i, axis=0)
+    offset = others - sites[i]
+    scale = np.abs(offset).max(axis=1)
+    normal = offset / scale[:, None]
+    length = np.hypot(normal[:, 0], normal[:, 1])
+    normal = normal / length[:, None]
+    midpoint = (others + sites[i]) / 2.0
+    # The half-plane is n . q <= level (an infinite level for sites closer than
+    # float resolution, whose bisector then lies outside).
+    with np.errstate(divide="ignore", over="ignore"):
+        shift = (weights[i] - np.delete(weights, i)) / (2.0 * scale * length)
+    level = (normal * midpoint).sum(axis=1) + shift
+    reach = box @ normal.T  # n . corner, 4 x (r - 1)
+    if (reach.min(axis=0) > level).any():
+        return None
+    cuts = reach.max(axis=0) > level
+    through = midpoint[cuts] + normal[cuts] * shift[cuts, None]
+    return _rectangles(normal[cuts], through, centre, radius)
 
 
 def _largest_polygon(geometry: shapely.Geometry) -> shapely.Polygon:
@@ -134,13 +202,17 @@ def _largest_polygon(geometry: shapely.Geometry) -> shapely.Polygon:
     return max(parts, key=lambda g: g.area, default=shapely.Polygon())
 
 
-def _halfplane_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[shapely.Polygon]:
-    """Cells as the box cut by the half-planes `{q : |q - p_i| <= |q - p_j|}`.
+def _halfplane_cells(
+    xy: np.ndarray, lo: np.ndarray, hi: np.ndarray, weights: np.ndarray | None = None
+) -> list[shapely.Polygon]:
+    """Cells as the box cut by the half-planes `{q : |q - p_i| <= |q - p_j|}` (or, with
+    power weights, `{q : |q - p_i|^2 - w_i <= |q - p_j|^2 - w_j}`).
 
     Args:
         xy: `r x 2` float64 sites inside the box.
         lo: `2` lower corner of the workspace.
         hi: `2` upper corner of the workspace.
+        weights: `r` float64 power weights, or None.
 
     Returns:
         `r` polygons (empty for a cell narrower than the rounding grid).
@@ -155,23 +227,22 @@ def _halfplane_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[sha
     # areas. Rounding to a power-of-two grid ~1e-12 of the workspace makes the
     # copies identical while moving the cells far less than any tolerance.
     grid = 2.0 ** (np.floor(np.log2(diagonal)) - 40)
+    box = np.array([[lo[0], lo[1]], [hi[0], lo[1]], [hi[0], hi[1]], [lo[0], hi[1]]])
+    cells = []
     # GEOS trips floating-point flags (numpy warns) while collapsing slivers
     # thinner than the grid; their empty result is the intended outcome.
     with np.errstate(all="ignore"):
-        return [_halfplane_cell(xy, i, workspace, centre, radius, grid) for i in range(len(xy))]
-
-
-def _halfplane_cell(
-    xy: np.ndarray,
-    i: int,
-    workspace: shapely.Polygon,
-    centre: np.ndarray,
-    radius: float,
-    grid: float,
-) -> shapely.Polygon:
-    """Cell `i`: the workspace cut by its half-planes, rounded to `grid`."""
-    cut = shapely.intersection_all([workspace, *_halfplanes(xy, i, centre, radius)])
-    return _largest_polygon(shapely.set_precision(cut, grid))
+        for i in range(len(xy)):
+            if weights is None:
+                planes = _halfplanes(xy, i, centre, radius)
+            else:
+                planes = _power_halfplanes(xy, i, box, centre, radius, weights)
+            if planes is None:
+                cells.append(shapely.Polygon())
+                continue
+            cut = shapely.intersection_all([workspace, *planes])
+            cells.append(_largest_polygon(shapely.set_precision(cut, grid)))
+    return cells
 
 
 def _geos_cells(xy: np.ndarray, lo: np.ndarray, hi: np.ndarray) -> list[shapely.Polygon] | None:
@@ -244,6 +315,38 @@ def voronoi_cells(sites: Tensor, bounds: Tensor) -> list[shapely.Polygon]:
     lo, hi = validate_bounds(bounds).cpu().numpy()
     cells = _geos_cells(xy, lo, hi)
     return cells if cells is not None else _halfplane_cells(xy, lo, hi)
+
+
+def power_cells(sites: Tensor, weights: Tensor, bounds: Tensor) -> list[shapely.Polygon]:
+    """Cells of the power diagram of ``sites`` with ``weights``, clipped to the workspace.
+
+    Cell ``i`` is ``{q : |q - p_i|^2 - w_i <= |q - p_j|^2 - w_j for all j}``:
+    an intersection of half-planes, so convex (possibly empty, or not holding
+    its own site, when a neighbour's weight is much larger). Adding one
+    constant to every weight changes nothing; equal weights give exactly
+    :func:`voronoi_cells`. Labels consistent with these cells are
+    :func:`nearest_site` with the same weights.
+
+    Args:
+        sites: `r x 2` generator sites inside the workspace.
+        weights: `r` finite power weights in m^2.
+        bounds: `2 x 2` workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+
+    Returns:
+        `r` polygons; entry `i` is the closed cell of site `i`.
+
+    Raises:
+        ValueError: If `validate_sites` rejects the sites, or a weight is not finite.
+    """
+    validate_sites(sites, bounds)
+    w = torch.as_tensor(weights, dtype=torch.float64).cpu()
+    if w.shape != (sites.shape[0],) or not torch.isfinite(w).all():
+        raise ValueError(f"weights must be {sites.shape[0]} finite numbers, got {w.tolist()}")
+    if bool((w == w[0]).all()):
+        return voronoi_cells(sites, bounds)
+    xy = _as_xy(sites, "sites").cpu().numpy()
+    lo, hi = validate_bounds(bounds).cpu().numpy()
+    return _halfplane_cells(xy, lo, hi, w.numpy())
 
 
 def _check_count(positions: Tensor, expected: int | None) -> Tensor:
@@ -375,5 +478,5 @@ def voronoi(bounds: Tensor, team: Sequence[Any], fixed: Switch = False) -> Parti
 
 
 #: Partitions: factories called with the workspace ``bounds`` and the ``team`` (robot specs).
-PARTITIONS: Registry[Partition] = Registry("partition", context=("bounds", "team"))
+PARTITIONS: Registry[Partition] = Registry("partition", context=("bounds", "team"), base=Partition)
 PARTITIONS.add("voronoi", voronoi)

@@ -18,6 +18,7 @@ from adaptsamp.partition import (
     FixedVoronoi,
     Partition,
     nearest_site,
+    power_cells,
     validate_sites,
     voronoi_cells,
 )
@@ -324,3 +325,73 @@ def test_validate_sites_accepts_boundary_positions() -> None:
 def test_bad_bounds_are_rejected() -> None:
     with pytest.raises(ValueError, match="lower < upper"):
         DynamicVoronoi(torch.tensor([[0.0, 0.0], [0.0, 14.0]]))
+
+
+# The power diagram (Voronoi cells with weights) ---------------------------------------
+weights_of = st.lists(st.floats(-30.0, 30.0, allow_nan=False), min_size=5, max_size=5)
+
+
+@GEOS_UNDERFLOW
+@PROPERTY
+@given(positions=general.map(_as_positions), raw=weights_of)
+def test_power_cells_tile_the_workspace_and_agree_with_weighted_labels(
+    positions: Tensor, raw: list[float]
+) -> None:
+    weights = torch.tensor(raw[: len(positions)], dtype=torch.float64)
+    cells = power_cells(positions, weights, BOUNDS)
+    assert all(isinstance(c, shapely.Polygon) and c.is_valid for c in cells)
+    assert abs(sum(c.area for c in cells) - AREA) < 1e-9 * AREA
+    for a, b in itertools.combinations(cells, 2):
+        assert a.intersection(b).area < TOL
+    labels = nearest_site(positions, GRID, weights)
+    for point, label in zip(GRID.tolist(), labels.tolist(), strict=True):
+        # A cell may be empty (a much heavier neighbour); a tie on its edge goes to it.
+        if not cells[label].is_empty:
+            assert cells[label].distance(shapely.Point(point)) <= 1e-9
+    # The cells are convex: intersections of half-planes.
+    assert all(c.is_empty or abs(c.convex_hull.area - c.area) < TOL for c in cells)
+
+
+def test_power_distance_decides_the_labels() -> None:
+    sites = torch.tensor([[2.0, 7.0], [7.0, 7.0]], dtype=torch.float64)
+    # |q - p_0|^2 - w_0 = |q - p_1|^2 - w_1 at x = 4.5 + (w_0 - w_1) / 10: here x = 6.5.
+    weights = torch.tensor([20.0, 0.0], dtype=torch.float64)
+    left, right = power_cells(sites, weights, BOUNDS)
+    assert shapely.hausdorff_distance(left, shapely.box(0.0, 0.0, 6.5, 14.0)) < TOL
+    assert abs(right.area - 2.5 * 14.0) < TOL
+    points = torch.tensor([[6.4, 3.0], [6.6, 3.0], [6.5, 3.0]], dtype=torch.float64)
+    assert nearest_site(sites, points, weights).tolist() == [0, 1, 0]  # a tie -> lower index
+
+
+@pytest.mark.parametrize("shift", [0.0, 5.0, -1e3])
+def test_equal_weights_give_the_voronoi_cells_and_labels(shift: float) -> None:
+    weights = torch.full((3,), shift, dtype=torch.float64)
+    cells = power_cells(ROBOTS, weights, BOUNDS)
+    for got, want in zip(cells, voronoi_cells(ROBOTS, BOUNDS), strict=True):
+        assert got.equals(want)
+    assert torch.equal(nearest_site(ROBOTS, GRID, weights), nearest_site(ROBOTS, GRID))
+
+
+def test_a_common_shift_of_the_weights_changes_nothing() -> None:
+    weights = torch.tensor([3.0, -8.0, 12.0], dtype=torch.float64)
+    for a, b in zip(
+        power_cells(ROBOTS, weights, BOUNDS),
+        power_cells(ROBOTS, weights + 40.0, BOUNDS),
+        strict=True,
+    ):
+        assert shapely.hausdorff_distance(a, b) < 1e-9
+    assert torch.equal(
+        nearest_site(ROBOTS, GRID, weights), nearest_site(ROBOTS, GRID, weights + 40)
+    )
+
+
+@pytest.mark.parametrize(
+    ("weights", "message"),
+    [
+        (torch.tensor([0.0, float("nan"), 1.0]), "finite"),
+        (torch.tensor([0.0, 1.0]), "3 finite numbers"),
+    ],
+)
+def test_power_cells_refuse_bad_weights(weights: Tensor, message: str) -> None:
+    with pytest.raises(ValueError, match=message):
+        power_cells(ROBOTS, weights, BOUNDS)
