@@ -24,7 +24,7 @@ import json
 import typing
 import warnings
 from collections.abc import Callable, Iterator, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from importlib import metadata
 from typing import Annotated, Any, Generic, TypeVar
 
@@ -191,6 +191,7 @@ class Entry(Generic[T]):
         description: One line for listings.
         source: The distribution that provides it (``adaptsamp`` for built-ins,
             a plugin's package name, or the module that registered it at run time).
+        plugin: Whether it comes from an installed package's entry point.
     """
 
     name: str
@@ -198,6 +199,12 @@ class Entry(Generic[T]):
     options: type[BaseModel]
     description: str = ""
     source: str = BUILTIN
+    plugin: bool = False
+
+    @property
+    def origin(self) -> str:
+        """Where it comes from, for messages: `` of plugin package 'p'``, or nothing."""
+        return f" of plugin package {self.source!r}" if self.plugin else ""
 
     def defaults(self) -> dict[str, Any]:
         """Every option that has a default, with it."""
@@ -262,6 +269,22 @@ def _relocated(error: Any, prefix: tuple[Any, ...]) -> Any:
     # A custom error keeps the type's name and the already formatted message.
     kind = PydanticCustomError(error["type"], error["msg"].replace("{", "{{").replace("}", "}}"))
     return {"type": kind, "loc": (*prefix, *error["loc"]), "input": error["input"]}
+
+
+def _one_line(err: BaseException) -> str:
+    """An exception's message on one line (a plugin's own errors may span several)."""
+    return " ".join(str(err).split()) or type(err).__name__
+
+
+def _from_plugin(err: ValidationError, who: str) -> ValidationError:
+    """``err`` with each message saying which plugin's options rejected the value
+    (``who``: ``variant 'X' of plugin package 'p'``); nested plugins' errors keep theirs."""
+    lines = []
+    for e in err.errors():
+        message = e["msg"] if "of plugin package" in e["msg"] else f"{e['msg']} ({who})"
+        kind = PydanticCustomError(e["type"], message.replace("{", "{{").replace("}", "}}"))
+        lines.append({"type": kind, "loc": e["loc"], "input": e["input"]})
+    return ValidationError.from_exception_data(err.title, lines)
 
 
 class Registry(Generic[T]):
@@ -354,6 +377,11 @@ class Registry(Generic[T]):
             raise ValueError(
                 f"{self.kind} {name!r}: {factory.__qualname__} is not a {self.base.__qualname__}"
             )
+        if inspect.isclass(factory) and inspect.isabstract(factory):
+            missing = ", ".join(sorted(factory.__abstractmethods__))
+            raise ValueError(
+                f"{self.kind} {name!r}: {factory.__qualname__} leaves {missing} abstract"
+            )
         if not description:
             description = (inspect.getdoc(factory) or "").split("\n\n")[0].replace("\n", " ")
         if source is None:
@@ -362,7 +390,13 @@ class Registry(Generic[T]):
         options = options_model(self.kind, name, factory, self.context, defaults)
         return Entry(name, factory, options, description, source)
 
-    def _load_plugins(self) -> None:
+    def _load_plugins(self, wanted: str | None = None) -> None:
+        """Register every entry point of :attr:`group`, once; warn of those that fail.
+
+        Args:
+            wanted: The name being looked up: if its plugin is broken the lookup's
+                error says so, so it is not also warned of.
+        """
         if self._plugins_loaded:
             return
         self._plugins_loaded = True
@@ -370,14 +404,16 @@ class Registry(Generic[T]):
         for ep in metadata.entry_points(group=self.group):
             package = ep.dist.name if ep.dist is not None else "?"
             problem = self._load_plugin(ep, package, claimed)
+            claimed.setdefault(ep.name, package)
             if problem is not None:
                 self._broken[ep.name] = problem
+        for name, problem in self._broken.items():
+            if name != wanted:
                 warnings.warn(
-                    f"{self.kind} plugin {ep.name!r} of package {package!r}: {problem}",
+                    f"{self.kind} {name!r}: {problem}; the other components keep working",
                     PluginWarning,
-                    stacklevel=3,
+                    stacklevel=4,
                 )
-            claimed[ep.name] = package
 
     def _load_plugin(
         self, ep: metadata.EntryPoint, package: str, claimed: Mapping[str, str]
@@ -388,21 +424,31 @@ class Registry(Generic[T]):
             return f"packages {claimed[ep.name]!r} and {package!r} both register it"
         if ep.name in self._entries:
             owner = self._entries[ep.name].source
-            return f"the name is already taken by {owner!r}; the plugin's is ignored"
+            return (
+                f"the plugin of package {package!r} is ignored: the name is already "
+                f"taken by {owner!r}"
+            )
         try:
             factory = ep.load()
         except Exception as err:  # any failure inside a plugin's import is its own
-            return f"cannot be loaded ({type(err).__name__}: {err})"
+            return (
+                f"the plugin of package {package!r} cannot be loaded from {ep.value!r} "
+                f"({type(err).__name__}: {_one_line(err)})"
+            )
         try:
-            self._entries[ep.name] = self._entry(ep.name, factory, "", package, {})
+            entry = self._entry(ep.name, factory, "", package, {})
         except (TypeError, ValueError) as err:
-            return f"is not a usable {self.kind} ({err})"
+            return (
+                f"the plugin of package {package!r} ({ep.value}) is not a usable {self.kind}: "
+                f"{_one_line(err)}"
+            )
+        self._entries[ep.name] = replace(entry, plugin=True)
         return None
 
     def entry(self, name: str) -> Entry[T]:
         """The entry registered under ``name``; unknown names list the known ones."""
         if name not in self._entries:
-            self._load_plugins()
+            self._load_plugins(wanted=name)
         try:
             return self._entries[name]
         except KeyError:
@@ -430,7 +476,12 @@ class Registry(Generic[T]):
             raise ValueError(f"label must be a string, got {label!r}")
         entry = self.entry(name)
         options = {k: v for k, v in spec.items() if k not in RESERVED}
-        resolved = entry.validate(options, partial=partial)
+        try:
+            resolved = entry.validate(options, partial=partial)
+        except ValidationError as err:
+            if not entry.plugin:
+                raise
+            raise _from_plugin(err, f"{self.kind} {name!r}{entry.origin}") from None
         return Component(name, entry.minimal(resolved), label)
 
     def resolve(self, spec: Component | str | Mapping[str, Any]) -> dict[str, Any]:
@@ -443,7 +494,13 @@ class Registry(Generic[T]):
         ``context`` and its options."""
         component = spec if isinstance(spec, Component) else self.component(spec)
         entry = self.entry(component.name)
-        return entry.factory(**context, **entry.validate(component.options))
+        built = entry.factory(**context, **entry.validate(component.options))
+        if self.base is not None and not isinstance(built, self.base):
+            raise TypeError(
+                f"{self.kind} {component.name!r}{entry.origin} made a "
+                f"{type(built).__qualname__}, not a {self.base.__qualname__}"
+            )
+        return built
 
     def names(self) -> list[str]:
         """All registered names, plugins included."""
@@ -508,8 +565,31 @@ class ComponentOf:
         return component_json_schema(self.registry)
 
 
+#: Registries whose schema is being made: a component option of the same kind (a
+#: variant wrapping a variant) refers to the kind instead of nesting it forever.
+_RENDERING: set[str] = set()
+
+
 def component_json_schema(registry: Registry[Any]) -> dict[str, Any]:
     """JSON schema of a component spec: each name, alone or with its options."""
+    if registry.kind in _RENDERING:
+        return {
+            "anyOf": [
+                {"enum": registry.names()},
+                {"type": "object", "properties": {"name": {"enum": registry.names()}},
+                 "required": ["name"]},
+            ],
+            "title": registry.kind,
+            "description": f"a {registry.kind}: a name, or a mapping with its name and options",
+        }  # fmt: skip
+    _RENDERING.add(registry.kind)
+    try:
+        return _component_json_schema(registry)
+    finally:
+        _RENDERING.discard(registry.kind)
+
+
+def _component_json_schema(registry: Registry[Any]) -> dict[str, Any]:
     variants: list[dict[str, Any]] = []
     for entry in registry.entries():
         try:

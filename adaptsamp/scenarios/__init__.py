@@ -20,7 +20,7 @@ from adaptsamp.scenarios.scenario import (
 )
 
 #: Scenario presets: name -> a factory of the :class:`Scenario` (team, opening, partition).
-SCENARIOS: Registry[Scenario] = Registry("scenario")
+SCENARIOS: Registry[Scenario] = Registry("scenario", base=Scenario)
 SCENARIOS.add("HT", sweep_first)
 SCENARIOS.add("RW", random_walk_first)
 SCENARIOS.add("FVP", fixed_voronoi)

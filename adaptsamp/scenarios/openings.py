@@ -152,6 +152,8 @@ def random_walk(
     return RandomWalk(None if baseline else samples, step)
 
 
-OPENINGS: Registry[Opening] = Registry("opening", context=("bounds", "start", "baseline"))
+OPENINGS: Registry[Opening] = Registry(
+    "opening", context=("bounds", "start", "baseline"), base=Opening
+)
 OPENINGS.add("sweep", sweep)
 OPENINGS.add("random_walk", random_walk)

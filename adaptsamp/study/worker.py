@@ -16,6 +16,7 @@ import sys
 import threading
 import time
 import traceback
+import warnings
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from pathlib import Path
@@ -23,6 +24,7 @@ from typing import Literal
 
 import torch
 
+from adaptsamp.registry import PluginWarning
 from adaptsamp.study.runs import RunSpec, simulate
 from adaptsamp.study.storage import maps_path, run_path, write_atomic, write_maps_atomic
 
@@ -117,6 +119,8 @@ def init_pool_worker(parent_alive: Connection) -> None:
     """
     torch.set_num_threads(1)
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # The parent has reported any plugin that does not load; each worker would again.
+    warnings.simplefilter("ignore", PluginWarning)
     threading.Thread(target=_exit_with_parent, args=(parent_alive,), daemon=True).start()
 
 
