@@ -11,6 +11,7 @@ from adaptsamp.acquisition.variants import (
     SwitchingVariant,
     UCBVariant,
     Variant,
+    VariantSpec,
     WeightedVariant,
     choose_candidate,
 )
@@ -27,6 +28,7 @@ __all__ = [
     "SwitchingVariant",
     "UCBVariant",
     "Variant",
+    "VariantSpec",
     "WeightedVariant",
     "choose_candidate",
 ]

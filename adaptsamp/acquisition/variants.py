@@ -11,8 +11,9 @@ is the allowed candidate that maximises it (:func:`choose_candidate`).
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Literal
+from typing import Annotated, Literal
 
 import torch
 from botorch.acquisition import AcquisitionFunction
@@ -23,7 +24,7 @@ from torch import Tensor
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
 from adaptsamp.options import Finite, Positive
-from adaptsamp.registry import Registry
+from adaptsamp.registry import Component, ComponentOf, Registry
 
 #: How the information function's terms are scaled: raw units, or min-max over the candidates.
 Scale = Literal["raw", "minmax"]
@@ -42,6 +43,9 @@ class Decision:
         pending: `p x d` Tensor, the targets other robots are heading to.
         robot: The asking robot's index in the team.
         time: Simulated seconds since the start.
+        travel: The robot's legs from ``position`` to `n x d` points, by its own
+            motion model: their lengths (m) and durations (s), two `n` Tensors.
+            None where no motion model is known (a replay of recorded data).
     """
 
     model: Model
@@ -51,6 +55,7 @@ class Decision:
     pending: Tensor
     robot: int = 0
     time: float = 0.0
+    travel: Callable[[Tensor], tuple[Tensor, Tensor]] | None = None
 
 
 class Variant(ABC):
@@ -175,6 +180,10 @@ VARIANTS.add("MaxVarMaxMean", SwitchingVariant)
 VARIANTS.add("baseline", BaselineVariant)
 VARIANTS.add("UCB", UCBVariant)
 VARIANTS.add("PosteriorStdDev", StdDevVariant)
+
+#: The type of an option that names a variant (``inner: MaxVar`` or ``{name: UCB, beta: 4}``),
+#: validated against :data:`VARIANTS` with its own options (errors at ``inner.beta``).
+VariantSpec = Annotated[Component, ComponentOf(VARIANTS)]
 
 #: The seven variants of every scenario, in the study's order.
 STUDY_VARIANTS = [

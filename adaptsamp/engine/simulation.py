@@ -12,6 +12,7 @@ from __future__ import annotations
 import heapq
 from collections.abc import Callable
 from dataclasses import dataclass
+from functools import partial
 
 import numpy as np
 import torch
@@ -189,6 +190,7 @@ class Simulation:
             pending=torch.stack(pending) if pending else self.candidates[:0],
             robot=robot.index,
             time=time,
+            travel=partial(robot.motion.legs, robot.position),
         )
         return self.candidates[self.variant.choose(decision)]
 

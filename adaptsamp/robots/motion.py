@@ -5,6 +5,7 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
+import torch
 from torch import Tensor
 
 from adaptsamp.options import Positive
@@ -43,6 +44,13 @@ class MotionModel(ABC):
     def position(self, leg: Leg, elapsed: float) -> Tensor:
         """`d` position ``elapsed`` seconds after the leg began (clamped to its ends)."""
 
+    def legs(self, start: Tensor, ends: Tensor) -> tuple[Tensor, Tensor]:
+        """Lengths (m) and durations (s) of the legs from `d` ``start`` to each of `n x d`
+        ``ends``: two `n` float64 Tensors (what a travel-aware variant weighs)."""
+        legs = [self.leg(start, end) for end in ends]
+        lengths = torch.tensor([leg.length for leg in legs], dtype=torch.float64)
+        return lengths, torch.tensor([leg.duration for leg in legs], dtype=torch.float64)
+
 
 class StraightLine(MotionModel):
     """Straight line at constant speed; a leg's length is the Euclidean distance.
@@ -60,6 +68,11 @@ class StraightLine(MotionModel):
         """Straight leg; its length is the Euclidean distance."""
         length = float((end - start).norm())
         return Leg(start, end, length, length / self.speed)
+
+    def legs(self, start: Tensor, ends: Tensor) -> tuple[Tensor, Tensor]:
+        """Euclidean lengths and their times at :attr:`speed`, all at once."""
+        lengths = (ends - start).to(torch.float64).norm(dim=-1)
+        return lengths, lengths / self.speed
 
     def position(self, leg: Leg, elapsed: float) -> Tensor:
         """Linear interpolation along the leg."""

@@ -24,7 +24,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, VariantSpec
 from adaptsamp.fields import FIELDS
 from adaptsamp.options import (
     Integer,
@@ -57,7 +57,6 @@ MAX_RUNS = 1_000_000
 DEFAULT_FIELD = "wifi"
 
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
-VariantSpec = Annotated[Component, ComponentOf(VARIANTS)]
 
 
 class Strict(BaseModel):
@@ -310,11 +309,25 @@ class StudyConfig(Strict):
         return errors
 
     def variant(self, spec: Component, acquisition: AcquisitionConfig) -> Component:
-        """``spec`` with the acquisition block's options it takes, labelled as the config has it."""
-        entry = VARIANTS.entry(spec.name)
-        shared = {k: v for k, v in acquisition.given().items() if k in entry.options.model_fields}
-        resolved = entry.validate({**shared, **spec.options})
-        return Component(spec.name, entry.minimal(resolved), spec.title)
+        """``spec`` with the acquisition block's options it takes (and so do the variants it
+        wraps, e.g. a travel-cost wrapper's ``inner``), labelled as the config has it."""
+        shared = _shared_options(spec, acquisition.given())
+        return Component(spec.name, shared.options, spec.title)
+
+
+def _shared_options(spec: Component, given: Mapping[str, Any]) -> Component:
+    """Variant ``spec`` with the options of ``given`` it takes and has not set itself,
+    and so, recursively, every variant among its options."""
+    entry = VARIANTS.entry(spec.name)
+    fields = entry.options.model_fields
+    resolved = entry.validate({**{k: v for k, v in given.items() if k in fields}, **spec.options})
+    for key, value in resolved.items():
+        names_a_variant = any(
+            isinstance(m, ComponentOf) and m.registry is VARIANTS for m in fields[key].metadata
+        )
+        if names_a_variant and isinstance(value, Component):
+            resolved[key] = _shared_options(value, given)
+    return Component(spec.name, entry.minimal(resolved), spec.label)
 
 
 def _team(default: Team, change: Mapping[str, Any] | None) -> Team:
