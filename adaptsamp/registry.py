@@ -279,7 +279,7 @@ def _one_line(err: BaseException) -> str:
 def _from_plugin(err: ValidationError, who: str) -> ValidationError:
     """``err`` with each message saying which plugin's options rejected the value
     (``who``: ``variant 'X' of plugin package 'p'``); nested plugins' errors keep theirs."""
-    lines = []
+    lines: list[Any] = []
     for e in err.errors():
         message = e["msg"] if "of plugin package" in e["msg"] else f"{e['msg']} ({who})"
         kind = PydanticCustomError(e["type"], message.replace("{", "{{").replace("}", "}}"))
@@ -378,7 +378,7 @@ class Registry(Generic[T]):
                 f"{self.kind} {name!r}: {factory.__qualname__} is not a {self.base.__qualname__}"
             )
         if inspect.isclass(factory) and inspect.isabstract(factory):
-            missing = ", ".join(sorted(factory.__abstractmethods__))
+            missing = ", ".join(sorted(getattr(factory, "__abstractmethods__", ())))
             raise ValueError(
                 f"{self.kind} {name!r}: {factory.__qualname__} leaves {missing} abstract"
             )

@@ -233,10 +233,11 @@ def _halfplane_cells(
     # thinner than the grid; their empty result is the intended outcome.
     with np.errstate(all="ignore"):
         for i in range(len(xy)):
-            if weights is None:
-                planes = _halfplanes(xy, i, centre, radius)
-            else:
-                planes = _power_halfplanes(xy, i, box, centre, radius, weights)
+            planes = (
+                _halfplanes(xy, i, centre, radius)
+                if weights is None
+                else _power_halfplanes(xy, i, box, centre, radius, weights)
+            )
             if planes is None:
                 cells.append(shapely.Polygon())
                 continue

@@ -169,6 +169,13 @@ def _with_models(
         # A new model starts from its own defaults; the same one keeps its options.
         kept = dict(current.options) if given["name"] == current.name else {}
         specs[slot] = {**kept, **given}
+    for slot, registry in _MODELS.items():
+        # An unknown model (a plugin not installed) is the error, not the options routed to it.
+        try:
+            registry.entry(specs[slot]["name"])
+        except KeyError as err:
+            errors.add((slot,), str(err).strip("'\""), specs[slot]["name"])
+            return robot
     for key, per_robot in values.items():
         if key in ROBOT_KEYS:
             continue

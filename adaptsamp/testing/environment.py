@@ -173,9 +173,13 @@ class PluginPackageTestCase:
     unknown: str
     #: ``--set`` overrides for the run (e.g. fewer variants, to keep it short).
     overrides: tuple[str, ...] = ()
+    #: The names it registers, which ``adaptsamp list`` must show (with the
+    #: package) once it is installed, and no longer once it is uninstalled.
+    components: tuple[str, ...] = ()
 
     assertEqual: Any
     assertIn: Any
+    assertNotIn: Any
     assertTrue: Any
 
     def check_study(self, out: Path, stdout: str) -> None:
@@ -189,7 +193,9 @@ class PluginPackageTestCase:
             root = Path(tmp)
             env = ThrowawayEnvironment(root / "env", hide=[self.distribution])
             self._assert_unknown(env.adaptsamp("validate", str(self.config)))
+            self._assert_listed(env, False)
             env.install(self.folder)
+            self._assert_listed(env, True)
             module = self.folder.name.replace("-", "_")
             where = env.python("-c", f"import {module}; print({module}.__file__)")
             self.assertTrue(where.stdout.startswith(str(env.venv)), where)
@@ -201,7 +207,18 @@ class PluginPackageTestCase:
             self.check_study(out, run.stdout)
             env.uninstall(self.distribution)
             self._assert_unknown(env.adaptsamp("validate", str(self.config)))
+            self._assert_listed(env, False)
             self.assertEqual(env.python("-c", f"import {module}").returncode, 1)
+
+    def _assert_listed(self, env: ThrowawayEnvironment, installed: bool) -> None:
+        listing = env.adaptsamp("list")
+        self.assertEqual(listing.returncode, 0, listing.stderr)
+        for name in self.components:
+            line = f"  {name}  ({self.distribution})"
+            if installed:
+                self.assertIn(line, listing.stdout)
+            else:
+                self.assertNotIn(line, listing.stdout)
 
     def _assert_unknown(self, done: subprocess.CompletedProcess[str]) -> None:
         self.assertEqual(done.returncode, 2, done.stderr)

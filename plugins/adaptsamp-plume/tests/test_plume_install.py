@@ -20,6 +20,7 @@ class TestPlumePackage(PluginPackageTestCase, unittest.TestCase):
     config = CONFIG
     unknown = "unknown field 'plume'"
     # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
+    components = ("plume", "radiation")
     overrides = ("sweep.scenarios=[RW]", "sweep.variants=[Alpha0.5, baseline]")
 
     def check_study(self, out, stdout):

@@ -19,6 +19,7 @@ class TestTerrainPackage(PluginPackageTestCase, unittest.TestCase):
     config = CONFIG
     unknown = "unknown field 'dem'"
     # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
+    components = ("dem", "gridded")
     overrides = ("sweep.scenarios=[RW]", "sweep.variants=[Alpha0.5, baseline]")
 
     def check_study(self, out, stdout):
