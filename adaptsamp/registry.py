@@ -99,6 +99,8 @@ class Component:
 
 
 def _short(value: Any) -> str:
+    if isinstance(value, Component):
+        return value.title
     if isinstance(value, float) and value.is_integer():
         return str(int(value))
     if isinstance(value, (list, tuple)):

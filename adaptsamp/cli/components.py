@@ -13,7 +13,7 @@ from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
 from adaptsamp.fields import FIELDS
 from adaptsamp.online import READERS
 from adaptsamp.partition import PARTITIONS
-from adaptsamp.registry import Entry, Registry
+from adaptsamp.registry import Component, ComponentOf, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
 from adaptsamp.scenarios import OPENINGS, SCENARIOS
 from adaptsamp.study.executors import EXECUTORS
@@ -74,8 +74,12 @@ def _option(name: str, info: FieldInfo, schema: dict[str, Any]) -> str:
     if info.is_required():
         default = "required"
     else:
-        default = f"default {info.get_default(call_default_factory=True)!r}"
-    text = f"      {name}: {render(schema)}, {default}"
+        value = info.get_default(call_default_factory=True)
+        default = f"default {value.to_config() if isinstance(value, Component) else value!r}"
+    # An option naming a component of some kind (a wrapper's inner variant).
+    kinds = [m.registry.kind for m in info.metadata if isinstance(m, ComponentOf)]
+    words = f"a {kinds[0]} (a name, or a mapping with name and options)" if kinds else None
+    text = f"      {name}: {words or render(schema)}, {default}"
     if info.description:
         text += f". {info.description}"
     return text

@@ -31,7 +31,8 @@ def from_validation_error(err: ValidationError, prefix: str = "") -> ConfigError
         where = prefix if where == "(top level)" else f"{prefix}.{where}"
     kind, msg = first["type"], first["msg"]
     if kind == "extra_forbidden":
-        msg = "unknown key"
+        # Keep the plugin's name that the registry added to pydantic's wording.
+        msg = "unknown key" + (msg[msg.find(" (") :] if "of plugin package" in msg else "")
     elif msg.startswith("Value error, "):
         msg = msg[len("Value error, ") :]
     more = len(err.errors()) - 1

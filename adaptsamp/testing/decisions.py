@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 from abc import abstractmethod
+from functools import partial
 from typing import Any
 
 import torch
@@ -12,7 +13,7 @@ from torch import Tensor
 from adaptsamp.acquisition import Decision, Variant
 from adaptsamp.models import FitSettings, GPMap
 from adaptsamp.partition import Partition
-from adaptsamp.robots import UGVS, RobotSpec
+from adaptsamp.robots import UGVS, RobotSpec, StraightLine
 from adaptsamp.scenarios import Opening, Request
 from adaptsamp.workspace import Workspace
 
@@ -32,19 +33,22 @@ def sample_map() -> GPMap:
 
 
 def sample_decision(allowed: Tensor | None = None, pending: Tensor | None = None) -> Decision:
-    """A decision on :func:`sample_map` for a robot at (4, 7).
+    """A decision on :func:`sample_map` for a robot at (4, 7) that moves in straight lines
+    at 1 m/s.
 
     Args:
         allowed: `c` bool Tensor (default: every candidate).
         pending: `p x 2` Tensor of targets of other robots (default: none).
     """
     C = WORKSPACE.candidates()
+    position = torch.tensor([4.0, 7.0], dtype=D)
     return Decision(
         model=sample_map().model(),
         candidates=C,
         allowed=torch.ones(len(C), dtype=torch.bool) if allowed is None else allowed,
-        position=torch.tensor([4.0, 7.0], dtype=D),
+        position=position,
         pending=C[:0] if pending is None else pending,
+        travel=partial(StraightLine(1.0).legs, position),
     )
 
 
