@@ -432,7 +432,8 @@ class Registry(Generic[T]):
             )
         try:
             factory = ep.load()
-        except Exception as err:  # any failure inside a plugin's import is its own
+        # Any failure inside a plugin's import is its own, even one that exits.
+        except (Exception, SystemExit) as err:
             return (
                 f"the plugin of package {package!r} cannot be loaded from {ep.value!r} "
                 f"({type(err).__name__}: {_one_line(err)})"
@@ -440,9 +441,9 @@ class Registry(Generic[T]):
         try:
             entry = self._entry(ep.name, factory, "", package, {})
         except (TypeError, ValueError) as err:
+            why = _one_line(err).removeprefix(f"{self.kind} {ep.name!r}: ")
             return (
-                f"the plugin of package {package!r} ({ep.value}) is not a usable {self.kind}: "
-                f"{_one_line(err)}"
+                f"the plugin of package {package!r} ({ep.value}) is not a usable {self.kind}: {why}"
             )
         self._entries[ep.name] = replace(entry, plugin=True)
         return None

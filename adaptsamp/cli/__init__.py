@@ -44,9 +44,15 @@ def _parser() -> Parser:
     return p
 
 
+#: Plugins that did not load, reported when the command ends (see :func:`main`).
+_plugin_warnings: list[str] = []
+
+
 def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
     """adaptsamp's own warnings as one ``adaptsamp: warning:`` line; others as Python shows them."""
-    if issubclass(category, (PluginWarning, StudyWarning)):
+    if issubclass(category, PluginWarning):
+        _plugin_warnings.append(f"adaptsamp: warning: {message}")
+    elif issubclass(category, StudyWarning):
         print(f"adaptsamp: warning: {message}", file=sys.stderr)
     else:
         _python_show_warning(message, category, *args, **kwargs)
@@ -56,8 +62,23 @@ _python_show_warning = warnings.showwarning
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; bad input exits 2 with one message and no traceback."""
+    """Entry point; bad input exits 2 with one message and no traceback.
+
+    Plugins that failed to load are reported once each when the command ends,
+    unless it ends on bad input: then its one line says all (a broken plugin
+    the config names is that line).
+    """
     warnings.showwarning = _show_warning
+    _plugin_warnings.clear()
+    try:
+        return _run(argv)
+    finally:
+        for line in dict.fromkeys(_plugin_warnings):
+            print(line, file=sys.stderr)
+        _plugin_warnings.clear()
+
+
+def _run(argv: Sequence[str] | None) -> int:
     try:
         args = _parser().parse_args(argv)
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed
@@ -65,6 +86,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     try:
         return COMMANDS[args.command].handler(args)
     except ConfigError as err:
+        _plugin_warnings.clear()
         print(f"adaptsamp: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. `adaptsamp schema | head`: the reader has gone

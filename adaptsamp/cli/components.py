@@ -110,5 +110,6 @@ def list_components(args: argparse.Namespace) -> int:
         for entry in registry.entries():
             print("\n".join(describe(entry)))
         for name, problem in registry.problems().items():
-            print(f"  {name}  NOT AVAILABLE: {problem}")
+            # A plugin that would shadow a built-in is ignored; the built-in is listed above.
+            print(f"  {name}  {'IGNORED' if name in registry else 'NOT AVAILABLE'}: {problem}")
     return EXIT_OK
