@@ -45,7 +45,12 @@ class VariantOptionError(OptionError):
 def option_error(err: ValidationError) -> OptionError:
     """The first error of an options model's validation, naming its option."""
     first = err.errors()[0]
-    option = str(first["loc"][0]) if first["loc"] else "?"
+    # The whole path: an option that names a component has options of its own (inner.beta).
+    option = "".join(
+        f"[{part}]" if isinstance(part, int) else f".{part}" if i else str(part)
+        for i, part in enumerate(first["loc"])
+    )
+    option = option or "?"
     if first["type"] == "extra_forbidden":
         return UnknownOptionError(option, "not an option here")
     if first["type"] == "missing":

@@ -63,6 +63,9 @@ def planner(variant: VariantSpec) -> Planner:
             "not an option of this variant" if isinstance(error, UnknownOptionError) else error
         )
         raise VariantOptionError(error.option, str(message)) from None
+    except (TypeError, ValueError) as err:  # the variant's own checks of its options
+        raise RecordingError(f"variant {VARIANTS.component(variant).title}: {err}") from None
+    title = VARIANTS.component(variant).title
     if not chosen.adaptive:
         raise RecordingError(
             f"variant {VARIANTS.component(variant).name!r} is not adaptive: "
@@ -81,7 +84,10 @@ def planner(variant: VariantSpec) -> Planner:
             robot=robot,
             time=time,
         )
-        return chosen.choose(decision)
+        try:
+            return chosen.choose(decision)
+        except (TypeError, ValueError) as err:  # what the variant cannot do with a recording
+            raise RecordingError(f"variant {title}: {err}") from None
 
     return choose
 

@@ -209,3 +209,42 @@ def test_bad_options_exit_2_with_one_line_naming_the_key(tmp_path, capsys, varia
     err = capsys.readouterr().err
     assert err.startswith(f"adaptsamp: error: {message}"), err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def survey(tmp_path):
+    """A recorded survey of 30 measurements (CSV), for replay."""
+    generator = torch.Generator().manual_seed(0)
+    points = torch.rand(30, 2, generator=generator, dtype=D) * torch.tensor([9.0, 14.0], dtype=D)
+    values = -40 - 20 * torch.rand(30, generator=generator, dtype=D)
+    path = tmp_path / "survey.csv"
+    rows = [
+        f"{x:.3f},{y:.3f},{v:.3f}"
+        for (x, y), v in zip(points.tolist(), values.tolist(), strict=True)
+    ]
+    path.write_text("x,y,value\n" + "\n".join(rows) + "\n")
+    return path
+
+
+def test_a_replay_discounts_by_straight_distance(tmp_path, capsys):
+    out = tmp_path / "out"
+    args = ["replay", str(survey(tmp_path)), "--variant", "TravelCost", "--quiet"]
+    assert main([*args, "--option", "per_metre=0.5", "--out", str(out)]) == 0
+    assert (out / "replay.parquet").is_file()
+    assert "replay of" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("option", "message"),
+    [
+        ("per_second=1", "variant TravelCost(per_second=1): per_second needs the robot's motion"),
+        ("inner={name: UCB, beta: -1}", "--option inner.beta: Input should be greater than 0"),
+        ("inner=baseline", "variant TravelCost(inner=baseline): inner: 'baseline' is not adaptive"),
+    ],
+)
+def test_a_replay_that_cannot_be_done_exits_2_naming_why(tmp_path, capsys, option, message):
+    out = tmp_path / "out"
+    args = ["replay", str(survey(tmp_path)), "--variant", "TravelCost", "--quiet"]
+    assert main([*args, "--option", option, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"adaptsamp: error: {message}"), err
+    assert len(err.strip().splitlines()) == 1 and not out.exists()
