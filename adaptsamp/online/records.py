@@ -45,12 +45,9 @@ class VariantOptionError(OptionError):
 def option_error(err: ValidationError) -> OptionError:
     """The first error of an options model's validation, naming its option."""
     first = err.errors()[0]
-    # The whole path: an option that names a component has options of its own (inner.beta).
-    option = "".join(
-        f"[{part}]" if isinstance(part, int) else f".{part}" if i else str(part)
-        for i, part in enumerate(first["loc"])
-    )
-    option = option or "?"
+    # The option's name, and an inner option's for one that names a component (inner.beta);
+    # an index into a value (x[1]) belongs to the option.
+    option = ".".join(str(part) for part in first["loc"] if not isinstance(part, int)) or "?"
     if first["type"] == "extra_forbidden":
         return UnknownOptionError(option, "not an option here")
     if first["type"] == "missing":
