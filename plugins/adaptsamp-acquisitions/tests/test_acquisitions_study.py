@@ -8,6 +8,8 @@ import pandas as pd
 import pytest
 
 from adaptsamp import run_study
+from adaptsamp.study import execute, expand, load_study
+from adaptsamp.study.storage import write_atomic
 
 CONFIG = Path(__file__).resolve().parents[3] / "configs" / "acquisitions.yaml"
 TRAVEL = "TravelCost(inner=Alpha0.25, per_metre=0.2)"
@@ -85,3 +87,16 @@ def test_batch_ucb_keeps_the_team_apart(study):
         }
         assert min(len(g) for g in gaps.values()) > 30
         assert np.median(gaps["qUCB"]) > 2 * np.median(gaps["UCB"]), gaps
+
+
+def test_runs_are_the_same_bit_for_bit(study, tmp_path):
+    specs = [
+        s
+        for s in expand(load_study(CONFIG, SHORT))
+        if s.scenario == "DVP" and s.trial == 0 and s.variant.name in ("qUCB", "TravelCost")
+    ]
+    assert len(specs) == 2
+    for spec in specs:  # again, in this process, against the pool worker's file
+        write_atomic(execute(spec), tmp_path / f"{spec.run_id}.parquet")
+        written = study.out / "runs" / f"{spec.run_id}.parquet"
+        assert (tmp_path / f"{spec.run_id}.parquet").read_bytes() == written.read_bytes()

@@ -29,6 +29,8 @@ from adaptsamp.options import NonNegative, Positive
 from adaptsamp.robots import Leg, MotionModel
 
 Route = Literal["staircase", "x_first", "y_first"]
+#: Most lattice steps a staircase leg may take.
+MAX_STEPS = 100_000
 
 
 @dataclass(frozen=True)
@@ -48,6 +50,11 @@ def _runs(dx: float, dy: float, cell: float, route: Route) -> list[tuple[int, fl
         order = [(0, dx), (1, dy)] if route == "x_first" else [(1, dy), (0, dx)]
         return [(axis, d) for axis, d in order if d != 0]
     nx, ny = math.ceil(abs(dx) / cell - 1e-9), math.ceil(abs(dy) / cell - 1e-9)
+    if nx + ny > MAX_STEPS:  # a run must end: refuse, rather than crawl through millions
+        raise ValueError(
+            f"a leg of {abs(dx) + abs(dy):g} m is more than {MAX_STEPS:,} steps of {cell:g} m: "
+            "use a larger cell"
+        )
     runs: list[tuple[int, float]] = []
     i = j = 0
     while i < nx or j < ny:

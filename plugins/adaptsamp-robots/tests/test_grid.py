@@ -98,3 +98,10 @@ def test_registered_with_its_options():
     motion = MOTION_MODELS.build({"name": "grid", "speed": 0.8, "route": "y_first"})
     assert isinstance(motion, GridMotion) and motion.route == "y_first"
     assert MOTION_MODELS.entry("grid").source == "adaptsamp-robots"
+
+
+def test_a_cell_too_small_for_a_leg_is_refused_not_crawled():
+    motion = GridMotion(speed=1.0, cell=1e-5)
+    assert motion.leg(point(0, 0), point(0.5, 0.5)).length == 1.0  # 100,000 steps: fine
+    with pytest.raises(ValueError, match="more than 100,000 steps of 1e-05 m"):
+        motion.leg(point(0, 0), point(9, 14))
