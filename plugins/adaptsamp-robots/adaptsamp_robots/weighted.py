@@ -32,7 +32,13 @@ import torch
 from torch import Tensor
 
 from adaptsamp.options import Switch
-from adaptsamp.partition import Partition, nearest_site, power_cells, validate_sites
+from adaptsamp.partition import (
+    Partition,
+    nearest_site,
+    power_cells,
+    validate_sites,
+    voronoi_cells,
+)
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS, RobotSpec
 
 Share = Literal["voronoi", "workspace"]
@@ -55,7 +61,12 @@ def _edges(cells: list[shapely.Polygon], sites: np.ndarray, tolerance: float) ->
     return out
 
 
-def balanced_weights(sites: Tensor, targets: Tensor, bounds: Tensor) -> Tensor:
+def balanced_weights(
+    sites: Tensor,
+    targets: Tensor,
+    bounds: Tensor,
+    voronoi: list[shapely.Polygon] | None = None,
+) -> Tensor:
     """Power weights whose cells have the ``targets`` areas.
 
     Damped Newton's method (Kitagawa, Merigot and Thibert, 2019): from the
@@ -68,6 +79,7 @@ def balanced_weights(sites: Tensor, targets: Tensor, bounds: Tensor) -> Tensor:
         sites: `r x 2` distinct sites in the workspace.
         targets: `r` positive areas summing to the workspace's.
         bounds: `2 x 2` workspace rectangle.
+        voronoi: The Voronoi cells of ``sites``, where they are already made.
 
     Returns:
         `r` float64 power weights (m^2), the first one 0.
@@ -85,7 +97,10 @@ def balanced_weights(sites: Tensor, targets: Tensor, bounds: Tensor) -> Tensor:
         return np.array([c.area for c in cells]), cells
 
     weights = np.zeros(len(xy))
-    area, cells = areas(weights)
+    if voronoi is None:
+        area, cells = areas(weights)
+    else:
+        area, cells = np.array([c.area for c in voronoi]), voronoi
     smallest = 0.5 * min(goal.min(), area.min())
     for _ in range(MAX_STEPS):
         gap = goal - area
@@ -155,15 +170,12 @@ class WeightedVoronoi(Partition):
         validate_sites(positions, self.bounds)
         return positions
 
-    def targets(self, sites: Tensor) -> Tensor:
-        """`r` areas the cells of ``sites`` should have."""
+    def targets(self, voronoi: list[shapely.Polygon]) -> Tensor:
+        """`r` areas the cells should have, given the sites' ``voronoi`` cells."""
         if self.share == "workspace":
             base = torch.ones_like(self.weights)
         else:
-            base = torch.tensor(
-                [c.area for c in power_cells(sites, torch.zeros_like(self.weights), self.bounds)],
-                dtype=torch.float64,
-            )
+            base = torch.tensor([c.area for c in voronoi], dtype=torch.float64)
         wanted = base * self.weights
         area = float((self.bounds[1] - self.bounds[0]).prod())
         return wanted * (area / wanted.sum())
@@ -176,7 +188,8 @@ class WeightedVoronoi(Partition):
         if bool((self.weights == self.weights[0]).all()) and self.share == "voronoi":
             power = torch.zeros_like(self.weights)  # the Voronoi cells, exactly
         else:
-            power = balanced_weights(sites, self.targets(sites), self.bounds)
+            voronoi = voronoi_cells(sites, self.bounds)
+            power = balanced_weights(sites, self.targets(voronoi), self.bounds, voronoi)
         self._last = (sites.clone(), power)
         return power
 
