@@ -126,7 +126,8 @@ def _frames(run: RunData, samples: list[int]):
             heading.set_text(f"{run.title()}; {state}")
             fig.canvas.draw()
             size = fig.canvas.get_width_height()
-            rgb = Image.frombuffer("RGBA", size, fig.canvas.buffer_rgba()).convert("RGB")
+            rgba = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # the Agg canvas
+            rgb = Image.frombuffer("RGBA", size, rgba).convert("RGB")
             if palette is None:
                 palette = rgb.quantize(colors=256, method=Image.Quantize.MEDIANCUT)
                 yield palette

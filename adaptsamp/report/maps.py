@@ -13,6 +13,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import shapely
@@ -91,9 +92,10 @@ def field_norm(scene: Scene, shown: Sequence[Shown]) -> Normalize:
 def variance_norm(shown: Sequence[Shown]) -> LogNorm:
     """One logarithmic colour scale for every GP variance shown (at most
     :data:`VARIANCE_DECADES` decades)."""
-    top = float(max(s.variance.max() for s in shown))
-    low = float(min(s.variance.min() for s in shown))
-    return LogNorm(max(low, top * 10.0**-VARIANCE_DECADES, np.finfo(np.float32).tiny), top)
+    top = max(float(s.variance.max()) for s in shown)
+    low = min(float(s.variance.min()) for s in shown)
+    floor = float(np.finfo(np.float32).tiny)
+    return LogNorm(max(low, top * 10.0**-VARIANCE_DECADES, floor), top)
 
 
 def draw_field(ax: Axes, scene: Scene, values: np.ndarray, cmap: str, norm: Normalize) -> AxesImage:
@@ -144,7 +146,7 @@ def draw_run(ax: Axes, run: RunData, sample: int, team: bool = False) -> None:
         colour = style.ROBOT_COLOURS[i % len(style.ROBOT_COLOURS)]
         ax.plot(path[:, 0], path[:, 1], color=colour, linewidth=0.5, alpha=0.6, gid=f"path{i}")
         ax.plot(path[1:, 0], path[1:, 1], "o", color=colour, markersize=1.3, gid=f"samples{i}")
-        marker = {"color": colour, "linestyle": "none", "clip_on": False}
+        marker: dict[str, Any] = {"color": colour, "linestyle": "none", "clip_on": False}
         ax.plot(*path[0], "o", markersize=4, markerfacecolor="none", gid=f"start{i}", **marker)
         end = path[-1] if positions is None else positions[i]
         if positions is not None or len(path) > 1:

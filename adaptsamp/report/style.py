@@ -15,6 +15,7 @@ from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import matplotlib as mpl
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -45,7 +46,7 @@ VARIANCE_CMAP = "magma"
 ROBOT_COLOURS = ("#FFFFFF", "#FF8C00", "#00FFFF", "#FF4FD8", "#B8FF3D", "#FFD700")
 SOURCE_COLOUR = "#D55E00"
 
-RC = {
+RC: Any = {
     "font.size": 8,
     "axes.titlesize": 8,
     "axes.labelsize": 8,
@@ -102,7 +103,7 @@ def variant_styles(variants: Sequence[str]) -> dict[str, LineStyle]:
 
 
 #: Line styles of the studies of a comparison (first, second).
-STUDY_LINESTYLES = ("-", "--")
+STUDY_LINESTYLES: tuple[Any, ...] = ("-", "--")
 
 
 @contextmanager

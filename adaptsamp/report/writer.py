@@ -16,6 +16,7 @@ import shutil
 import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 
 from matplotlib.figure import Figure
@@ -157,7 +158,7 @@ def _tasks(
     """(file stem, caption, formats, figure) of every figure of the report, in order."""
     scenarios = shared_scenarios(studies)
     labels = " vs ".join(s.label for s in studies)
-    tasks = []
+    tasks: list[tuple[str, str, tuple[str, ...], Callable[[], Figure | None]]] = []
     for scenario in scenarios:
         tasks.append(
             (
@@ -165,7 +166,7 @@ def _tasks(
                 f"{scenario}: RMSE, mean variance and distance against time ({labels}); "
                 "mean over runs, band of one std",
                 ("png", "svg"),
-                lambda scenario=scenario: timeseries.metrics_figure(studies, scenario),
+                partial(timeseries.metrics_figure, studies, scenario),
             )
         )
     for scenario in scenarios:

@@ -35,6 +35,7 @@ def failing_field():
     yield "report_failing_wifi"
     FIELDS.remove("report_failing_wifi")
 
+
 FILES = {
     *(f"metrics_{s}.{ext}" for s in ("HT", "RW", "FVP", "DVP") for ext in ("png", "svg")),
     *(f"maps_{s}.png" for s in ("HT", "RW", "FVP", "DVP")),
