@@ -37,7 +37,6 @@ import statistics
 import sys
 import threading
 import time
-from collections.abc import Callable
 from concurrent.futures import ProcessPoolExecutor
 from dataclasses import asdict, dataclass, field
 from multiprocessing import get_context
@@ -54,11 +53,11 @@ from torch import Tensor
 from adaptsamp.metrics import rmse
 from adaptsamp.models import (
     FieldMap,
-    FitSettings,
     GPMap,
     Hyperparameters,
+    MapFactory,
     MapPrediction,
-    RawHyperparameters,
+    ModelSettings,
     build_gp,
     set_hyperparameters,
 )
@@ -68,7 +67,6 @@ from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
 from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
 
 ROOT = Path(__file__).resolve().parent.parent
-MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
 
 #: The implementations, in table order.
 IMPLEMENTATIONS: dict[str, MapFactory] = {
@@ -149,7 +147,7 @@ class TimedMap(FieldMap):
         """The inner map's model."""
         return self.inner.model()
 
-    def hyperparameters(self) -> RawHyperparameters:
+    def hyperparameters(self) -> Hyperparameters:
         """The inner map's hyperparameters."""
         return self.inner.hyperparameters()
 
@@ -177,8 +175,8 @@ def timed_run(spec: RunSpec, factory: MapFactory) -> tuple[RunResult, Any, Field
     stamps: list[tuple[float, float]] = []
     maps: list[FieldMap] = []
 
-    def timed_factory(bounds: Tensor, candidates: Tensor, settings: FitSettings) -> FieldMap:
-        maps.append(factory(bounds, candidates, settings))
+    def timed_factory(*, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> FieldMap:
+        maps.append(factory(bounds=bounds, candidates=candidates, settings=settings))
         return TimedMap(maps[-1], stamps)
 
     gc.collect()
@@ -223,7 +221,7 @@ class SameData:
 
 
 def _map_loss(
-    data: tuple[Tensor, Tensor, Tensor, FitSettings], hp: Hyperparameters, constant: float
+    data: tuple[Tensor, Tensor, Tensor, ModelSettings], hp: Hyperparameters, constant: float
 ) -> float:
     X, Y, bounds, settings = data
     # A fresh model: eval() stores transformed inputs, which train() would transform again.
@@ -238,7 +236,7 @@ def _map_loss(
 def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
     """Feed the run's measurements to a :class:`BoTorchLoopMap`, fit it once, compare."""
     sim = build(spec)
-    ref = BoTorchLoopMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    ref = BoTorchLoopMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.model)
     xy = torch.tensor(frame[["x", "y"]].to_numpy(), dtype=torch.float64)
     for x, value in zip(xy, frame["value"], strict=True):
         ref.add(x, float(value))
@@ -247,7 +245,7 @@ def same_data_check(spec: RunSpec, frame: Any, final: FieldMap) -> SameData:
     fast_hp, slow_hp = final.hyperparameters(), ref.hyperparameters()
     # Back to the model's units: the raw figures over the cube side and Standardize's std^2.
     y_var = slow_hp.noise / ref.hp.noise
-    fast_unit = fast_hp.to_model(ref.extent, y_var)
+    fast_unit = fast_hp.to_model_units(ref.extent, y_var)
     data = (xy, torch.tensor(frame["value"].to_numpy()).unsqueeze(-1), ref.bounds, ref.settings)
     y_mean, y_std = float(frame["value"].mean()), float(frame["value"].std())
     return SameData(
@@ -288,16 +286,16 @@ def path_check(spec: RunSpec, fast: Any, slow: Any) -> PathCheck:
         return PathCheck(spec.seed, None)
     k = int(differs.argmax()) if differs.any() else n  # rows 0..k-1 are shared
     sim = build(spec)
-    shared = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    shared = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.model)
     for x, value in zip(torch.tensor(xy_fast[:k]), fast["value"][:k], strict=True):
         shared.add(x, float(value))
     data = shared.standardized()
     losses = []
     for frame in (fast, slow):
         row = frame.iloc[k - 1]
-        raw = RawHyperparameters(row.lengthscale, row.outputscale, row.noise)
-        hp = raw.to_model(shared.extent, data.y_std**2)
-        value, _ = log_posterior_density(hp, data, sim.setup.fit.use_priors)
+        raw = Hyperparameters(row.lengthscale, row.outputscale, row.noise)
+        hp = raw.to_model_units(shared.extent, data.y_std**2)
+        value, _ = log_posterior_density(hp, data, sim.setup.model.use_priors)
         losses.append(float(-value / data.num_observations))
     return PathCheck(spec.seed, k, losses[0], losses[1])
 

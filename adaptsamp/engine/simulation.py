@@ -10,7 +10,6 @@ by any robot up to that moment. A single-robot run is a team of one.
 from __future__ import annotations
 
 import heapq
-from collections.abc import Callable
 from dataclasses import dataclass
 from functools import partial
 
@@ -23,7 +22,7 @@ from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
 from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
-from adaptsamp.models import FieldMap, FitSettings, GPMap
+from adaptsamp.models import GPMap, MapFactory, ModelSettings
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
 from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
@@ -40,7 +39,7 @@ class RunSetup:
         workspace: The area and its candidates.
         scenario: The team, its opening and its partition.
         variant_name: Name of the variant (recorded).
-        fit: How the map re-learns its hyperparameters.
+        model: What every map backend shares (priors, refit schedule).
         seed: The run's seed (shared by all variants of a cell of the study).
         maps_every: Keep the posterior maps after every ``maps_every``-th sample
             (and after the last one, always) in :attr:`RunRecord.maps`.
@@ -50,13 +49,9 @@ class RunSetup:
     workspace: Workspace
     scenario: Scenario
     variant_name: str
-    fit: FitSettings
+    model: ModelSettings
     seed: int
     maps_every: int = 1
-
-
-#: Builds a run's map from (workspace bounds `2 x d`, candidates `c x d`, fit settings).
-MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
 
 
 class Simulation:
@@ -65,8 +60,10 @@ class Simulation:
     Args:
         setup: The run's components.
         variant: A fresh instance of the variant (it may hold run state).
-        map_factory: Builds the map from (bounds, candidates, fit settings);
-            the engine's :class:`GPMap` unless a benchmark swaps in a reference.
+        map_factory: A map backend with its options bound (see
+            :func:`adaptsamp.models.backend_factory`), called as
+            ``map_factory(bounds=, candidates=, settings=)``; the fast
+            backend :class:`GPMap` with its defaults unless given.
     """
 
     def __init__(self, setup: RunSetup, variant: Variant, map_factory: MapFactory = GPMap) -> None:
@@ -76,7 +73,7 @@ class Simulation:
         self.candidates = setup.workspace.candidates()
         self.truth = setup.field.evaluate_true(self.candidates)
         self.sources = setup.field.sources
-        self.map = map_factory(bounds, self.candidates, setup.fit)
+        self.map = map_factory(bounds=bounds, candidates=self.candidates, settings=setup.model)
         scenario = setup.scenario
         self.robots = [make_robot_state(i, s) for i, s in enumerate(scenario.team)]
         self.partition: Partition | None = None

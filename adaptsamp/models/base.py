@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
 
@@ -9,6 +10,34 @@ from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.models.priors import Hyperparameters
+
+
+@dataclass(frozen=True)
+class ModelSettings:
+    """What every map backend shares: how the GP re-learns its hyperparameters.
+
+    Args:
+        use_priors: MAP fits with the hyperpriors (True) or pure maximum likelihood.
+        refit_every: Re-learn after the first sample and then every ``k``-th one
+            (1: after every sample, the faithful setting).
+    """
+
+    use_priors: bool = True
+    refit_every: int = 1
+
+    def __post_init__(self) -> None:
+        if isinstance(self.refit_every, bool) or not isinstance(self.refit_every, int):
+            raise TypeError(f"refit_every must be a whole number, got {self.refit_every!r}")
+        if self.refit_every < 1:
+            raise ValueError(f"refit_every must be >= 1, got {self.refit_every}")
+
+    def refit_due(self, num_samples: int) -> bool:
+        """Whether the map re-learns its hyperparameters once it holds ``num_samples``.
+
+        The one refit schedule of every backend: the first sample, then every
+        ``refit_every``-th.
+        """
+        return num_samples > 0 and (num_samples - 1) % self.refit_every == 0
 
 
 @dataclass(frozen=True)
@@ -24,38 +53,24 @@ class MapPrediction:
     variance: Tensor
 
 
-@dataclass(frozen=True)
-class RawHyperparameters:
-    """Hyperparameters in the field's own units, for the records.
+def check_measurement(x: Tensor, y: float) -> None:
+    """Refuse a measurement that no GP can take: a non-finite value or location.
 
-    Args:
-        lengthscale: RBF lengthscale in metres.
-        outputscale: Signal variance in raw units^2.
-        noise: Noise variance in raw units^2.
+    Raises:
+        ValueError: Naming the measurement.
     """
-
-    lengthscale: float
-    outputscale: float
-    noise: float
-
-    @classmethod
-    def from_model(cls, hp: Hyperparameters, extent: float, y_var: float) -> RawHyperparameters:
-        """From the GP's units: inputs over the cube side ``extent``, outcomes over ``y_var``."""
-        return cls(hp.lengthscale * extent, hp.outputscale * y_var, hp.noise * y_var)
-
-    def to_model(self, extent: float, y_var: float) -> Hyperparameters:
-        """Back to the GP's units (the inverse of :meth:`from_model`)."""
-        return Hyperparameters(
-            self.lengthscale / extent, self.outputscale / y_var, self.noise / y_var
-        )
+    if not math.isfinite(y) or not all(math.isfinite(v) for v in x.tolist()):
+        raise ValueError(f"measurement {y!r} at {x.tolist()} is not finite")
 
 
 class FieldMap(ABC):
     """A GP map of the field over fixed candidates, updated one measurement at a time.
 
-    The engine's own is :class:`~adaptsamp.models.map.GPMap`; reference
-    implementations (a plain BoTorch loop, scikit-learn) plug in here so that
-    benchmarks share everything else with the engine.
+    A map backend (see :data:`~adaptsamp.models.MAP_BACKENDS`) is a factory
+    ``(bounds=, candidates=, settings=, **options) -> FieldMap``: the fast
+    path :class:`~adaptsamp.models.GPMap`, the plain BoTorch loop, or one of
+    a plugin's. The engine only uses the methods below, so every backend and
+    the benchmark's reference loops share everything else about a run.
     """
 
     @property
@@ -65,7 +80,11 @@ class FieldMap(ABC):
 
     @abstractmethod
     def add(self, x: Tensor, y: float) -> None:
-        """Add one measurement ``y`` at `d` location ``x``."""
+        """Add one measurement ``y`` at `d` location ``x``.
+
+        Raises:
+            ValueError: If ``y`` or ``x`` is not finite.
+        """
 
     @abstractmethod
     def refit(self) -> bool:
@@ -80,5 +99,5 @@ class FieldMap(ABC):
         """The current posterior as a BoTorch model, for acquisition functions."""
 
     @abstractmethod
-    def hyperparameters(self) -> RawHyperparameters:
-        """The current hyperparameters in raw units."""
+    def hyperparameters(self) -> Hyperparameters:
+        """The current hyperparameters in the field's units (metres, raw units^2)."""

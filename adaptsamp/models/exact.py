@@ -19,6 +19,7 @@ from scipy.linalg.lapack import dpotrf, dpotri, dpotrs, dtrtrs
 from scipy.special import gammaln
 
 from adaptsamp.models import priors as P
+from adaptsamp.models.kernel import squared_exponential
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 
@@ -122,7 +123,7 @@ def log_marginal_likelihood(
     """
     l2, s2 = hp.lengthscale**2, hp.noise
     m, n_obs = data.means.shape[0], data.num_observations
-    K = _kernel(hp, data.sqdist)
+    K = squared_exponential(hp, data.sqdist)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     logdet = 2.0 * np.log(L.diagonal()).sum()
     value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
@@ -137,11 +138,6 @@ def log_marginal_likelihood(
         grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
-
-
-def _kernel(hp: Hyperparameters, sqdist: Array) -> Array:
-    """``sigma_f^2 exp(-d^2 / (2 l^2))`` from squared distances (any shape)."""
-    return hp.outputscale * np.exp(-0.5 / hp.lengthscale**2 * sqdist)
 
 
 def _add_noise(K: Array, hp: Hyperparameters, data: Standardized) -> Array:
@@ -211,7 +207,7 @@ class PosteriorState:
     @classmethod
     def build(cls, hp: Hyperparameters, data: Standardized) -> PosteriorState:
         """Factorise ``A`` for standardised ``data`` at ``hp``."""
-        A = _add_noise(_kernel(hp, data.sqdist), hp, data)
+        A = _add_noise(squared_exponential(hp, data.sqdist), hp, data)
         L, alpha = _factor_and_solve(A, data.means)
         return cls(hp, L, alpha, data.y_mean, data.y_std)
 
@@ -222,7 +218,7 @@ class PosteriorState:
             `c` mean and `c` variance of ``f`` (no observation noise).
         """
         hp = self.hp
-        Kc = _kernel(hp, cross_sqdist)
+        Kc = squared_exponential(hp, cross_sqdist)
         mean = Kc @ self.alpha
         V, info = dtrtrs(self.chol, Kc.T, lower=1)
         if info != 0:

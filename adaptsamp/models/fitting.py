@@ -16,12 +16,10 @@ from adaptsamp.models.quasi_newton import LossAndGrad, minimize_bfgs
 
 Array = NDArray[np.float64]
 
-# Box on log [l, sigma_f^2, s^2]: the lower ends are BoTorch's constraints; the
-# upper ends only keep pure-MLE fits from drifting to overflow.
+#: The box of :mod:`~adaptsamp.models.priors` on log [l, sigma_f^2, s^2].
 LOG_BOUNDS = [
-    (math.log(P.MIN_LENGTHSCALE), math.log(1e2)),
-    (math.log(1e-6), math.log(1e4)),
-    (math.log(P.MIN_NOISE), math.log(1e2)),
+    (math.log(low), math.log(high))
+    for low, high in (P.LENGTHSCALE_BOUNDS, P.OUTPUTSCALE_BOUNDS, P.NOISE_BOUNDS)
 ]
 _LOG_LOWER, _LOG_UPPER = np.array(LOG_BOUNDS).T
 #: Two optima whose log-parameters differ by more than this (any one) are in different basins.
@@ -32,32 +30,24 @@ GTOL = 1e-6
 
 
 @dataclass(frozen=True)
-class FitSettings:
-    """How the map re-learns its hyperparameters.
+class FitOptions:
+    """What one fit needs to know; :class:`~adaptsamp.models.GPMap` builds it from its options.
 
     Args:
         use_priors: MAP with the hyperpriors (True) or pure maximum likelihood.
-        refit_every: Re-learn after every ``k``-th sample (1: the faithful setting).
-        cold_start_every: Also fit from the cold-start values every ``k``-th
-            refit and keep the better optimum (0: never on a schedule).
-        cold_start_first: Also cold-start each of the first ``k`` refits, while
-            the data are few and the optimum still moves far between samples.
+        max_iterations: L-BFGS-B iteration cap per fit.
         jump_tolerance: Also cold-start when the warm fit's loss per datum
             rose by more than this since the last fit (a stuck warm start).
-        max_iterations: L-BFGS-B iteration cap per fit.
         rival_margin: When a cold start finds a second local optimum (another
             basin), keep warm-starting it too while its loss per datum is
             within this of the best, and switch when it becomes the better
             one (0: track one optimum only).
     """
 
-    use_priors: bool = True
-    refit_every: int = 1
-    cold_start_every: int = 10
-    cold_start_first: int = 5
-    jump_tolerance: float = 0.25
-    max_iterations: int = 200
-    rival_margin: float = 0.25
+    use_priors: bool
+    max_iterations: int
+    jump_tolerance: float
+    rival_margin: float
 
 
 @dataclass(frozen=True)
@@ -88,13 +78,13 @@ def _from_theta(theta: Array) -> Hyperparameters:
     return Hyperparameters(float(ls), float(sf2), float(s2))
 
 
-def _loss_function(data: Standardized, settings: FitSettings) -> LossAndGrad:
+def _loss_function(data: Standardized, options: FitOptions) -> LossAndGrad:
     """``theta -> -(log p(y) + log prior) / N`` and its gradient (BoTorch's loss scale)."""
     n_obs = data.num_observations
 
     def loss(theta: Array) -> tuple[float, Array]:
         try:
-            value, grad = log_posterior_density(_from_theta(theta), data, settings.use_priors)
+            value, grad = log_posterior_density(_from_theta(theta), data, options.use_priors)
         except np.linalg.LinAlgError:
             return FAILED_LOSS, np.zeros(3)
         if not math.isfinite(value):
@@ -112,7 +102,7 @@ def _result(theta: Array, loss: float, evaluations: int, curvature: Array | None
 def fit_from(
     start: Hyperparameters,
     data: Standardized,
-    settings: FitSettings,
+    options: FitOptions,
     curvature: Array | None = None,
 ) -> FitResult:
     """Minimise the loss per datum over ``log [l, sigma_f^2, s^2]`` from ``start``.
@@ -126,10 +116,10 @@ def fit_from(
     Args:
         start: Where the optimiser starts.
         data: Standardised replicated data.
-        settings: Fit settings.
+        options: Fit options.
         curvature: `3 x 3` inverse Hessian of the last fit, or None (cold).
     """
-    loss = _loss_function(data, settings)
+    loss = _loss_function(data, options)
     theta, evaluations = _to_theta(start), 0
     if curvature is not None:
         warm = minimize_bfgs(loss, theta, _LOG_LOWER, _LOG_UPPER, curvature, GTOL)
@@ -142,7 +132,7 @@ def fit_from(
         jac=True,
         method="L-BFGS-B",
         bounds=LOG_BOUNDS,
-        options={"maxiter": settings.max_iterations, "gtol": GTOL},
+        options={"maxiter": options.max_iterations, "gtol": GTOL},
     )
     return _result(res.x, res.fun, evaluations + int(res.nfev), res.hess_inv.todense())
 
@@ -155,7 +145,7 @@ def _distinct(a: FitResult, b: FitResult) -> bool:
 def fit_hyperparameters(
     previous: FitResult | None,
     data: Standardized,
-    settings: FitSettings,
+    options: FitOptions,
     cold_start: bool,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
@@ -170,7 +160,7 @@ def fit_hyperparameters(
         previous: The last fit (its optimum, loss, curvature and rival), or
             None before the first fit.
         data: Standardised replicated data.
-        settings: Fit settings.
+        options: Fit options.
         cold_start: Whether the schedule asks for a cold start now.
 
     Returns:
@@ -180,22 +170,22 @@ def fit_hyperparameters(
     """
     # The first fit is itself a cold start: from the initial values, no curvature.
     start = previous if previous is not None else FitResult(Hyperparameters.initial(), 0.0, True, 0)
-    warm = fit_from(start.hp, data, settings, start.curvature)
+    warm = fit_from(start.hp, data, options, start.curvature)
     optima = [warm]
     if start.rival is not None:
-        optima.append(fit_from(start.rival.hp, data, settings, start.rival.curvature))
-    jumped = previous is not None and warm.loss - previous.loss > settings.jump_tolerance
+        optima.append(fit_from(start.rival.hp, data, options, start.rival.curvature))
+    jumped = previous is not None and warm.loss - previous.loss > options.jump_tolerance
     if previous is not None and (cold_start or jumped or not warm.ok):
         # From the cold-start values but with the current curvature: a cheap
         # probe of the other basin (L-BFGS-B takes over if BFGS does not converge).
-        optima.append(fit_from(Hyperparameters.initial(), data, settings, start.curvature))
+        optima.append(fit_from(Hyperparameters.initial(), data, options, start.curvature))
     evaluations = sum(r.evaluations for r in optima)
     usable = sorted((r for r in optima if r.ok), key=lambda r: r.loss)
     if not usable:
         return FitResult(start.hp, warm.loss, False, evaluations, start.curvature, start.rival)
     best = usable[0]
     rivals = [
-        r for r in usable[1:] if _distinct(r, best) and r.loss - best.loss <= settings.rival_margin
+        r for r in usable[1:] if _distinct(r, best) and r.loss - best.loss <= options.rival_margin
     ]
     rival = rivals[0] if rivals else None
     return FitResult(best.hp, best.loss, True, evaluations, best.curvature, rival)

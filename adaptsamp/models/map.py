@@ -1,4 +1,4 @@
-"""The run's GP map: measurements in, hyperparameters re-learned, posterior out."""
+"""The fast map backend: measurements in, hyperparameters re-learned, posterior out."""
 
 from __future__ import annotations
 
@@ -6,33 +6,67 @@ import numpy as np
 import torch
 from torch import Tensor
 
-from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
+from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
 from adaptsamp.models.exact import PosteriorState, Standardized
-from adaptsamp.models.fitting import FitResult, FitSettings, fit_hyperparameters
+from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
 from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP
+from adaptsamp.options import NonNegative, NonNegativeInt, Positive, PositiveInt
 
 
 class GPMap(FieldMap):
-    """A Gaussian-process map of the field, updated after every measurement.
+    """A Gaussian-process map of the field, updated after every measurement (backend ``fast``).
 
     Holds replicated sufficient statistics (:class:`ReplicatedData`), re-learns
-    the hyperparameters after a sample (warm-started, with guarded cold starts,
-    see :mod:`adaptsamp.models.fitting`) and predicts over the fixed candidates.
-    A fit that fails keeps the previous hyperparameters and reports it.
+    the hyperparameters when :meth:`ModelSettings.refit_due` says so
+    (warm-started, with guarded cold starts, see :mod:`adaptsamp.models.fitting`)
+    and predicts over the fixed candidates. A fit that fails keeps the
+    previous hyperparameters and reports it. Its BoTorch model is a
+    :class:`ReplicatedGP`. The kernel is the squared exponential.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: Fit settings.
+        settings: What every backend shares (priors, refit schedule).
+        cold_start_every: Also fit from the cold-start values every ``k``-th
+            refit and keep the better optimum (0: never on a schedule).
+        cold_start_first: Also cold-start each of the first ``k`` refits, while
+            the data are few and the optimum still moves far between samples.
+        jump_tolerance: Also cold-start when the warm fit's loss per datum
+            rose by more than this since the last fit (a stuck warm start).
+        max_iterations: L-BFGS-B iteration cap per fit.
+        rival_margin: When a cold start finds a second local optimum (another
+            basin), keep warm-starting it too while its loss per datum is
+            within this of the best, and switch when it becomes the better
+            one (0: track one optimum only).
     """
 
-    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+    def __init__(
+        self,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+        *,
+        cold_start_every: NonNegativeInt = 10,
+        cold_start_first: NonNegativeInt = 5,
+        jump_tolerance: Positive = 0.25,
+        max_iterations: PositiveInt = 200,
+        rival_margin: NonNegative = 0.25,
+    ) -> None:
+        self.bounds = bounds
         self.lower, self.extent = normalising_cube(bounds)
         self.candidates = candidates
         self.settings = settings
+        self.cold_start_every = cold_start_every
+        self.cold_start_first = cold_start_first
+        self.fit_options = FitOptions(
+            use_priors=settings.use_priors,
+            max_iterations=max_iterations,
+            jump_tolerance=jump_tolerance,
+            rival_margin=rival_margin,
+        )
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         self.hp = Hyperparameters.initial()
         self._fit: FitResult | None = None
@@ -48,18 +82,18 @@ class GPMap(FieldMap):
 
     def add(self, x: Tensor, y: float) -> None:
         """Add one measurement ``y`` at `d` location ``x``."""
+        check_measurement(x, y)
         self.data.add(x.numpy(), float(y))
         self._state = None
         self._standardized = None
 
     def refit(self) -> bool:
         """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
-        n = self.num_samples
-        if n == 0 or (n - 1) % self.settings.refit_every:
+        if not self.settings.refit_due(self.num_samples):
             return True
-        every, first = self.settings.cold_start_every, self.settings.cold_start_first
+        every, first = self.cold_start_every, self.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
-        result = fit_hyperparameters(self._fit, self.standardized(), self.settings, cold)
+        result = fit_hyperparameters(self._fit, self.standardized(), self.fit_options, cold)
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
@@ -88,12 +122,25 @@ class GPMap(FieldMap):
         mean, var = self._posterior_state().predict(self.data.eval_sqdist)
         return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
 
-    def hyperparameters(self) -> RawHyperparameters:
+    def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in metres and raw units."""
         y_std = self.standardized().y_std
-        return RawHyperparameters.from_model(self.hp, self.extent, y_std**2)
+        return self.hp.to_field_units(self.extent, y_std**2)
 
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions)."""
-        points = torch.from_numpy(self.data.points.copy())
-        return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent)
+        data = self.data
+
+        def snapshot(a: np.ndarray) -> Tensor:
+            return torch.from_numpy(a.copy())
+
+        return ReplicatedGP(
+            self._posterior_state(),
+            snapshot(data.points),
+            snapshot(data.raw_points),
+            snapshot(data.counts),
+            snapshot(data.means),
+            self.bounds,
+            self.lower,
+            self.extent,
+        )

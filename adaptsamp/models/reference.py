@@ -1,8 +1,9 @@
-"""Reference GP loops (plain BoTorch, scikit-learn) behind the engine's FieldMap interface.
+"""GP refit loops (plain BoTorch, scikit-learn) behind the engine's FieldMap interface.
 
-These are the hand-written alternatives the fast path is benchmarked
-against: each keeps every raw measurement and refits a whole GP after every
-sample, as a researcher would write it without :class:`~adaptsamp.models.GPMap`.
+Each keeps every raw measurement and refits a whole GP after every sample, as
+a researcher would write it without the fast path. :class:`BoTorchLoopMap` is
+the ``botorch`` map backend (for checking the fast path, and for kernels it
+lacks); both are the references the benchmark times the fast path against.
 Passed as ``map_factory`` to :func:`adaptsamp.study.execute`, they share the
 field, candidates, cost model and seeds of a run with the engine by
 construction. :class:`SklearnLoopMap` needs scikit-learn (the ``dev`` extra).
@@ -12,7 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 import torch
@@ -26,11 +27,10 @@ from gpytorch.mlls import ExactMarginalLogLikelihood
 from linear_operator.utils.errors import NotPSDError
 from torch import Tensor
 
-from adaptsamp.models import priors as P
-from adaptsamp.models.base import FieldMap, MapPrediction, RawHyperparameters
+from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
 from adaptsamp.models.exact import MIN_VARIANCE
-from adaptsamp.models.fitting import FitSettings
 from adaptsamp.models.gp import (
+    MEANS,
     build_gp,
     get_hyperparameters,
     mean_constant,
@@ -38,6 +38,7 @@ from adaptsamp.models.gp import (
     set_hyperparameters,
     set_mean_constant,
 )
+from adaptsamp.models.kernel import KERNELS, sklearn_kernel
 from adaptsamp.models.priors import Hyperparameters
 
 DTYPE = torch.float64
@@ -63,21 +64,16 @@ class _RawSamples:
         return torch.stack(self.X), torch.tensor(self.y, dtype=DTYPE).unsqueeze(-1)
 
 
-def _scheduled(n: int, settings: FitSettings) -> bool:
-    # The same schedule as GPMap: the first sample, then every refit_every-th.
-    return n > 0 and (n - 1) % settings.refit_every == 0
-
-
 class _LoopMap(FieldMap):
     """What both reference loops share: every raw measurement and the workspace cube.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: Fit settings.
+        settings: What every backend shares (priors, refit schedule).
     """
 
-    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> None:
         self.bounds = bounds.to(DTYPE)
         self.lower, self.extent = normalising_cube(self.bounds)
         self.candidates = candidates.to(DTYPE)
@@ -92,6 +88,7 @@ class _LoopMap(FieldMap):
 
     def add(self, x: Tensor, y: float) -> None:
         """Add one measurement ``y`` at `d` location ``x``."""
+        check_measurement(x, y)
         self.samples.add(x, y)
         self._data_changed()
 
@@ -100,28 +97,41 @@ class _LoopMap(FieldMap):
 
 
 class BoTorchLoopMap(_LoopMap):
-    """The plain BoTorch loop: a new ``SingleTaskGP`` fitted from scratch after every sample.
+    """The plain BoTorch loop, backend ``botorch``: a new ``SingleTaskGP`` fit at every refit.
 
-    Each refit builds :func:`~adaptsamp.models.build_gp` on all raw
+    Each scheduled refit builds :func:`~adaptsamp.models.build_gp` on all raw
     measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
-    from the cold start, BoTorch's own retries). That fits the
-    prior mean is :func:`build_gp`'s (zero, as the fast path's, unless a
-    ``"constant"`` mean is asked for, whose learned value is kept in
-    :attr:`mean_constant`, standardised units). A failed fit keeps the
-    previous hyperparameters on the new data, as :class:`GPMap` does.
+    from the cold start, BoTorch's own retries). The prior mean is
+    :func:`build_gp`'s (zero, as the fast path's, unless a ``"constant"``
+    mean is asked for, whose learned value is kept in :attr:`mean_constant`,
+    standardised units). A failed fit keeps the previous hyperparameters on
+    the new data, as :class:`~adaptsamp.models.GPMap` does. Its BoTorch model
+    is the fitted ``SingleTaskGP`` itself.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: Fit settings (``use_priors`` and ``refit_every`` are honoured;
-            the warm/cold-start options belong to the fast path).
+        settings: What every backend shares (priors, refit schedule).
+        mean: ``"zero"`` (the fast path's prior mean) or ``"constant"`` (learned).
+        kernel: A name of :data:`~adaptsamp.models.kernel.KERNELS`: ``"se"``
+            (the fast path's), ``"matern52"``, ``"matern32"`` or a plugin's.
     """
 
     def __init__(
-        self, bounds: Tensor, candidates: Tensor, settings: FitSettings, mean: str = "zero"
+        self,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+        *,
+        mean: Literal["zero", "constant"] = "zero",
+        kernel: str = "se",
     ) -> None:
         super().__init__(bounds, candidates, settings)
+        KERNELS.entry(kernel)  # an unknown name fails here, not at the first fit
+        if mean not in MEANS:
+            raise ValueError(f"mean must be one of {sorted(MEANS)}, got {mean!r}")
         self.mean = mean
+        self.kernel = kernel
         self.hp = Hyperparameters.initial()
         self.mean_constant = 0.0
         self.gp: SingleTaskGP | None = None
@@ -131,11 +141,18 @@ class BoTorchLoopMap(_LoopMap):
 
     def _build(self) -> SingleTaskGP:
         X, Y = self.samples.tensors()
-        return build_gp(X, Y, self.bounds, use_priors=self.settings.use_priors, mean=self.mean)
+        return build_gp(
+            X,
+            Y,
+            self.bounds,
+            use_priors=self.settings.use_priors,
+            mean=self.mean,
+            kernel=self.kernel,
+        )
 
     def refit(self) -> bool:
         """Build a new model on all measurements and fit it if the schedule says so."""
-        if not _scheduled(self.num_samples, self.settings):
+        if not self.settings.refit_due(self.num_samples):
             return True
         gp = self._build()
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
@@ -177,12 +194,12 @@ class BoTorchLoopMap(_LoopMap):
             post = self.model().posterior(self.candidates)
         return MapPrediction(post.mean.squeeze(-1), post.variance.squeeze(-1))
 
-    def hyperparameters(self) -> RawHyperparameters:
+    def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in metres and raw units."""
         # Standardize's std (n - 1 convention, 1 for a single measurement).
         stdvs: Tensor = self.model().outcome_transform.stdvs  # type: ignore[union-attr,assignment]
         y_std = float(stdvs.squeeze())
-        return RawHyperparameters.from_model(self.hp, self.extent, y_std**2)
+        return self.hp.to_field_units(self.extent, y_std**2)
 
 
 class SklearnPosteriorModel(Model):
@@ -268,18 +285,18 @@ class SklearnLoopMap(_LoopMap):
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: Fit settings (``refit_every`` is honoured; the regressor
-            always fits by maximum likelihood, whatever ``use_priors`` says).
+        settings: What every backend shares (``refit_every`` is honoured; the
+            regressor always fits by maximum likelihood, whatever ``use_priors`` says).
     """
 
-    def __init__(self, bounds: Tensor, candidates: Tensor, settings: FitSettings) -> None:
-        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
-
+    def __init__(
+        self,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+    ) -> None:
         super().__init__(bounds, candidates, settings)
-        hp = Hyperparameters.initial()
-        self.kernel = ConstantKernel(hp.outputscale, (1e-6, 1e4)) * RBF(
-            hp.lengthscale, (P.MIN_LENGTHSCALE, 1e2)
-        ) + WhiteKernel(hp.noise, (P.MIN_NOISE, 1e2))
+        self.kernel = sklearn_kernel(Hyperparameters.initial())
         self.regressor: Any = None
         self._stale = True
 
@@ -311,18 +328,15 @@ class SklearnLoopMap(_LoopMap):
         the ``n - 1`` std, scikit-learn's ``normalize_y`` by the ``n`` one), so
         the variances are rescaled to give the same GP in raw units.
         """
-        from sklearn.gaussian_process.kernels import RBF, ConstantKernel, WhiteKernel
-
         y = np.asarray(self.samples.y)
         ratio = float(y.var(ddof=1) / y.var()) if len(y) > 1 and y.var() > 0 else 1.0
-        kernel = ConstantKernel(hp.outputscale * ratio, "fixed") * RBF(
-            hp.lengthscale, "fixed"
-        ) + WhiteKernel(hp.noise * ratio, "fixed")
+        scaled = Hyperparameters(hp.lengthscale, hp.outputscale * ratio, hp.noise * ratio)
+        kernel = sklearn_kernel(scaled, fixed=True)
         self.regressor, self._stale = self._fit(kernel, optimize=False), False
 
     def refit(self) -> bool:
         """Refit the regressor on all measurements if the schedule says so."""
-        if not _scheduled(self.num_samples, self.settings):
+        if not self.settings.refit_due(self.num_samples):
             return True
         try:
             gpr = self._fit(self.kernel, optimize=True)
@@ -354,12 +368,12 @@ class SklearnLoopMap(_LoopMap):
         """The fitted regressor as a BoTorch model (for acquisition functions)."""
         return SklearnPosteriorModel(self._current(), self.lower, self.extent)
 
-    def hyperparameters(self) -> RawHyperparameters:
+    def hyperparameters(self) -> Hyperparameters:
         """The fitted hyperparameters in metres and raw units."""
         gpr = self._current()
         k = gpr.kernel_
         y_var = float(gpr._y_train_std**2)
-        return RawHyperparameters(
+        return Hyperparameters(
             float(k.k1.k2.length_scale) * self.extent,
             float(k.k1.k1.constant_value) * y_var,
             float(k.k2.noise_level) * y_var,

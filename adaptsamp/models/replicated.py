@@ -35,6 +35,7 @@ class ReplicatedData:
         d = self.lower.shape[0]
         self._index: dict[tuple[float, ...], int] = {}
         self._points = np.empty((capacity, d))
+        self._raw_points = np.empty((capacity, d))
         self._counts = np.zeros(capacity)
         self._means = np.zeros(capacity)
         self._m2 = np.zeros(capacity)
@@ -68,6 +69,7 @@ class ReplicatedData:
             self._grow()
         xn = self._normalise(x)
         self._points[i] = xn
+        self._raw_points[i] = x
         row = ((self._points[: i + 1] - xn) ** 2).sum(-1)
         self._sqdist[i, : i + 1] = row
         self._sqdist[: i + 1, i] = row
@@ -86,6 +88,7 @@ class ReplicatedData:
             return out
 
         self._points = grown(self._points, (cap, self._points.shape[1]))
+        self._raw_points = grown(self._raw_points, (cap, self._raw_points.shape[1]))
         self._counts = grown(self._counts, (cap,))
         self._means = grown(self._means, (cap,))
         self._m2 = grown(self._m2, (cap,))
@@ -97,6 +100,11 @@ class ReplicatedData:
     def points(self) -> Array:
         """`m x d` normalised distinct points."""
         return self._points[: self.num_distinct]
+
+    @property
+    def raw_points(self) -> Array:
+        """`m x d` distinct points as measured (not normalised)."""
+        return self._raw_points[: self.num_distinct]
 
     @property
     def counts(self) -> Array:

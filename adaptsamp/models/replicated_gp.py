@@ -1,103 +1,255 @@
-"""A BoTorch ``Model`` over the fast path's posterior, for acquisition functions."""
+"""The fast path's posterior as a full BoTorch ``Model``, for any acquisition function."""
 
 from __future__ import annotations
 
-from typing import Any
+from collections.abc import Sequence
 
 import torch
+from botorch.models import SingleTaskGP
 from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
+from botorch.posteriors.posterior import Posterior
+from botorch.sampling.base import MCSampler
 from gpytorch.distributions import MultivariateNormal
-from linear_operator.operators import DenseLinearOperator, DiagLinearOperator, LinearOperator
+from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
+from adaptsamp.models.gp import fixed_noise_gp
+from adaptsamp.models.kernel import squared_exponential
+
+DTYPE = torch.float64
 
 
 class ReplicatedGP(Model):
-    """The posterior of the map's GP at fixed hyperparameters, as a BoTorch model.
+    """The map's GP posterior at fixed hyperparameters, from the distinct points only.
 
-    It is the same posterior as a :func:`~adaptsamp.models.gp.build_gp` model
-    trained on every replicated measurement (held to it to 1e-6 in the tests),
-    built from the distinct points only, so BoTorch acquisition functions and
-    ``optimize_acqf_discrete`` run on it unchanged.
+    It is the posterior of the :func:`~adaptsamp.models.build_gp` model
+    trained on every replicated measurement (held to it in the tests), and
+    the whole BoTorch ``Model`` API works on it:
+
+    - ``posterior`` at `batch_shape x 1 x d` points (what analytic acquisitions
+      ask for, at every sample of a run) is closed form on the fast path's
+      cached Cholesky factor: one kernel block and one triangular solve;
+    - everything else -- joint posteriors (q > 1), ``fantasize``,
+      ``condition_on_observations`` -- goes to :attr:`exact`, built on first
+      use: a ``SingleTaskGP`` on the distinct points with fixed noise
+      ``s^2 / n_i`` per point mean, which has the same posterior.
+
+    Observation noise means one new measurement's: ``observation_noise=True``
+    and the fantasies of ``fantasize`` add the map's noise variance ``s^2``,
+    not the mean of the ``s^2 / n_i`` that BoTorch would take for a
+    fixed-noise model; a Tensor is added as given (raw units^2, there is no
+    outcome transform). The model is single-output and not batched
+    (``batch_shape`` is empty; inputs may carry any batch shape).
 
     Args:
         state: Cholesky factor, weights and standardisation of the posterior.
-        train_points: `m x d` Tensor of normalised distinct training points.
+        points: `m x d` Tensor of the distinct points, normalised.
+        raw_points: `m x d` Tensor of the same points in metres.
+        counts: `m` Tensor of measurements at each point.
+        means: `m` Tensor of their mean measurement (raw units).
+        bounds: `2 x d` Tensor of workspace bounds.
         lower: `d` Tensor, lower corner of the normalising cube.
         extent: Side of the normalising cube.
     """
 
     _num_outputs = 1
     train_points: Tensor
+    raw_points: Tensor
+    counts: Tensor
+    means: Tensor
     chol: Tensor
     alpha: Tensor
     lower: Tensor
+    bounds: Tensor
 
     def __init__(
-        self, state: PosteriorState, train_points: Tensor, lower: Tensor, extent: float
+        self,
+        state: PosteriorState,
+        points: Tensor,
+        raw_points: Tensor,
+        counts: Tensor,
+        means: Tensor,
+        bounds: Tensor,
+        lower: Tensor,
+        extent: float,
     ) -> None:
         super().__init__()
-        dt = torch.float64
-        self.register_buffer("train_points", train_points.to(dt))
-        self.register_buffer("chol", torch.as_tensor(state.chol, dtype=dt))
-        self.register_buffer("alpha", torch.as_tensor(state.alpha, dtype=dt))
-        self.register_buffer("lower", lower.to(dt))
+        self.register_buffer("train_points", points.to(DTYPE))
+        self.register_buffer("raw_points", raw_points.to(DTYPE))
+        self.register_buffer("counts", counts.to(DTYPE))
+        self.register_buffer("means", means.to(DTYPE))
+        self.register_buffer("chol", torch.as_tensor(state.chol, dtype=DTYPE))
+        self.register_buffer("alpha", torch.as_tensor(state.alpha, dtype=DTYPE))
+        self.register_buffer("bounds", bounds.to(DTYPE))
+        self.register_buffer("lower", lower.to(DTYPE))
         self.extent = float(extent)
         self.hp = state.hp
         self.y_mean = state.y_mean
         self.y_std = state.y_std
+        #: Noise variance of one measurement, raw units^2.
+        self.noise = self.y_std**2 * self.hp.noise
+        self._exact: SingleTaskGP | None = None
 
+    # The model's shape --------------------------------------------------------
     @property
     def num_outputs(self) -> int:
         """One output: the field."""
         return 1
 
+    @property
+    def batch_shape(self) -> torch.Size:
+        """Empty: one model (inputs may still carry batch dimensions)."""
+        return torch.Size([])
+
+    @property
+    def train_inputs(self) -> tuple[Tensor]:
+        """The distinct points, normalised, as a BoTorch model with input transform keeps them."""
+        return (self.train_points,)
+
+    @property
+    def train_targets(self) -> Tensor:
+        """`m` mean measurement at each distinct point (raw units)."""
+        return self.means
+
+    @property
+    def exact(self) -> SingleTaskGP:
+        """The ``SingleTaskGP`` with the same posterior (fixed noise ``s^2 / n_i``), built once."""
+        if self._exact is None:
+            self._exact = fixed_noise_gp(
+                self.raw_points,
+                self.means.unsqueeze(-1),
+                (self.noise / self.counts).unsqueeze(-1),
+                self.bounds,
+                self.hp,
+                self.y_mean,
+                self.y_std,
+            )
+        return self._exact
+
+    def subset_output(self, idcs: list[int]) -> ReplicatedGP:
+        """The model itself for ``[0]``, its only output."""
+        _check_output_indices(idcs)
+        return self
+
+    # Posterior ----------------------------------------------------------------
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
-        sq = (
-            torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
-            if A.dim() == 2
-            else (A.unsqueeze(-2) - B.unsqueeze(-3)).pow(2).sum(-1)
-        )
-        return self.hp.outputscale * torch.exp(-0.5 / self.hp.lengthscale**2 * sq)
+        sq = torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+        return squared_exponential(self.hp, sq)
 
     def posterior(
         self,
         X: Tensor,
         output_indices: list[int] | None = None,
         observation_noise: bool | Tensor = False,
-        posterior_transform: Any = None,
-        **kwargs: Any,
-    ) -> GPyTorchPosterior:
-        """Joint posterior of ``f`` at `batch_shape x q x d` points ``X`` (raw units).
+        posterior_transform: object = None,
+    ) -> Posterior:
+        """Posterior of ``f`` (raw units) at `batch_shape x q x d` points ``X``.
+
+        Args:
+            X: Points in metres.
+            output_indices: None or ``[0]``.
+            observation_noise: False (latent ``f``), True (plus one
+                measurement's noise ``s^2``) or a `batch_shape x q x 1` Tensor of
+                noise variances to add (raw units^2).
+            posterior_transform: A BoTorch ``PosteriorTransform``, applied last.
 
         Returns:
-            A ``GPyTorchPosterior`` with `batch_shape x q x 1` mean.
+            A ``GPyTorchPosterior`` with `batch_shape x q x 1` mean (or what
+            ``posterior_transform`` makes of it).
+
+        Raises:
+            ValueError: For an output index other than 0, or a noise Tensor
+                whose last dimension is not 1.
         """
-        Xn = (X - self.lower) / self.extent
-        batch, (q, d) = X.shape[:-2], X.shape[-2:]
-        flat = Xn.reshape(-1, d)
+        if output_indices is not None:
+            _check_output_indices(output_indices)
+        if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
+            raise ValueError(
+                "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
+                f"{list(observation_noise.shape)}"
+            )
+        if X.shape[-2] != 1:
+            noise = (
+                torch.full((*X.shape[:-1], 1), self.noise, dtype=X.dtype)
+                if observation_noise is True
+                else observation_noise
+            )
+            return self.exact.posterior(
+                X,
+                observation_noise=noise,
+                posterior_transform=posterior_transform,  # type: ignore[arg-type]
+            )
+        posterior = GPyTorchPosterior(self._marginal(X, observation_noise))
+        if posterior_transform is not None:
+            return posterior_transform(posterior=posterior, X=X)  # type: ignore[operator]
+        return posterior
+
+    def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
+        """The q = 1 case: only the variances, no q x q blocks."""
+        batch, d = X.shape[:-2], X.shape[-1]
+        flat = ((X - self.lower) / self.extent).reshape(-1, d)
         # One triangular solve for every point of every batch: broadcasting the
         # factor over the batch would copy it once per candidate.
         Kx = self._kernel(flat, self.train_points)  # (batch * q) x m
-        mean = (Kx @ self.alpha).reshape(*batch, q)
+        mean = (Kx @ self.alpha).reshape(*batch, 1)
         V = torch.linalg.solve_triangular(self.chol, Kx.T, upper=False)  # m x (batch * q)
         noise = self.hp.noise if observation_noise is True else 0.0
-        if q == 1:
-            # The analytic acquisitions' case: only the variances, no q x q blocks.
-            var = (self.hp.outputscale + noise - V.pow(2).sum(0)).clamp_min(MIN_VARIANCE)
-            covariance: LinearOperator = DiagLinearOperator(self.y_std**2 * var.reshape(*batch, 1))
-        else:
-            V = V.T.reshape(*batch, q, -1)
-            cov = self._kernel(Xn, Xn) - V @ V.transpose(-1, -2)
-            cov = cov + (noise + 1e-12) * torch.eye(q, dtype=X.dtype)
-            diag = torch.diagonal(cov, dim1=-2, dim2=-1)
-            cov = cov + torch.diag_embed(diag.clamp_min(MIN_VARIANCE) - diag)
-            # Lazy, so torch's MultivariateNormal does not factorise every batch now.
-            covariance = DenseLinearOperator(self.y_std**2 * cov)
-        mvn = MultivariateNormal(self.y_mean + self.y_std * mean, covariance)
-        posterior = GPyTorchPosterior(mvn)
-        if posterior_transform is not None:
-            return posterior_transform(posterior)
-        return posterior
+        var = (self.hp.outputscale + noise - V.pow(2).sum(0)).clamp_min(MIN_VARIANCE)
+        variance = self.y_std**2 * var.reshape(*batch, 1)
+        if isinstance(observation_noise, Tensor):
+            variance = variance + observation_noise.squeeze(-1)
+        return MultivariateNormal(self.y_mean + self.y_std * mean, DiagLinearOperator(variance))
+
+    # New observations ---------------------------------------------------------
+    def condition_on_observations(
+        self, X: Tensor, Y: Tensor, noise: Tensor | None = None, **kwargs: object
+    ) -> SingleTaskGP:
+        """The posterior after also observing ``Y`` at ``X`` (as in BoTorch).
+
+        Args:
+            X: `batch_shape x n' x d` Tensor of locations (metres).
+            Y: `batch_shape' x n' x 1` Tensor of measurements (raw units).
+            noise: Their noise variances, shaped as ``Y``; by default one
+                measurement's ``s^2`` each.
+            kwargs: Passed on to BoTorch's ``condition_on_observations``.
+
+        Returns:
+            The conditioned model: a ``SingleTaskGP`` (batched as ``X`` and ``Y`` are).
+        """
+        exact = self.exact
+        if exact.prediction_strategy is None:
+            # GPyTorch conditions only after one prediction has built its caches.
+            exact.posterior(self.raw_points[:1])
+        if noise is None:
+            noise = torch.full_like(Y, self.noise)
+        return exact.condition_on_observations(X, Y, noise=noise, **kwargs)
+
+    def fantasize(
+        self,
+        X: Tensor,
+        sampler: MCSampler,
+        observation_noise: Tensor | None = None,
+        **kwargs: object,
+    ) -> SingleTaskGP:
+        """The model conditioned on sampled measurements at ``X`` (as in BoTorch).
+
+        Args:
+            X: `batch_shape x n' x d` Tensor of locations (metres).
+            sampler: Draws the fantasised measurements from the posterior at ``X``.
+            observation_noise: `1 x 1` or `n' x 1` Tensor of their noise
+                variances; by default one measurement's ``s^2``.
+            kwargs: Passed on to BoTorch's ``fantasize``.
+
+        Returns:
+            A ``SingleTaskGP`` with batch shape `sampler.sample_shape x batch_shape`.
+        """
+        if observation_noise is None:
+            observation_noise = torch.full((1, 1), self.noise, dtype=X.dtype)
+        return self.exact.fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
+
+
+def _check_output_indices(idcs: Sequence[int]) -> None:
+    if list(idcs) != [0]:
+        raise ValueError(f"the map has one output (index 0), got output indices {list(idcs)}")

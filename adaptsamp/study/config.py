@@ -107,7 +107,9 @@ class WorkspaceConfig(Strict):
 
 
 class ModelConfig(Strict):
-    """How the GP map learns (see :class:`adaptsamp.models.FitSettings`)."""
+    """How the GP map learns: :class:`adaptsamp.models.ModelSettings` (``priors``,
+    ``refit_every``) and the fast backend's options (the rest; see
+    :class:`adaptsamp.models.GPMap`)."""
 
     priors: Switch = True
     refit_every: PositiveInt = 1

@@ -13,9 +13,8 @@ from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation, derive_seed
-from adaptsamp.engine.simulation import MapFactory
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import MapFactory, ModelSettings, backend_factory
 from adaptsamp.registry import Component
 from adaptsamp.robots import RobotSpec
 from adaptsamp.scenarios import Scenario
@@ -174,8 +173,24 @@ def _field_for(
         raise from_validation_error(err, prefix=where) from None
 
 
-def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
+def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
+    """The ``model:`` section as the map's settings and its backend with options bound.
+
+    Today's keys are flat: ``priors`` and ``refit_every`` are what every
+    backend shares, the rest are the fast backend's own options.
+    """
+    settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
+    options = model.model_dump(exclude={"priors", "refit_every"})
+    return settings, backend_factory("fast", **options)
+
+
+def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
     """The simulation of one run, its components taken from the registries.
+
+    Args:
+        spec: The run.
+        map_factory: A map backend to use instead of the one ``spec.model``
+            names (a benchmark's reference loop, say); it gets the same settings.
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
@@ -185,8 +200,7 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         field = FIELDS.build(spec.field, bounds=ws.bounds)
     except (TypeError, ValueError) as err:
         raise ConfigError(f"field ({spec.field.name}): {err}") from None
-    # ModelConfig's keys are FitSettings' own, but for priors -> use_priors.
-    fit = FitSettings(use_priors=spec.model.priors, **spec.model.model_dump(exclude={"priors"}))
+    settings, configured = model_setup(spec.model)
     try:
         variant = VARIANTS.build(spec.variant)
     except (TypeError, ValueError) as err:
@@ -196,12 +210,12 @@ def build(spec: RunSpec, map_factory: MapFactory = GPMap) -> Simulation:
         ws,
         spec.scenario_setup(),
         spec.variant.title,
-        fit,
+        settings,
         spec.seed,
         spec.record.maps_every,
     )
     try:
-        return Simulation(setup, variant, map_factory)
+        return Simulation(setup, variant, map_factory or configured)
     except (TypeError, ValueError) as err:
         raise ConfigError(f"scenarios.{spec.scenario}: cannot set up a run ({err})") from None
 
@@ -232,7 +246,7 @@ def check(runs: list[RunSpec]) -> None:
         variants.add(spec.variant.title)
 
 
-def simulate(spec: RunSpec, map_factory: MapFactory = GPMap) -> RunRecord:
+def simulate(spec: RunSpec, map_factory: MapFactory | None = None) -> RunRecord:
     """Run one run on one thread (bit-for-bit whatever the pool) -> its record (rows, maps)."""
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
@@ -245,6 +259,6 @@ def simulate(spec: RunSpec, map_factory: MapFactory = GPMap) -> RunRecord:
     return record
 
 
-def execute(spec: RunSpec, map_factory: MapFactory = GPMap) -> pd.DataFrame:
+def execute(spec: RunSpec, map_factory: MapFactory | None = None) -> pd.DataFrame:
     """Run one run on one thread -> its sample table (see :func:`simulate`)."""
     return simulate(spec, map_factory).to_frame()

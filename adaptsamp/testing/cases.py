@@ -12,7 +12,7 @@ from botorch.models.model import Model
 from botorch.optim import optimize_acqf_discrete
 
 from adaptsamp.fields import Field
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import GPMap
 from adaptsamp.robots import Battery, CostModel, Leg, MotionModel
 from adaptsamp.workspace import Workspace
 
@@ -127,7 +127,7 @@ class AcquisitionTestCase:
         """The acquisition under test, on ``model``."""
 
     def _model(self) -> Model:
-        m = GPMap(WORKSPACE.bounds, WORKSPACE.candidates(), FitSettings())
+        m = GPMap(WORKSPACE.bounds, WORKSPACE.candidates())
         for x, y in [((1.0, 1.0), -50.0), ((8.0, 12.0), -60.0), ((4.0, 7.0), -30.0)]:
             m.add(torch.tensor(x, dtype=D), y)
         m.refit()

@@ -12,7 +12,7 @@ from adaptsamp.acquisition import (
     MeanVariance,
     choose_candidate,
 )
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import GPMap
 
 D = torch.float64
 
@@ -95,7 +95,7 @@ def test_maxvarmaxmean_switches_on_the_threshold_and_stays():
 
 
 def test_works_inside_optimize_acqf_discrete_on_a_real_map(workspace, candidates):
-    m = GPMap(workspace.bounds, candidates, FitSettings())
+    m = GPMap(workspace.bounds, candidates)
     for x, y in [((1.0, 1.0), -50.0), ((8.0, 12.0), -60.0), ((4.0, 7.0), -30.0)]:
         m.add(torch.tensor(x, dtype=D), y)
     m.refit()

@@ -11,9 +11,9 @@ from sklearn.gaussian_process.kernels import RBF, ConstantKernel
 
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.models import (
-    FitSettings,
     GPMap,
     Hyperparameters,
+    ModelSettings,
     build_gp,
     set_hyperparameters,
 )
@@ -21,6 +21,7 @@ from adaptsamp.models.exact import (
     Standardized,
     log_posterior_density,
 )
+from adaptsamp.models.fitting import fit_hyperparameters
 from adaptsamp.workspace import Workspace
 
 HP = Hyperparameters(lengthscale=0.21, outputscale=1.7, noise=0.004)
@@ -38,7 +39,7 @@ def samples(n_distinct: int, replicate: int, seed: int = 0):
 
 
 def gp_map(ws, X, Y, settings=None):
-    m = GPMap(ws.bounds, ws.candidates(), settings or FitSettings())
+    m = GPMap(ws.bounds, ws.candidates(), settings or ModelSettings())
     for x, y in zip(X, Y, strict=True):
         m.add(x, float(y))
     return m
@@ -142,14 +143,27 @@ def test_fit_reaches_botorch_optimum():
     assert ours >= ref_value - 1e-4 * abs(ref_value)
 
 
+def test_non_finite_measurements_are_refused():
+    ws, X, Y = samples(10, 0)
+    m = gp_map(ws, X, Y)
+    for x, y in [((1.0, 1.0), math.nan), ((1.0, 1.0), math.inf), ((math.nan, 1.0), -40.0)]:
+        with pytest.raises(ValueError, match="is not finite"):
+            m.add(torch.tensor(x, dtype=torch.float64), y)
+    assert m.num_samples == len(Y)
+
+
 def test_failed_fit_keeps_previous_hyperparameters():
+    # A loss that is nowhere finite (NaN data reach no map: add() refuses
+    # them; here the standardised data are spoilt behind its back).
     ws, X, Y = samples(10, 0)
     m = gp_map(ws, X, Y)
     assert m.refit()
-    before = m.hp
-    m.add(torch.tensor([1.0, 1.0], dtype=torch.float64), math.nan)
-    assert m.refit() is False
-    assert m.hp == before
+    before = m._fit
+    spoilt = Standardized.from_data(m.data)
+    spoilt.means[0] = math.nan
+    result = fit_hyperparameters(before, spoilt, m.fit_options, cold_start=True)
+    assert not result.ok
+    assert result.hp == before.hp and result.curvature is before.curvature
 
 
 def test_curvature_warm_start_reaches_the_same_optimum():
@@ -159,8 +173,8 @@ def test_curvature_warm_start_reaches_the_same_optimum():
     from adaptsamp.models.fitting import fit_from
 
     ws, X, Y = samples(40, 10, seed=5)
-    settings = FitSettings()
     m = gp_map(ws, X[:10], Y[:10])
+    settings = m.fit_options
     last = fit_from(Hyperparameters.initial(), Standardized.from_data(m.data), settings)
     plain_evals = warm_evals = 0
     gaps = []

@@ -12,7 +12,7 @@ import pytest
 import torch
 from threadpoolctl import threadpool_limits
 
-from adaptsamp.models import FitSettings, GPMap, Hyperparameters
+from adaptsamp.models import GPMap, Hyperparameters
 from adaptsamp.models.fitting import fit_from, fit_hyperparameters
 from adaptsamp.study import build, execute, expand, parse_study
 
@@ -39,21 +39,21 @@ def fvp_run():
     return spec, execute(spec)
 
 
-def replay(spec, frame, settings: FitSettings) -> list[float]:
+def replay(spec, frame, **options) -> list[float]:
     """Per sample: the map's loss minus a cold L-BFGS-B fit's (positive: the map is stuck)."""
     with threadpool_limits(1):  # as in a run: one BLAS thread
-        return _replay(spec, frame, settings)
+        return _replay(spec, frame, **options)
 
 
-def _replay(spec, frame, settings: FitSettings) -> list[float]:
+def _replay(spec, frame, **options) -> list[float]:
     sim = build(spec)
-    m = GPMap(sim.setup.workspace.bounds, sim.candidates, settings)
+    m = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.model, **options)
     gaps = []
     xy = torch.tensor(frame[["x", "y"]].to_numpy())
     for x, value in zip(xy, frame["value"], strict=True):
         m.add(x, float(value))
         assert m.refit()
-        cold = fit_from(Hyperparameters.initial(), m.standardized(), settings)
+        cold = fit_from(Hyperparameters.initial(), m.standardized(), m.fit_options)
         gaps.append(m._fit.loss - cold.loss)
     return gaps
 
@@ -61,7 +61,7 @@ def _replay(spec, frame, settings: FitSettings) -> list[float]:
 def test_replay_reproduces_the_run(fvp_run):
     spec, frame = fvp_run
     sim = build(spec)
-    m = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    m = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.model)
     xy = torch.tensor(frame[["x", "y"]].to_numpy())
     with threadpool_limits(1):
         for x, value in zip(xy, frame["value"], strict=True):
@@ -72,7 +72,7 @@ def test_replay_reproduces_the_run(fvp_run):
 
 def test_warm_fits_with_rivals_rarely_trail_a_cold_start(fvp_run):
     spec, frame = fvp_run
-    gaps = replay(spec, frame, FitSettings())
+    gaps = replay(spec, frame)
     stuck = sum(g > SAME_OPTIMUM for g in gaps)
     assert stuck <= 0.01 * len(gaps), stuck
     # The other way round is fine: the map often holds a better optimum than
@@ -84,19 +84,20 @@ def test_a_lone_warm_start_sticks_in_its_basin(fvp_run):
     # The mechanism the rivals fix: without them, and with rare cold starts,
     # the same samples leave the map in the worse basin for long stretches.
     spec, frame = fvp_run
-    lone = FitSettings(rival_margin=0.0, cold_start_every=25)
-    stuck = sum(g > SAME_OPTIMUM for g in replay(spec, frame, lone))
+    stuck = sum(
+        g > SAME_OPTIMUM for g in replay(spec, frame, rival_margin=0.0, cold_start_every=25)
+    )
     assert stuck >= 0.05 * len(frame), stuck
 
 
 def test_the_better_rival_takes_over(fvp_run):
     spec, frame = fvp_run
     sim = build(spec)
-    m = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.fit)
+    m = GPMap(sim.setup.workspace.bounds, sim.candidates, sim.setup.model)
     xy = torch.tensor(frame[["x", "y"]].to_numpy())
     for x, value in zip(xy[:120], frame["value"][:120], strict=True):
         m.add(x, float(value))
-    data, settings = m.standardized(), FitSettings()
+    data, settings = m.standardized(), m.fit_options
     short = fit_from(Hyperparameters(0.1, 1.0, 1e-3), data, settings)
     long = fit_from(Hyperparameters(0.3, 1.0, 1e-2), data, settings)
     assert abs(short.hp.lengthscale - long.hp.lengthscale) > 0.05  # two basins

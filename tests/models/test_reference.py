@@ -9,7 +9,7 @@ from botorch.optim import optimize_acqf_discrete
 
 from adaptsamp.acquisition import MeanVariance
 from adaptsamp.fields import WiFiPathLoss
-from adaptsamp.models import FitSettings, GPMap, Hyperparameters
+from adaptsamp.models import GPMap, Hyperparameters, ModelSettings
 from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
 from adaptsamp.study import execute, expand, parse_study
 from adaptsamp.workspace import Workspace
@@ -27,7 +27,7 @@ def filled(factory, replicate: int = 5, n_distinct: int = 20, seed: int = 0):
     X = torch.rand(n_distinct, 2, generator=g, dtype=torch.float64) * torch.tensor([9.0, 14.0])
     X = torch.cat([X, X[:1].repeat(replicate, 1)])
     Y = field(X, generator=g)
-    m = factory(ws.bounds, ws.candidates(), FitSettings())
+    m = factory(ws.bounds, ws.candidates())
     for x, y in zip(X, Y, strict=True):
         m.add(x, float(y))
     return m
@@ -113,7 +113,7 @@ def test_short_run_through_execute(factory):
 def test_botorch_loop_keeps_its_learned_mean_between_scheduled_fits():
     # With BoTorch's learned constant mean (not the default zero mean).
     ws = Workspace()
-    m = BoTorchLoopMap(ws.bounds, ws.candidates(), FitSettings(refit_every=2), mean="constant")
+    m = BoTorchLoopMap(ws.bounds, ws.candidates(), ModelSettings(refit_every=2), mean="constant")
     ref = filled(BoTorchLoopMap)
     for x, y in zip(ref.samples.X, ref.samples.y, strict=True):
         m.add(x, y)
