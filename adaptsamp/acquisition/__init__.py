@@ -1,6 +1,13 @@
 """Acquisition: information functions as BoTorch acquisition functions, and the variants."""
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.standard import (
+    UCB,
+    IntegratedVariance,
+    MaxValueEntropy,
+    PosteriorStdDev,
+    condition_on_pending,
+)
 from adaptsamp.acquisition.variants import (
     STUDY_VARIANTS,
     VARIANTS,
@@ -18,11 +25,15 @@ from adaptsamp.acquisition.variants import (
 
 __all__ = [
     "STUDY_VARIANTS",
+    "UCB",
     "VARIANTS",
     "BaselineVariant",
     "Decision",
+    "IntegratedVariance",
+    "MaxValueEntropy",
     "MaxVarMaxMean",
     "MeanVariance",
+    "PosteriorStdDev",
     "Scale",
     "StdDevVariant",
     "SwitchingVariant",
@@ -31,4 +42,5 @@ __all__ = [
     "VariantSpec",
     "WeightedVariant",
     "choose_candidate",
+    "condition_on_pending",
 ]

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from typing import Any
+
 import torch
 from botorch.models import SingleTaskGP
 from botorch.models.transforms.input import Normalize
@@ -119,29 +121,93 @@ def get_hyperparameters(model: SingleTaskGP) -> Hyperparameters:
     )
 
 
-def fixed_noise_gp(
+class ReplicatedSingleTaskGP(SingleTaskGP):
+    """A ``SingleTaskGP`` on the point means of replicated measurements, in raw units.
+
+    Its training data are the distinct points, each point's mean measurement
+    and that mean's noise variance ``train_Yvar = s^2 / n_i``, which gives
+    the posterior of the GP trained on every measurement. A new observation,
+    though, is one measurement: ``observation_noise=True``, ``fantasize`` and
+    ``condition_on_observations`` add ``measurement_noise = s^2`` by default,
+    where BoTorch would take the mean of the ``s^2 / n_i`` for a fixed-noise
+    model. Fantasy and conditioned models are of this class again.
+
+    Args:
+        train_X: `m x d` Tensor of distinct points.
+        train_Y: `m x 1` Tensor of their mean measurements.
+        train_Yvar: `m x 1` Tensor of the noise variance of each mean.
+        measurement_noise: Noise variance of one measurement.
+        kwargs: Passed on to ``SingleTaskGP``.
+    """
+
+    def __init__(
+        self,
+        train_X: Tensor,
+        train_Y: Tensor,
+        train_Yvar: Tensor,
+        measurement_noise: float,
+        **kwargs: Any,
+    ) -> None:
+        super().__init__(train_X, train_Y, train_Yvar, **kwargs)
+        self.measurement_noise = float(measurement_noise)
+
+    def _one_measurement(self, X: Tensor) -> Tensor:
+        # `1 x 1` broadcasts against any batch and q.
+        return torch.full((1, 1), self.measurement_noise, dtype=X.dtype, device=X.device)
+
+    def posterior(  # type: ignore[override]
+        self,
+        X: Tensor,
+        output_indices: list[int] | None = None,
+        observation_noise: bool | Tensor = False,
+        posterior_transform: Any = None,
+    ) -> Any:
+        """BoTorch's posterior; ``observation_noise=True`` adds one measurement's noise."""
+        if observation_noise is True:
+            observation_noise = self._one_measurement(X)
+        return super().posterior(X, output_indices, observation_noise, posterior_transform)
+
+    def fantasize(  # type: ignore[override]
+        self, X: Tensor, sampler: Any, observation_noise: Tensor | None = None, **kwargs: Any
+    ) -> ReplicatedSingleTaskGP:
+        """BoTorch's fantasize; each fantasy is one measurement (noise ``s^2``) by default."""
+        if observation_noise is None:
+            observation_noise = self._one_measurement(X)
+        return super().fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
+
+    def condition_on_observations(  # type: ignore[override]
+        self, X: Tensor, Y: Tensor, noise: Tensor | None = None, **kwargs: Any
+    ) -> ReplicatedSingleTaskGP:
+        """BoTorch's conditioning; each observation is one measurement (``s^2``) by default."""
+        if self.prediction_strategy is None:
+            # GPyTorch conditions only after a prediction has built its caches.
+            self.posterior(X.reshape(-1, X.shape[-1])[:1])
+        if noise is None:
+            noise = torch.full_like(Y, self.measurement_noise)
+        return super().condition_on_observations(X, Y, noise=noise, **kwargs)
+
+
+def replicated_gp(
     train_X: Tensor,
     train_Y: Tensor,
-    train_Yvar: Tensor,
+    counts: Tensor,
     bounds: Tensor,
     hp: Hyperparameters,
     y_mean: float,
     y_std: float,
-) -> SingleTaskGP:
-    """A ``SingleTaskGP`` with known noise per point, at fixed hyperparameters, in raw units.
+) -> ReplicatedSingleTaskGP:
+    """The :func:`build_gp` model's posterior at fixed hyperparameters, from point means.
 
-    Fed the distinct points of replicated data with their mean measurements
-    and ``train_Yvar = s^2 / n_i``, it is the posterior of the
-    :func:`build_gp` model trained on every measurement: GP units scaled back
-    by the standardisation (prior mean ``y_mean``, variances times
-    ``y_std^2``), no outcome transform, so new observations and noise are in
-    the field's raw units. Its parameters are frozen: it is a posterior, not a
-    model to fit (its kernel carries no priors, which belong to GP units).
+    GP units are scaled back by the standardisation (prior mean ``y_mean``,
+    variances times ``y_std^2``) and there is no outcome transform, so
+    observations and noise are in the field's raw units. The parameters are
+    frozen: it is a posterior, not a model to fit (its kernel carries no
+    priors, which belong to GP units).
 
     Args:
         train_X: `m x d` Tensor of distinct points (metres).
         train_Y: `m x 1` Tensor of their mean measurements (raw units).
-        train_Yvar: `m x 1` Tensor of the noise variance of each mean (raw units^2).
+        counts: `m x 1` Tensor of the measurements at each point.
         bounds: `2 x d` workspace bounds; inputs are normalised by their cube.
         hp: Hyperparameters in GP units.
         y_mean: The standardisation mean (raw units).
@@ -150,18 +216,20 @@ def fixed_noise_gp(
     Returns:
         The model, in eval mode.
     """
+    dt = torch.float64
+    noise = y_std**2 * hp.noise
     with validate_input_scaling(False):  # raw dBm are not standardised, by design
-        model = SingleTaskGP(
+        model = ReplicatedSingleTaskGP(
             train_X,
             train_Y,
-            train_Yvar,
+            noise / counts,
+            measurement_noise=noise,
             mean_module=ConstantMean(),
             covar_module=se_kernel(use_priors=False),
             input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
             outcome_transform=None,
         )
-    model.to(torch.float64)
-    dt = torch.float64
+    model.to(dt)
     model.covar_module.base_kernel.lengthscale = torch.tensor(hp.lengthscale, dtype=dt)
     model.covar_module.outputscale = torch.tensor(hp.outputscale * y_std**2, dtype=dt)
     model.mean_module.constant.data.fill_(y_mean)

@@ -47,7 +47,7 @@ class GPMap(FieldMap):
         self,
         bounds: Tensor,
         candidates: Tensor,
-        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+        settings: ModelSettings = ModelSettings(),
         *,
         cold_start_every: NonNegativeInt = 10,
         cold_start_first: NonNegativeInt = 5,

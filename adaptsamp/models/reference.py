@@ -121,7 +121,7 @@ class BoTorchLoopMap(_LoopMap):
         self,
         bounds: Tensor,
         candidates: Tensor,
-        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+        settings: ModelSettings = ModelSettings(),
         *,
         mean: Literal["zero", "constant"] = "zero",
         kernel: str = "se",
@@ -293,7 +293,7 @@ class SklearnLoopMap(_LoopMap):
         self,
         bounds: Tensor,
         candidates: Tensor,
-        settings: ModelSettings = ModelSettings(),  # noqa: B008 (frozen)
+        settings: ModelSettings = ModelSettings(),
     ) -> None:
         super().__init__(bounds, candidates, settings)
         self.kernel = sklearn_kernel(Hyperparameters.initial())

@@ -5,7 +5,6 @@ from __future__ import annotations
 from collections.abc import Sequence
 
 import torch
-from botorch.models import SingleTaskGP
 from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
 from botorch.posteriors.posterior import Posterior
@@ -15,7 +14,7 @@ from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
-from adaptsamp.models.gp import fixed_noise_gp
+from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
 
 DTYPE = torch.float64
@@ -33,15 +32,15 @@ class ReplicatedGP(Model):
       cached Cholesky factor: one kernel block and one triangular solve;
     - everything else -- joint posteriors (q > 1), ``fantasize``,
       ``condition_on_observations`` -- goes to :attr:`exact`, built on first
-      use: a ``SingleTaskGP`` on the distinct points with fixed noise
-      ``s^2 / n_i`` per point mean, which has the same posterior.
+      use: a :class:`~adaptsamp.models.gp.ReplicatedSingleTaskGP` on the
+      distinct points with fixed noise ``s^2 / n_i`` per point mean, which has
+      the same posterior.
 
     Observation noise means one new measurement's: ``observation_noise=True``
-    and the fantasies of ``fantasize`` add the map's noise variance ``s^2``,
-    not the mean of the ``s^2 / n_i`` that BoTorch would take for a
-    fixed-noise model; a Tensor is added as given (raw units^2, there is no
-    outcome transform). The model is single-output and not batched
-    (``batch_shape`` is empty; inputs may carry any batch shape).
+    and the fantasies of ``fantasize`` add the map's noise variance ``s^2``
+    (so do the fantasy models' own posteriors); a Tensor is added as given
+    (raw units^2, there is no outcome transform). The model is single-output
+    and not batched (``batch_shape`` is empty; inputs may carry any batch shape).
 
     Args:
         state: Cholesky factor, weights and standardisation of the posterior.
@@ -90,7 +89,7 @@ class ReplicatedGP(Model):
         self.y_std = state.y_std
         #: Noise variance of one measurement, raw units^2.
         self.noise = self.y_std**2 * self.hp.noise
-        self._exact: SingleTaskGP | None = None
+        self._exact: ReplicatedSingleTaskGP | None = None
 
     # The model's shape --------------------------------------------------------
     @property
@@ -114,13 +113,13 @@ class ReplicatedGP(Model):
         return self.means
 
     @property
-    def exact(self) -> SingleTaskGP:
+    def exact(self) -> ReplicatedSingleTaskGP:
         """The ``SingleTaskGP`` with the same posterior (fixed noise ``s^2 / n_i``), built once."""
         if self._exact is None:
-            self._exact = fixed_noise_gp(
+            self._exact = replicated_gp(
                 self.raw_points,
                 self.means.unsqueeze(-1),
-                (self.noise / self.counts).unsqueeze(-1),
+                self.counts.unsqueeze(-1),
                 self.bounds,
                 self.hp,
                 self.y_mean,
@@ -205,7 +204,7 @@ class ReplicatedGP(Model):
     # New observations ---------------------------------------------------------
     def condition_on_observations(
         self, X: Tensor, Y: Tensor, noise: Tensor | None = None, **kwargs: object
-    ) -> SingleTaskGP:
+    ) -> ReplicatedSingleTaskGP:
         """The posterior after also observing ``Y`` at ``X`` (as in BoTorch).
 
         Args:
@@ -216,15 +215,9 @@ class ReplicatedGP(Model):
             kwargs: Passed on to BoTorch's ``condition_on_observations``.
 
         Returns:
-            The conditioned model: a ``SingleTaskGP`` (batched as ``X`` and ``Y`` are).
+            The conditioned model (batched as ``X`` and ``Y`` are).
         """
-        exact = self.exact
-        if exact.prediction_strategy is None:
-            # GPyTorch conditions only after one prediction has built its caches.
-            exact.posterior(self.raw_points[:1])
-        if noise is None:
-            noise = torch.full_like(Y, self.noise)
-        return exact.condition_on_observations(X, Y, noise=noise, **kwargs)
+        return self.exact.condition_on_observations(X, Y, noise=noise, **kwargs)
 
     def fantasize(
         self,
@@ -232,7 +225,7 @@ class ReplicatedGP(Model):
         sampler: MCSampler,
         observation_noise: Tensor | None = None,
         **kwargs: object,
-    ) -> SingleTaskGP:
+    ) -> ReplicatedSingleTaskGP:
         """The model conditioned on sampled measurements at ``X`` (as in BoTorch).
 
         Args:
@@ -243,10 +236,8 @@ class ReplicatedGP(Model):
             kwargs: Passed on to BoTorch's ``fantasize``.
 
         Returns:
-            A ``SingleTaskGP`` with batch shape `sampler.sample_shape x batch_shape`.
+            A model with batch shape `sampler.sample_shape x batch_shape`.
         """
-        if observation_noise is None:
-            observation_noise = torch.full((1, 1), self.noise, dtype=X.dtype)
         return self.exact.fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
 
 

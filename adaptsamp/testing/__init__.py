@@ -18,6 +18,7 @@ from adaptsamp.testing.cases import (
     AcquisitionTestCase,
     CostModelTestCase,
     FieldTestCase,
+    MapBackendTestCase,
     MotionModelTestCase,
 )
 from adaptsamp.testing.decisions import OpeningTestCase, PartitionTestCase, VariantTestCase
@@ -27,6 +28,7 @@ __all__ = [
     "AcquisitionTestCase",
     "CostModelTestCase",
     "FieldTestCase",
+    "MapBackendTestCase",
     "MotionModelTestCase",
     "OpeningTestCase",
     "PartitionTestCase",

@@ -1,4 +1,4 @@
-"""Conformance test mixins: what every field, motion, cost model and acquisition must do."""
+"""Conformance test mixins: what every field, motion, cost model, acquisition and map must do."""
 
 from __future__ import annotations
 
@@ -7,12 +7,13 @@ from abc import abstractmethod
 from typing import Any
 
 import torch
-from botorch.acquisition import AcquisitionFunction
+from botorch.acquisition import AcquisitionFunction, PosteriorMean
 from botorch.models.model import Model
 from botorch.optim import optimize_acqf_discrete
+from torch import Tensor
 
-from adaptsamp.fields import Field
-from adaptsamp.models import GPMap
+from adaptsamp.fields import Field, WiFiPathLoss
+from adaptsamp.models import FieldMap, GPMap, ModelSettings
 from adaptsamp.robots import Battery, CostModel, Leg, MotionModel
 from adaptsamp.workspace import Workspace
 
@@ -141,3 +142,125 @@ class AcquisitionTestCase:
         self.assertTrue(bool(torch.isfinite(values).all()))
         best, _ = optimize_acqf_discrete(acqf, q=1, choices=C)
         self.assertTrue(torch.equal(best[0], C[int(values.argmax())]))
+
+
+class MapBackendTestCase:
+    """Mix into ``unittest.TestCase``; implement :meth:`create_map`.
+
+    The contract of a map backend: counts, schedule, shapes and dtypes,
+    finite values, a BoTorch model that agrees with the predictions and
+    stays a snapshot, non-finite measurements refused, and determinism.
+    """
+
+    assertEqual: Any
+    assertTrue: Any
+    assertRaises: Any
+
+    @abstractmethod
+    def create_map(self, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> FieldMap:
+        """The backend's map over :data:`WORKSPACE` with ``settings``."""
+
+    def _samples(self, n: int = 24, seed: int = 0) -> tuple[Tensor, Tensor]:
+        """``n`` noisy Wi-Fi measurements at candidates, the first point measured thrice."""
+        g = torch.Generator().manual_seed(seed)
+        C = WORKSPACE.candidates()
+        X = C[torch.randperm(len(C), generator=g)[: n - 2]]
+        X = torch.cat([X, X[:1], X[:1]])
+        field = WiFiPathLoss(WORKSPACE.bounds, source=(4.0, 7.0))
+        return X, field(X, generator=g)
+
+    def _filled(self, settings: ModelSettings | None = None, n: int = 24) -> FieldMap:
+        m = self.create_map(WORKSPACE.bounds, WORKSPACE.candidates(), settings or ModelSettings())
+        X, Y = self._samples(n)
+        for x, y in zip(X, Y, strict=True):
+            m.add(x, float(y))
+        self.assertTrue(m.refit())
+        return m
+
+    def test_counts_every_measurement(self) -> None:
+        m = self.create_map(WORKSPACE.bounds, WORKSPACE.candidates(), ModelSettings())
+        self.assertEqual(m.num_samples, 0)
+        X, Y = self._samples(8)
+        for i, (x, y) in enumerate(zip(X, Y, strict=True)):
+            m.add(x, float(y))
+            self.assertEqual(m.num_samples, i + 1)  # replicates count too
+
+    def test_refits_only_when_scheduled(self) -> None:
+        m = self.create_map(WORKSPACE.bounds, WORKSPACE.candidates(), ModelSettings(refit_every=4))
+        X, Y = self._samples(13)
+        lengthscales = []
+        for x, y in zip(X, Y, strict=True):
+            m.add(x, float(y))
+            self.assertTrue(m.refit())
+            lengthscales.append(m.hyperparameters().lengthscale)
+        for n, value in enumerate(lengthscales[1:], start=2):
+            if not ModelSettings(refit_every=4).refit_due(n):
+                self.assertEqual(value, lengthscales[n - 2], f"refit off schedule at {n}")
+        self.assertTrue(lengthscales[-1] != lengthscales[0], "the scheduled fits learn")
+
+    def test_prediction_shapes_dtypes_and_finite_values(self) -> None:
+        m = self._filled()
+        pred = m.predict()
+        c = WORKSPACE.candidates().shape[0]
+        for values in (pred.mean, pred.variance):
+            self.assertEqual(values.shape, (c,))
+            self.assertEqual(values.dtype, D)
+            self.assertTrue(bool(torch.isfinite(values).all()))
+        self.assertTrue(bool((pred.variance > 0).all()))
+        hp = m.hyperparameters()
+        for value in (hp.lengthscale, hp.outputscale, hp.noise):
+            self.assertTrue(math.isfinite(value) and value > 0)
+
+    def test_learns_the_field(self) -> None:
+        m = self._filled(n=40)
+        truth = WiFiPathLoss(WORKSPACE.bounds, source=(4.0, 7.0)).evaluate_true(
+            WORKSPACE.candidates()
+        )
+        error = float((m.predict().mean - truth).pow(2).mean().sqrt())
+        flat = float((truth - truth.mean()).pow(2).mean().sqrt())
+        self.assertTrue(error < 0.5 * flat, f"map RMSE {error:.3f} vs flat {flat:.3f}")
+
+    def test_model_agrees_with_predict_and_runs_botorch(self) -> None:
+        m = self._filled()
+        C = WORKSPACE.candidates()
+        model, pred = m.model(), m.predict()
+        self.assertEqual(model.num_outputs, 1)
+        with torch.no_grad():
+            post = model.posterior(C.unsqueeze(-2))
+            joint = model.posterior(C[:3])
+        self.assertEqual(post.mean.shape, (C.shape[0], 1, 1))
+        torch.testing.assert_close(post.mean.reshape(-1), pred.mean, rtol=1e-6, atol=1e-6)
+        torch.testing.assert_close(post.variance.reshape(-1), pred.variance, rtol=1e-6, atol=1e-6)
+        cov = joint.distribution.covariance_matrix
+        self.assertEqual(cov.shape, (3, 3))
+        torch.testing.assert_close(cov, cov.T)
+        self.assertTrue(bool((torch.linalg.eigvalsh(cov) > 0).all()))
+        best, _ = optimize_acqf_discrete(PosteriorMean(model), q=1, choices=C)
+        self.assertTrue(torch.equal(best[0], C[int(pred.mean.argmax())]))
+
+    def test_model_is_a_snapshot(self) -> None:
+        m = self._filled()
+        C = WORKSPACE.candidates()
+        model = m.model()
+        with torch.no_grad():
+            before = model.posterior(C.unsqueeze(-2)).mean
+        m.add(C[0], -20.0)
+        m.refit()
+        with torch.no_grad():
+            self.assertTrue(torch.equal(model.posterior(C.unsqueeze(-2)).mean, before))
+
+    def test_refuses_non_finite_measurements(self) -> None:
+        m = self._filled(n=6)
+        x = WORKSPACE.candidates()[5]
+        for bad in (math.nan, math.inf, -math.inf):
+            with self.assertRaises(ValueError):
+                m.add(x, bad)
+        with self.assertRaises(ValueError):
+            m.add(torch.tensor([math.nan, 1.0], dtype=D), -40.0)
+        self.assertEqual(m.num_samples, 6)
+
+    def test_deterministic(self) -> None:
+        a, b = self._filled(), self._filled()
+        pa, pb = a.predict(), b.predict()
+        self.assertTrue(torch.equal(pa.mean, pb.mean) and torch.equal(pa.variance, pb.variance))
+        self.assertEqual(a.hyperparameters(), b.hyperparameters())
