@@ -12,7 +12,7 @@ from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
 from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.models.replicated_gp import ReplicatedGP
+from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
 from adaptsamp.options import NonNegative, NonNegativeInt, Positive, PositiveInt
 
 
@@ -130,17 +130,8 @@ class GPMap(FieldMap):
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions)."""
         data = self.data
-
-        def snapshot(a: np.ndarray) -> Tensor:
-            return torch.from_numpy(a.copy())
-
-        return ReplicatedGP(
-            self._posterior_state(),
-            snapshot(data.points),
-            snapshot(data.raw_points),
-            snapshot(data.counts),
-            snapshot(data.means),
-            self.bounds,
-            self.lower,
-            self.extent,
+        points = torch.from_numpy(data.points.copy())
+        replicates = Replicates(
+            data.raw_points.copy(), data.counts.copy(), data.means.copy(), self.bounds
         )
+        return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent, replicates)

@@ -3,7 +3,9 @@
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import dataclass
 
+import numpy as np
 import torch
 from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
@@ -18,6 +20,23 @@ from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
 
 DTYPE = torch.float64
+
+
+@dataclass(frozen=True)
+class Replicates:
+    """A snapshot of replicated data for the exact model.
+
+    Args:
+        points: `m x d` distinct points in metres.
+        counts: `m` measurements at each point.
+        means: `m` mean measurement at each point (raw units).
+        bounds: `2 x d` Tensor of workspace bounds.
+    """
+
+    points: np.ndarray
+    counts: np.ndarray
+    means: np.ndarray
+    bounds: Tensor
 
 
 class ReplicatedGP(Model):
@@ -45,48 +64,38 @@ class ReplicatedGP(Model):
     Args:
         state: Cholesky factor, weights and standardisation of the posterior.
         points: `m x d` Tensor of the distinct points, normalised.
-        raw_points: `m x d` Tensor of the same points in metres.
-        counts: `m` Tensor of measurements at each point.
-        means: `m` Tensor of their mean measurement (raw units).
-        bounds: `2 x d` Tensor of workspace bounds.
         lower: `d` Tensor, lower corner of the normalising cube.
         extent: Side of the normalising cube.
+        replicates: The distinct points in metres, their counts and mean
+            measurements, and the workspace bounds (for :attr:`exact`).
     """
 
     _num_outputs = 1
     train_points: Tensor
-    raw_points: Tensor
-    counts: Tensor
-    means: Tensor
     chol: Tensor
     alpha: Tensor
     lower: Tensor
-    bounds: Tensor
 
     def __init__(
         self,
         state: PosteriorState,
         points: Tensor,
-        raw_points: Tensor,
-        counts: Tensor,
-        means: Tensor,
-        bounds: Tensor,
         lower: Tensor,
         extent: float,
+        replicates: Replicates,
     ) -> None:
         super().__init__()
         self.register_buffer("train_points", points.to(DTYPE))
-        self.register_buffer("raw_points", raw_points.to(DTYPE))
-        self.register_buffer("counts", counts.to(DTYPE))
-        self.register_buffer("means", means.to(DTYPE))
         self.register_buffer("chol", torch.as_tensor(state.chol, dtype=DTYPE))
         self.register_buffer("alpha", torch.as_tensor(state.alpha, dtype=DTYPE))
-        self.register_buffer("bounds", bounds.to(DTYPE))
         self.register_buffer("lower", lower.to(DTYPE))
         self.extent = float(extent)
         self.hp = state.hp
         self.y_mean = state.y_mean
         self.y_std = state.y_std
+        # Not buffers: only the exact model reads them, and the engine builds
+        # one of these models per sample.
+        self.replicates = replicates
         #: Noise variance of one measurement, raw units^2.
         self.noise = self.y_std**2 * self.hp.noise
         self._exact: ReplicatedSingleTaskGP | None = None
@@ -110,17 +119,18 @@ class ReplicatedGP(Model):
     @property
     def train_targets(self) -> Tensor:
         """`m` mean measurement at each distinct point (raw units)."""
-        return self.means
+        return torch.from_numpy(self.replicates.means)
 
     @property
     def exact(self) -> ReplicatedSingleTaskGP:
         """The ``SingleTaskGP`` with the same posterior (fixed noise ``s^2 / n_i``), built once."""
         if self._exact is None:
+            r = self.replicates
             self._exact = replicated_gp(
-                self.raw_points,
-                self.means.unsqueeze(-1),
-                self.counts.unsqueeze(-1),
-                self.bounds,
+                torch.from_numpy(r.points),
+                torch.from_numpy(r.means).unsqueeze(-1),
+                torch.from_numpy(r.counts).unsqueeze(-1),
+                r.bounds,
                 self.hp,
                 self.y_mean,
                 self.y_std,
