@@ -49,7 +49,7 @@ def condition_on_pending(model: Model, pending: Tensor | None) -> Model:
     if pending is None or pending.shape[-2] == 0:
         return model
     with torch.no_grad():
-        believed = model.posterior(pending).mean
+        believed = model.posterior(pending).mean  # type: ignore[attr-defined]
     return model.condition_on_observations(pending, believed)
 
 

@@ -41,11 +41,18 @@ MAP_BACKENDS.add(
 DEFAULT_BACKEND = "fast"
 
 
+_NAMED = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+
+
 def backend_options(name: str) -> dict[str, inspect.Parameter]:
-    """The options of backend ``name``: its factory's parameters but the shared ones."""
-    factory = MAP_BACKENDS.entry(name).factory
-    params = inspect.signature(factory).parameters
-    return {k: p for k, p in params.items() if k not in SHARED_PARAMETERS}
+    """The options of backend ``name``: its factory's named parameters but the shared ones."""
+    params = inspect.signature(MAP_BACKENDS.entry(name).factory).parameters
+    return {k: p for k, p in params.items() if k not in SHARED_PARAMETERS and p.kind in _NAMED}
+
+
+def _takes_any_keyword(name: str) -> bool:
+    params = inspect.signature(MAP_BACKENDS.entry(name).factory).parameters.values()
+    return any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params)
 
 
 def backend_factory(name: str = DEFAULT_BACKEND, /, **options: Any) -> MapFactory:
@@ -66,7 +73,7 @@ def backend_factory(name: str = DEFAULT_BACKEND, /, **options: Any) -> MapFactor
     bound = {**entry.defaults, **options}
     known = backend_options(name)
     unknown = sorted(set(bound) - set(known))
-    if unknown:
+    if unknown and not _takes_any_keyword(name):
         raise TypeError(
             f"map backend {name!r} has no option {', '.join(map(repr, unknown))}; "
             f"its options: {', '.join(known) or 'none'}"

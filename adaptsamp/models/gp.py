@@ -184,7 +184,7 @@ class ReplicatedSingleTaskGP(SingleTaskGP):
             self.posterior(X.reshape(-1, X.shape[-1])[:1])
         if noise is None:
             noise = torch.full_like(Y, self.measurement_noise)
-        return super().condition_on_observations(X, Y, noise=noise, **kwargs)
+        return super().condition_on_observations(X, Y, noise=noise, **kwargs)  # type: ignore[return-value]
 
 
 def replicated_gp(

@@ -226,8 +226,8 @@ class MapBackendTestCase:
         model, pred = m.model(), m.predict()
         self.assertEqual(model.num_outputs, 1)
         with torch.no_grad():
-            post = model.posterior(C.unsqueeze(-2))
-            joint = model.posterior(C[:3])
+            post: Any = model.posterior(C.unsqueeze(-2))
+            joint: Any = model.posterior(C[:3])
         self.assertEqual(post.mean.shape, (C.shape[0], 1, 1))
         torch.testing.assert_close(post.mean.reshape(-1), pred.mean, rtol=1e-6, atol=1e-6)
         torch.testing.assert_close(post.variance.reshape(-1), pred.variance, rtol=1e-6, atol=1e-6)
@@ -242,12 +242,16 @@ class MapBackendTestCase:
         m = self._filled()
         C = WORKSPACE.candidates()
         model = m.model()
-        with torch.no_grad():
-            before = model.posterior(C.unsqueeze(-2)).mean
+
+        def mean() -> Tensor:
+            with torch.no_grad():
+                post: Any = model.posterior(C.unsqueeze(-2))
+            return post.mean
+
+        before = mean()
         m.add(C[0], -20.0)
         m.refit()
-        with torch.no_grad():
-            self.assertTrue(torch.equal(model.posterior(C.unsqueeze(-2)).mean, before))
+        self.assertTrue(torch.equal(mean(), before))
 
     def test_refuses_non_finite_measurements(self) -> None:
         m = self._filled(n=6)
