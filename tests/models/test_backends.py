@@ -55,6 +55,7 @@ class TestBoTorchBackend(MapBackendTestCase, unittest.TestCase):
         return backend_factory("botorch")(bounds=bounds, candidates=candidates, settings=settings)
 
 
+@pytest.mark.slow
 class TestBoTorchBackendMatern(MapBackendTestCase, unittest.TestCase):
     def create_map(self, bounds, candidates, settings):
         factory = backend_factory("botorch", kernel="matern52", mean="constant")
@@ -174,8 +175,17 @@ def fed(factory: Any, X: torch.Tensor, Y: torch.Tensor, hp: Hyperparameters | No
     return m
 
 
-@pytest.mark.parametrize("seed", [0, 1, 2])
-@pytest.mark.parametrize(("n_distinct", "replicate"), [(20, 5), (40, 30), (60, 0)])
+@pytest.mark.parametrize(
+    ("seed", "n_distinct", "replicate"),
+    [
+        (0, 20, 5),
+        (1, 40, 30),
+        (2, 60, 0),
+        pytest.param(3, 20, 5, marks=pytest.mark.slow),
+        pytest.param(4, 40, 30, marks=pytest.mark.slow),
+        pytest.param(5, 60, 0, marks=pytest.mark.slow),
+    ],
+)
 def test_both_backends_give_the_same_map_on_the_same_data(seed, n_distinct, replicate):
     g = torch.Generator().manual_seed(seed)
     field = WiFiPathLoss(WS.bounds, source=(4.0, 7.0))

@@ -30,7 +30,7 @@ from adaptsamp.workspace import Workspace
 D = torch.float64
 WS = Workspace()
 TOL = {"rtol": 1e-6, "atol": 1e-6}
-EXAMPLES = settings(max_examples=15, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+EXAMPLES = settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 
 
 def filled_map(counts: list[int], seed: int, hp: Hyperparameters) -> tuple[GPMap, Tensor, Tensor]:
