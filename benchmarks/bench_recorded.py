@@ -40,7 +40,7 @@ import pandas as pd
 import torch
 
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import GPMap
 from adaptsamp.online import map_survey, read_recording, survey
 from adaptsamp.online.mapping import feed
 from adaptsamp.online.threads import one_thread
@@ -141,7 +141,7 @@ def speed(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
 
 def _fit(points: np.ndarray, values: np.ndarray) -> tuple[GPMap, float]:
     with one_thread():
-        fmap = GPMap(AREA.bounds, AREA.candidates(), FitSettings())
+        fmap = GPMap(AREA.bounds, AREA.candidates())
         feed(fmap, torch.from_numpy(points), torch.from_numpy(values))
         start = time.process_time()
         fmap.refit()

@@ -60,7 +60,8 @@ class UCB(UpperConfidenceBound):
         model: A single-output BoTorch model.
         candidates: `c x d` Tensor of the candidate set (not needed by UCB).
         pending: `n' x d` Tensor of pending points, or None.
-        beta: Weight of exploration; its square root multiplies ``sigma``.
+        beta: Weight of exploration; its square root multiplies ``sigma`` (no
+            default here: the ``UCB`` variant declares it).
     """
 
     def __init__(
@@ -69,7 +70,7 @@ class UCB(UpperConfidenceBound):
         candidates: Tensor,
         pending: Tensor | None = None,
         *,
-        beta: Positive = 4.0,
+        beta: Positive,
     ) -> None:
         super().__init__(condition_on_pending(model, pending), beta=beta)
 

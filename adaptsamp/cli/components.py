@@ -11,6 +11,7 @@ from pydantic.fields import FieldInfo
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
 from adaptsamp.fields import FIELDS
+from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.online import READERS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import Component, ComponentOf, Entry, Registry
@@ -29,6 +30,8 @@ KINDS: dict[str, Registry[Any]] = {
         PARTITIONS,
         MOTION_MODELS,
         COST_MODELS,
+        MAP_BACKENDS,
+        KERNELS,
         EXECUTORS,
         READERS,
     )

@@ -5,7 +5,6 @@ from adaptsamp.models.backends import (
     MAP_BACKENDS,
     MapFactory,
     backend_factory,
-    backend_options,
 )
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings
 from adaptsamp.models.gp import build_gp, get_hyperparameters, set_hyperparameters
@@ -30,7 +29,6 @@ __all__ = [
     "ReplicatedData",
     "ReplicatedGP",
     "backend_factory",
-    "backend_options",
     "build_gp",
     "get_hyperparameters",
     "set_hyperparameters",

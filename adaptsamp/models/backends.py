@@ -4,30 +4,28 @@ A backend is a factory called as ``factory(bounds=..., candidates=...,
 settings=..., **options)``: `2 x d` workspace bounds, `c x d` candidates, the
 :class:`~adaptsamp.models.ModelSettings` every backend shares, and the
 backend's own options, declared once as typed keyword parameters of its
-signature (with the types of :mod:`adaptsamp.options` and their defaults),
-which is what a config's ``model.backend`` options are checked against.
-Plugins add backends under the entry-point group ``adaptsamp.map_backends``.
+signature (with the types of :mod:`adaptsamp.options` and their defaults);
+the registry derives their options model from it. Plugins add backends under
+the entry-point group ``adaptsamp.map_backends``.
 """
 
 from __future__ import annotations
 
 import functools
-import inspect
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 from adaptsamp.models.base import FieldMap
 from adaptsamp.models.map import GPMap
 from adaptsamp.models.reference import BoTorchLoopMap
-from adaptsamp.registry import Registry
+from adaptsamp.registry import Component, Registry
 
 #: Builds a run's map; called with the keywords ``bounds``, ``candidates`` and ``settings``.
 MapFactory = Callable[..., FieldMap]
 
-#: Parameters of every backend factory that are not options.
-SHARED_PARAMETERS = ("bounds", "candidates", "settings")
-
-MAP_BACKENDS: Registry[FieldMap] = Registry("map_backend")
+MAP_BACKENDS: Registry[FieldMap] = Registry(
+    "map_backend", context=("bounds", "candidates", "settings"), base=FieldMap
+)
 MAP_BACKENDS.add(
     "fast",
     GPMap,
@@ -41,41 +39,26 @@ MAP_BACKENDS.add(
 DEFAULT_BACKEND = "fast"
 
 
-_NAMED = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
-
-
-def backend_options(name: str) -> dict[str, inspect.Parameter]:
-    """The options of backend ``name``: its factory's named parameters but the shared ones."""
-    params = inspect.signature(MAP_BACKENDS.entry(name).factory).parameters
-    return {k: p for k, p in params.items() if k not in SHARED_PARAMETERS and p.kind in _NAMED}
-
-
-def _takes_any_keyword(name: str) -> bool:
-    params = inspect.signature(MAP_BACKENDS.entry(name).factory).parameters.values()
-    return any(p.kind is inspect.Parameter.VAR_KEYWORD for p in params)
-
-
-def backend_factory(name: str = DEFAULT_BACKEND, /, **options: Any) -> MapFactory:
-    """The factory of backend ``name`` with its options bound, for the engine to call.
+def backend_factory(
+    spec: Component | str | Mapping[str, Any] = DEFAULT_BACKEND, /, **options: Any
+) -> MapFactory:
+    """The factory of a backend with its options validated and bound, for the engine to call.
 
     Args:
-        name: A registered backend.
-        options: Its options (the registered defaults, then these).
+        spec: A backend's name, a config's mapping (``{name: fast, rival_margin: 0}``)
+            or a :class:`~adaptsamp.registry.Component`.
+        options: Options on top of ``spec``'s.
 
     Returns:
         ``(bounds=, candidates=, settings=) -> FieldMap``.
 
     Raises:
         UnknownNameError: If no backend has that name (the known ones are listed).
-        TypeError: If an option is not one of the backend's (they are listed).
+        pydantic.ValidationError: For an unknown or bad option, located at its key.
     """
-    entry = MAP_BACKENDS.entry(name)
-    bound = {**entry.defaults, **options}
-    known = backend_options(name)
-    unknown = sorted(set(bound) - set(known))
-    if unknown and not _takes_any_keyword(name):
-        raise TypeError(
-            f"map backend {name!r} has no option {', '.join(map(repr, unknown))}; "
-            f"its options: {', '.join(known) or 'none'}"
-        )
-    return functools.partial(entry.factory, **bound)
+    if isinstance(spec, Component):
+        spec = spec.to_config()
+    base = {"name": spec} if isinstance(spec, str) else dict(spec)
+    component = MAP_BACKENDS.component({**base, **options})
+    entry = MAP_BACKENDS.entry(component.name)
+    return functools.partial(entry.factory, **entry.validate(component.options))

@@ -78,7 +78,7 @@ def matern_kernel(nu: float, use_priors: bool = True) -> ScaleKernel:
 
 
 #: GPyTorch kernels of a BoTorch-backed map, by name: ``factory(use_priors=...)``.
-KERNELS: Registry[ScaleKernel] = Registry("kernel")
+KERNELS: Registry[ScaleKernel] = Registry("kernel", context=("use_priors",))
 KERNELS.add("se", se_kernel, description="squared exponential (the study's kernel)")
 KERNELS.add("matern52", matern_kernel, description="Matern, nu = 5/2", nu=2.5)
 KERNELS.add("matern32", matern_kernel, description="Matern, nu = 3/2", nu=1.5)

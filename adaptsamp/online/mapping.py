@@ -9,7 +9,7 @@ import pandas as pd
 import torch
 from torch import Tensor
 
-from adaptsamp.models import FieldMap, FitSettings, GPMap, RawHyperparameters
+from adaptsamp.models import FieldMap, GPMap, Hyperparameters, ModelSettings
 from adaptsamp.online.binning import Binned, bin_positions
 from adaptsamp.online.records import validated
 from adaptsamp.online.survey import Survey
@@ -35,7 +35,7 @@ class RecordedMap:
     candidates: Tensor
     mean: Tensor
     variance: Tensor
-    hyperparameters: RawHyperparameters
+    hyperparameters: Hyperparameters
     fit_ok: bool
     binned: Binned
 
@@ -77,7 +77,7 @@ def feed(fmap: FieldMap, points: Tensor, values: Tensor) -> None:
 
 @validated
 def map_survey(
-    survey: Survey, /, max_points: PositiveInt = 1000, fit: FitSettings | None = None
+    survey: Survey, /, max_points: PositiveInt = 1000, fit: ModelSettings | None = None
 ) -> RecordedMap:
     """Map ``survey`` with :class:`~adaptsamp.models.GPMap`, learning its hyperparameters.
 
@@ -88,13 +88,14 @@ def map_survey(
     Args:
         survey: The measurements.
         max_points: Most distinct positions the GP is fit on exactly.
-        fit: How hyperparameters are learned (the engine's defaults if None).
+        fit: How hyperparameters are learned: priors and refit schedule (the
+            engine's defaults if None).
     """
     ws = survey.workspace
     candidates = ws.candidates()
     binned = bin_positions(survey.points.numpy(), ws.bounds[0].numpy(), max_points)
     with one_thread():
-        fmap = GPMap(ws.bounds, candidates, fit or FitSettings())
+        fmap = GPMap(ws.bounds, candidates, fit or ModelSettings())
         feed(fmap, torch.from_numpy(binned.points), survey.values)
         fit_ok = fmap.refit()
         prediction = fmap.predict()

@@ -23,7 +23,7 @@ from torch import Tensor
 from tqdm import tqdm
 
 from adaptsamp.acquisition import VARIANTS, Decision
-from adaptsamp.models import FieldMap, FitSettings, GPMap
+from adaptsamp.models import FieldMap, GPMap, ModelSettings
 from adaptsamp.online.records import (
     RecordingError,
     UnknownOptionError,
@@ -160,7 +160,7 @@ def replay(
     survey: Survey,
     /,
     variant: VariantSpec,
-    fit: FitSettings | None = None,
+    fit: ModelSettings | None = None,
     start: PositiveInt = 1,
     progress: Switch = False,
 ) -> Replay:
@@ -171,7 +171,7 @@ def replay(
         variant: A variant of :data:`~adaptsamp.acquisition.VARIANTS` (not the
             baseline): its name, or a mapping of its name and options
             (``{"name": "MaxVarMaxMean", "threshold": 3.0}``), as a config names it.
-        fit: How the map re-learns (the engine's defaults if None).
+        fit: How the map re-learns: priors and refit schedule (the engine's defaults if None).
         start: The first step after which the variant is asked; earlier
             measurements only feed the map. A variant with memory (MaxVarMaxMean
             switches once for good) depends on when it is first asked: to
@@ -186,7 +186,7 @@ def replay(
     title = VARIANTS.component(variant).title
     ws = survey.workspace
     candidates = ws.candidates()
-    fmap = GPMap(ws.bounds, candidates, fit or FitSettings())
+    fmap = GPMap(ws.bounds, candidates, fit or ModelSettings())
     choices = np.full(survey.used, -1, dtype=np.int64)
     robots = survey.robots.tolist()
     steps = tqdm(range(survey.used), desc="replay", unit="step", disable=not progress)

@@ -11,7 +11,7 @@ import torch
 from torch import Tensor
 
 from adaptsamp.acquisition import Decision, Variant
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import GPMap
 from adaptsamp.partition import Partition
 from adaptsamp.robots import UGVS, RobotSpec, StraightLine
 from adaptsamp.scenarios import Opening, Request
@@ -25,7 +25,7 @@ SAMPLES = [((1.0, 1.0), -50.0), ((8.0, 12.0), -60.0), ((4.0, 7.0), -30.0), ((6.0
 
 def sample_map() -> GPMap:
     """A map of :data:`WORKSPACE` fitted to :data:`SAMPLES`."""
-    m = GPMap(WORKSPACE.bounds, WORKSPACE.candidates(), FitSettings())
+    m = GPMap(WORKSPACE.bounds, WORKSPACE.candidates())
     for x, y in SAMPLES:
         m.add(torch.tensor(x, dtype=D), y)
     m.refit()

@@ -2,13 +2,13 @@
 
 from __future__ import annotations
 
-import inspect
 import unittest
 from typing import Any
 
 import numpy as np
 import pytest
 import torch
+from pydantic import ValidationError
 
 from adaptsamp.acquisition import MeanVariance
 from adaptsamp.fields import WiFiPathLoss
@@ -22,7 +22,6 @@ from adaptsamp.models import (
     MapPrediction,
     ModelSettings,
     backend_factory,
-    backend_options,
 )
 from adaptsamp.models.reference import SklearnLoopMap
 from adaptsamp.registry import UnknownNameError
@@ -77,28 +76,26 @@ def test_registry_holds_the_two_backends():
 
 
 def test_options_are_declared_in_the_factory_signature():
-    fast = backend_options("fast")
-    assert list(fast) == [
-        "cold_start_every",
-        "cold_start_first",
-        "jump_tolerance",
-        "max_iterations",
-        "rival_margin",
-    ]
-    assert all(p.kind is inspect.Parameter.KEYWORD_ONLY for p in fast.values())
-    assert all(p.default is not inspect.Parameter.empty for p in fast.values())
-    assert {k: p.default for k, p in backend_options("botorch").items()} == {
-        "mean": "zero",
-        "kernel": "se",
+    fast = MAP_BACKENDS.entry("fast")
+    assert fast.defaults() == {
+        "cold_start_every": 10,
+        "cold_start_first": 5,
+        "jump_tolerance": 0.25,
+        "max_iterations": 200,
+        "rival_margin": 0.25,
     }
+    assert MAP_BACKENDS.entry("botorch").defaults() == {"mean": "zero", "kernel": "se"}
+    # bounds, candidates and settings are what the engine supplies, not options.
+    assert "settings" not in fast.options.model_fields
 
 
 def test_flat_model_config_maps_onto_settings_and_fast_options():
     # Until the config nests the backend: one table of defaults, the signature's.
     fields = ModelConfig.model_fields
-    for name, param in backend_options("fast").items():
-        assert fields[name].default == param.default, name
-    assert set(fields) == {"priors", "refit_every", *backend_options("fast")}
+    fast = MAP_BACKENDS.entry("fast").defaults()
+    for name, default in fast.items():
+        assert fields[name].default == default, name
+    assert set(fields) == {"priors", "refit_every", *fast}
     settings, factory = model_setup(ModelConfig(priors=False, refit_every=3, rival_margin=0.0))
     assert settings == ModelSettings(use_priors=False, refit_every=3)
     m = factory(bounds=WS.bounds, candidates=C, settings=settings)
@@ -107,15 +104,38 @@ def test_flat_model_config_maps_onto_settings_and_fast_options():
     assert m.cold_start_every == 10
 
 
-def test_unknown_and_bad_options_fail_with_the_key():
-    with pytest.raises(TypeError, match=r"no option 'cold_starts'.*cold_start_every"):
-        backend_factory("fast", cold_starts=3)
-    with pytest.raises(TypeError, match="'kernel'"):
-        backend_factory("fast", kernel="se")
+def test_a_backend_is_named_as_a_config_names_it():
+    m = backend_factory({"name": "fast", "rival_margin": 0.0}, max_iterations=50)(
+        bounds=WS.bounds, candidates=C, settings=ModelSettings()
+    )
+    assert m.fit_options.rival_margin == 0.0 and m.fit_options.max_iterations == 50
+    component = MAP_BACKENDS.component({"name": "botorch", "kernel": "matern32"})
+    m = backend_factory(component)(bounds=WS.bounds, candidates=C, settings=ModelSettings())
+    assert isinstance(m, BoTorchLoopMap) and m.kernel == "matern32"
+
+
+@pytest.mark.parametrize(
+    ("options", "key"),
+    [
+        ({"cold_starts": 3}, "cold_starts"),
+        ({"kernel": "se"}, "kernel"),
+        ({"jump_tolerance": float("nan")}, "jump_tolerance"),
+        ({"rival_margin": -0.1}, "rival_margin"),
+        ({"cold_start_every": 2.5}, "cold_start_every"),
+        ({"max_iterations": "200"}, "max_iterations"),
+    ],
+)
+def test_bad_fast_options_fail_at_their_key(options, key):
+    with pytest.raises(ValidationError) as err:
+        backend_factory("fast", **options)
+    assert [e["loc"] for e in err.value.errors()] == [(key,)]
+
+
+def test_bad_botorch_options_and_settings_fail_clearly():
+    with pytest.raises(ValidationError, match="'zero' or 'constant'"):
+        backend_factory("botorch", mean="learned")
     with pytest.raises(UnknownNameError, match="unknown kernel 'rbf'"):
         backend_factory("botorch", kernel="rbf")(bounds=WS.bounds, candidates=C)
-    with pytest.raises(ValueError, match="mean must be one of"):
-        BoTorchLoopMap(WS.bounds, C, mean="learned")
     with pytest.raises(ValueError, match="refit_every must be >= 1"):
         ModelSettings(refit_every=0)
     with pytest.raises(TypeError, match="whole number"):
@@ -154,11 +174,12 @@ def test_a_backend_from_outside_the_package_runs_a_study_run():
 
     MAP_BACKENDS.add("frozen-test", Frozen)
     try:
+        assert MAP_BACKENDS.entry("frozen-test").defaults() == {"scale": 1.0}
         (spec,) = expand(parse_study(small_study(["RW"], ["Alpha0.5"], battery=30.0)))
         frame = execute(spec, backend_factory("frozen-test", scale=2.0))
         assert frame["lengthscale"].nunique() == 1 and len(frame) > 5
     finally:
-        MAP_BACKENDS._entries.pop("frozen-test")
+        MAP_BACKENDS.remove("frozen-test")
 
 
 # fast vs botorch ---------------------------------------------------------------

@@ -5,7 +5,7 @@ from __future__ import annotations
 import pytest
 import torch
 
-from adaptsamp.models import FitSettings, GPMap
+from adaptsamp.models import GPMap
 from adaptsamp.online import OptionError, map_survey, read_recording, survey
 from adaptsamp.online.threads import one_thread
 from tests.online.recordings import wifi_walk
@@ -22,7 +22,7 @@ def test_the_map_is_gpmap_fed_every_measurement(walk_survey, walk):
     result = map_survey(walk_survey)
     ws = walk_survey.workspace
     with one_thread():  # as the map is computed, so the bits agree
-        direct = GPMap(ws.bounds, ws.candidates(), FitSettings())
+        direct = GPMap(ws.bounds, ws.candidates())
         for p, v in zip(walk.points, walk.values, strict=True):
             direct.add(torch.from_numpy(p), float(v))
         assert direct.refit()
