@@ -15,7 +15,7 @@ kernels a BoTorch-backed map may use; the fast path is exact for ``se`` only.
 
 from __future__ import annotations
 
-from typing import Any, TypeVar
+from typing import Any, Literal, TypeVar
 
 import numpy as np
 import torch
@@ -67,11 +67,11 @@ def se_kernel(use_priors: bool = True) -> ScaleKernel:
     return _scaled(RBFKernel(**_lengthscale_options(use_priors)), use_priors)
 
 
-def matern_kernel(nu: float, use_priors: bool = True) -> ScaleKernel:
+def matern_kernel(nu: Literal[0.5, 1.5, 2.5], use_priors: bool = True) -> ScaleKernel:
     """A scaled Matern kernel of smoothness ``nu`` with the SE kernel's priors.
 
     Args:
-        nu: 0.5, 1.5 or 2.5.
+        nu: Smoothness: 0.5, 1.5 or 2.5.
         use_priors: As in :func:`se_kernel`.
     """
     return _scaled(MaternKernel(nu=nu, **_lengthscale_options(use_priors)), use_priors)
