@@ -67,7 +67,10 @@ def se_kernel(use_priors: bool = True) -> ScaleKernel:
     return _scaled(RBFKernel(**_lengthscale_options(use_priors)), use_priors)
 
 
-def matern_kernel(nu: Literal[0.5, 1.5, 2.5], use_priors: bool = True) -> ScaleKernel:
+def matern_kernel(
+    nu: Literal[0.5, 1.5, 2.5],  # type: ignore[valid-type]
+    use_priors: bool = True,
+) -> ScaleKernel:
     """A scaled Matern kernel of smoothness ``nu`` with the SE kernel's priors.
 
     Args:

@@ -130,8 +130,8 @@ class GPMap(FieldMap):
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions)."""
         data = self.data
-        points = torch.from_numpy(data.points.copy())
-        replicates = Replicates(
-            data.raw_points.copy(), data.counts.copy(), data.means.copy(), self.bounds
-        )
+        # Points are only ever appended (and growth copies them elsewhere), so
+        # views of them stay valid; counts and means change in place.
+        points = torch.from_numpy(data.points)
+        replicates = Replicates(data.raw_points, data.counts.copy(), data.means.copy(), self.bounds)
         return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent, replicates)

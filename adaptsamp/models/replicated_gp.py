@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
+from functools import cached_property
 
 import numpy as np
 import torch
@@ -18,6 +19,7 @@ from torch import Tensor
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
 from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
+from adaptsamp.models.priors import Hyperparameters
 
 DTYPE = torch.float64
 
@@ -89,16 +91,31 @@ class ReplicatedGP(Model):
         self.register_buffer("chol", torch.as_tensor(state.chol, dtype=DTYPE))
         self.register_buffer("alpha", torch.as_tensor(state.alpha, dtype=DTYPE))
         self.register_buffer("lower", lower.to(DTYPE))
+        # Few attributes: the engine builds one of these models per sample, and
+        # each attribute of a torch Module costs microseconds to set.
+        self.state = state
         self.extent = float(extent)
-        self.hp = state.hp
-        self.y_mean = state.y_mean
-        self.y_std = state.y_std
-        # Not buffers: only the exact model reads them, and the engine builds
-        # one of these models per sample.
         self.replicates = replicates
-        #: Noise variance of one measurement, raw units^2.
-        self.noise = self.y_std**2 * self.hp.noise
-        self._exact: ReplicatedSingleTaskGP | None = None
+
+    @property
+    def hp(self) -> Hyperparameters:
+        """The hyperparameters (GP units)."""
+        return self.state.hp
+
+    @property
+    def y_mean(self) -> float:
+        """The standardisation mean (raw units)."""
+        return self.state.y_mean
+
+    @property
+    def y_std(self) -> float:
+        """The standardisation std (raw units)."""
+        return self.state.y_std
+
+    @property
+    def noise(self) -> float:
+        """Noise variance of one measurement, raw units^2."""
+        return self.y_std**2 * self.hp.noise
 
     # The model's shape --------------------------------------------------------
     @property
@@ -121,21 +138,22 @@ class ReplicatedGP(Model):
         """`m` mean measurement at each distinct point (raw units)."""
         return torch.from_numpy(self.replicates.means)
 
-    @property
+    @cached_property
     def exact(self) -> ReplicatedSingleTaskGP:
-        """The ``SingleTaskGP`` with the same posterior (fixed noise ``s^2 / n_i``), built once."""
-        if self._exact is None:
-            r = self.replicates
-            self._exact = replicated_gp(
-                torch.from_numpy(r.points),
-                torch.from_numpy(r.means).unsqueeze(-1),
-                torch.from_numpy(r.counts).unsqueeze(-1),
-                r.bounds,
-                self.hp,
-                self.y_mean,
-                self.y_std,
-            )
-        return self._exact
+        """The ``SingleTaskGP`` with the same posterior (fixed noise ``s^2 / n_i``), built once.
+
+        A cache, not a submodule: it is derived from this model's state.
+        """
+        r = self.replicates
+        return replicated_gp(
+            torch.from_numpy(r.points),
+            torch.from_numpy(r.means).unsqueeze(-1),
+            torch.from_numpy(r.counts).unsqueeze(-1),
+            r.bounds,
+            self.hp,
+            self.y_mean,
+            self.y_std,
+        )
 
     def subset_output(self, idcs: list[int]) -> ReplicatedGP:
         """The model itself for ``[0]``, its only output."""
@@ -180,14 +198,9 @@ class ReplicatedGP(Model):
                 f"{list(observation_noise.shape)}"
             )
         if X.shape[-2] != 1:
-            noise = (
-                torch.full((*X.shape[:-1], 1), self.noise, dtype=X.dtype)
-                if observation_noise is True
-                else observation_noise
-            )
             return self.exact.posterior(
                 X,
-                observation_noise=noise,
+                observation_noise=observation_noise,
                 posterior_transform=posterior_transform,  # type: ignore[arg-type]
             )
         posterior = GPyTorchPosterior(self._marginal(X, observation_noise))

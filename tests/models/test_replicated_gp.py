@@ -222,9 +222,9 @@ def test_q1_posterior_does_not_build_the_exact_model():
     with torch.no_grad():
         model.posterior(WS.candidates().unsqueeze(-2))
         model.posterior(WS.candidates().unsqueeze(-2), observation_noise=True)
-    assert model._exact is None
+    assert "exact" not in vars(model)
     model.posterior(WS.candidates()[:2])
-    assert model._exact is not None
+    assert "exact" in vars(model)
 
 
 def test_noise_is_the_map_s_per_measurement_noise():
