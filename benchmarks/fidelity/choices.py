@@ -31,13 +31,20 @@ from torch import Tensor
 
 from adaptsamp.acquisition import Decision
 from adaptsamp.engine import Simulation
-from adaptsamp.models import FieldMap, FitSettings, GPMap, MapPrediction, RawHyperparameters
+from adaptsamp.models import (
+    MAP_BACKENDS,
+    FieldMap,
+    GPMap,
+    MapFactory,
+    MapPrediction,
+    ModelSettings,
+)
 from adaptsamp.models.exact import PosteriorState, Standardized, log_posterior_density
 from adaptsamp.models.fitting import LOG_BOUNDS
 from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.models.replicated_gp import ReplicatedGP
+from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
 
 #: libgp's starting log-hyperparameters: log lengthscale (m), log signal std, log noise std.
 LIBGP_LOG_HYPER = (0.5, 0.5, 0.1)
@@ -81,7 +88,8 @@ class PrototypeMap(FieldMap):
     Args:
         bounds: `2 x d` workspace bounds.
         candidates: `c x d` candidates.
-        settings: Fit settings (``use_priors`` and the cold-start schedule are read).
+        settings: What every map shares (``use_priors`` is read); the cold-start
+            schedule and iteration cap are the fast backend's defaults.
         units: ``"standardised"`` (outcomes over the data's mean and std) or
             ``"raw"`` (dBm as measured).
         mean: ``"zero"`` (in those units: the data mean when standardised,
@@ -98,7 +106,7 @@ class PrototypeMap(FieldMap):
         self,
         bounds: Tensor,
         candidates: Tensor,
-        settings: FitSettings,
+        settings: ModelSettings,
         *,
         units: str = "standardised",
         mean: str = "zero",
@@ -106,8 +114,10 @@ class PrototypeMap(FieldMap):
         start: str = "botorch",
         variance: str = "f",
     ) -> None:
+        self.bounds = bounds
         self.lower, self.extent = normalising_cube(bounds)
         self.settings = settings
+        self.fast = MAP_BACKENDS.entry("fast").defaults()
         self.units, self.mean, self.hyper, self.start, self.variance = (
             units,
             mean,
@@ -186,7 +196,7 @@ class PrototypeMap(FieldMap):
             jac=True,
             method="L-BFGS-B",
             bounds=LOG_BOUNDS,
-            options={"maxiter": self.settings.max_iterations, "gtol": 1e-6},
+            options={"maxiter": self.fast["max_iterations"], "gtol": 1e-6},
         )
         return res.x, float(res.fun)
 
@@ -197,10 +207,8 @@ class PrototypeMap(FieldMap):
             return True
         start = np.log([self.initial.lengthscale, self.initial.outputscale, self.initial.noise])
         tries = [start if self._theta is None else self._theta]
-        s = self.settings
-        cold = self._fits < max(s.cold_start_first, 1) or (
-            s.cold_start_every > 0 and self._fits % s.cold_start_every == 0
-        )
+        every, first = self.fast["cold_start_every"], self.fast["cold_start_first"]
+        cold = self._fits < max(first, 1) or (every > 0 and self._fits % every == 0)
         if self.start == "botorch" and self._theta is not None and cold:
             tries.append(start)
         self._fits += 1
@@ -225,12 +233,14 @@ class PrototypeMap(FieldMap):
         return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
 
     def model(self) -> ReplicatedGP:
-        points = torch.from_numpy(self.data.points.copy())
+        d = self.data
+        points = torch.from_numpy(d.points.copy())
+        replicates = Replicates(d.raw_points.copy(), d.counts.copy(), d.means.copy(), self.bounds)
         cls = MeasurementVarianceGP if self.variance == "y" else ReplicatedGP
-        return cls(self._posterior_state(), points, self.lower, self.extent)
+        return cls(self._posterior_state(), points, self.lower, self.extent, replicates)
 
-    def hyperparameters(self) -> RawHyperparameters:
-        return RawHyperparameters.from_model(self.hp, self.extent, self._scale()[1] ** 2)
+    def hyperparameters(self) -> Hyperparameters:
+        return self.hp.to_field_units(self.extent, self._scale()[1] ** 2)
 
 
 # Engine choices (patches of a built Simulation) -------------------------------------------
@@ -281,13 +291,10 @@ def _not_own_position(sim: Simulation) -> None:
     sim._region = types.MethodType(region, sim)  # type: ignore[method-assign]
 
 
-MapFactory = Callable[[Tensor, Tensor, FitSettings], FieldMap]
-
-
 def prototype(**options: str) -> MapFactory:
     """A map factory of :class:`PrototypeMap` with these options."""
 
-    def factory(bounds: Tensor, candidates: Tensor, settings: FitSettings) -> FieldMap:
+    def factory(*, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> FieldMap:
         return PrototypeMap(bounds, candidates, settings, **options)
 
     return factory

@@ -31,7 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 from choices import PrototypeMap  # noqa: E402
 
-from adaptsamp.models import FieldMap, FitSettings, GPMap  # noqa: E402
+from adaptsamp.models import FieldMap, GPMap, ModelSettings  # noqa: E402
 from adaptsamp.workspace import Workspace  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
@@ -104,9 +104,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     ws = Workspace()
     bounds, cand = ws.bounds, ws.candidates()
     maps = {
-        "today": lambda: GPMap(bounds, cand, FitSettings()),
+        "today": lambda: GPMap(bounds, cand),
         "libgp fixed": lambda: PrototypeMap(
-            bounds, cand, FitSettings(), units="raw", hyper="fixed", start="libgp"
+            bounds, cand, ModelSettings(), units="raw", hyper="fixed", start="libgp"
         ),
     }
     print("1. HT after its sweep (medians over runs)")

@@ -10,7 +10,7 @@ import pandas as pd
 import pytest
 import torch
 
-from adaptsamp.models import FitSettings
+from adaptsamp.models import ModelSettings
 from adaptsamp.workspace import Workspace
 
 HERE = Path(__file__).resolve().parents[2] / "benchmarks" / "fidelity"
@@ -37,7 +37,7 @@ POINTS = [(4.0, 7.0), (5.0, 7.0), (4.0, 8.0), (3.0, 6.0), (5.0, 8.0), (4.0, 7.0)
 
 def test_measurement_variance_is_field_variance_plus_noise() -> None:
     ws = Workspace()
-    m = _fed(MeasurementVarianceMap(ws.bounds, ws.candidates(), FitSettings()), POINTS)
+    m = _fed(MeasurementVarianceMap(ws.bounds, ws.candidates(), ModelSettings()), POINTS)
     f_var = m.predict().variance
     y_var = m.model().posterior(ws.candidates().unsqueeze(-2)).variance.reshape(-1)
     assert torch.allclose(y_var, f_var + m.hyperparameters().noise, rtol=1e-9)
@@ -46,7 +46,7 @@ def test_measurement_variance_is_field_variance_plus_noise() -> None:
 def test_fixed_hyperparameters_stay_fixed_and_zero_mean_reverts_to_0_dbm() -> None:
     ws = Workspace()
     m = PrototypeMap(
-        ws.bounds, ws.candidates(), FitSettings(), units="raw", hyper="fixed", start="libgp"
+        ws.bounds, ws.candidates(), ModelSettings(), units="raw", hyper="fixed", start="libgp"
     )
     _fed(m, POINTS[:1])
     first = m.hyperparameters()
@@ -70,7 +70,7 @@ def test_learned_constant_mean_reverts_to_the_data_level() -> None:
         PrototypeMap(
             ws.bounds,
             ws.candidates(),
-            FitSettings(use_priors=False),
+            ModelSettings(use_priors=False),
             units="raw",
             mean="constant",
             hyper="fixed",
