@@ -10,7 +10,7 @@ from adaptsamp_acquisitions import BatchUCB
 from botorch.acquisition.monte_carlo import qUpperConfidenceBound
 
 from adaptsamp.acquisition import VARIANTS
-from adaptsamp.models import FitSettings
+from adaptsamp.models import ModelSettings
 from adaptsamp.models.reference import BoTorchLoopMap
 from adaptsamp.testing import VariantTestCase
 from adaptsamp.testing.decisions import SAMPLES, WORKSPACE, sample_decision
@@ -68,7 +68,7 @@ def test_it_does_not_go_where_another_robot_is_going():
 
 @pytest.mark.filterwarnings("ignore::linear_operator.utils.warnings.NumericalWarning")
 def test_it_runs_on_the_botorch_reference_map_too():
-    reference = BoTorchLoopMap(WORKSPACE.bounds, WORKSPACE.candidates(), FitSettings())
+    reference = BoTorchLoopMap(WORKSPACE.bounds, WORKSPACE.candidates(), ModelSettings())
     for x, y in SAMPLES:
         reference.add(torch.tensor(x, dtype=D), y)
     reference.refit()
