@@ -19,6 +19,7 @@ from torch import Tensor
 from adaptsamp.acquisition import VARIANTS, Decision, Variant
 from adaptsamp.cli import main
 from adaptsamp.fields import FIELDS, Field
+from adaptsamp.models import MAP_BACKENDS, GPMap
 from adaptsamp.options import Finite, NonNegative, Point, Positive, PositiveInt
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.registry import Component, Registry, UnknownNameError
@@ -179,6 +180,26 @@ def corners(bounds: Tensor, start: Tensor, baseline: bool, count: PositiveInt = 
     return Corners(points[: min(count, 4)])
 
 
+#: (tag, samples) of every refit a :class:`TaggedMap` made, to see it ran.
+REFITS: list[tuple[str, int]] = []
+
+
+class TaggedMap(GPMap):
+    """The fast map, noting each refit under a tag.
+
+    Args:
+        tag: What the refits are noted under.
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: Any, tag: str = "x") -> None:
+        super().__init__(bounds, candidates, settings)
+        self.tag = tag
+
+    def refit(self) -> bool:
+        REFITS.append((self.tag, self.num_samples))
+        return super().refit()
+
+
 NEW: list[tuple[Registry[Any], str, Any]] = [
     (FIELDS, "test_cone", TiltedCone),
     (VARIANTS, "test_toward", Toward),
@@ -186,6 +207,7 @@ NEW: list[tuple[Registry[Any], str, Any]] = [
     (COST_MODELS, "test_quota", SampleQuota),
     (PARTITIONS, "test_strips", Strips),
     (OPENINGS, "test_corners", corners),
+    (MAP_BACKENDS, "test_tagged", TaggedMap),
 ]
 
 
@@ -280,6 +302,19 @@ def test_a_new_opening_with_options(registered, tmp_path, write_config):
     assert df[["x", "y"]].values.tolist() == [[0, 0], [9, 0], [9, 14]]
 
 
+def test_a_new_map_backend_with_options(registered, tmp_path, write_config):
+    REFITS.clear()
+    cfg = study(
+        "RW",
+        ["MaxVar"],
+        model={"refit_every": 2, "backend": {"name": "test_tagged", "tag": "yaml"}},
+    )
+    df = run(cfg, tmp_path, write_config)
+    assert REFITS and {t for t, _ in REFITS} == {"yaml"} and len(REFITS) == len(df)
+    # The one refit schedule still decides: refits at samples 1, 3, 5, ...
+    assert df["lengthscale"].iloc[1] == df["lengthscale"].iloc[0]
+
+
 def test_schema_documents_every_new_component_and_its_options(registered, capsys):
     assert main(["schema"]) == 0
     text = capsys.readouterr().out
@@ -293,6 +328,7 @@ def test_schema_documents_every_new_component_and_its_options(registered, capsys
         ("samples", "How many measurements"),
         ("axis", "Strips across"),
         ("count", "How many corners"),
+        ("tag", "What the refits are noted under."),
     ]:
         assert f'"{option}"' in text and described in text, option
     assert "sweep" in schema["properties"]

@@ -26,10 +26,9 @@ from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, VariantSpec
 from adaptsamp.fields import FIELDS
+from adaptsamp.models import MAP_BACKENDS
 from adaptsamp.options import (
     Integer,
-    NonNegative,
-    NonNegativeInt,
     Point,
     Positive,
     PositiveInt,
@@ -56,7 +55,11 @@ MAX_RUNS = 1_000_000
 #: The field a mapping without ``name`` means.
 DEFAULT_FIELD = "wifi"
 
+#: The map backend a mapping without ``name`` means.
+DEFAULT_BACKEND = "fast"
+
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
+BackendSpec = Annotated[Component, ComponentOf(MAP_BACKENDS, default=DEFAULT_BACKEND)]
 
 
 class Strict(BaseModel):
@@ -107,17 +110,14 @@ class WorkspaceConfig(Strict):
 
 
 class ModelConfig(Strict):
-    """How the GP map learns: :class:`adaptsamp.models.ModelSettings` (``priors``,
-    ``refit_every``) and the fast backend's options (the rest; see
-    :class:`adaptsamp.models.GPMap`)."""
+    """How the GP map learns: what every backend shares (:class:`adaptsamp.models.ModelSettings`:
+    ``priors``, ``refit_every``) and the map backend with its own options
+    (``backend: fast`` or ``{name: botorch, kernel: matern52}``; a mapping
+    without ``name`` changes the fast backend's options)."""
 
     priors: Switch = True
     refit_every: PositiveInt = 1
-    cold_start_every: NonNegativeInt = 10
-    cold_start_first: NonNegativeInt = 5
-    jump_tolerance: Positive = 0.25
-    max_iterations: PositiveInt = 200
-    rival_margin: NonNegative = 0.25
+    backend: BackendSpec = Component(DEFAULT_BACKEND)
 
 
 class AcquisitionConfig(Strict):

@@ -174,14 +174,11 @@ def _field_for(
 
 
 def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
-    """The ``model:`` section as the map's settings and its backend with options bound.
-
-    Today's keys are flat: ``priors`` and ``refit_every`` are what every
-    backend shares, the rest are the fast backend's own options.
-    """
+    """The ``model:`` section as the map's settings and its backend with options bound:
+    ``priors`` and ``refit_every`` are what every backend shares, ``backend`` names
+    the map backend and its own options."""
     settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
-    options = model.model_dump(exclude={"priors", "refit_every"})
-    return settings, backend_factory("fast", **options)
+    return settings, backend_factory(model.backend)
 
 
 def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:

@@ -78,8 +78,8 @@ def _bad(cfg_edit):
 BAD = {
     "unknown top key": (lambda c: c.update(colour="red"), "colour: unknown key"),
     "negative rival margin": (
-        lambda c: c.update(model={"rival_margin": -1}),
-        "model.rival_margin: Input should be greater than or equal to 0",
+        lambda c: c.update(model={"backend": {"rival_margin": -1}}),
+        "model.backend.rival_margin",
     ),
     "unknown nested key": (
         lambda c: c["sweep"].update(trails=3),

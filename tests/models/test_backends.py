@@ -89,14 +89,11 @@ def test_options_are_declared_in_the_factory_signature():
     assert "settings" not in fast.options.model_fields
 
 
-def test_flat_model_config_maps_onto_settings_and_fast_options():
-    # Until the config nests the backend: one table of defaults, the signature's.
-    fields = ModelConfig.model_fields
-    fast = MAP_BACKENDS.entry("fast").defaults()
-    for name, default in fast.items():
-        assert fields[name].default == default, name
-    assert set(fields) == {"priors", "refit_every", *fast}
-    settings, factory = model_setup(ModelConfig(priors=False, refit_every=3, rival_margin=0.0))
+def test_the_model_section_maps_onto_settings_and_the_backend_with_its_options():
+    # One table of defaults, the signature's: the config only names the backend.
+    assert set(ModelConfig.model_fields) == {"priors", "refit_every", "backend"}
+    change = {"priors": False, "refit_every": 3, "backend": {"rival_margin": 0.0}}
+    settings, factory = model_setup(ModelConfig.model_validate(change))
     assert settings == ModelSettings(use_priors=False, refit_every=3)
     m = factory(bounds=WS.bounds, candidates=C, settings=settings)
     assert isinstance(m, GPMap) and m.settings == settings
