@@ -60,8 +60,8 @@ class UCB(UpperConfidenceBound):
         model: A single-output BoTorch model.
         candidates: `c x d` Tensor of the candidate set (not needed by UCB).
         pending: `n' x d` Tensor of pending points, or None.
-        beta: Weight of exploration; its square root multiplies ``sigma`` (no
-            default here: the ``UCB`` variant declares it).
+        beta: Weight of exploration; its square root multiplies ``sigma`` (the
+            ``UCB`` variant's default is 2).
     """
 
     def __init__(

@@ -10,19 +10,26 @@ is the allowed candidate that maximises it (:func:`choose_candidate`).
 
 from __future__ import annotations
 
+import inspect
+import typing
 from abc import ABC, abstractmethod
 from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Annotated, Literal
+from typing import Annotated, Any, Literal
 
 import torch
 from botorch.acquisition import AcquisitionFunction
-from botorch.acquisition.analytic import PosteriorStandardDeviation, UpperConfidenceBound
 from botorch.models.model import Model
 from botorch.optim import optimize_acqf_discrete
 from torch import Tensor
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.standard import (
+    UCB,
+    IntegratedVariance,
+    MaxValueEntropy,
+    PosteriorStdDev,
+)
 from adaptsamp.options import Finite, Positive
 from adaptsamp.registry import Component, ComponentOf, Registry
 
@@ -136,28 +143,50 @@ class BaselineVariant(Variant):
         raise TypeError("the baseline variant has no information function")
 
 
-class UCBVariant(Variant):
-    """BoTorch's upper confidence bound ``mu + sqrt(beta) * sigma`` (the std, not the
-    variance: unlike the study's alpha/beta variants).
+class AcquisitionVariant(Variant):
+    """A variant that builds ``acquisition_class(model, candidates, pending, **options)`` at
+    every decision (see :func:`acquisition_variant`).
 
     Args:
-        beta: Exploration weight on the posterior variance under the square root.
+        acquisition_class: A BoTorch acquisition function of that constructor shape.
+        options: Its keyword options.
     """
 
-    def __init__(self, beta: Positive = 2.0) -> None:
-        self.beta = beta
+    def __init__(self, acquisition_class: type[AcquisitionFunction], options: dict[str, Any]):
+        self.acquisition_class, self.options = acquisition_class, options
 
     def acquisition(self, decision: Decision) -> AcquisitionFunction:
-        """``UpperConfidenceBound(model, beta)``."""
-        return UpperConfidenceBound(decision.model, beta=self.beta)
+        """The acquisition on the current map, the other robots' targets as pending points."""
+        pending = decision.pending if len(decision.pending) else None
+        make: Any = self.acquisition_class
+        return make(decision.model, decision.candidates, pending, **self.options)
 
 
-class StdDevVariant(Variant):
-    """Pure exploration by BoTorch's posterior standard deviation (ranks as MaxVar)."""
+def acquisition_variant(acquisition_class: type[AcquisitionFunction]) -> Callable[..., Variant]:
+    """A variant factory for an acquisition class called as
+    ``(model, candidates, pending=None, *, **options)``.
 
-    def acquisition(self, decision: Decision) -> AcquisitionFunction:
-        """``PosteriorStandardDeviation(model)``."""
-        return PosteriorStandardDeviation(decision.model)
+    The class's keyword-only parameters become the variant's typed options
+    (their annotations, defaults and docstring), so ``adaptsamp list`` and the
+    config schema document them from the class itself.
+    """
+    init: Any = acquisition_class.__init__
+    hints = typing.get_type_hints(init, include_extras=True)
+    params = [
+        p.replace(annotation=hints.get(p.name, Any))
+        for p in inspect.signature(acquisition_class).parameters.values()
+        if p.kind is p.KEYWORD_ONLY
+    ]
+
+    def make(**options: Any) -> Variant:
+        return AcquisitionVariant(acquisition_class, options)
+
+    make.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
+    make.__annotations__ = {p.name: p.annotation for p in params}
+    make.__doc__ = acquisition_class.__doc__
+    make.__module__ = acquisition_class.__module__
+    make.__qualname__ = make.__name__ = f"{acquisition_class.__name__}Variant"
+    return make
 
 
 VARIANTS: Registry[Variant] = Registry("variant", base=Variant)
@@ -178,8 +207,10 @@ for _name, _alpha in [
     )
 VARIANTS.add("MaxVarMaxMean", SwitchingVariant)
 VARIANTS.add("baseline", BaselineVariant)
-VARIANTS.add("UCB", UCBVariant)
-VARIANTS.add("PosteriorStdDev", StdDevVariant)
+VARIANTS.add("UCB", acquisition_variant(UCB), beta=2.0)
+VARIANTS.add("PosteriorStdDev", acquisition_variant(PosteriorStdDev))
+VARIANTS.add("IntegratedVariance", acquisition_variant(IntegratedVariance))
+VARIANTS.add("MaxValueEntropy", acquisition_variant(MaxValueEntropy))
 
 #: The type of an option that names a variant (``inner: MaxVar`` or ``{name: UCB, beta: 4}``),
 #: validated against :data:`VARIANTS` with its own options (errors at ``inner.beta``).
