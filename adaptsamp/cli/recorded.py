@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import inspect
-import io
 import json
 import math
 from collections.abc import Callable, Iterator
@@ -24,13 +23,13 @@ from adaptsamp.online import (
     RecordingError,
     Survey,
     VariantOptionError,
-    map_figure,
     map_survey,
     read_recording,
     replay,
     survey,
 )
 from adaptsamp.online.bags import RosBagReader
+from adaptsamp.report import map_figure, style
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
 
@@ -164,14 +163,13 @@ def map_command(args: argparse.Namespace) -> int:
         **({} if args.unit is None else {"unit": args.unit}),
         title=f"{args.file.name}: {data.used} measurements",
     )
-    png = io.BytesIO()
-    figure.savefig(png, format="png", dpi=120)
+    png = style.render(figure, "png")
     summary = _json(result.summary())
     out: Path = args.out
     out.mkdir(parents=True, exist_ok=True)
     write_atomic(result.frame(), out / "map.parquet")
     write_text_atomic(summary, out / "map.json")
-    write_bytes_atomic(png.getvalue(), out / "map.png")
+    write_bytes_atomic(png, out / "map.png")
     hp, binned = result.hyperparameters, result.binned
     print(f"{args.file}: {data.describe()}")
     if binned.cell is not None:

@@ -2,12 +2,12 @@
 
 A file is read into a :class:`Recording` (CSV, Parquet, ROS 1 and ROS 2
 bags), screened into a :class:`Survey` on a workspace (what is unusable is
-counted, never used), then mapped (:func:`map_survey`, :func:`map_figure`)
+counted, never used), then mapped (:func:`map_survey`; its figure is the report's
+:func:`adaptsamp.report.map_figure`)
 or replayed against a variant (:func:`replay`).
 """
 
 from adaptsamp.online import bags, tables  # noqa: F401  (each registers its readers)
-from adaptsamp.online.figure import map_figure
 from adaptsamp.online.mapping import RecordedMap, map_survey
 from adaptsamp.online.readers import READERS, RecordReader, read_recording, reader_for
 from adaptsamp.online.records import OptionError, Recording, RecordingError, VariantOptionError
@@ -24,7 +24,6 @@ __all__ = [
     "Replay",
     "Survey",
     "VariantOptionError",
-    "map_figure",
     "map_survey",
     "read_recording",
     "reader_for",

@@ -3,12 +3,13 @@
 data (a study directory opened for figures) + scene (what a run's spec rebuilds:
 truth, candidates, sources, cells) -> timeseries, maps, localization, sources
 (the figures, drawn in one style) + tables -> pages (report.html, report.md)
--> writer (the report directory); animation draws one run sample by sample.
+-> writer (the report directory); animation draws one run sample by sample;
+map_figure draws a map without a simulated run (recorded data, a session).
 """
 
 from adaptsamp.report.animation import animate_run
 from adaptsamp.report.data import RunData, Study, locate_run, open_study
-from adaptsamp.report.maps import run_figure
+from adaptsamp.report.maps import map_figure, run_figure
 from adaptsamp.report.scene import Scene, scene_of
 from adaptsamp.report.writer import Report, Selection, write_report
 
@@ -20,6 +21,7 @@ __all__ = [
     "Study",
     "animate_run",
     "locate_run",
+    "map_figure",
     "open_study",
     "run_figure",
     "scene_of",

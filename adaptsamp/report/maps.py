@@ -23,10 +23,12 @@ from matplotlib.colors import LogNorm, Normalize
 from matplotlib.figure import Figure
 from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
+from torch import Tensor
 
 from adaptsamp.report import style
 from adaptsamp.report.data import RunData, Study
-from adaptsamp.report.scene import Scene
+from adaptsamp.report.scene import Grid, Scene
+from adaptsamp.workspace import Workspace
 
 #: Size of the one-run map figure (truth, mean, variance), in inches.
 RUN_SIZE_IN = (style.PAGE_WIDTH_IN, 3.9)
@@ -89,16 +91,17 @@ def field_norm(scene: Scene, shown: Sequence[Shown]) -> Normalize:
     return Normalize(float(min(v.min() for v in values)), float(max(v.max() for v in values)))
 
 
-def variance_norm(shown: Sequence[Shown]) -> LogNorm:
-    """One logarithmic colour scale for every GP variance shown (at most
-    :data:`VARIANCE_DECADES` decades)."""
-    top = max(float(s.variance.max()) for s in shown)
-    low = min(float(s.variance.min()) for s in shown)
+def variance_norm(shown: Sequence[Shown] | Sequence[np.ndarray]) -> LogNorm:
+    """One logarithmic colour scale for every GP variance shown (each a :class:`Shown`
+    or a `c` array; at most :data:`VARIANCE_DECADES` decades)."""
+    variances = [s.variance if isinstance(s, Shown) else np.asarray(s) for s in shown]
+    top = max(float(v.max()) for v in variances)
+    low = min(float(v.min()) for v in variances)
     floor = float(np.finfo(np.float32).tiny)
     return LogNorm(max(low, top * 10.0**-VARIANCE_DECADES, floor), top)
 
 
-def draw_field(ax: Axes, scene: Scene, values: np.ndarray, cmap: str, norm: Normalize) -> AxesImage:
+def draw_field(ax: Axes, scene: Grid, values: np.ndarray, cmap: str, norm: Normalize) -> AxesImage:
     """`c` values on the candidate grid, over the workspace in metres (equal aspect)."""
     x, y = scene.mesh()
     x_lo, x_hi, y_lo, y_hi = scene.extent
@@ -260,6 +263,88 @@ def run_figure(run: RunData, at: int | None = None) -> Figure:
             loc="outside lower center",
             ncols=5,
         )
+    return fig
+
+
+def map_figure(
+    workspace: Workspace,
+    mean: Tensor,
+    variance: Tensor,
+    points: Tensor | None = None,
+    unit: str = "dBm",
+    title: str | None = None,
+) -> Figure:
+    """A map without a simulated run (recorded data, a robot's session): GP mean and
+    GP variance on the candidate grid, the measurements dotted.
+
+    Drawn like the report's maps (:func:`draw_field`, the same colour maps and the
+    logarithmic variance scale), one colour bar per panel in the values' unit. An
+    area much wider than tall stacks the panels, colour bars below.
+
+    Args:
+        workspace: The area; its candidates, row by row, are the grid.
+        mean: `c` GP means over ``workspace.candidates()``.
+        variance: `c` GP variances.
+        points: `n x 2` measurement positions to dot, or None.
+        unit: Unit of the measured values (the variance is in its square).
+        title: Figure title, or None.
+
+    Returns:
+        The figure (``style.save(fig, path)`` or ``fig.savefig(path)``).
+    """
+    grid = Grid.of(workspace)
+    x_lo, x_hi, y_lo, y_hi = grid.extent
+    width, height = x_hi - x_lo, y_hi - y_lo
+    wide = width > 1.5 * height
+    if wide:
+        size = (style.PAGE_WIDTH_IN, 2 * max(style.PAGE_WIDTH_IN * height / width, 0.5) + 2.0)
+    else:
+        panel = min(3.0 / height, 3.0 / width)
+        size = (2 * (width * panel + 1.4), height * panel + 1.2)
+    mean_np, variance_np = mean.detach().numpy(), variance.detach().numpy()
+    panels = (
+        (
+            "GP mean",
+            mean_np,
+            style.FIELD_CMAP,
+            Normalize(float(mean_np.min()), float(mean_np.max())),
+            unit,
+        ),
+        (
+            "GP variance",
+            variance_np,
+            style.VARIANCE_CMAP,
+            variance_norm([variance_np]),
+            style.squared(unit),
+        ),
+    )
+    many = points is not None and len(points) > 500
+    with style.figure(*size) as fig:
+        axes = fig.subplots(2, 1) if wide else fig.subplots(1, 2)
+        for ax, (name, values, cmap, norm, units) in zip(axes, panels, strict=True):
+            image = draw_field(ax, grid, values, cmap, norm)
+            if points is not None and len(points):
+                # Thousands of points would hide the map: then small translucent dots.
+                ax.scatter(
+                    points[:, 0].numpy(),
+                    points[:, 1].numpy(),
+                    s=0.4 if many else 6.0,
+                    c="black" if many else "white",
+                    alpha=0.35 if many else 1.0,
+                    edgecolors="none" if many else "black",
+                    linewidths=0.4,
+                    gid="samples",
+                )
+            ax.set_title(name)
+            _axes_labels(ax, True, True)
+            fig.colorbar(
+                image,
+                ax=ax,
+                label=style.with_unit(name, units),
+                location="bottom" if wide else "right",
+            )
+        if title:
+            fig.suptitle(title)
     return fig
 
 

@@ -1,4 +1,4 @@
-"""What a figure needs of a run besides its files: truth, candidates, sources, cells.
+"""What a figure needs of a run besides its files: the grid, truth, sources, cells.
 
 None of it is stored with the run: it is rebuilt from the run's spec by the
 same code that ran it, in :func:`scene_of`, the one place the report reaches
@@ -15,29 +15,26 @@ import torch
 
 from adaptsamp.partition import Partition
 from adaptsamp.study import RunSpec, build
+from adaptsamp.workspace import Workspace
 
 
 @dataclass(frozen=True)
-class Scene:
-    """The fixed setting of one run, as numpy arrays for plotting.
+class Grid:
+    """A workspace and its candidate grid, as numpy arrays for plotting.
 
     Args:
         extent: ``(x_lo, x_hi, y_lo, y_hi)`` of the workspace in metres.
         candidates: `c x 2` candidate points, row-major on a grid (``y`` outer).
-        truth: `c` noise-free field on the candidates.
-        sources: `k x 2` source positions (`0 x 2` if the field has none).
-        starts: `r x 2` start positions of the robots.
-        partition: The run's partition of the workspace, or None.
-        unit: The unit of the field's values (e.g. ``"dBm"``; empty if it has none).
     """
 
     extent: tuple[float, float, float, float]
     candidates: np.ndarray
-    truth: np.ndarray
-    sources: np.ndarray
-    starts: np.ndarray
-    partition: Partition | None
-    unit: str = ""
+
+    @classmethod
+    def of(cls, workspace: Workspace) -> Grid:
+        """The grid of ``workspace``'s candidates."""
+        (x_lo, y_lo), (x_hi, y_hi) = workspace.bounds.tolist()
+        return cls((x_lo, x_hi, y_lo, y_hi), workspace.candidates().numpy())
 
     @property
     def grid_shape(self) -> tuple[int, int]:
@@ -55,6 +52,27 @@ class Scene:
     def mesh(self) -> tuple[np.ndarray, np.ndarray]:
         """`ny x nx` x and y coordinates of the candidates."""
         return self.grid(self.candidates[:, 0]), self.grid(self.candidates[:, 1])
+
+
+@dataclass(frozen=True)
+class Scene(Grid):
+    """The fixed setting of one run: its grid, truth, sources, robots and partition.
+
+    Args:
+        extent: ``(x_lo, x_hi, y_lo, y_hi)`` of the workspace in metres.
+        candidates: `c x 2` candidate points, row-major on a grid (``y`` outer).
+        truth: `c` noise-free field on the candidates.
+        sources: `k x 2` source positions (`0 x 2` if the field has none).
+        starts: `r x 2` start positions of the robots.
+        partition: The run's partition of the workspace, or None.
+        unit: The unit of the field's values (e.g. ``"dBm"``; empty if it has none).
+    """
+
+    truth: np.ndarray
+    sources: np.ndarray
+    starts: np.ndarray
+    partition: Partition | None
+    unit: str = ""
 
     def cells(self, positions: np.ndarray) -> list[shapely.Polygon] | None:
         """The robots' cells for team positions `r x 2`, or None without a partition."""
