@@ -1,6 +1,7 @@
 """The command line: ``adaptsamp <command>``; each module here registers its commands.
 
-Bad input of any command exits 2 with one message per error and no traceback.
+Bad input of any command exits 2 with one line per problem and no traceback; so
+does a study directory that cannot be used (read-only, full, held by another study).
 """
 
 from __future__ import annotations
@@ -21,7 +22,7 @@ from adaptsamp.cli.base import (
     Parser,
 )
 from adaptsamp.registry import PluginWarning
-from adaptsamp.study.errors import ConfigError, StudyWarning
+from adaptsamp.study.errors import ConfigError, OutputError, StudyWarning
 
 __all__ = ["COMMANDS", "main"]
 
@@ -62,11 +63,11 @@ _python_show_warning = warnings.showwarning
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Entry point; bad input exits 2 with one message and no traceback.
+    """Entry point; bad input exits 2 with one line per problem and no traceback.
 
     Plugins that failed to load are reported once each when the command ends,
-    unless it ends on bad input: then its one line says all (a broken plugin
-    the config names is that line).
+    unless it ends on bad input: then its lines say all (a broken plugin the
+    config names is one of them).
     """
     warnings.showwarning = _show_warning
     _plugin_warnings.clear()
@@ -87,6 +88,10 @@ def _run(argv: Sequence[str] | None) -> int:
         return COMMANDS[args.command].handler(args)
     except ConfigError as err:
         _plugin_warnings.clear()
+        for message in err.messages:
+            print(f"adaptsamp: error: {message}", file=sys.stderr)
+        return EXIT_USAGE
+    except OutputError as err:  # an unusable study directory: nothing was half-written
         print(f"adaptsamp: error: {err}", file=sys.stderr)
         return EXIT_USAGE
     except BrokenPipeError:  # e.g. `adaptsamp schema | head`: the reader has gone

@@ -1,40 +1,339 @@
-"""The one error type bad configs raise: a message that names the bad key."""
+"""The errors bad input raises: every problem listed, one line each, in the user's words.
+
+A message names the full key path in the config (``scenarios.RW.team.speed``),
+says what is wrong as the user would (``must be > 0``) and shows the value
+found, cut if long. pydantic's vocabulary never reaches the user: its
+locations (``constrained-float``, ``function-after[...]``, ``tagged-union[...]``)
+are dropped and its messages (``Input should be greater than 0``) rephrased.
+"""
 
 from __future__ import annotations
 
-from pydantic import ValidationError
+import difflib
+import math
+import types
+import typing
+from collections.abc import Iterable, Sequence
+from typing import Any
+
+from pydantic import BaseModel, ValidationError
+
+#: The longest value a message quotes before cutting it.
+MAX_VALUE_CHARS = 60
+#: The most problems one error lists (the rest are counted).
+MAX_MESSAGES = 100
 
 
 class ConfigError(ValueError):
-    """A config is invalid; ``str(err)`` names the key and what is wrong with it."""
+    """Bad input: ``str(err)`` is one line per problem, each naming its key.
+
+    Args:
+        *messages: One problem each (line breaks inside one are flattened).
+    """
+
+    def __init__(self, *messages: str) -> None:
+        self.messages = [" ".join(str(m).split()) for m in messages] or ["invalid input"]
+        super().__init__("\n".join(self.messages))
 
 
 class StudyWarning(UserWarning):
     """Something about a study the user should know, that does not stop it."""
 
 
-def _location(loc: tuple[int | str, ...]) -> str:
-    parts: list[str] = []
-    for item in loc:
-        if isinstance(item, int):
-            parts.append(f"[{item}]")
-        elif "function-" not in str(item) and not str(item).startswith(("tuple[", "list[")):
-            parts.append(("." if parts else "") + str(item))
-    return "".join(parts) or "(top level)"
+class OutputError(Exception):
+    """The study directory cannot be used or written (read-only, full, locked).
+
+    ``str(err)`` is one line naming the path; nothing was left half-written.
+    """
 
 
-def from_validation_error(err: ValidationError, prefix: str = "") -> ConfigError:
-    """One message from pydantic's first error, naming its key path."""
-    first = err.errors()[0]
-    where = _location(tuple(first["loc"]))
-    if prefix:
-        where = prefix if where == "(top level)" else f"{prefix}.{where}"
-    kind, msg = first["type"], first["msg"]
+# Error kinds that say the value has the wrong shape: under a union, one branch's
+# shape mismatch is noise when another branch went deeper into the value.
+_SHAPES = {
+    "bool_parsing": "true or false",
+    "bool_type": "true or false",
+    "dataclass_type": "a mapping",
+    "dict_type": "a mapping",
+    "float_parsing": "a number",
+    "float_type": "a number",
+    "int_from_float": "a whole number",
+    "int_parsing": "a whole number",
+    "int_type": "a whole number",
+    "list_type": "a list",
+    "model_attributes_type": "a mapping",
+    "model_type": "a mapping",
+    "none_required": "null",
+    "set_type": "a list",
+    "string_type": "a string",
+    "tuple_type": "a list",
+}
+_BOUNDS = {
+    "greater_than": ">",
+    "greater_than_equal": ">=",
+    "less_than": "<",
+    "less_than_equal": "<=",
+}
+_MULTIPLE = {"multiple_of": "a multiple of {multiple_of}"}
+
+
+def show(value: Any) -> str:
+    """A value as the user wrote it in YAML (``'three'``, ``.nan``, ``[4, 7]``), cut if long."""
+    text = _show(value)
+    return text if len(text) <= MAX_VALUE_CHARS else text[: MAX_VALUE_CHARS - 3] + "..."
+
+
+def _show(value: Any, budget: int = MAX_VALUE_CHARS) -> str:
+    if isinstance(value, bool):
+        return "true" if value else "false"
+    if value is None:
+        return "null"
+    if isinstance(value, float):
+        if math.isnan(value):
+            return ".nan"
+        if math.isinf(value):
+            return ".inf" if value > 0 else "-.inf"
+        return repr(value)
+    if isinstance(value, int):
+        text = str(value) if value.bit_length() < 200 else f"{str(value)[:20]}..."
+        return text
+    if isinstance(value, (list, tuple)):
+        return "[" + ", ".join(_items(value, budget)) + "]"
+    if isinstance(value, dict):
+        pairs = (f"{k}: {_show(v, budget)}" for k, v in value.items())
+        return "{" + ", ".join(_cut(pairs, budget)) + "}"
+    return repr(value if isinstance(value, str) else str(value))[: budget + 2]
+
+
+def _items(values: Sequence[Any], budget: int) -> list[str]:
+    return _cut((_show(v, budget) for v in values), budget)
+
+
+def _cut(parts: Iterable[str], budget: int) -> list[str]:
+    out, used = [], 0
+    for part in parts:
+        if used > budget:
+            out.append("...")
+            break
+        out.append(part)
+        used += len(part) + 2
+    return out
+
+
+# Locations --------------------------------------------------------------------
+def _walk(loc: Sequence[int | str], data: Any, kind: str) -> tuple[list[int | str], Any, bool]:
+    """The user's key path in ``loc``, the value there, and whether that value exists.
+
+    pydantic's locations mix the user's keys with the names of the schema's
+    inner validators (union branches, function validators); walking the input
+    data keeps exactly the items that are keys or indices of it.
+    """
+    path: list[int | str] = []
+    node, found = data, True
+    for i, item in enumerate(loc):
+        if (
+            isinstance(node, dict)
+            and item in node
+            or isinstance(node, (list, tuple))
+            and isinstance(item, int)
+            and 0 <= item < len(node)
+        ):
+            path.append(item)
+            node = node[item]
+        elif kind == "missing" and i == len(loc) - 1:
+            path.append(item)
+            found = False
+    return path, node, found
+
+
+def _jargon(item: int | str) -> bool:
+    # Without the input data: pydantic's inner names hold '-' or '[' or are type names.
+    if isinstance(item, int):
+        return False
+    return "[" in item or "-" in item or item in {"int", "float", "str", "bool", "none"}
+
+
+def dotted(path: Sequence[int | str], prefix: str = "") -> str:
+    """``scenarios.RW.team.starts[0]`` from its parts (after ``prefix``, if any)."""
+    text = prefix
+    for item in path:
+        text += f"[{item}]" if isinstance(item, int) else ("." if text else "") + str(item)
+    return text
+
+
+# Known keys, for "did you mean" -----------------------------------------------
+def _members(annotation: Any) -> list[Any]:
+    origin = typing.get_origin(annotation)
+    if origin is typing.Annotated:
+        return _members(typing.get_args(annotation)[0])
+    if origin is typing.Union or isinstance(annotation, types.UnionType):
+        return [m for arg in typing.get_args(annotation) for m in _members(arg)]
+    return [annotation]
+
+
+def _child(annotation: Any, item: int | str) -> list[Any]:
+    found = []
+    for member in _members(annotation):
+        origin, args = typing.get_origin(member), typing.get_args(member)
+        if isinstance(member, type) and issubclass(member, BaseModel):
+            field = member.model_fields.get(str(item))
+            if field is not None:
+                found.append(field.annotation)
+        elif origin is dict and len(args) == 2:
+            found.append(args[1])
+        elif origin in (list, tuple, set) and args and isinstance(item, int):
+            found.append(args[min(item, len(args) - 1)] if origin is tuple else args[0])
+    return found
+
+
+def known_keys(model: type[BaseModel], path: Sequence[int | str]) -> list[str]:
+    """The keys the schema allows in the mapping at ``path`` (empty if unknown)."""
+    annotations: list[Any] = [model]
+    for item in path:
+        annotations = [c for a in annotations for c in _child(a, item)]
+    keys: set[str] = set()
+    for annotation in annotations:
+        for member in _members(annotation):
+            if isinstance(member, type) and issubclass(member, BaseModel):
+                keys.update(member.model_fields)
+    return sorted(keys)
+
+
+def _unknown_key(key: int | str, known: list[str]) -> str:
+    if not known:
+        return "unknown key"
+    close = difflib.get_close_matches(str(key), known, n=1)
+    if close:
+        return f"unknown key; did you mean {close[0]!r}?"
+    return f"unknown key; known keys: {', '.join(known)}"
+
+
+# Messages ---------------------------------------------------------------------
+def _strip_value_error(msg: str) -> str:
+    for prefix in ("Value error, ", "Assertion failed, "):
+        if msg.startswith(prefix):
+            return msg[len(prefix) :]
+    return msg
+
+
+def _phrase(error: dict[str, Any], value: Any) -> str:
+    """What is wrong, in the user's words, from one pydantic error."""
+    kind, ctx = error["type"], error.get("ctx") or {}
+    got = f", got {show(value)}"
+    if kind in _BOUNDS:
+        bound = next(iter(ctx.values())) if ctx else "?"
+        if isinstance(bound, float) and bound.is_integer():
+            bound = int(bound)
+        return f"must be {_BOUNDS[kind]} {show(bound)}{got}"
+    if kind == "finite_number":
+        return f"must be a finite number{got}"
+    if kind in _SHAPES:
+        return f"must be {_SHAPES[kind]}{got}"
+    if kind == "literal_error":
+        return f"must be {ctx.get('expected', 'one of the allowed values')}{got}"
+    if kind in ("too_short", "too_long"):
+        which = "at least" if kind == "too_short" else "at most"
+        limit = ctx.get("min_length" if kind == "too_short" else "max_length")
+        items = "item" if limit == 1 else "items"
+        return f"must have {which} {limit} {items}{got}"
+    if kind in ("string_too_short", "string_too_long"):
+        which = "at least" if kind == "string_too_short" else "at most"
+        limit = ctx.get("min_length" if kind == "string_too_short" else "max_length")
+        return f"must have {which} {limit} characters{got}"
+    if kind in _MULTIPLE:
+        return f"must be {_MULTIPLE[kind].format(**ctx)}{got}"
+    if kind == "union_tag_invalid":
+        tags = ctx.get("expected_tags", "")
+        return f"unknown {ctx.get('discriminator', 'name')} {show(ctx.get('tag'))}; known: {tags}"
+    if kind == "union_tag_not_found":
+        return f"needs the key {ctx.get('discriminator', 'name')}"
+    if kind == "enum":
+        return f"must be {ctx.get('expected', 'one of the allowed values')}{got}"
+    msg = _strip_value_error(str(error["msg"]))
+    if kind in ("value_error", "assertion_error"):
+        return msg
+    return (msg[:1].lower() + msg[1:]).removeprefix("input ") + got
+
+
+class _Problem:
+    """One located problem, before messages of union branches are merged."""
+
+    def __init__(self, path: list[int | str], kind: str, text: str, shape: str | None):
+        self.path, self.kind, self.text, self.shape = path, kind, text, shape
+
+
+def _problem(
+    error: dict[str, Any], data: Any, model: type[BaseModel] | None, use_data: bool
+) -> _Problem:
+    kind, loc = error["type"], tuple(error["loc"])
+    if use_data:
+        path, _, found = _walk(loc, data, kind)
+    else:
+        path, found = [item for item in loc if not _jargon(item)], kind != "missing"
+    value = error.get("input")
     if kind == "extra_forbidden":
-        # Keep the plugin's name that the registry added to pydantic's wording.
-        msg = "unknown key" + (msg[msg.find(" (") :] if "of plugin package" in msg else "")
-    elif msg.startswith("Value error, "):
-        msg = msg[len("Value error, ") :]
-    more = len(err.errors()) - 1
-    suffix = f" (and {more} more error{'s' if more > 1 else ''})" if more else ""
-    return ConfigError(f"{where}: {msg}{suffix}")
+        known = known_keys(model, path[:-1]) if model is not None else []
+        return _Problem(path, kind, _unknown_key(path[-1] if path else "?", known), None)
+    if kind == "missing" and not found:
+        if path and isinstance(path[-1], int):
+            index, parent = path[-1], path[:-1]
+            return _Problem(
+                parent, kind, f"too few items (no item [{index}]), got {show(value)}", None
+            )
+        return _Problem(path, kind, "required, but missing", None)
+    return _Problem(path, kind, _phrase(error, value), _SHAPES.get(kind))
+
+
+def _merge(problems: list[_Problem]) -> list[_Problem]:
+    """One message per key path: union branches that failed alike become one.
+
+    A shape mismatch (``must be a list``) is dropped where the value matched
+    another branch's shape and failed deeper in it, or failed a constraint
+    at the same path; the shapes of branches that all mismatched are joined
+    (``must be a number or a list``).
+    """
+    deeper = {tuple(p.path[:i]) for p in problems for i in range(len(p.path))}
+    merged: dict[tuple[int | str, ...], list[_Problem]] = {}
+    for problem in problems:
+        merged.setdefault(tuple(problem.path), []).append(problem)
+    out = []
+    for key, group in merged.items():
+        constraints = [p for p in group if p.shape is None]
+        if constraints or key in deeper:
+            seen: set[str] = set()
+            for p in constraints:
+                if p.text not in seen:
+                    seen.add(p.text)
+                    out.append(p)
+            continue
+        shapes = list(dict.fromkeys(p.shape for p in group if p.shape))
+        first = group[0]
+        got = first.text[first.text.rfind(", got ") :]
+        out.append(_Problem(first.path, first.kind, f"must be {' or '.join(shapes)}{got}", None))
+    # Unknown keys first: a misspelt key often explains a missing one.
+    return sorted(out, key=lambda p: p.kind != "extra_forbidden")
+
+
+def from_validation_error(
+    err: ValidationError,
+    prefix: str = "",
+    data: Any = None,
+    model: type[BaseModel] | None = None,
+) -> ConfigError:
+    """Every problem of a pydantic error, one line each: ``key.path: what is wrong``.
+
+    Args:
+        err: The validation error.
+        prefix: Key path of the validated value inside the config, if not the root.
+        data: The validated input; with it, locations are read exactly (without
+            it, pydantic's inner names are recognised by their form).
+        model: The model validated, to suggest known keys for unknown ones.
+    """
+    use_data = data is not None
+    problems = _merge([_problem(e, data, model, use_data) for e in err.errors()])
+    messages = []
+    for problem in problems[:MAX_MESSAGES]:
+        where = dotted(problem.path, prefix)
+        messages.append(f"{where}: {problem.text}" if where else problem.text)
+    if len(problems) > MAX_MESSAGES:
+        messages.append(f"... and {len(problems) - MAX_MESSAGES} more problems")
+    return ConfigError(*messages)

@@ -79,7 +79,7 @@ BAD = {
     "unknown top key": (lambda c: c.update(colour="red"), "colour: unknown key"),
     "negative rival margin": (
         lambda c: c.update(model={"backend": {"rival_margin": -1}}),
-        "model.backend.rival_margin",
+        "model.backend.rival_margin: must be >= 0, got -1",
     ),
     "unknown nested key": (
         lambda c: c["sweep"].update(trails=3),
@@ -186,7 +186,10 @@ def test_cli_subprocess_bad_input_has_no_traceback(tmp_path, write_config):
         text=True,
     )
     assert res.returncode == 2
-    assert res.stderr.strip() == "adaptsamp: error: colour: unknown key"
+    assert res.stderr.strip() == (
+        "adaptsamp: error: colour: unknown key; known keys: acquisition, field, model, "
+        "name, scenarios, seed, sweep, workspace"
+    )
 
 
 def test_validate_applies_set_overrides(write_config, capsys):
@@ -259,8 +262,8 @@ BAD_ARGS = {
     "set without value": (["--set", "seed"], "--set 'seed': expected key.path=value"),
     "set bad yaml": (["--set", "sweep.trials=[2"], "the value is not valid YAML"),
     "set unknown key": (["--set", "sweep.trails=2"], "sweep.trails: unknown key"),
-    "set wrong type": (["--set", "seed=abc"], "seed: Input should be a valid integer"),
-    "set empty sweep": (["--set", "sweep.variants=[]"], "sweep.variants: List should have"),
+    "set wrong type": (["--set", "seed=abc"], "seed: must be a whole number, got 'abc'"),
+    "set empty sweep": (["--set", "sweep.variants=[]"], "sweep.variants: must have at least 1"),
     "set duplicate variants": (
         ["--set", "sweep.variants=[MaxVar, MaxVar]"],
         "sweep.variants: duplicate names: MaxVar",

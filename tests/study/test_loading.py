@@ -1,9 +1,11 @@
-"""``--set key.path=value`` overrides: any key, YAML values, clear errors."""
+"""Reading a config: YAML 1.2 values, plain data only, ``--set key.path=value`` overrides."""
+
+import math
 
 import pytest
 
 from adaptsamp.study import ConfigError, check, expand, load_study, parse_study
-from adaptsamp.study.loading import apply_overrides
+from adaptsamp.study.loading import MAX_BYTES, apply_overrides, parse_yaml, read_yaml
 from adaptsamp.study.runner import resolve_study
 from tests.conftest import small_study
 
@@ -57,9 +59,11 @@ def test_later_overrides_win(path):
         ("sweep.trials=[1", "--set 'sweep.trials=[1': the value is not valid YAML"),
         ("seed.x=1", "--set seed.x: 'seed' is not a mapping"),
         ("colour=red", "colour: unknown key"),
-        ("sweep.trials=many", "sweep.trials: Input should be a valid integer"),
-        ("sweep.trials=0", "sweep.trials: Input should be greater than 0"),
-        ("sweep.variants=[]", "sweep.variants: List should have at least 1 item"),
+        ("sweep.trials=many", "sweep.trials: must be a whole number, got 'many'"),
+        ("sweep.trials=0", "sweep.trials: must be > 0, got 0"),
+        ("sweep.variants=[]", "sweep.variants: must have at least 1 item, got []"),
+        ("seed=1:30", "seed: must be a whole number, got '1:30'"),
+        ("a..b=1", "--set 'a..b=1': 'a..b' is not a key path"),
     ],
 )
 def test_bad_override_names_the_key(path, override, message):
@@ -82,3 +86,192 @@ def test_an_option_that_only_fails_when_built_is_caught_before_any_run(path):
     change = "scenarios.HT.team={cost: energy, capacity_j: 100}"
     with pytest.raises(ConfigError, match=r"^scenarios\.HT\.team\.cost: energy: a measurement"):
         check(expand(load_study(path, [change])))
+
+
+# The YAML reader: YAML 1.2 scalars, and plain data only ------------------------------
+@pytest.mark.parametrize(
+    ("text", "value"),
+    [
+        ("1e-6", 1e-6),  # YAML 1.1 (PyYAML) reads this as a string
+        ("1.5E+3", 1500.0),
+        (".5", 0.5),
+        ("-.inf", float("-inf")),
+        ("0o17", 15),
+        ("0x1F", 31),
+        ("017", 17),  # YAML 1.1: octal 15
+        ("true", True),
+        ("False", False),
+        ("yes", "yes"),  # YAML 1.1: True
+        ("no", "no"),
+        ("on", "on"),
+        ("off", "off"),
+        ("y", "y"),
+        ("1:30", "1:30"),  # YAML 1.1: sexagesimal 90
+        ("1_000", "1_000"),  # YAML 1.1: 1000
+        ("2024-01-01", "2024-01-01"),  # YAML 1.1: a date
+        ("~", None),
+        ("null", None),
+        ("", None),
+        ("'3'", "3"),
+    ],
+)
+def test_scalars_are_read_as_yaml_1_2(text, value):
+    assert parse_yaml(f"a: {text}", "x.yaml") == {"a": value}
+
+
+def test_nan_is_read_as_a_float():
+    assert math.isnan(parse_yaml("a: .nan", "x.yaml")["a"])
+
+
+def test_merge_keys_of_yaml_1_1_are_plain_keys():
+    # '<<' merges only in YAML 1.1; here it is an (unknown) key of the study.
+    assert parse_yaml("<<: {seed: 1}", "x.yaml") == {"<<": {"seed": 1}}
+
+
+BOMB = "a: &a [1, 1, 1, 1, 1, 1, 1, 1, 1, 1]\n" + "".join(
+    f"{n}: &{n} [{', '.join([f'*{p}'] * 10)}]\n"
+    for p, n in zip("abcdefgh", "bcdefghi", strict=True)
+)
+
+REFUSED = {
+    "duplicate key": (
+        "sweep: {scenarios: [HT], scenarios: [RW]}",
+        "line 1, column 26: duplicate key 'scenarios' (first at line 1)",
+    ),
+    "duplicate key on two lines": (
+        "seed: 1\nname: x\nseed: 2\n",
+        "line 3, column 1: duplicate key 'seed' (first at line 1)",
+    ),
+    "set tag": ("sweep: !!set {HT}", "line 1, column 8: tag !!set is not allowed"),
+    "python tag": (
+        "seed: !!python/object/apply:os.getpid []",
+        "tag !!python/object/apply:os.getpid is not allowed",
+    ),
+    "local tag": ("seed: !three 3", "tag !three is not allowed"),
+    "recursive alias": ("name: &a [*a]", "line 1, column 11: alias *a refers to itself"),
+    "recursive mapping": ("a: &a {b: *a}", "alias *a refers to itself"),
+    "undefined alias": ("name: *nowhere", "alias *nowhere is not defined"),
+    "alias bomb": (
+        BOMB,
+        "line 5, column 36: holds more than 100,000 values once its aliases are expanded",
+    ),
+    "deep nesting": (
+        "a: " + "[" * 5000 + "]" * 5000,
+        "line 1, column 67: nested deeper than 64 levels",
+    ),
+    "NUL": ("name: a\x00b", "line 1, column 8: control character U+0000 is not allowed"),
+    "escape": (
+        "seed: 1\nname: \x1b[31mred",
+        "line 2, column 7: control character U+001B is not allowed",
+    ),
+    "escaped NUL": ('name: "a\\0b"', "line 1, column 7: control character U+0000 is not allowed"),
+    "DEL": ("name: \x7f", "control character U+007F is not allowed"),
+    "number key": ("1: x", "line 1, column 1: key 1 is not a name; quote it to use it as one"),
+    "null key": ("~: x", "key null is not a name"),
+    "list key": ("? [a]\n: x", "key ['a'] is not a name"),
+    "huge integer": (
+        "seed: 1" + "0" * 5000,
+        "line 1, column 7: the number 10000000000000000000... is too long",
+    ),
+    "syntax": (
+        "sweep:\n  scenarios: [HT\n  variants: x\n",
+        "YAML syntax error at line 3, column 11",
+    ),
+    "two documents": (
+        "seed: 1\n---\nseed: 2\n",
+        "expected a single document in the stream, but found another document",
+    ),
+}
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED))
+def test_what_plain_config_data_never_holds_is_refused_with_its_place(case, tmp_path):
+    text, message = REFUSED[case]
+    path = tmp_path / "study.yaml"
+    path.write_text(text, encoding="utf-8")
+    with pytest.raises(ConfigError) as err:
+        read_yaml(path)
+    assert str(err.value).startswith(f"{path}: "), str(err.value)
+    assert message in str(err.value)
+    assert len(str(err.value).splitlines()) == 1
+
+
+def test_an_alias_bomb_is_refused_before_it_is_expanded(tmp_path):
+    # Ten levels of ten: 10**10 values if expanded; refused from the event stream.
+    text = BOMB + "j: &j [" + ", ".join(["*i"] * 10) + "]\n"
+    path = tmp_path / "bomb.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError, match="holds more than 100,000 values"):
+        read_yaml(path)
+
+
+def test_text_that_is_not_utf8_is_refused_with_its_place(tmp_path):
+    path = tmp_path / "latin1.yaml"
+    path.write_bytes("seed: 1\nname: café\n".encode("latin-1"))
+    with pytest.raises(ConfigError) as err:
+        read_yaml(path)
+    assert str(err.value) == f"{path}: line 2, column 10: not UTF-8 text (byte 0xe9)"
+
+
+def test_binary_bytes_are_refused(tmp_path):
+    path = tmp_path / "random.yaml"
+    path.write_bytes(bytes(range(256)) * 4)
+    with pytest.raises(ConfigError) as err:
+        read_yaml(path)
+    assert str(err.value) == f"{path}: line 2, column 118: not UTF-8 text (byte 0x80)"
+
+
+def test_a_utf8_byte_order_mark_is_accepted(tmp_path):
+    path = tmp_path / "bom.yaml"
+    path.write_bytes("\ufeffseed: 3\n".encode())
+    assert read_yaml(path) == {"seed": 3}
+
+
+def test_a_file_too_large_is_refused_without_reading_it_all(tmp_path):
+    path = tmp_path / "big.yaml"
+    path.write_text("# padding\n" * (MAX_BYTES // 10 + 1))
+    with pytest.raises(ConfigError, match=r"big\.yaml: larger than 1024 KiB"):
+        read_yaml(path)
+
+
+@pytest.mark.parametrize(
+    ("text", "kind"),
+    [
+        ("- seed\n- 1\n", "a list"),
+        ("study\n", "a string"),
+        ("3\n", "a single value"),
+        ("", "an empty file"),
+    ],
+)
+def test_the_top_level_must_be_a_mapping(text, kind, tmp_path):
+    path = tmp_path / "study.yaml"
+    path.write_text(text)
+    with pytest.raises(ConfigError) as err:
+        read_yaml(path)
+    assert str(err.value) == f"{path}: a study config must be a mapping of keys, not {kind}"
+
+
+def test_a_directory_is_not_a_config(tmp_path):
+    with pytest.raises(ConfigError, match="cannot read"):
+        read_yaml(tmp_path)
+
+
+@pytest.mark.parametrize(
+    ("override", "message"),
+    [
+        ("name=!!python/name:os.system", "tag !!python/name:os.system is not allowed"),
+        ("name=&a [*a]", "alias *a refers to itself"),
+        ("seed=\x00", "control character U+0000 is not allowed"),
+        ("sweep={scenarios: [HT], scenarios: [RW]}", "duplicate key 'scenarios'"),
+    ],
+)
+def test_set_values_go_through_the_same_reader(path, override, message):
+    with pytest.raises(ConfigError) as err:
+        load_study(path, [override])
+    text = str(err.value)
+    assert text.startswith(f"--set {override!r}: the value is not valid YAML (") and message in text
+
+
+def test_set_values_are_yaml_1_2_too(path):
+    study = load_study(path, ["field.noise_variance=1e-6", "name=yes"])
+    assert study.field.options["noise_variance"] == 1e-6 and study.name == "yes"

@@ -1,0 +1,143 @@
+"""Messages of bad configs: every problem, one line each, its key path, the user's words."""
+
+import pytest
+from pydantic import BaseModel, ConfigDict, Field, PositiveFloat, ValidationError
+
+from adaptsamp.study import ConfigError, parse_study
+from adaptsamp.study.config import StudyConfig
+from adaptsamp.study.errors import MAX_VALUE_CHARS, from_validation_error, known_keys, show
+from tests.conftest import small_study
+
+#: What pydantic says that a user must never read.
+JARGON = (
+    "constrained-float",
+    "function-after",
+    "function-",
+    "tagged-union",
+    "list[",
+    "(top level)",
+    "Input should",
+    "Field required",
+    "Extra inputs",
+    "Value error",
+    "and 1 more",
+    "more error",
+)
+
+
+def messages(cfg):
+    with pytest.raises(ConfigError) as err:
+        parse_study(cfg)
+    lines = str(err.value).splitlines()
+    assert lines == err.value.messages
+    for line in lines:
+        assert not any(j in line for j in JARGON), line
+    return lines
+
+
+def test_every_problem_is_listed_one_line_each_unknown_keys_first():
+    cfg = small_study(["HT", "RW"], ["MaxMean"])
+    cfg["sweep"]["scenario"] = cfg["sweep"].pop("scenarios")  # the typo of the issue
+    cfg["seed"] = "three"
+    cfg["scenarios"]["RW"]["team"]["speed"] = -1
+    cfg["acquisition"] = {"scale": "log"}
+    assert messages(cfg) == [
+        "sweep.scenario: unknown key; did you mean 'scenarios'?",
+        "seed: must be a whole number, got 'three'",
+        "acquisition.scale: must be 'raw' or 'minmax', got 'log'",
+        "scenarios.RW.team.speed: must be > 0, got -1",
+        "sweep.scenarios: required, but missing",
+    ]
+
+
+def test_union_branches_give_one_message_for_the_branch_that_applies():
+    cfg = small_study(["RW"], ["MaxMean"])
+    team = cfg["scenarios"]["RW"]["team"]
+    team.update(speed="fast", battery_s=[10, -2], sample_time_s=0)
+    assert messages(cfg) == [
+        "scenarios.RW.team.speed: must be a number or a list, got 'fast'",
+        "scenarios.RW.team.battery_s[1]: must be > 0, got -2",
+        "scenarios.RW.team.sample_time_s: must be > 0, got 0",
+    ]
+
+
+def test_points_and_lists_name_the_item():
+    cfg = small_study(["RW"], ["MaxMean"])
+    cfg["sweep"]["sources"] = [[4], "ab", [1, 2, 3]]
+    assert messages(cfg) == [
+        "sweep.sources[0]: too few items (no item [1]), got [4]",
+        "sweep.sources[1]: must be a list, got 'ab'",
+        "sweep.sources[2]: must have at most 2 items, got [1, 2, 3]",
+    ]
+
+
+def test_unknown_keys_list_the_known_ones_when_none_is_close():
+    (line,) = messages({**small_study(["HT"], ["MaxMean"]), "colour": "red"})
+    assert line.startswith("colour: unknown key; known keys: acquisition, field, ")
+    assert "sweep" in line and "workspace" in line
+
+
+def test_a_problem_without_a_key_is_the_validators_own_words():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["sweep"]["sources"] = [[4, 20]]
+    assert messages(cfg) == ["sweep.sources[0]: [4.0, 20.0] is outside the workspace"]
+
+
+def test_long_values_are_cut():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["seed"] = "x" * 500
+    (line,) = messages(cfg)
+    assert line.startswith("seed: must be a whole number, got 'xxx") and line.endswith("...")
+    assert len(line) < 40 + MAX_VALUE_CHARS
+
+
+@pytest.mark.parametrize(
+    ("value", "text"),
+    [
+        (float("nan"), ".nan"),
+        (float("inf"), ".inf"),
+        (-float("inf"), "-.inf"),
+        (True, "true"),
+        (None, "null"),
+        ("three", "'three'"),
+        ("a\nb", "'a\\nb'"),
+        ([4, 7.5], "[4, 7.5]"),
+        ({"a": [1]}, "{a: [1]}"),
+        (10**400, "10000000000000000000..."),
+    ],
+)
+def test_values_are_shown_as_yaml_on_one_line(value, text):
+    assert show(value) == text
+
+
+def test_known_keys_follow_the_schema_through_dicts_lists_and_optionals():
+    assert "walk_samples" not in known_keys(StudyConfig, ["scenarios", "RW"])
+    assert known_keys(StudyConfig, ["scenarios", "RW", "team"])[:3] == [
+        "battery_s",
+        "cost",
+        "motion",
+    ]
+    assert "trials" in known_keys(StudyConfig, ["sweep"])
+    assert known_keys(StudyConfig, ["nowhere"]) == []
+
+
+class Inner(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    rate: PositiveFloat | list[PositiveFloat] = 1.0
+
+
+class Outer(BaseModel):
+    model_config = ConfigDict(extra="forbid")
+    inner: Inner = Field(default_factory=Inner)
+    names: list[str] = []
+
+
+def test_without_the_input_pydantic_names_are_still_dropped():
+    with pytest.raises(ValidationError) as err:
+        Outer.model_validate({"inner": {"rate": -1, "rte": 2}, "names": [1]})
+    error = from_validation_error(err.value, prefix="scenarios.X")
+    assert error.messages == [
+        "scenarios.X.inner.rte: unknown key",
+        "scenarios.X.inner.rate: must be > 0, got -1",
+        "scenarios.X.names[0]: must be a string, got 1",
+    ]
