@@ -34,11 +34,14 @@ class SampleRow:
 
     Args:
         robot: Index of the robot that measured.
-        sample: Total measurements so far, this one included (1-based).
+        sample: Total measurements so far, this one included (1-based; rejected
+            ones included).
         time_s: Simulated seconds since the start of the run.
         x: Sample location x (m).
         y: Sample location y (m).
         value: The noisy measurement.
+        valid: False if ``value`` is NaN or infinite; the map left it out (and the
+            map's columns are those of the last valid one, NaN before any).
         rmse: RMSE of the posterior mean against the truth on the candidates.
         variance: Mean posterior variance of ``f`` on the candidates.
         distance: Cumulative distance travelled by the team (m).
@@ -65,6 +68,7 @@ class SampleRow:
     x: float
     y: float
     value: float
+    valid: bool
     rmse: float
     variance: float
     distance: float

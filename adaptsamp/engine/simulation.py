@@ -5,19 +5,28 @@ completions, processed in time order (ties: lower robot index first). A robot
 that finishes a measurement adds it to the shared GP, which re-learns its
 hyperparameters, and then asks for its next target using every sample taken
 by any robot up to that moment. A single-robot run is a team of one.
+
+Every run ends: a robot stops when its battery cannot pay for the next leg
+and measurement, and the run-level guard (:mod:`adaptsamp.engine.limits`)
+stops a run whose batteries would not. A measurement that is NaN or infinite
+fails the run, or, if the run says so, is recorded (``valid`` false) and kept
+out of the map.
 """
 
 from __future__ import annotations
 
 import heapq
+import math
 from dataclasses import dataclass
 from functools import partial
+from typing import Literal
 
 import numpy as np
 import torch
 from torch import Tensor
 
 from adaptsamp.acquisition import Decision, Variant
+from adaptsamp.engine.limits import RobotLimit, RunLimits
 from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.fields import Field
@@ -28,6 +37,13 @@ from adaptsamp.robots import RobotState, make_robot_state
 from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
 from adaptsamp.scenarios.openings import RegionTest
 from adaptsamp.workspace import Workspace
+
+#: What a run does with a NaN or infinite measurement: fail, or record it and map without it.
+BadMeasurementPolicy = Literal["fail", "skip"]
+
+
+class BadMeasurementError(RuntimeError):
+    """The field gave a NaN or infinite value, and the run was told to fail on one."""
 
 
 @dataclass(frozen=True)
@@ -43,6 +59,9 @@ class RunSetup:
         seed: The run's seed (shared by all variants of a cell of the study).
         maps_every: Keep the posterior maps after every ``maps_every``-th sample
             (and after the last one, always) in :attr:`RunRecord.maps`.
+        limits: The run-level guard's settings (unset: each robot's cost model's).
+        on_bad_measurement: ``"fail"`` the run on a NaN or infinite value, or
+            ``"skip"`` it: record it and leave it out of the map.
     """
 
     field: Field
@@ -52,6 +71,8 @@ class RunSetup:
     model: ModelSettings
     seed: int
     maps_every: int = 1
+    limits: RunLimits = RunLimits()
+    on_bad_measurement: BadMeasurementPolicy = "fail"
 
 
 class Simulation:
@@ -72,10 +93,19 @@ class Simulation:
         bounds = setup.workspace.bounds
         self.candidates = setup.workspace.candidates()
         self.truth = setup.field.evaluate_true(self.candidates)
+        # RMSE is taken where the truth is a number; a field undefined elsewhere fails
+        # the run unless bad values are skipped.
+        defined = torch.isfinite(self.truth)
+        self.truth_defined: Tensor | None = None
+        if not defined.all():
+            self._bad_values(self.truth, "its truth on the candidates")
+            self.truth_defined = defined
         self.sources = setup.field.sources
         self.map = map_factory(bounds=bounds, candidates=self.candidates, settings=setup.model)
         scenario = setup.scenario
         self.robots = [make_robot_state(i, s) for i, s in enumerate(scenario.team)]
+        self.limits = [RobotLimit.of(r, setup.limits) for r in self.robots]
+        self.measurements = 0
         self.partition: Partition | None = None
         if scenario.partition is not None:
             self.partition = PARTITIONS.build(scenario.partition, bounds=bounds, team=scenario.team)
@@ -113,6 +143,7 @@ class Simulation:
         if not robot.battery.can_afford(leg):
             robot.done = True
             return
+        self.limits[robot.index].check(robot, time + robot.busy_for(leg))
         robot.battery.spend(leg)
         robot.leg, robot.departed = leg, time
         # The clock runs on travel and sampling time; the budget is the cost model's.
@@ -123,13 +154,30 @@ class Simulation:
         assert robot.leg is not None
         target, length = robot.leg.end, robot.leg.length
         value = float(self.setup.field(target, generator=self.noise))
-        self.map.add(target, value)
-        fit_ok = self.map.refit()
+        valid = math.isfinite(value)
+        fit_ok = True
+        if valid:
+            self.map.add(target, value)
+            fit_ok = self.map.refit()
+        else:
+            self._bad_values(torch.tensor([value]), f"a measurement at {target.tolist()}")
         robot.position, robot.leg = target, None
         robot.distance += length
         robot.samples += 1
-        self._record(robot, time, target, value, fit_ok)
+        self.measurements += 1
+        self._record(robot, time, target, value, valid, fit_ok)
         self._dispatch(robot, time)
+
+    def _bad_values(self, values: Tensor, what: str) -> None:
+        """Fail on NaN or infinite ``values`` of the field, unless the run skips them."""
+        if self.setup.on_bad_measurement == "skip":
+            return
+        bad = values[~torch.isfinite(values)]
+        raise BadMeasurementError(
+            f"the field gave {bad[0].item()} in {what} ({bad.numel()} of {values.numel()} "
+            "values not finite); set run.on_bad_measurement: skip to record such values "
+            "and map without them"
+        )
 
     # Choosing targets ---------------------------------------------------------
     def _next_target(self, robot: RobotState, time: float) -> Tensor | None:
@@ -179,6 +227,11 @@ class Simulation:
         if not allowed.any():
             # Every point of the cell is claimed: fall back to the whole cell.
             allowed = in_cell
+        if self.map.num_samples == 0:
+            raise BadMeasurementError(
+                f"robot {robot.index} has no valid measurement to map from: every "
+                "measurement of the opening was NaN or infinite"
+            )
         decision = Decision(
             model=self.map.model(),
             candidates=self.candidates,
@@ -193,34 +246,56 @@ class Simulation:
 
     # Records ------------------------------------------------------------------
     def _record(
-        self, robot: RobotState, time: float, target: Tensor, value: float, fit_ok: bool
+        self,
+        robot: RobotState,
+        time: float,
+        target: Tensor,
+        value: float,
+        valid: bool,
+        fit_ok: bool,
     ) -> None:
-        pred = self.map.predict()
         team = self._team_positions(time)
-        hp = self.map.hyperparameters()
-        self._keep_map(pred.mean, pred.variance)
+        # Before any valid measurement there is no map: its columns are NaN.
+        nan = math.nan
+        if self.map.num_samples:
+            pred, hp = self.map.predict(), self.map.hyperparameters()
+            self._keep_map(pred.mean, pred.variance)
+            mean, truth = pred.mean, self.truth
+            if self.truth_defined is not None:
+                mean, truth = mean[self.truth_defined], truth[self.truth_defined]
+            quality = (
+                rmse(mean, truth),
+                mean_variance(pred.variance),
+                localized(pred.mean, self.candidates, self.sources),
+            )
+            fitted = (hp.lengthscale, hp.outputscale, hp.noise)
+            found = self._found(pred.mean)
+        else:
+            quality, fitted = (nan, nan, False), (nan, nan, nan)
+            found = (False,) * self.sources.shape[0] if self.sources.shape[0] > 1 else ()
         self.record.rows.append(
             SampleRow(
                 robot=robot.index,
-                sample=self.map.num_samples,
+                sample=self.measurements,
                 time_s=time,
                 x=float(target[0]),
                 y=float(target[1]),
                 value=value,
-                rmse=rmse(pred.mean, self.truth),
-                variance=mean_variance(pred.variance),
+                valid=valid,
+                rmse=quality[0],
+                variance=quality[1],
                 distance=sum(r.distance for r in self.robots),
                 robot_distance=robot.distance,
                 robot_budget_used=robot.battery.used,
-                localized=localized(pred.mean, self.candidates, self.sources),
+                localized=quality[2],
                 fit_ok=fit_ok,
                 phase="opening" if self.openings[robot.index] is not None else "adaptive",
-                lengthscale=hp.lengthscale,
-                outputscale=hp.outputscale,
-                noise=hp.noise,
+                lengthscale=fitted[0],
+                outputscale=fitted[1],
+                noise=fitted[2],
                 team_x=team[:, 0].tolist(),
                 team_y=team[:, 1].tolist(),
-                found=self._found(pred.mean),
+                found=found,
             )
         )
 
@@ -232,7 +307,7 @@ class Simulation:
 
     def _keep_map(self, mean: Tensor, variance: Tensor) -> None:
         """Keep the `c` posterior mean and variance of this sample if the thinning says so."""
-        sample = self.map.num_samples
+        sample = self.measurements  # the row's sample: rejected measurements count
         self._last_map = MapSnapshot(
             sample,
             np.asarray(mean.detach(), dtype=np.float32),

@@ -8,11 +8,17 @@ measurement at its end use, so that a robot never starts what it cannot pay for.
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
+
+import torch
 
 from adaptsamp.options import NonNegative, Positive
 from adaptsamp.registry import Registry
 from adaptsamp.robots.motion import Leg
+
+#: Slack on affordability, so a leg that exactly empties the battery still fits.
+AFFORD_TOLERANCE = 1e-9
 
 
 class CostModel(ABC):
@@ -32,6 +38,24 @@ class CostModel(ABC):
     @abstractmethod
     def cost(self, leg: Leg, sample_time_s: float) -> float:
         """Budget used by travelling ``leg`` and then measuring for ``sample_time_s``."""
+
+    def max_samples(self, sample_time_s: float) -> float:
+        """The most measurements the full budget can pay for (``inf`` if they cost nothing).
+
+        The budget over the cost of measuring where the robot stands (no leg is
+        cheaper than none). The engine's run-level guard takes it as a robot's limit.
+        """
+        least = self.cost(_STAY, sample_time_s)
+        ratio = (self.budget + AFFORD_TOLERANCE) / least if least > 0 else math.inf
+        return float(math.floor(ratio)) if math.isfinite(ratio) else math.inf
+
+    def max_time_s(self, sample_time_s: float) -> float:
+        """The longest simulated time the full budget can last (``inf`` if it cannot say)."""
+        return math.inf
+
+
+#: A leg of no length: measuring again where the robot stands.
+_STAY = Leg(torch.zeros(2, dtype=torch.float64), torch.zeros(2, dtype=torch.float64), 0.0, 0.0)
 
 
 def _positive(name: str, value: float) -> None:
@@ -56,6 +80,10 @@ class TimeBudget(CostModel):
     def budget(self) -> float:
         """Battery life in seconds."""
         return self.battery_s
+
+    def max_time_s(self, sample_time_s: float) -> float:
+        """``battery_s``: the battery is the robot's time."""
+        return self.battery_s + AFFORD_TOLERANCE
 
     def cost(self, leg: Leg, sample_time_s: float) -> float:
         """Seconds of battery for the leg and the measurement after it."""
@@ -96,6 +124,10 @@ class EnergyBudget(CostModel):
     def budget(self) -> float:
         """Battery energy in joules."""
         return self.capacity_j
+
+    def max_time_s(self, sample_time_s: float) -> float:
+        """With power drawn all the time, the battery lasts ``capacity_j / power_w``."""
+        return self.capacity_j / self.power_w + AFFORD_TOLERANCE if self.power_w > 0 else math.inf
 
     def cost(self, leg: Leg, sample_time_s: float) -> float:
         """Joules for the leg and the measurement after it."""
@@ -152,8 +184,7 @@ class Battery:
 
     def can_afford(self, leg: Leg) -> bool:
         """Whether the leg and its measurement fit in what is left."""
-        # A hair of tolerance so a leg that exactly empties the battery still fits.
-        return self.model.cost(leg, self.sample_time_s) <= self.remaining + 1e-9
+        return self.model.cost(leg, self.sample_time_s) <= self.remaining + AFFORD_TOLERANCE
 
     def spend(self, leg: Leg) -> float:
         """Pay for the leg and its measurement; returns the cost."""

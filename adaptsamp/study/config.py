@@ -11,7 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Annotated, Any
+from typing import Annotated, Any, Literal
 
 import torch
 from pydantic import (
@@ -131,6 +131,22 @@ class AcquisitionConfig(Strict):
         return {k: v for k, v in self.model_dump().items() if v is not None}
 
 
+class RunConfig(Strict):
+    """How every run treats its edges: the guard on its length, and bad measurements.
+
+    ``max_samples`` and ``max_time_s`` bound each robot of a run; unset, they
+    are what its cost model can pay for (for the time budget: ``battery_s /
+    sample_time_s`` measurements and ``battery_s`` seconds). A run about to go
+    past one fails, saying which. A NaN or infinite measurement fails the run
+    (``on_bad_measurement: fail``), or is recorded with ``valid`` false and
+    left out of the map (``skip``).
+    """
+
+    max_samples: PositiveInt | None = None
+    max_time_s: Positive | None = None
+    on_bad_measurement: Literal["fail", "skip"] = "fail"
+
+
 def _openings() -> dict[str, Any]:
     return patch_json_schema(OPENINGS)
 
@@ -214,6 +230,7 @@ class StudyConfig(Strict):
     field: FieldSpec = Component(DEFAULT_FIELD)
     model: ModelConfig = ModelConfig()
     acquisition: AcquisitionConfig = AcquisitionConfig()
+    run: RunConfig = RunConfig()
     scenarios: dict[str, ScenarioConfig] = Field(default_factory=dict)
     sweep: SweepConfig
     record: RecordConfig = RecordConfig()

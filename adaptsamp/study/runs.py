@@ -13,12 +13,20 @@ from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation, derive_seed
+from adaptsamp.engine.limits import RunLimits
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MapFactory, ModelSettings, backend_factory
 from adaptsamp.registry import Component
 from adaptsamp.robots import RobotSpec
 from adaptsamp.scenarios import Scenario
-from adaptsamp.study.config import ModelConfig, Point, RecordConfig, StudyConfig, WorkspaceConfig
+from adaptsamp.study.config import (
+    ModelConfig,
+    Point,
+    RecordConfig,
+    RunConfig,
+    StudyConfig,
+    WorkspaceConfig,
+)
 from adaptsamp.study.errors import ConfigError, from_validation_error
 
 #: Changes whenever a change of the code would change a run's results: it is part of
@@ -43,6 +51,7 @@ class RunSpec(BaseModel):
     opening: Component
     partition: Component | None
     record: RecordConfig = RecordConfig()
+    run: RunConfig = RunConfig()
 
     @property
     def run_id(self) -> str:
@@ -141,6 +150,7 @@ def expand(study: StudyConfig) -> list[RunSpec]:
                             opening=setup.scenario.opening,
                             partition=setup.scenario.partition,
                             record=study.record,
+                            run=study.run,
                         )
                     )
     ids = [r.run_id for r in runs]
@@ -202,6 +212,7 @@ def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
         variant = VARIANTS.build(spec.variant)
     except (TypeError, ValueError) as err:
         raise ConfigError(f"sweep.variants ({spec.variant.title}): {err}") from None
+    limits = RunLimits(spec.run.max_samples, spec.run.max_time_s)
     setup = RunSetup(
         field,
         ws,
@@ -210,6 +221,8 @@ def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
         settings,
         spec.seed,
         spec.record.maps_every,
+        limits,
+        spec.run.on_bad_measurement,
     )
     try:
         return Simulation(setup, variant, map_factory or configured)

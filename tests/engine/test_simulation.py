@@ -1,13 +1,25 @@
-"""Single-robot runs end to end through the engine: battery, order, determinism."""
+"""Runs end to end through the engine: battery, order, determinism, numerical edges."""
 
+import dataclasses
 import math
 
 import pandas as pd
 import pytest
+import torch
 
-from adaptsamp.acquisition import STUDY_VARIANTS
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, AcquisitionSettings
+from adaptsamp.engine import RunRecord, RunSetup, Simulation
+from adaptsamp.engine.limits import RunLimits
+from adaptsamp.engine.simulation import BadMeasurementError
+from adaptsamp.fields import Field, WiFiPathLoss
+from adaptsamp.models import FitSettings
+from adaptsamp.robots import UAV, UGVS
+from adaptsamp.scenarios import Opening, Scenario, random_walk_first
 from adaptsamp.study import execute, expand, parse_study
+from adaptsamp.workspace import Workspace
 from tests.conftest import small_study
+
+ACQ = AcquisitionSettings()
 
 
 def runs_of(cfg):
@@ -82,3 +94,147 @@ def test_another_seed_changes_the_walk():
     cfg["seed"] = 8
     b = execute(runs_of(cfg)[("RW", "baseline")])
     assert not a[["x", "y"]].equals(b[["x", "y"]])
+
+
+# Numerical stress: the engine's edges ---------------------------------------------------
+class Constant(Field):
+    """The same value everywhere (no signal to learn at all)."""
+
+    def __init__(self, bounds, level: float = -40.0, noise_variance: float = 0.65):
+        super().__init__(bounds, noise_variance)
+        self.level = level
+
+    def evaluate_true(self, X):
+        return torch.full(X.shape[:-1], self.level, dtype=torch.float64)
+
+
+class Holes(Field):
+    """Wi-Fi-like, but ``bad`` (NaN or inf) wherever ``x > 6`` m."""
+
+    def __init__(self, bounds, bad: float = math.nan):
+        super().__init__(bounds, 0.65)
+        self.bad = bad
+
+    def evaluate_true(self, X):
+        good = -40.0 - 3.0 * X[..., 0]
+        return torch.where(X[..., 0] > 6, torch.full_like(good, self.bad), good)
+
+
+class Stay(Opening):
+    """Measures ``times`` times where the robot stands."""
+
+    def __init__(self, times: int) -> None:
+        self.left = times
+
+    def next_target(self, request):
+        self.left -= 1
+        return request.position.clone() if self.left >= 0 else None
+
+
+def stress_run(
+    field=None,
+    workspace=None,
+    robots=(UAV,),
+    variant="MaxVar",
+    opening=None,
+    battery_s=40.0,
+    on_bad="fail",
+):
+    robots = [dataclasses.replace(r, battery_s=battery_s) for r in robots]
+    workspace = workspace or Workspace()
+    field = field or WiFiPathLoss(workspace.bounds, source=(4.0, 7.0))
+    if opening is None:
+        scenario = random_walk_first(workspace.bounds, robots, walk_samples=3, step=1.0)
+    else:
+        scenario = Scenario("stay", tuple(robots), lambda i, start, baseline: opening)
+    setup = RunSetup(field, workspace, scenario, variant, FitSettings(), 5, RunLimits(), on_bad)
+    frame = RunRecord(Simulation(setup, VARIANTS.build(variant, settings=ACQ)).run().rows)
+    return frame.to_frame()
+
+
+def assert_sane(df, rows=None):
+    assert len(df) > 0 if rows is None else len(df) == rows
+    assert (df["sample"] == range(1, len(df) + 1)).all()
+    for col in ["rmse", "variance", "lengthscale", "outputscale", "noise"]:
+        assert df[col].map(math.isfinite).all(), col
+    assert (df["variance"] >= 0).all()
+
+
+def test_every_sample_at_one_point():
+    df = stress_run(opening=Stay(1000), variant="baseline")
+    assert_sane(df, rows=math.floor(40.0 / 2.15))
+    assert df[["x", "y"]].drop_duplicates().shape[0] == 1
+    assert df["fit_ok"].all()
+
+
+def test_a_constant_field():
+    for noise in (0.65, 1e-12):
+        df = stress_run(field=Constant(Workspace().bounds, noise_variance=noise))
+        assert_sane(df)
+        assert df["rmse"].iloc[-1] < 1.0
+
+
+def test_values_near_a_million_dbm():
+    field = WiFiPathLoss(Workspace().bounds, source=(4.0, 7.0), tx_power_dbm=1e6)
+    df = stress_run(field=field)
+    assert_sane(df)
+    assert (df["value"] > 9.9e5).all() and df["rmse"].iloc[-1] < 100
+
+
+@pytest.mark.parametrize(("battery", "rows"), [(3.0, 1), (5.0, 2), (2.4, 0), (1e-9, 0)])
+def test_a_battery_for_one_sample_or_none(battery, rows):
+    # A leg of 1 m at 3.6 m/s plus 2.15 s of measuring costs 2.43 s.
+    df = stress_run(battery_s=battery)
+    assert len(df) == rows
+    if rows:
+        assert_sane(df, rows)
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf, -math.inf])
+def test_bad_values_fail_the_run_by_default(bad):
+    with pytest.raises(BadMeasurementError, match=r"^the field gave .* in its truth"):
+        stress_run(field=Holes(Workspace().bounds, bad))
+
+
+@pytest.mark.parametrize("bad", [math.nan, math.inf])
+def test_bad_measurements_skipped_are_recorded_and_kept_out_of_the_map(bad):
+    # The walk starts in the defined part; MaxVar then heads for the undefined one.
+    df = stress_run(Holes(Workspace().bounds, bad), on_bad="skip", battery_s=60.0)
+    rejected = df[~df["valid"]]
+    assert len(rejected) > 0 and (df.loc[df["x"] > 6, "valid"] == False).all()  # noqa: E712
+    assert not rejected["value"].map(math.isfinite).any()
+    assert (df["sample"] == range(1, len(df) + 1)).all()  # every measurement is a row
+    mapped = df[df["sample"] > df["valid"].idxmax()]  # from the first valid one on
+    for col in ["rmse", "variance", "lengthscale"]:
+        assert mapped[col].map(math.isfinite).all(), col
+    # A rejected measurement leaves the map as it was.
+    for i in rejected.index[rejected.index > df["valid"].idxmax()]:
+        assert df.loc[i, "rmse"] == df.loc[i - 1, "rmse"]
+
+
+def test_an_opening_of_bad_measurements_only_fails_when_the_map_is_needed():
+    ws = Workspace()
+    start = dataclasses.replace(UAV, start=(8.0, 3.0))
+    with pytest.raises(BadMeasurementError, match="no valid measurement to map from"):
+        stress_run(Holes(ws.bounds), robots=(start,), opening=Stay(3), on_bad="skip")
+
+
+@pytest.mark.parametrize("spacing", [1.0, 0.25])
+def test_a_one_metre_workspace(spacing):
+    ws = Workspace((0.0, 1.0), (0.0, 1.0), spacing)
+    field = WiFiPathLoss(ws.bounds, source=(0.5, 0.5))
+    uav = dataclasses.replace(UAV, start=(0.5, 0.0))
+    assert_sane(stress_run(field=field, workspace=ws, robots=(uav,)))
+    ugvs = [
+        dataclasses.replace(r, start=s)
+        for r, s in zip(UGVS, [(0, 0), (1, 0), (0.5, 1)], strict=True)
+    ]
+    scenario_df = stress_run(field=field, workspace=ws, robots=ugvs)
+    assert_sane(scenario_df)
+    assert set(scenario_df["robot"]) == {0, 1, 2}
+
+
+def test_a_quarter_metre_spacing_on_the_study_area():
+    ws = Workspace(spacing=0.25)
+    assert ws.candidates().shape == (37 * 57, 2)
+    assert_sane(stress_run(workspace=ws, variant="Alpha0.5"))
