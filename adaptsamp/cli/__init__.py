@@ -22,7 +22,7 @@ from adaptsamp.cli.base import (
     Parser,
 )
 from adaptsamp.registry import PluginWarning
-from adaptsamp.study.errors import ConfigError, OutputError, StudyWarning
+from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
 
 __all__ = ["COMMANDS", "main"]
 
@@ -97,12 +97,15 @@ def _run(argv: Sequence[str] | None) -> int:
     except BrokenPipeError:  # e.g. `adaptsamp schema | head`: the reader has gone
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_FAILED
-    except KeyboardInterrupt:
+    except StudyInterrupted as stop:
         print(
-            "adaptsamp: interrupted; the runs in flight were finished and kept, "
-            "rerun the same command to resume",
+            f"adaptsamp: interrupted; of the runs in flight {stop.finished} finished and "
+            f"were kept, {stop.abandoned} abandoned; rerun the same command to resume",
             file=sys.stderr,
         )
+        return EXIT_INTERRUPTED
+    except KeyboardInterrupt:
+        print("adaptsamp: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
 
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import logging
 import signal
 import sys
 from collections import Counter
@@ -24,7 +25,7 @@ from adaptsamp.study.results import (
     load_results,
     write_tables,
 )
-from adaptsamp.study.runner import run_study
+from adaptsamp.study.runner import GRACE_S, run_study
 
 
 def _run_arguments(p: argparse.ArgumentParser) -> None:
@@ -39,6 +40,14 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
         help=f"where runs execute: {', '.join(EXECUTORS.names())} (default: process)",
     )
     p.add_argument("--scheduler", help="Dask scheduler address, tcp://host:port")
+    p.add_argument(
+        "--grace",
+        type=float,
+        default=GRACE_S,
+        metavar="SECONDS",
+        help="after Ctrl-C or SIGTERM, how long the runs in flight may take to finish before "
+        f"they are abandoned (default: {GRACE_S:g})",
+    )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
@@ -76,13 +85,35 @@ def print_tables(results: StudyResults) -> None:
 
 
 def _report_unfinished(results: StudyResults) -> int:
-    """One stderr line per run that raised, one for those not run; the exit code."""
+    """One stderr line per run that raised, one per reason runs did not finish; the exit code.
+
+    Any run not done makes the exit code non-zero: no silent success.
+    """
     for run in results.failed:
         where = f"{run.scenario} {run.variant} source {run.source} trial {run.trial}"
         print(f"adaptsamp: run {run.run_id} ({where}) failed: {run.error}", file=sys.stderr)
     for error, count in Counter(r.error or "not run" for r in results.pending).items():
         print(f"adaptsamp: {count} runs pending, {error}", file=sys.stderr)
+    empty = sum(1 for r in results.manifest.with_status("done") if r.samples == 0)
+    if empty:
+        print(
+            f"adaptsamp: note: {empty} runs took no sample (their battery cannot pay for "
+            "the first leg and measurement); the tables count them with 0 samples",
+            file=sys.stderr,
+        )
     return EXIT_OK if results.ok else EXIT_FAILED
+
+
+def show_warnings() -> None:
+    """Warnings of the study (bad run files found, a stale lock taken over) as
+    ``adaptsamp: warning: ...`` lines on stderr."""
+    log = logging.getLogger("adaptsamp")
+    if not any(getattr(h, "adaptsamp_cli", False) for h in log.handlers):
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("adaptsamp: warning: %(message)s"))
+        handler.adaptsamp_cli = True  # type: ignore[attr-defined]
+        log.addHandler(handler)
+    log.propagate = False
 
 
 @contextmanager
@@ -105,7 +136,8 @@ def sigterm_as_interrupt() -> Iterator[None]:
 
 @command("run", "run a study (resumes one that is under way)", _run_arguments)
 def run(args: argparse.Namespace) -> int:
-    """Run a study and print its tables."""
+    """Run a study and print its tables; non-zero unless every run is done."""
+    show_warnings()
     with sigterm_as_interrupt():
         results = run_study(
             args.config,
@@ -115,6 +147,7 @@ def run(args: argparse.Namespace) -> int:
             scheduler=args.scheduler,
             overrides=args.overrides,
             progress=not args.quiet,
+            grace_s=args.grace,
         )
     print_tables(results)
     return _report_unfinished(results)
@@ -141,18 +174,24 @@ def _summarize_arguments(p: argparse.ArgumentParser) -> None:
 
 @command("summarize", "rebuild a study's tables from its run files", _summarize_arguments)
 def summarize(args: argparse.Namespace) -> int:
-    """Rebuild ``summary.csv`` and ``localization.csv`` from the run files."""
+    """Rebuild ``summary.csv`` and ``localization.csv`` from the run files.
+
+    Only whole run files of their own run are summarised; a bad one is named.
+    Non-zero unless the tables cover every run of the study.
+    """
+    show_warnings()
     results = load_results(args.out)
     write_tables(results)
-    have = results.steps["run_id"].nunique() if len(results.steps) else 0
-    if have < len(results.manifest.runs):
+    total = len(results.manifest.runs)
+    missing = total - len(results.manifest.with_status("done"))
+    if missing:
         print(
-            f"adaptsamp: {len(results.manifest.runs) - have} of {len(results.manifest.runs)} "
-            "runs have no complete file; the tables cover the others",
+            f"adaptsamp: {missing} of {total} runs have no good run file; the tables cover "
+            "the others (rerun the study to finish them)",
             file=sys.stderr,
         )
     print_tables(results)
-    return EXIT_OK
+    return EXIT_FAILED if missing else EXIT_OK
 
 
 @command("schema", "print the JSON schema of a study config", no_arguments)

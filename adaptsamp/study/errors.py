@@ -47,6 +47,19 @@ class OutputError(Exception):
     """
 
 
+class StudyInterrupted(KeyboardInterrupt):
+    """A study stopped by an interrupt, once its manifest says what became of each run.
+
+    Args:
+        finished: Runs in flight that finished within the grace period (kept).
+        abandoned: Runs in flight that did not (pending again).
+    """
+
+    def __init__(self, finished: int = 0, abandoned: int = 0) -> None:
+        super().__init__(finished, abandoned)
+        self.finished, self.abandoned = finished, abandoned
+
+
 # Error kinds that say the value has the wrong shape: under a union, one branch's
 # shape mismatch is noise when another branch went deeper into the value.
 _SHAPES = {

@@ -5,7 +5,12 @@ futures, so it knows nothing of processes or clusters. A factory takes the
 requested ``jobs`` and ``scheduler`` and returns a context manager that opens
 the executor, yields it, and releases it (joins the pool, closes the client).
 Everything a factory can reject it rejects before it yields, so a bad
-executor setting fails before anything is written.
+executor setting fails before anything is written. Left by an exception (an
+interrupted study), a context manager abandons the runs still in flight
+rather than wait for them: the local pool ends its workers.
+
+An executor that runs the runs in the calling process says so with a true
+``shares_process`` attribute; the runner then need not ship components to it.
 """
 
 from __future__ import annotations
@@ -13,13 +18,17 @@ from __future__ import annotations
 import multiprocessing
 import os
 import sys
-from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import AbstractContextManager, contextmanager
+from typing import Any, TypeVar
 
 from adaptsamp.registry import Registry, UnknownNameError
+from adaptsamp.study.components import main_module_source
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.worker import init_pool_worker
+
+T = TypeVar("T")
 
 #: Opens an executor for (jobs, scheduler).
 EXECUTORS: Registry[AbstractContextManager[Executor]] = Registry(
@@ -73,40 +82,88 @@ def _start_context() -> multiprocessing.context.BaseContext:
 @EXECUTORS.register("process", description="a local process pool, one torch thread per worker")
 @contextmanager
 def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
-    """``jobs`` worker processes (default: every available core)."""
+    """``jobs`` worker processes (default: every available core).
+
+    Workers re-import the calling script, as any ``multiprocessing`` pool's
+    do, so a script read from standard input cannot start them: refused.
+    """
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
+    if main_module_source() == "a script read from standard input":
+        raise ConfigError(
+            "executor 'process': its workers re-import the main script, and a script "
+            "read from standard input cannot be; save it to a file and run that, or "
+            "use executor='serial' (--executor serial)"
+        )
     ctx = _start_context()
     # Workers watch the read end and exit when this process's write end closes.
     parent_alive, alive = ctx.Pipe(duplex=False)
     try:
-        with (
-            single_threaded_env(),
-            ProcessPoolExecutor(
+        with single_threaded_env():
+            pool = ProcessPoolExecutor(
                 max_workers=jobs or available_cores(),
                 mp_context=ctx,
                 initializer=init_pool_worker,
                 initargs=(parent_alive,),
-            ) as pool,
-        ):
+            )
+        try:
             yield pool
+        except BaseException:
+            end_workers(pool)
+            raise
+        pool.shutdown(wait=True)
     finally:
         alive.close()
         parent_alive.close()
 
 
+def end_workers(pool: ProcessPoolExecutor) -> None:
+    """Abandon the runs in flight: cancel what waits, kill the workers, join them.
+
+    A killed worker leaves nothing that outlives it but its run's temporary
+    file, which the next study on the directory removes.
+    """
+    pool.shutdown(wait=False, cancel_futures=True)
+    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
+    if kill is not None:
+        kill()
+    else:
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.kill()
+    pool.shutdown(wait=True)
+
+
+class InlineExecutor(Executor):
+    """Runs each submitted call at once, in the calling thread (the ``serial`` executor).
+
+    An interrupt (Ctrl-C, SIGTERM) reaches the run itself, so a long run stops
+    at once and is abandoned.
+    """
+
+    shares_process = True
+
+    def submit(self, fn: Callable[..., T], /, *args: Any, **kwargs: Any) -> Future[T]:
+        """Call ``fn(*args, **kwargs)`` now; its result or exception is in the future."""
+        future: Future[T] = Future()
+        future.set_running_or_notify_cancel()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as err:
+            future.set_exception(err)
+        return future
+
+
 @EXECUTORS.register("serial", description="one run at a time in this process (debugging)")
 @contextmanager
 def serial(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
-    """One worker thread in this process: no start-up cost; ``jobs`` is ignored.
+    """Runs in this process, one at a time: no start-up cost; ``jobs`` is ignored.
 
-    One thread only: ``execute`` pins torch to one thread process-wide, which
-    is only safe while no other run shares the process.
+    In the calling thread: ``execute`` pins torch to one thread process-wide,
+    which is only safe while no other run shares the process.
     """
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="adaptsamp-run") as pool:
-        yield pool
+    yield InlineExecutor()
 
 
 @EXECUTORS.register("dask", description="a Dask distributed cluster (pip install adaptsamp[dask])")

@@ -3,7 +3,9 @@
 ``manifest.json`` is written atomically when a study starts and as its runs
 finish, so it is a faithful, at most a second old, account of a study that
 was killed. The run files stay the truth about what is done: a resumed study
-re-reads them, and the manifest follows.
+re-reads them (and each one's record), and the manifest follows; a deleted
+manifest is rebuilt from them, its runs' outcomes and its creation time taken
+from their records.
 """
 
 from __future__ import annotations
@@ -12,6 +14,7 @@ import json
 import platform
 import time
 import warnings
+from collections.abc import Collection
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
@@ -22,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, computed_field
 from adaptsamp.study.config import Point, StudyConfig
 from adaptsamp.study.errors import ConfigError, StudyWarning
 from adaptsamp.study.runs import RunSpec
-from adaptsamp.study.storage import write_text_atomic
+from adaptsamp.study.storage import RunFile, write_text_atomic
 from adaptsamp.study.worker import RunOutcome, Status
 
 MANIFEST = "manifest.json"
@@ -42,7 +45,9 @@ VERSIONED = (
     "distributed",
 )
 #: What a worker reports about a run, beyond its status.
-RESULT_FIELDS = ("samples", "seconds", "worker", "max_rss_mb", "error", "traceback")
+RESULT_FIELDS = ("samples", "seconds", "worker", "max_rss_mb", "error", "traceback", "sha256")
+#: What a run file's record holds of its run's outcome.
+RECORDED_FIELDS = ("seconds", "worker", "max_rss_mb")
 #: At most one manifest write per this many seconds while runs finish.
 WRITE_INTERVAL_S = 1.0
 
@@ -64,6 +69,7 @@ class RunEntry(BaseModel):
     max_rss_mb: float | None = None
     error: str | None = None
     traceback: str | None = None
+    sha256: str | None = None
 
     @classmethod
     def of(cls, spec: RunSpec) -> RunEntry:
@@ -89,6 +95,19 @@ class RunEntry(BaseModel):
         for key in RESULT_FIELDS:
             setattr(self, key, getattr(outcome, key))
 
+    def found(self, file: RunFile) -> None:
+        """Done, as its file (checked whole) and its record say.
+
+        What the record lacks (it was lost) is kept from this entry if it
+        describes the same file.
+        """
+        same = self.status == "done" and self.sha256 == file.sha256
+        self.status, self.error, self.traceback = "done", None, None
+        for key in RECORDED_FIELDS:
+            if key in file.record or not same:
+                setattr(self, key, file.record.get(key))
+        self.samples, self.sha256 = file.rows, file.sha256
+
 
 class Manifest(BaseModel):
     """The contents of ``manifest.json``."""
@@ -101,6 +120,7 @@ class Manifest(BaseModel):
     config: dict[str, Any]
     versions: dict[str, str]
     invocation: dict[str, Any]
+    rebuilt: str | None = None
     runs: list[RunEntry]
 
     @computed_field  # type: ignore[prop-decorator]
@@ -117,7 +137,8 @@ class Manifest(BaseModel):
         return [r for r in self.runs if r.status == status]
 
 
-def _now() -> str:
+def now() -> str:
+    """The time, to the second, in UTC (ISO 8601)."""
     return datetime.now(timezone.utc).isoformat(timespec="seconds")
 
 
@@ -171,23 +192,38 @@ def warn_if_versions_changed(out: Path, previous: Manifest | None) -> None:
         )
 
 
-def check_same_study(out: Path, previous: Manifest | None, runs: list[RunSpec]) -> None:
+def check_same_study(
+    out: Path, previous: Manifest | None, runs: list[RunSpec], on_disk: Collection[str] = ()
+) -> None:
     """Refuse to replace a study's manifest by one that drops some of its runs.
 
     A study that keeps every run of the one in ``out`` (the same study, or one
     extended with more trials, sources or variants) reuses its run files.
 
+    Args:
+        out: The study directory.
+        previous: Its manifest, if it has one.
+        runs: The runs of the study about to start.
+        on_disk: Run ids of the run files in ``out`` (what a directory whose
+            manifest was lost holds).
+
     Raises:
         ConfigError: If ``out`` holds a study with runs that this one lacks.
     """
-    if previous is None:
-        return
-    old = {r.run_id for r in previous.runs}
-    lost = old - {r.run_id for r in runs}
-    if lost:
+    ids = {r.run_id for r in runs}
+    if previous is not None:
+        old = {r.run_id for r in previous.runs}
+        lost = old - ids
+        if lost:
+            raise ConfigError(
+                f"--out {out}: holds another study ({previous.study!r}; {len(lost)} of its "
+                f"{len(old)} runs are not in this one); use another --out to keep both"
+            )
+    stray = set(on_disk) - ids
+    if stray:
         raise ConfigError(
-            f"--out {out}: holds another study ({previous.study!r}; {len(lost)} of its "
-            f"{len(old)} runs are not in this one); use another --out to keep both"
+            f"--out {out}: holds {len(stray)} run files of another study (its manifest.json "
+            "is gone); use another --out to keep both"
         )
 
 
@@ -196,8 +232,18 @@ def new_manifest(
     runs: list[RunSpec],
     previous: Manifest | None,
     invocation: dict[str, Any],
+    created: str | None = None,
 ) -> Manifest:
-    """The manifest of a starting invocation: every run pending, earlier results kept."""
+    """The manifest of a starting invocation: every run pending, earlier results kept.
+
+    Args:
+        study: The study.
+        runs: Its runs.
+        previous: The manifest found in the directory, if any.
+        invocation: How this invocation runs them (executor, jobs, scheduler).
+        created: When the study began, if known without ``previous`` (from its
+            run files' records, when its manifest was lost).
+    """
     kept = {r.run_id: r for r in previous.runs} if previous else {}
     entries = []
     for spec in runs:
@@ -206,11 +252,12 @@ def new_manifest(
         if old is not None and old.status == "done":
             entry = old.model_copy()
         entries.append(entry)
-    now = _now()
+    stamp = now()
     return Manifest(
         study=study.name,
-        created=previous.created if previous else now,
-        updated=now,
+        created=previous.created if previous else (created or stamp),
+        rebuilt=previous.rebuilt if previous else (stamp if created else None),
+        updated=stamp,
         config=study.model_dump(mode="json"),
         versions=package_versions(),
         invocation=invocation,
@@ -239,11 +286,9 @@ class ManifestWriter:
         """The entry of ``run_id``."""
         return self._entries[run_id]
 
-    def mark_done(self, run_id: str) -> None:
-        """Record a run whose file is already complete (kept from an earlier invocation)."""
-        entry = self._entries[run_id]
-        if entry.status != "done":
-            entry.status, entry.error, entry.traceback = "done", None, None
+    def mark_done(self, file: RunFile) -> None:
+        """Record a run whose file is already whole (kept from an earlier invocation)."""
+        self._entries[file.run_id].found(file)
 
     def record(self, outcome: RunOutcome) -> None:
         """Take a worker's outcome; write the manifest if the last write is old enough."""
@@ -253,6 +298,6 @@ class ManifestWriter:
 
     def flush(self) -> None:
         """Write the manifest now."""
-        self.manifest.updated = _now()
+        self.manifest.updated = now()
         write_text_atomic(self.manifest.model_dump_json(indent=1) + "\n", self.path)
         self._written = time.monotonic()

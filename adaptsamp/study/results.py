@@ -1,19 +1,33 @@
-"""A study's results as DataFrames, read back from its directory (run files + manifest)."""
+"""A study's results as DataFrames, read back from its directory (run files + manifest).
+
+Only run files found whole and their own (:func:`~adaptsamp.study.storage.inspect_run`)
+are read; a bad one is left out, reported by name, and its run counted pending.
+"""
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import warnings
+from dataclasses import dataclass, field
 from pathlib import Path
 
 import pandas as pd
 
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.study.errors import ConfigError, StudyWarning
 from adaptsamp.study.manifest import MANIFEST, Manifest, RunEntry, read_manifest
-from adaptsamp.study.storage import read_run, run_done, run_path, write_csv_atomic
-from adaptsamp.study.summary import localization, summarize
+from adaptsamp.study.storage import (
+    BadRunFile,
+    inspect_run,
+    read_run,
+    run_path,
+    write_csv_atomic,
+)
+from adaptsamp.study.summary import CHECKPOINTS, RUN_COLUMNS, localization, summarize
 
 SUMMARY_CSV = "summary.csv"
 LOCALIZATION_CSV = "localization.csv"
+#: What a done run whose file is missing or bad is told (it counts as pending).
+NO_FILE = "its run file is missing; rerun the study to run it again"
+BAD_FILE = "its run file is bad ({}); rerun the study to run it again"
 
 
 @dataclass(frozen=True)
@@ -28,6 +42,7 @@ class StudyResults:
             distance, mean and std (:func:`adaptsamp.study.summary.summarize`).
         localization: Per (scenario, variant, checkpoint): percentage of runs
             localised (:func:`adaptsamp.study.summary.localization`).
+        bad_files: Run files left out, by run id: why each is not its run's.
     """
 
     out: Path
@@ -35,6 +50,7 @@ class StudyResults:
     steps: pd.DataFrame
     summary: pd.DataFrame
     localization: pd.DataFrame
+    bad_files: dict[str, str] = field(default_factory=dict)
 
     @property
     def failed(self) -> list[RunEntry]:
@@ -43,7 +59,8 @@ class StudyResults:
 
     @property
     def pending(self) -> list[RunEntry]:
-        """Runs that did not run (the executor broke down before them)."""
+        """Runs that did not finish: not run yet, interrupted, not run because the
+        executor broke down, or whose file is missing or bad (the entry's error says)."""
         return self.manifest.with_status("pending")
 
     @property
@@ -53,14 +70,47 @@ class StudyResults:
 
 
 def collect(out: Path, manifest: Manifest) -> StudyResults:
-    """Read the run files of ``manifest``'s complete runs and build the tables."""
-    frames = [read_run(run_path(out, r.run_id)) for r in manifest.runs if run_done(out, r.run_id)]
+    """Read the run files of ``manifest``'s done runs and build the tables.
+
+    A done run whose file is missing or bad becomes pending in ``manifest``
+    (in memory) with the reason, and is left out of the tables.
+    """
+    frames, done, bad = [], [], {}
+    for entry in manifest.with_status("done"):
+        try:
+            found = inspect_run(out, entry.run_id, entry.sha256)
+        except BadRunFile as err:
+            path = run_path(out, entry.run_id)
+            warnings.warn(f"{path}: {err}; left out of the tables", StudyWarning, stacklevel=2)
+            bad[entry.run_id] = str(err)
+            found = None
+        if found is None:
+            reason = bad.get(entry.run_id)
+            entry.clear()
+            entry.error = BAD_FILE.format(reason) if reason else NO_FILE
+            continue
+        frame = read_run(run_path(out, entry.run_id))
+        if len(frame):  # a run of no samples has no rows, but counts (see summary)
+            frames.append(frame)
+        done.append(entry)
     steps = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame()
-    return StudyResults(out, manifest, steps, summarize(steps), localization(steps))
+    runs = pd.DataFrame([[r.run_id, r.scenario, r.variant] for r in done], columns=RUN_COLUMNS)
+    return StudyResults(
+        out,
+        manifest,
+        steps,
+        summarize(steps, runs),
+        localization(steps, CHECKPOINTS, runs),
+        bad,
+    )
 
 
 def write_tables(results: StudyResults) -> None:
-    """Write ``summary.csv`` and ``localization.csv`` into the study directory."""
+    """Write ``summary.csv`` and ``localization.csv`` into the study directory.
+
+    Raises:
+        OutputError: If the directory cannot be written (nothing is left half-written).
+    """
     write_csv_atomic(results.summary, results.out / SUMMARY_CSV)
     write_csv_atomic(results.localization, results.out / LOCALIZATION_CSV)
 

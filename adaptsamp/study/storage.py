@@ -3,25 +3,45 @@
 Every write goes to a temporary ``.<name>.<random>.tmp`` file in the target's
 directory and is renamed into place once it is complete and flushed, so a
 reader, or a study resumed after a crash, sees either no file or a whole one.
+A write that fails (a read-only or full disk) leaves nothing behind and raises
+an :class:`~adaptsamp.study.errors.OutputError` naming the file.
+
+A run's table ``runs/<run_id>.parquet`` carries its run id and row count in
+its Parquet metadata and a checksum on every page; its posterior maps are
+``maps/<run_id>.parquet``; beside the table, ``runs/<run_id>.json`` records
+both files' SHA-256 with the run's outcome (seconds, worker, memory). They are
+written maps, record, table, so a table under its final name has the other
+two. :func:`inspect_run` holds a run's files to its record, so a file
+truncated, overwritten in part, or copied from another run is found out by
+name and never taken for the run's.
 """
 
 from __future__ import annotations
 
+import errno
+import hashlib
+import json
 import os
 import tempfile
 from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
+from adaptsamp.study.errors import OutputError
+
 RUNS_DIR = "runs"
 #: The posterior maps of each run, one file per run beside its table.
 MAPS_DIR = "maps"
 #: Temporary files of interrupted writes; never taken for results.
 TMP_PATTERN = ".*.tmp"
+#: Keys of a run file's own Parquet metadata.
+RUN_ID_KEY, ROWS_KEY = b"adaptsamp.run_id", b"adaptsamp.rows"
 # mkstemp creates files readable by their owner only; results should follow the umask.
 _UMASK = os.umask(0o022)
 os.umask(_UMASK)
@@ -37,10 +57,26 @@ def maps_path(out: Path, run_id: str) -> Path:
     return out / MAPS_DIR / f"{run_id}.parquet"
 
 
+def record_path(out: Path, run_id: str) -> Path:
+    """Where the record of run ``run_id``'s file (checksum, outcome) lives."""
+    return out / RUNS_DIR / f"{run_id}.json"
+
+
+def _why(err: OSError) -> str:
+    return err.strerror or errno.errorcode.get(err.errno or 0, "") or str(err)
+
+
 def write_file_atomic(path: Path, write: Callable[[str], object]) -> None:
-    """Call ``write(tmp)`` to write a temporary file beside ``path``, then rename it into place."""
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    """Call ``write(tmp)`` to write a temporary file beside ``path``, then rename it into place.
+
+    Raises:
+        OutputError: If it cannot be written (nothing is left behind).
+    """
+    try:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent)
+    except OSError as err:
+        raise OutputError(f"{path}: cannot write ({_why(err)})") from None
     os.close(fd)
     try:
         write(tmp)
@@ -48,8 +84,10 @@ def write_file_atomic(path: Path, write: Callable[[str], object]) -> None:
         with open(tmp, "rb") as fh:
             os.fsync(fh.fileno())
         os.replace(tmp, path)
-    except BaseException:
+    except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
+        if isinstance(err, OSError):
+            raise OutputError(f"{path}: cannot write ({_why(err)})") from None
         raise
     _fsync_dir(path.parent)
 
@@ -87,6 +125,7 @@ def write_maps_atomic(table: pa.Table, path: Path) -> None:
             compression="zstd",
             use_dictionary=False,
             use_byte_stream_split=["mean.list.element", "variance.list.element"],
+            write_page_checksum=True,
         ),
     )
 
@@ -106,25 +145,155 @@ def write_bytes_atomic(data: bytes, path: Path) -> None:
     write_file_atomic(path, lambda tmp: Path(tmp).write_bytes(data))
 
 
-def is_complete(path: Path) -> bool:
-    """Whether ``path`` holds a whole run file.
+def sha256(path: Path) -> str:
+    """The SHA-256 of a file's bytes, in hex."""
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
 
-    Writes are tmp + rename, so existing under the final name means complete;
-    the Parquet footer is read too, as a guard against files copied or synced
-    by other tools (a truncated copy has no footer).
+
+@dataclass(frozen=True)
+class RunFile:
+    """A run file found whole, and what its record says of it.
+
+    Args:
+        run_id: The run.
+        rows: Rows of its table (samples of the run).
+        sha256: Checksum of the file's bytes.
+        record: Its record (``runs/<run_id>.json``): the outcome the worker
+            reported; empty if the record was lost (the file itself was then
+            read through, every page checksum verified).
     """
+
+    run_id: str
+    rows: int
+    sha256: str
+    record: dict[str, Any]
+
+
+def write_run(
+    frame: pd.DataFrame,
+    out: Path,
+    run_id: str,
+    outcome: dict[str, Any],
+    maps: pa.Table | None = None,
+) -> RunFile:
+    """Write a run's maps, its record (checksums, row count, ``outcome``) and its table.
+
+    Each is renamed into place before the next, so a table under its final
+    name always has its maps and record (a kill in between leaves files
+    without a table, which count for nothing).
+
+    Raises:
+        OutputError: If any cannot be written.
+    """
+    extra: dict[str, Any] = {}
+    if maps is not None:
+        write_maps_atomic(maps, maps_path(out, run_id))
+        extra["maps_sha256"] = sha256(maps_path(out, run_id))
+    table = pa.Table.from_pandas(frame, preserve_index=False)
+    meta = {
+        **(table.schema.metadata or {}),
+        RUN_ID_KEY: run_id.encode(),
+        ROWS_KEY: b"%d" % len(frame),
+    }
+    table = table.replace_schema_metadata(meta)
+    path = run_path(out, run_id)
+    record: dict[str, Any] = {"run_id": run_id, "rows": len(frame)}
+
+    def write(tmp: str) -> None:
+        pq.write_table(table, tmp, write_page_checksum=True)
+        record.update(sha256=sha256(Path(tmp)), bytes=os.path.getsize(tmp), **extra, **outcome)
+        write_text_atomic(json.dumps(record, sort_keys=True) + "\n", record_path(out, run_id))
+
+    write_file_atomic(path, write)
+    return RunFile(run_id, len(frame), record["sha256"], record)
+
+
+class BadRunFile(Exception):
+    """A run file that is not its run's whole table; ``str(err)`` says why."""
+
+
+def inspect_run(out: Path, run_id: str, expected_sha256: str | None = None) -> RunFile | None:
+    """The run file of ``run_id`` if it is whole and its own, None if there is none.
+
+    With its record, the file's checksum and row count must be the record's
+    (and the record's run id its name's); without one, every page is read
+    and its checksum verified. Either way the file's own metadata must name
+    this run. ``expected_sha256`` (the manifest's) must match too, if given.
+
+    Raises:
+        BadRunFile: Saying what is wrong with it.
+    """
+    path = run_path(out, run_id)
     if not path.is_file():
-        return False
+        return None
     try:
-        pq.read_metadata(path)
+        meta = pq.read_metadata(path)
+    except (OSError, ValueError, pa.ArrowException):
+        raise BadRunFile("not a whole Parquet file (truncated?)") from None
+    own = meta.metadata or {}
+    if own.get(RUN_ID_KEY, run_id.encode()) != run_id.encode():
+        other = own[RUN_ID_KEY].decode(errors="replace")
+        raise BadRunFile(f"holds the table of another run ({other})")
+    record = _read_record(out, run_id)
+    digest = sha256(path)
+    if record:
+        if record.get("run_id") != run_id or record.get("rows") != meta.num_rows:
+            raise BadRunFile("does not match its record (another run's file, or its record?)")
+        if record.get("sha256") != digest:
+            raise BadRunFile("its checksum differs from its record's (overwritten in part?)")
+    else:
+        _read_through(path, run_id, meta.num_rows)
+    if expected_sha256 is not None and expected_sha256 != digest:
+        raise BadRunFile("its checksum differs from the manifest's (replaced?)")
+    _check_maps(out, run_id, record)
+    return RunFile(run_id, meta.num_rows, digest, record)
+
+
+def _check_maps(out: Path, run_id: str, record: dict[str, Any]) -> None:
+    """The run's maps must be whole, and the record's if it names them."""
+    path = maps_path(out, run_id)
+    if not is_complete(path):
+        raise BadRunFile(f"its maps file {MAPS_DIR}/{path.name} is missing or not whole")
+    if "maps_sha256" in record and record["maps_sha256"] != sha256(path):
+        raise BadRunFile(f"its maps file {MAPS_DIR}/{path.name} differs from its record's")
+
+
+def read_records(out: Path) -> list[dict[str, Any]]:
+    """The records of every run file in study directory ``out`` (those that read)."""
+    found = (_read_record(out, p.stem) for p in sorted((out / RUNS_DIR).glob("*.parquet")))
+    return [r for r in found if r]
+
+
+def _read_record(out: Path, run_id: str) -> dict[str, Any]:
+    try:
+        record = json.loads(record_path(out, run_id).read_text(encoding="utf-8"))
     except (OSError, ValueError):
-        return False
-    return True
+        return {}
+    return record if isinstance(record, dict) else {}
 
 
-def run_done(out: Path, run_id: str) -> bool:
-    """Whether run ``run_id`` of study ``out`` is complete: its table and its maps."""
-    return is_complete(run_path(out, run_id)) and is_complete(maps_path(out, run_id))
+def _read_through(path: Path, run_id: str, rows: int) -> None:
+    """Read every page of a run file, checksums verified; its run ids must be its own."""
+    try:
+        table = pq.read_table(path, page_checksum_verification=True)
+    except (OSError, ValueError, pa.ArrowException) as err:
+        raise BadRunFile(f"unreadable ({' '.join(str(err).split())[:80]})") from None
+    if table.num_rows != rows:
+        raise BadRunFile("its row count differs from its footer's")
+    if rows and "run_id" in table.column_names:
+        ids = set(table.column("run_id").to_pylist())
+        if ids != {run_id}:
+            raise BadRunFile(f"holds the table of another run ({sorted(map(str, ids))[0]})")
+
+
+def remove_run(out: Path, run_id: str) -> None:
+    """Delete a run's files and its record (a bad file, to be run again)."""
+    for path in (run_path(out, run_id), record_path(out, run_id), maps_path(out, run_id)):
+        path.unlink(missing_ok=True)
 
 
 def clean_stale(directory: Path) -> int:
@@ -134,6 +303,23 @@ def clean_stale(directory: Path) -> int:
         tmp.unlink(missing_ok=True)
         count += 1
     return count
+
+
+def is_complete(path: Path) -> bool:
+    """Whether ``path`` holds a whole Parquet file (its footer reads)."""
+    if not path.is_file():
+        return False
+    try:
+        pq.read_metadata(path)
+    except (OSError, ValueError, pa.ArrowException):
+        return False
+    return True
+
+
+def run_done(out: Path, run_id: str) -> bool:
+    """Whether run ``run_id`` of study ``out`` has both files whole (their footers read);
+    :func:`inspect_run` checks them against their record too."""
+    return is_complete(run_path(out, run_id)) and is_complete(maps_path(out, run_id))
 
 
 def read_run(path: Path) -> pd.DataFrame:

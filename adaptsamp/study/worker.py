@@ -1,7 +1,8 @@
 """What runs in a worker: execute one run, write its file, return a small outcome.
 
 This module is all a worker process needs, whatever the executor (local pool,
-Dask cluster): :func:`run_one` is shipped by reference, writes the run's table
+Dask cluster): :func:`run_one` is shipped by reference, with the calling
+process's component registrations, writes the run's table and its record
 itself, and sends back only a few numbers, so results never travel through
 the executor.
 """
@@ -25,8 +26,9 @@ from typing import Literal
 import torch
 
 from adaptsamp.registry import PluginWarning
+from adaptsamp.study.components import Registration, install
 from adaptsamp.study.runs import RunSpec, simulate
-from adaptsamp.study.storage import maps_path, run_path, write_atomic, write_maps_atomic
+from adaptsamp.study.storage import write_run
 
 Status = Literal["pending", "done", "failed"]
 
@@ -45,6 +47,7 @@ class RunOutcome:
             (None where the platform does not report it).
         error: ``Type: message`` of the exception, if it failed.
         traceback: The formatted traceback, if it failed.
+        sha256: Checksum of its file, if done.
     """
 
     run_id: str
@@ -55,40 +58,55 @@ class RunOutcome:
     max_rss_mb: float | None
     error: str | None = None
     traceback: str | None = None
+    sha256: str | None = None
 
 
-def run_one(spec: RunSpec, out: str) -> RunOutcome:
-    """Execute ``spec`` and write its maps and table atomically under the study directory ``out``.
+def run_one(
+    spec: RunSpec,
+    out: str,
+    components: tuple[Registration, ...] = (),
+    created: str | None = None,
+) -> RunOutcome:
+    """Execute ``spec`` and write its maps, record and table atomically under study directory
+    ``out`` (the table last: it is there only if the others are).
 
-    The maps go first, so a table under its final name has its maps beside it
-    (the run is done only when both are). A run that raises is reported as
-    failed rather than raised, so one bad run never stops the others; only a
-    dying worker surfaces through the executor.
+    A run that raises is reported as failed rather than raised, so one bad run
+    never stops the others; only a dying worker surfaces through the executor.
+
+    Args:
+        spec: The run.
+        out: The study directory.
+        components: The calling process's registrations, added where missing.
+        created: When the study began (kept in the run's record, so that a lost
+            manifest can be rebuilt with it).
     """
     start = time.perf_counter()
     try:
+        install(components)
         record = simulate(spec)
         frame = record.to_frame()
-        write_maps_atomic(record.maps_table(), maps_path(Path(out), spec.run_id))
-        write_atomic(frame, run_path(Path(out), spec.run_id))
+        seconds = time.perf_counter() - start
+        report = {"seconds": seconds, "worker": _worker(), "max_rss_mb": peak_rss_mb()}
+        extra = {"created": created} if created else {}
+        written = write_run(
+            frame, Path(out), spec.run_id, {**report, **extra}, maps=record.maps_table()
+        )
     except Exception as err:  # a run's failure is data, recorded in the manifest
-        return _outcome(spec, "failed", None, start, err)
-    return _outcome(spec, "done", len(frame), start)
+        return RunOutcome(
+            run_id=spec.run_id,
+            status="failed",
+            samples=None,
+            seconds=time.perf_counter() - start,
+            worker=_worker(),
+            max_rss_mb=peak_rss_mb(),
+            error=f"{type(err).__name__}: {err}",
+            traceback="".join(traceback.format_exception(err)),
+        )
+    return RunOutcome(spec.run_id, "done", written.rows, **report, sha256=written.sha256)
 
 
-def _outcome(
-    spec: RunSpec, status: Status, samples: int | None, start: float, err: Exception | None = None
-) -> RunOutcome:
-    return RunOutcome(
-        run_id=spec.run_id,
-        status=status,
-        samples=samples,
-        seconds=time.perf_counter() - start,
-        worker=f"{socket.gethostname()}:{os.getpid()}",
-        max_rss_mb=peak_rss_mb(),
-        error=None if err is None else f"{type(err).__name__}: {err}",
-        traceback=None if err is None else "".join(traceback.format_exception(err)),
-    )
+def _worker() -> str:
+    return f"{socket.gethostname()}:{os.getpid()}"
 
 
 def peak_rss_mb() -> float | None:
@@ -106,8 +124,10 @@ def init_pool_worker(parent_alive: Connection) -> None:
     """Initializer of local pool workers: one torch thread, Ctrl-C left to the parent,
     and an exit when the parent dies.
 
-    The parent decides what an interrupt means (stop submitting, let the runs
-    in flight finish and be written). A pool worker holds both ends of its
+    The parent decides what an interrupt means (stop submitting, give the runs
+    in flight a grace period to finish and be written, then end the workers).
+    SIGTERM keeps its default, so the pool can end its workers when one of
+    them dies. A pool worker holds both ends of its
     task queue, so it would wait forever for tasks from a parent killed with
     SIGKILL; a watchdog thread ends it instead when the parent's end of
     ``parent_alive`` closes (its run in flight is lost, as a killed study's

@@ -229,10 +229,10 @@ def test_summarize_rebuilds_the_tables_from_the_run_files(tmp_path, write_config
     assert main(["summarize", str(out)]) == 0
     assert {name: (out / name).read_text() for name in tables} == tables
     assert "rmse_mean" in capsys.readouterr().out
-    # With a run file gone, the tables cover the others and say so.
+    # With a run file gone, the tables cover the others, say so, and exit 1.
     next((out / "runs").glob("*.parquet")).unlink()
-    assert main(["summarize", str(out)]) == 0
-    assert "1 of 4 runs have no complete file" in capsys.readouterr().err
+    assert main(["summarize", str(out)]) == 1
+    assert "1 of 4 runs have no good run file" in capsys.readouterr().err
     assert pd.read_csv(out / "summary.csv")["runs"].sum() == 3
 
 

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import hashlib
 import os
+import shutil
 import subprocess
 import sys
 import textwrap
+import time
 from pathlib import Path
 from typing import Any
 
@@ -125,3 +128,92 @@ def cli(*args: str, env: dict[str, str] | None = None) -> subprocess.CompletedPr
         env=env,
         timeout=240,
     )
+
+
+def file_digests(out: Path) -> dict[str, str]:
+    """SHA-256 of every run file's bytes, by run id."""
+    return {
+        p.stem: hashlib.sha256(p.read_bytes()).hexdigest()
+        for p in sorted((out / "runs").glob("*.parquet"))
+    }
+
+
+def assert_same_bytes(a: Path, b: Path, only: set[str] | None = None) -> None:
+    """Run files of study directories ``a`` and ``b`` are byte-identical (of ``only``'s ids)."""
+    da, db = file_digests(a), file_digests(b)
+    if only is not None:
+        da, db = (
+            {k: v for k, v in da.items() if k in only},
+            {k: v for k, v in db.items() if k in only},
+        )
+    assert da == db and da
+
+
+def can_mount() -> bool:
+    """Whether tests may mount a filesystem of their own (a private mount namespace)."""
+    if shutil.which("unshare") is None or os.geteuid() != 0:
+        return False
+    probe = subprocess.run(
+        ["unshare", "-m", "sh", "-c", "mount -t tmpfs -o size=64k tmpfs /mnt"],
+        capture_output=True,
+    )
+    return probe.returncode == 0
+
+
+needs_mount = pytest.mark.skipif(
+    not can_mount(), reason="needs root and unshare to mount a read-only or full filesystem"
+)
+
+
+def in_mount(
+    mountpoint: Path, script: str, size: str = "16m", read_only: bool = False, timeout: float = 240
+) -> subprocess.CompletedProcess[str]:
+    """Run a shell ``script`` with a fresh tmpfs of ``size`` at ``mountpoint`` (read-only if
+    asked, after ``$SETUP`` lines in ``script`` before a line ``# then``).
+
+    The mount lives in a private mount namespace: it is gone when the script ends.
+    """
+    setup, _, rest = script.partition("# then\n")
+    lines = [f"mount -t tmpfs -o size={size} tmpfs {mountpoint}", setup]
+    if read_only:
+        lines.append(f"mount -o remount,ro {mountpoint}")
+    lines.append(rest)
+    return subprocess.run(
+        ["unshare", "-m", "sh", "-ec", "\n".join(lines)],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
+
+
+def long_config(runs: int = 1) -> dict[str, Any]:
+    """``runs`` RW runs that spin for minutes: a battery of 1e6 s (the guard's fallback
+    of 100,000 samples ends them, long after any test)."""
+    cfg = reference_config()
+    cfg["scenarios"]["RW"]["team"]["battery_s"] = 1e6
+    cfg["sweep"].update(scenarios=["RW"], variants=["MaxVar"], sources=[[4, 7]], trials=runs)
+    return cfg
+
+
+def start_cli(config: Path, out: Path, *extra: str, env: dict[str, str] | None = None):
+    """``adaptsamp run CONFIG --out OUT`` in the background, in a process group of its own."""
+    return subprocess.Popen(
+        [sys.executable, "-m", "adaptsamp", "run", str(config), "--out", str(out), *extra],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        env=env,
+    )
+
+
+def wait_for(condition: Any, proc: subprocess.Popen, timeout: float = 120.0) -> Any:
+    """Poll ``condition()`` until it is truthy (returned), while ``proc`` runs."""
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        value = condition()
+        if value:
+            return value
+        assert proc.poll() is None, f"the study ended first: {proc.stderr.read()}"
+        time.sleep(0.05)
+    raise AssertionError("timed out")

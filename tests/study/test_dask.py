@@ -4,7 +4,13 @@ import pytest
 
 from adaptsamp import load_results
 from adaptsamp.cli import main
-from tests.study.conftest import assert_same_runs, reference_config, run_files, write_yaml
+from tests.study.conftest import (
+    assert_same_bytes,
+    assert_same_runs,
+    reference_config,
+    run_files,
+    write_yaml,
+)
 
 distributed = pytest.importorskip("distributed")
 
@@ -28,6 +34,7 @@ def test_dask_cluster_gives_the_process_pools_run_files(scheduler, reference, tm
     args = ["run", str(path), "--out", str(out), "--executor", "dask", "--scheduler", scheduler]
     assert main([*args, "--quiet"]) == 0, capsys.readouterr().err
     assert_same_runs(run_files(out), run_files(reference.out))
+    assert_same_bytes(out, reference.out)  # bit-identical files, as --jobs 1 and 2 give
     assert (out / "summary.csv").read_text() == (reference.out / "summary.csv").read_text()
     assert (out / "localization.csv").read_text() == (
         reference.out / "localization.csv"
@@ -43,7 +50,7 @@ def test_a_study_resumed_on_the_cluster_keeps_its_done_runs(scheduler, reference
     cfg["sweep"]["sources"] = [[4, 7]]  # half the study first
     assert main(["run", str(write_yaml(tmp_path / "half.yaml", cfg)), *args]) == 0
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
-    assert len(before) == 12
+    assert len(before) == 2 * 12  # a table and its record each
     assert main(["run", str(write_yaml(tmp_path / "all.yaml", reference_config())), *args]) == 0
     after = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
     assert all(after[name] == mtime for name, mtime in before.items())

@@ -1,8 +1,9 @@
 """A study killed at any moment loses at most its runs in flight; a rerun finishes it
-to the very run files of an uninterrupted study."""
+to the very run files of an uninterrupted study. An interrupt stops it promptly."""
 
 import json
 import os
+import random
 import signal
 import subprocess
 import sys
@@ -11,8 +12,19 @@ import time
 import pytest
 
 import adaptsamp
-from adaptsamp.study.storage import is_complete
-from tests.study.conftest import assert_same_runs, cli, reference_config, run_files, write_yaml
+from adaptsamp.study.manifest import Manifest
+from adaptsamp.study.storage import inspect_run, is_complete
+from tests.study.conftest import (
+    assert_same_bytes,
+    assert_same_runs,
+    cli,
+    long_config,
+    reference_config,
+    run_files,
+    start_cli,
+    wait_for,
+    write_yaml,
+)
 
 
 def wait_for_files(runs_dir, at_least, proc, timeout=120.0):
@@ -112,3 +124,148 @@ def test_a_worker_crash_loses_only_runs_in_flight_and_a_rerun_finishes(
         ref = expected[(df["scenario"].iloc[0], df["variant"].iloc[0], df["source_y"].iloc[0])]
         cols = [c for c in df.columns if c != "run_id"]
         assert df[cols].equals(ref[cols]), df["scenario"].iloc[0]
+
+
+# Interrupts while a worker spins in a long run -----------------------------------------
+def group_is_gone(pgid):
+    try:
+        os.killpg(pgid, 0)
+    except ProcessLookupError:
+        return True
+    return False
+
+
+def assert_stopped_promptly(proc, within_s):
+    """The study exits 130 within ``within_s`` seconds, leaving no process or warning."""
+    start = time.monotonic()
+    _, err = proc.communicate(timeout=within_s + 60)
+    took = time.monotonic() - start
+    assert proc.returncode == 130, err
+    assert took < within_s, f"took {took:.1f} s"
+    assert wait_for_group_to_exit(proc.pid, timeout=10), "processes outlived the study"
+    for leak in ("leaked", "resource_tracker", "Traceback", "semaphore"):
+        assert leak not in err, err
+    return err
+
+
+def started(out):
+    """Once the study has started its run (its manifest is written)."""
+    return (out / "manifest.json").is_file()
+
+
+@pytest.mark.parametrize(
+    ("how", "signals"),
+    [("SIGTERM to the study", [signal.SIGTERM]), ("Ctrl-C to the group", [signal.SIGINT])],
+)
+def test_an_interrupt_abandons_a_long_run_after_the_grace_period(how, signals, tmp_path):
+    out = tmp_path / "out"
+    proc = start_cli(write_yaml(tmp_path / "long.yaml", long_config()), out, "--grace", "2")
+    wait_for(lambda: started(out), proc)
+    time.sleep(1.0)  # the worker is deep in its run
+    for sig in signals:
+        if how.startswith("Ctrl-C"):
+            os.killpg(proc.pid, sig)
+        else:
+            proc.send_signal(sig)
+    err = assert_stopped_promptly(proc, within_s=2 + 15)
+    assert "of the runs in flight 0 finished and were kept, 1 abandoned" in err
+    (run,) = json.loads((out / "manifest.json").read_text())["runs"]
+    assert run["status"] == "pending" and run["error"].startswith("abandoned: in flight")
+    assert not list((out / "runs").glob("*.parquet"))
+
+
+def test_a_second_ctrl_c_abandons_at_once(tmp_path):
+    out = tmp_path / "out"
+    proc = start_cli(write_yaml(tmp_path / "long.yaml", long_config()), out, "--grace", "600")
+    wait_for(lambda: started(out), proc)
+    time.sleep(1.0)
+    os.killpg(proc.pid, signal.SIGINT)
+    time.sleep(1.0)
+    os.killpg(proc.pid, signal.SIGINT)  # impatient: do not wait the 600 s
+    assert "1 abandoned" in assert_stopped_promptly(proc, within_s=15)
+
+
+def test_sigterm_stops_the_serial_executor_in_the_middle_of_a_run(tmp_path):
+    out = tmp_path / "out"
+    path = write_yaml(tmp_path / "long.yaml", long_config())
+    proc = start_cli(path, out, "--executor", "serial")
+    wait_for(lambda: started(out), proc)
+    time.sleep(1.0)
+    proc.send_signal(signal.SIGTERM)
+    assert "1 abandoned" in assert_stopped_promptly(proc, within_s=15)
+    (run,) = json.loads((out / "manifest.json").read_text())["runs"]
+    assert run["error"].startswith("abandoned")
+
+
+def test_runs_in_flight_that_finish_within_the_grace_period_are_kept(tmp_path):
+    cfg = reference_config()
+    cfg["sweep"].update(scenarios=["FVP"], variants=["MaxVar"], trials=3)
+    out = tmp_path / "out"
+    proc = start_cli(write_yaml(tmp_path / "s.yaml", cfg), out, "--jobs", "2", "--grace", "60")
+    wait_for(lambda: started(out), proc)
+    time.sleep(0.5)
+    proc.send_signal(signal.SIGTERM)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130 and "0 abandoned" in err, err
+    manifest = json.loads((out / "manifest.json").read_text())
+    files = {p.stem for p in (out / "runs").glob("*.parquet")}
+    assert {r["run_id"] for r in manifest["runs"] if r["status"] == "done"} == files
+    assert all(r["error"] is None for r in manifest["runs"])
+
+
+# The kill test: SIGKILL at random moments, resumed each time ----------------------------
+def kill_and_resume(tmp_path, reference, kills, seed):
+    """Kill a study's whole process group ``kills`` times at random moments, resuming it
+    each time; then finish it. Returns the directory and the kills survived."""
+    rng = random.Random(seed)
+    path = write_yaml(tmp_path / "study.yaml", reference_config())
+    out, attempt, survived = tmp_path / "out0", 0, 0
+    deadline = time.monotonic() + 900
+    while survived < kills:
+        assert time.monotonic() < deadline, "the kill test ran out of time"
+        proc = start_cli(path, out, "--jobs", "2", "--quiet")
+        try:
+            proc.wait(timeout=rng.uniform(0.5, 8.0))
+        except subprocess.TimeoutExpired:
+            os.killpg(proc.pid, signal.SIGKILL)  # the parent, its workers, the forkserver
+            proc.communicate()
+            survived += 1
+            assert wait_for_group_to_exit(proc.pid), "processes outlived a SIGKILL"
+        else:
+            proc.communicate()
+            assert proc.returncode == 0
+            attempt += 1  # finished before it could be killed: start another one
+            out = tmp_path / f"out{attempt}"
+        manifest = out / "manifest.json"
+        if manifest.exists():  # always whole: it parses and validates
+            Manifest.model_validate(json.loads(manifest.read_text()))
+        for file in (out / "runs").glob("*.parquet") if (out / "runs").is_dir() else []:
+            assert inspect_run(out, file.stem) is not None  # whatever is there is whole
+    res = cli("run", str(path), "--out", str(out), "--jobs", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    return out, survived
+
+
+def assert_resumed_to_the_reference(out, reference):
+    assert_same_runs(run_files(out), run_files(reference.out))
+    assert_same_bytes(out, reference.out)
+    for table in ("summary.csv", "localization.csv"):
+        assert (out / table).read_text() == (reference.out / table).read_text()
+    runs = json.loads((out / "manifest.json").read_text())["runs"]
+    assert all(r["status"] == "done" for r in runs)
+    for key in ("samples", "seconds", "worker", "max_rss_mb", "sha256"):
+        assert all(r[key] is not None for r in runs), key  # nothing lost to a kill
+    assert not [p for p in out.rglob(".*") if p.name != ".lock"]
+
+
+def test_three_sigkills_at_random_moments_each_resumed(reference, tmp_path):
+    out, survived = kill_and_resume(tmp_path, reference, kills=3, seed=3)
+    assert survived == 3
+    assert_resumed_to_the_reference(out, reference)
+
+
+@pytest.mark.slow
+def test_twelve_sigkills_at_random_moments_each_resumed(reference, tmp_path):
+    out, survived = kill_and_resume(tmp_path, reference, kills=12, seed=12)
+    assert survived == 12
+    assert_resumed_to_the_reference(out, reference)

@@ -1,17 +1,21 @@
 """Running a study: the same run files whatever the pool, resuming, the manifest, the API."""
 
 import json
+import logging
 import shutil
 from pathlib import Path
 
+import pandas as pd
 import pytest
 
 import adaptsamp
+from adaptsamp.cli import main
 from adaptsamp.study import ConfigError, StudyConfig, expand, load_results, parse_study
 from adaptsamp.study.manifest import ManifestWriter, new_manifest
-from adaptsamp.study.runner import _check_visible
-from adaptsamp.study.storage import is_complete, run_path
+from adaptsamp.study.runner import _reconcile
+from adaptsamp.study.storage import is_complete, record_path, run_path
 from tests.study.conftest import (
+    assert_same_bytes,
     assert_same_runs,
     reference_config,
     run_files,
@@ -32,6 +36,7 @@ def test_jobs_1_and_jobs_2_give_identical_run_files(reference, tmp_path):
     one = adaptsamp.run_study(reference_config(), out=tmp_path, jobs=1, progress=False)
     assert one.ok and len(one.manifest.runs) == 24
     assert_same_runs(run_files(tmp_path), run_files(reference.out))
+    assert_same_bytes(tmp_path, reference.out)
 
 
 def test_the_serial_executor_gives_the_pools_run_files(reference, tmp_path):
@@ -39,6 +44,7 @@ def test_the_serial_executor_gives_the_pools_run_files(reference, tmp_path):
     files = run_files(tmp_path)
     assert len(files) == 8 and results.ok
     assert_same_runs(files, {k: v for k, v in run_files(reference.out).items() if k in files})
+    assert_same_bytes(tmp_path, reference.out, only=set(files))
 
 
 def test_a_rerun_skips_every_complete_run(reference, tmp_path):
@@ -96,7 +102,8 @@ def test_a_study_extended_with_more_trials_reuses_its_runs(reference, tmp_path):
     )
     assert results.ok and len(results.manifest.runs) == 48
     after = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
-    assert len(after) == 48 and all(after[name] == mtime for name, mtime in before.items())
+    assert len(after) == 2 * 48  # a table and its record each
+    assert all(after[name] == mtime for name, mtime in before.items())
     assert (results.summary["runs"] == 4).all()  # 2 sources x 2 trials
     # Dropping runs from a study in place is refused: its tables would be lost.
     with pytest.raises(ConfigError, match="32 of its 48 runs are not in this one"):
@@ -152,7 +159,7 @@ def test_runs_done_elsewhere_without_a_visible_file_are_not_taken_as_done(tmp_pa
     writer = ManifestWriter(tmp_path / "manifest.json", new_manifest(study, specs, None, {}))
     for entry in writer.manifest.runs:
         entry.status = "done"
-    _check_visible(tmp_path, writer)
+    _reconcile(tmp_path, writer)
     assert writer.manifest.counts["pending"] == 8
     assert all("every worker shares?" in r.error for r in writer.manifest.runs)
 
@@ -181,3 +188,104 @@ def test_a_resumed_study_warns_when_package_versions_changed(reference, tmp_path
     assert main(["run", str(path), "--out", str(out), "--executor", "serial", "--quiet"]) == 0
     err = capsys.readouterr().err
     assert "adaptsamp: warning: --out" in err and "torch 0.0.1 -> " in err, err
+
+
+# The output directory: files checked against their records --------------------------
+def damage(path, how, other=None):
+    data = path.read_bytes()
+    if how == "truncated":
+        path.write_bytes(data[: len(data) // 2])
+    elif how == "overwritten in part":  # 400 bytes in the middle; the footer intact
+        middle = len(data) // 3
+        path.write_bytes(data[:middle] + bytes(400) + data[middle + 400 :])
+    elif how == "another run's file":
+        path.write_bytes(other.read_bytes())
+
+
+DAMAGES = ["truncated", "overwritten in part", "another run's file"]
+
+
+@pytest.mark.parametrize("record", ["with its record", "record lost too"])
+def test_damaged_run_files_are_named_and_run_again(reference, tmp_path, record, caplog):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    ids = [r.run_id for r in reference.manifest.runs]
+    for run_id, how in zip(ids, DAMAGES, strict=False):
+        damage(run_path(out, run_id), how, other=run_path(out, ids[-1]))
+        if record == "record lost too":
+            record_path(out, run_id).unlink()
+    (out / "manifest.json").unlink()  # the worst case: nothing else to compare with
+    with caplog.at_level(logging.WARNING, logger="adaptsamp"):
+        results = adaptsamp.run_study(reference_config(), out=out, jobs=2, progress=False)
+    for run_id in ids[:3]:
+        assert f"{run_path(out, run_id)}: " in caplog.text and "; running it again" in caplog.text
+    assert results.ok
+    assert_same_runs(run_files(out), run_files(reference.out))
+    assert_same_bytes(out, reference.out)
+
+
+@pytest.mark.parametrize("how", DAMAGES)
+def test_load_results_and_summarize_leave_a_damaged_file_out_and_name_it(
+    reference, tmp_path, how, capsys
+):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    ids = [r.run_id for r in reference.manifest.runs]
+    damage(run_path(out, ids[0]), how, other=run_path(out, ids[1]))
+    results = load_results(out)
+    assert list(results.bad_files) == [ids[0]]
+    assert [r.run_id for r in results.pending] == [ids[0]] and not results.ok
+    assert ids[0] not in set(results.steps["run_id"])
+    assert results.summary["runs"].sum() == 23
+    assert main(["summarize", str(out)]) == 1
+    err = capsys.readouterr().err
+    assert f"adaptsamp: warning: {run_path(out, ids[0])}: " in err
+    assert "1 of 24 runs have no good run file" in err and "Traceback" not in err
+    assert pd.read_csv(out / "summary.csv")["runs"].sum() == 23
+
+
+def test_a_deleted_manifest_is_rebuilt_from_the_run_files(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
+    (out / "manifest.json").unlink()
+    (out / ".manifest.json.k3j.tmp").write_text("{")  # a write a kill cut short
+    results = adaptsamp.run_study(reference_config(), out=out, executor="serial", progress=False)
+    assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == before
+    rebuilt = json.loads((out / "manifest.json").read_text())
+    original = reference.manifest
+    assert rebuilt["created"] == original.created and rebuilt["rebuilt"] is not None
+    keep = ("run_id", "status", "samples", "seconds", "worker", "max_rss_mb", "sha256")
+    assert [{k: r[k] for k in keep} for r in rebuilt["runs"]] == [
+        {k: getattr(r, k) for k in keep} for r in original.runs
+    ]
+    assert results.summary.equals(reference.summary)
+    assert not list(out.glob(".*.tmp"))
+
+
+def test_run_files_of_another_study_without_a_manifest_are_refused(reference, tmp_path):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    (out / "manifest.json").unlink()
+    with pytest.raises(ConfigError, match="holds 24 run files of another study"):
+        adaptsamp.run_study(reference_config(), out=out, overrides=["seed=8"], progress=False)
+
+
+def test_runs_of_no_samples_are_kept_in_the_tables(tmp_path):
+    cfg = subset_config()
+    cfg["sweep"]["scenarios"] = ["HT", "FVP"]
+    cfg["scenarios"]["FVP"]["team"]["sample_time_s"] = 1e6  # no measurement ever fits
+    results = adaptsamp.run_study(cfg, out=tmp_path, executor="serial", progress=False)
+    assert results.ok
+    fvp = results.summary[results.summary["scenario"] == "FVP"]
+    assert fvp["runs"].tolist() == [1, 1] and (fvp["samples_mean"] == 0).all()
+    assert (fvp["distance_mean"] == 0).all() and fvp["rmse_mean"].isna().all()
+    loc = results.localization[results.localization["scenario"] == "FVP"]
+    assert (loc["runs"] == 1).all() and (loc["accuracy_pct"] == 0).all()
+    assert (loc.loc[loc["checkpoint"] == "10", "ended_before"] == 1).all()
+    empty = [r for r in results.manifest.runs if r.scenario == "FVP"]
+    assert [r.samples for r in empty] == [0, 0]
+    for r in empty:  # a file of no rows, with the run's columns
+        frame = pd.read_parquet(run_path(tmp_path, r.run_id))
+        assert len(frame) == 0 and "rmse" in frame.columns
+    assert pd.read_csv(tmp_path / "summary.csv")["scenario"].tolist().count("FVP") == 2

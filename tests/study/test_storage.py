@@ -6,6 +6,7 @@ import stat
 import pandas as pd
 import pytest
 
+from adaptsamp.study.errors import OutputError
 from adaptsamp.study.storage import (
     clean_stale,
     is_complete,
@@ -41,7 +42,7 @@ def test_a_failed_write_leaves_nothing(tmp_path):
         def to_parquet(self, *args, **kwargs):
             raise OSError("disk full")
 
-    with pytest.raises(OSError, match="disk full"):
+    with pytest.raises(OutputError, match=r"x\.parquet: cannot write \(disk full\)"):
         write_atomic(Unwritable({"a": [1]}), tmp_path / "x.parquet")
     assert list(tmp_path.iterdir()) == []
 

@@ -1,0 +1,132 @@
+"""The components a study's workers need: this process's registrations, shipped to them.
+
+A worker process knows the components adaptsamp and the installed plugins
+register; a component registered at run time in the calling process (by a
+script, ``python -c``, a notebook) it knows only if it is sent. The runner
+sends the registrations of the components a study uses with each run, by
+reference (the factory's module and name), and the worker adds those it
+lacks. A registration the workers cannot import (a class defined in
+``python -c`` or a notebook, a lambda) cannot travel: a study that uses one
+is refused before it starts, with what to do instead.
+"""
+
+from __future__ import annotations
+
+import pickle
+import sys
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from adaptsamp.acquisition import VARIANTS
+from adaptsamp.fields import FIELDS
+from adaptsamp.partition import PARTITIONS
+from adaptsamp.registry import Entry, Registry
+from adaptsamp.robots import COST_MODELS, MOTION_MODELS
+from adaptsamp.scenarios import SCENARIOS
+from adaptsamp.study.errors import ConfigError
+
+#: The registries a run's components come from, by kind.
+COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
+    r.kind: r for r in (FIELDS, SCENARIOS, VARIANTS, MOTION_MODELS, COST_MODELS, PARTITIONS)
+}
+
+
+@dataclass(frozen=True)
+class Registration:
+    """One registry entry, as a worker re-creates it.
+
+    Args:
+        kind: The registry's kind (``"variant"``).
+        name: The name it is registered under.
+        entry: Its factory, default options and description.
+    """
+
+    kind: str
+    name: str
+    entry: Entry[Any]
+
+
+def main_module_source() -> str | None:
+    """Where this process's ``__main__`` came from, if workers cannot import it again.
+
+    None for a script file (spawned workers re-import it) or ``python -m``;
+    else a phrase such as ``"a script read from standard input"``.
+    """
+    main = sys.modules.get("__main__")
+    if main is None or getattr(main, "__spec__", None) is not None:
+        return None
+    path = getattr(main, "__file__", None)
+    if path is None:
+        return "the command line (python -c) or an interactive session"
+    if path == "<stdin>" or not Path(path).is_file():
+        return "a script read from standard input"
+    return None
+
+
+def _portable(entry: Entry[Any]) -> str | None:
+    """None if workers can re-create ``entry``; else why not."""
+    module = getattr(entry.factory, "__module__", None)
+    if module == "__main__":
+        source = main_module_source()
+        if source is not None:
+            return f"it is defined in {source}"
+    try:
+        pickle.dumps(entry)
+    except (pickle.PicklingError, AttributeError, TypeError) as err:
+        return f"it cannot be sent to another process ({type(err).__name__}: {err})"
+    return None
+
+
+def registrations(used: Iterable[tuple[str, str]]) -> tuple[Registration, ...]:
+    """The registrations of the components a study uses, as its workers re-create them.
+
+    Args:
+        used: ``(kind, name)`` of every component the study's runs use.
+
+    Raises:
+        ConfigError: Naming a component the workers cannot have, and what to do.
+    """
+    shipped = []
+    for kind, name in sorted(set(used)):
+        entry = COMPONENT_REGISTRIES[kind].entry(name)
+        why = _portable(entry)
+        if why is not None:
+            raise ConfigError(
+                f"{kind} {name!r} cannot reach the worker processes: {why}. Define it in "
+                "a module the workers can import (a file next to your script, or a "
+                "package with an entry point), or run with executor='serial' "
+                "(--executor serial)"
+            )
+        shipped.append(Registration(kind, name, entry))
+    return tuple(shipped)
+
+
+def install(shipped: Iterable[Registration]) -> None:
+    """In a worker: add the shipped registrations its registries lack."""
+    for item in shipped:
+        registry = COMPONENT_REGISTRIES[item.kind]
+        if item.name not in registry:
+            entry = item.entry
+            registry.add(item.name, entry.factory, entry.description, **dict(entry.defaults))
+
+
+def used_components(
+    specs: Iterable[Any], partitions: Mapping[str, str | None]
+) -> set[tuple[str, str]]:
+    """``(kind, name)`` of the components runs use.
+
+    Args:
+        specs: The runs (:class:`~adaptsamp.study.runs.RunSpec`).
+        partitions: Each scenario's partition name (None for none).
+    """
+    used: set[tuple[str, str]] = set()
+    for spec in specs:
+        used |= {("field", spec.field.name), ("scenario", spec.scenario), ("variant", spec.variant)}
+        for robot in spec.robots:
+            used |= {("motion_model", robot["motion"]), ("cost_model", robot["cost"])}
+        partition = partitions.get(spec.scenario)
+        if partition is not None:
+            used.add(("partition", partition))
+    return used
