@@ -104,16 +104,26 @@ def _report_unfinished(results: StudyResults) -> int:
     return EXIT_OK if results.ok else EXIT_FAILED
 
 
+class _Stderr(logging.StreamHandler):  # type: ignore[type-arg]
+    """Writes to whatever ``sys.stderr`` is at the time of each message."""
+
+    @property  # type: ignore[override]
+    def stream(self) -> object:
+        return sys.stderr
+
+    @stream.setter
+    def stream(self, value: object) -> None:
+        pass
+
+
 def show_warnings() -> None:
     """Warnings of the study (bad run files found, a stale lock taken over) as
     ``adaptsamp: warning: ...`` lines on stderr."""
     log = logging.getLogger("adaptsamp")
-    if not any(getattr(h, "adaptsamp_cli", False) for h in log.handlers):
-        handler = logging.StreamHandler(sys.stderr)
+    if not any(isinstance(h, _Stderr) for h in log.handlers):
+        handler = _Stderr()
         handler.setFormatter(logging.Formatter("adaptsamp: warning: %(message)s"))
-        handler.adaptsamp_cli = True  # type: ignore[attr-defined]
         log.addHandler(handler)
-    log.propagate = False
 
 
 @contextmanager

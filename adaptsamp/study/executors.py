@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
 from collections.abc import Callable, Iterator
 from concurrent.futures import Executor, Future, ProcessPoolExecutor
@@ -75,8 +76,34 @@ def _start_context() -> multiprocessing.context.BaseContext:
     if sys.platform != "win32" and "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["adaptsamp.study.worker"])
+        _start_forkserver(ctx)
         return ctx
     return multiprocessing.get_context("spawn")
+
+
+def _start_forkserver(ctx: multiprocessing.context.BaseContext) -> None:
+    """Start the fork server now, SIGINT blocked in it and in the workers it forks, and
+    wait until it is ready.
+
+    The server spends seconds importing the worker module before it ignores
+    SIGINT: a Ctrl-C to the terminal's process group in that time would kill it
+    with a traceback (CPython's resource tracker starts the same way). And a
+    pool worker requested while the server is still busy would be forked after
+    an interrupt had ended the study, and fail, with a traceback, to attach to
+    its pool's queues: one process forked and joined here waits that out.
+    """
+    from multiprocessing import forkserver, resource_tracker
+
+    # The tracker unblocks SIGINT after starting itself: start it first.
+    resource_tracker.ensure_running()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    ready = ctx.Process(target=os.getpid, name="adaptsamp-forkserver-ready")
+    ready.start()
+    ready.join()
 
 
 @EXECUTORS.register("process", description="a local process pool, one torch thread per worker")
@@ -123,14 +150,15 @@ def end_workers(pool: ProcessPoolExecutor) -> None:
     A killed worker leaves nothing that outlives it but its run's temporary
     file, which the next study on the directory removes.
     """
-    pool.shutdown(wait=False, cancel_futures=True)
     kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
     if kill is not None:
         kill()
     else:
+        # Before shutdown(), which forgets them; the pool then sees them die and
+        # fails their futures, and shutdown() joins it.
         for process in list((getattr(pool, "_processes", None) or {}).values()):
             process.kill()
-    pool.shutdown(wait=True)
+    pool.shutdown(wait=True, cancel_futures=True)
 
 
 class InlineExecutor(Executor):

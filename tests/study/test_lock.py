@@ -84,12 +84,12 @@ def test_the_lock_of_a_killed_study_is_stale_and_taken_over(tmp_path, caplog):
 
 
 def test_a_second_adaptsamp_run_on_a_running_studys_directory_refuses(tmp_path):
-    out = tmp_path / "out"
-    first = start_cli(write_yaml(tmp_path / "long.yaml", long_config()), out, "--grace", "0")
+    out, path = tmp_path / "out", write_yaml(tmp_path / "long.yaml", long_config())
+    first = start_cli(path, out, "--grace", "0")
     try:
         held = wait_for(lambda: (out / LOCK).is_file() and (out / LOCK).read_text(), first)
         assert json.loads(held)["pid"] == first.pid
-        second = cli("run", str(write_yaml(tmp_path / "s.yaml", small())), "--out", str(out))
+        second = cli("run", str(path), "--out", str(out))  # the same study, started again
         assert second.returncode == 2
         (line,) = second.stderr.strip().splitlines()
         assert line.startswith(f"adaptsamp: error: --out {out}: another study is running there")

@@ -1,19 +1,30 @@
-"""Atomic files: a reader sees no file or a whole one; leftovers of a crash are never results."""
+"""Atomic files: a reader sees no file or a whole one; leftovers of a crash are never results;
+a run file is held to its record; a full disk is one clear error."""
 
+import hashlib
+import json
 import os
 import stat
+import sys
 
 import pandas as pd
+import pyarrow.parquet as pq
 import pytest
 
 from adaptsamp.study.errors import OutputError
 from adaptsamp.study.storage import (
+    BadRunFile,
     clean_stale,
+    inspect_run,
     is_complete,
+    record_path,
     run_path,
     write_atomic,
+    write_run,
     write_text_atomic,
 )
+from tests.conftest import small_study
+from tests.study.conftest import assert_same_bytes, cli, in_mount, needs_mount, write_yaml
 
 
 @pytest.fixture
@@ -100,3 +111,81 @@ def test_maps_round_trip_and_a_run_is_done_only_with_both_files(tmp_path):
     assert not list((tmp_path / "maps").glob(".*"))
     maps_path(tmp_path, "abc").write_bytes(b"PAR1 cut short")
     assert not run_done(tmp_path, "abc")
+
+
+# Run files and their records -------------------------------------------------------------
+def test_a_run_file_carries_its_run_id_and_rows_and_its_record_its_checksum(tmp_path, frame):
+    written = write_run(frame.assign(run_id="r1"), tmp_path, "r1", {"seconds": 1.5})
+    assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == ["r1.json", "r1.parquet"]
+    meta = pq.read_metadata(run_path(tmp_path, "r1")).metadata
+    assert meta[b"adaptsamp.run_id"] == b"r1" and meta[b"adaptsamp.rows"] == b"3"
+    record = json.loads(record_path(tmp_path, "r1").read_text())
+    assert record == {
+        "run_id": "r1",
+        "rows": 3,
+        "sha256": hashlib.sha256(run_path(tmp_path, "r1").read_bytes()).hexdigest(),
+        "bytes": run_path(tmp_path, "r1").stat().st_size,
+        "seconds": 1.5,
+    }
+    assert inspect_run(tmp_path, "r1") == written
+
+
+def test_the_same_table_gives_the_same_bytes(tmp_path, frame):
+    a = write_run(frame, tmp_path / "a", "r1", {"seconds": 1.0})
+    b = write_run(frame, tmp_path / "b", "r1", {"seconds": 2.0})
+    assert a.sha256 == b.sha256
+
+
+@pytest.mark.parametrize("lose_record", [False, True])
+def test_inspect_run_finds_out_every_kind_of_damage(tmp_path, frame, lose_record):
+    for run_id in ("r1", "r2"):
+        write_run(frame.assign(run_id=run_id), tmp_path, run_id, {})
+    path, data = run_path(tmp_path, "r1"), run_path(tmp_path, "r1").read_bytes()
+    damaged = {
+        "truncated": data[: len(data) // 2],
+        "overwritten in part": data[:200] + bytes(200) + data[400:],
+        "another run's file": run_path(tmp_path, "r2").read_bytes(),
+    }
+    for how, content in damaged.items():
+        path.write_bytes(content)
+        if lose_record:
+            record_path(tmp_path, "r1").unlink(missing_ok=True)
+        with pytest.raises(BadRunFile):
+            inspect_run(tmp_path, "r1")
+        write_run(frame.assign(run_id="r1"), tmp_path, "r1", {})  # whole again
+        assert inspect_run(tmp_path, "r1") is not None, how
+    assert inspect_run(tmp_path, "r3") is None
+    with pytest.raises(BadRunFile, match="differs from the manifest"):
+        inspect_run(tmp_path, "r1", expected_sha256="0" * 64)
+
+
+@needs_mount
+def test_a_full_disk_is_one_clear_error_and_nothing_is_half_written(tmp_path):
+    cfg = small_study(["HT", "RW"], ["MaxMean", "baseline"], battery=30.0)
+    study = write_yaml(tmp_path / "study.yaml", cfg)
+    mnt, copy = tmp_path / "mnt", tmp_path / "copy"
+    mnt.mkdir()
+    script = f"""# then
+{sys.executable} -m adaptsamp run {study} --out {mnt}/out --executor serial --quiet \\
+    2> {tmp_path}/err || echo "$?" > {tmp_path}/rc
+cp -a {mnt}/out {copy}
+"""
+    res = in_mount(mnt, script, size="40k")  # the manifest and about one run file
+    assert res.returncode == 0, res.stderr
+    code, err = int((tmp_path / "rc").read_text()), (tmp_path / "err").read_text()
+    assert code in (1, 2) and "No space left on device" in err, err
+    assert "Traceback" not in err and all(
+        line.startswith("adaptsamp: ") for line in err.splitlines()
+    )
+    json.loads((copy / "manifest.json").read_text())  # whole
+    assert not list(copy.rglob(".*.tmp"))  # nothing half-written left behind
+    for file in (copy / "runs").glob("*.parquet"):
+        assert inspect_run(copy, file.stem) is not None
+    # With room again, the same command finishes the study to a clean run's files.
+    rerun = cli("run", str(study), "--out", str(copy), "--executor", "serial", "--quiet")
+    assert rerun.returncode == 0, rerun.stderr
+    clean = cli(
+        "run", str(study), "--out", str(tmp_path / "clean"), "--executor", "serial", "--quiet"
+    )
+    assert clean.returncode == 0
+    assert_same_bytes(copy, tmp_path / "clean")
