@@ -8,33 +8,17 @@ from typing import Any
 
 from pydantic.fields import FieldInfo
 
-from adaptsamp.acquisition import VARIANTS
 from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
-from adaptsamp.fields import FIELDS
-from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.online import READERS
-from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import Component, ComponentOf, Entry, Registry
-from adaptsamp.robots import COST_MODELS, MOTION_MODELS
-from adaptsamp.scenarios import OPENINGS, SCENARIOS
+from adaptsamp.study.components import COMPONENT_REGISTRIES
 from adaptsamp.study.executors import EXECUTORS
 
 #: Every kind of component, by the name ``adaptsamp list`` takes.
 KINDS: dict[str, Registry[Any]] = {
-    r.kind: r
-    for r in (
-        FIELDS,
-        VARIANTS,
-        SCENARIOS,
-        OPENINGS,
-        PARTITIONS,
-        MOTION_MODELS,
-        COST_MODELS,
-        MAP_BACKENDS,
-        KERNELS,
-        EXECUTORS,
-        READERS,
-    )
+    **COMPONENT_REGISTRIES,
+    EXECUTORS.kind: EXECUTORS,
+    READERS.kind: READERS,
 }
 
 

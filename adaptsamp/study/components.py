@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import pickle
 import sys
-from collections.abc import Iterable, Mapping
+from collections.abc import Iterable
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -22,14 +22,15 @@ from typing import Any
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.fields import FIELDS
 from adaptsamp.partition import PARTITIONS
-from adaptsamp.registry import Entry, Registry
+from adaptsamp.registry import Component, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
-from adaptsamp.scenarios import SCENARIOS
+from adaptsamp.scenarios import OPENINGS, SCENARIOS
 from adaptsamp.study.errors import ConfigError
 
 #: The registries a run's components come from, by kind.
 COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
-    r.kind: r for r in (FIELDS, SCENARIOS, VARIANTS, MOTION_MODELS, COST_MODELS, PARTITIONS)
+    r.kind: r
+    for r in (FIELDS, VARIANTS, SCENARIOS, OPENINGS, PARTITIONS, MOTION_MODELS, COST_MODELS)
 }
 
 
@@ -40,12 +41,25 @@ class Registration:
     Args:
         kind: The registry's kind (``"variant"``).
         name: The name it is registered under.
-        entry: Its factory, default options and description.
+        factory: Its factory (sent by reference: its module and name).
+        description: Its one line for listings.
+        source: Who provides it.
+        defaults: Its options' defaults (a preset's own included).
     """
 
     kind: str
     name: str
-    entry: Entry[Any]
+    factory: Any
+    description: str
+    source: str
+    defaults: dict[str, Any]
+
+    @classmethod
+    def of(cls, kind: str, entry: Entry[Any]) -> Registration:
+        """The registration of ``entry`` in the registry of ``kind``."""
+        return cls(
+            kind, entry.name, entry.factory, entry.description, entry.source, entry.defaults()
+        )
 
 
 def main_module_source() -> str | None:
@@ -65,15 +79,15 @@ def main_module_source() -> str | None:
     return None
 
 
-def _portable(entry: Entry[Any]) -> str | None:
-    """None if workers can re-create ``entry``; else why not."""
-    module = getattr(entry.factory, "__module__", None)
+def _portable(registration: Registration) -> str | None:
+    """None if workers can re-create ``registration``; else why not."""
+    module = getattr(registration.factory, "__module__", None)
     if module == "__main__":
         source = main_module_source()
         if source is not None:
             return f"it is defined in {source}"
     try:
-        pickle.dumps(entry)
+        pickle.dumps(registration)
     except (pickle.PicklingError, AttributeError, TypeError) as err:
         return f"it cannot be sent to another process ({type(err).__name__}: {err})"
     return None
@@ -90,8 +104,8 @@ def registrations(used: Iterable[tuple[str, str]]) -> tuple[Registration, ...]:
     """
     shipped = []
     for kind, name in sorted(set(used)):
-        entry = COMPONENT_REGISTRIES[kind].entry(name)
-        why = _portable(entry)
+        registration = Registration.of(kind, COMPONENT_REGISTRIES[kind].entry(name))
+        why = _portable(registration)
         if why is not None:
             raise ConfigError(
                 f"{kind} {name!r} cannot reach the worker processes: {why}. Define it in "
@@ -99,7 +113,7 @@ def registrations(used: Iterable[tuple[str, str]]) -> tuple[Registration, ...]:
                 "package with an entry point), or run with executor='serial' "
                 "(--executor serial)"
             )
-        shipped.append(Registration(kind, name, entry))
+        shipped.append(registration)
     return tuple(shipped)
 
 
@@ -108,25 +122,24 @@ def install(shipped: Iterable[Registration]) -> None:
     for item in shipped:
         registry = COMPONENT_REGISTRIES[item.kind]
         if item.name not in registry:
-            entry = item.entry
-            registry.add(item.name, entry.factory, entry.description, **dict(entry.defaults))
+            registry.add(item.name, item.factory, item.description, item.source, **item.defaults)
 
 
-def used_components(
-    specs: Iterable[Any], partitions: Mapping[str, str | None]
-) -> set[tuple[str, str]]:
+def used_components(specs: Iterable[Any]) -> set[tuple[str, str]]:
     """``(kind, name)`` of the components runs use.
 
     Args:
         specs: The runs (:class:`~adaptsamp.study.runs.RunSpec`).
-        partitions: Each scenario's partition name (None for none).
     """
     used: set[tuple[str, str]] = set()
     for spec in specs:
-        used |= {("field", spec.field.name), ("scenario", spec.scenario), ("variant", spec.variant)}
-        for robot in spec.robots:
-            used |= {("motion_model", robot["motion"]), ("cost_model", robot["cost"])}
-        partition = partitions.get(spec.scenario)
-        if partition is not None:
-            used.add(("partition", partition))
+        named: list[tuple[str, Component | None]] = [
+            ("field", spec.field),
+            ("variant", spec.variant),
+            ("opening", spec.opening),
+            ("partition", spec.partition),
+        ]
+        for robot in spec.team:
+            named += [("motion_model", robot.motion), ("cost_model", robot.cost)]
+        used |= {(kind, c.name) for kind, c in named if c is not None}
     return used

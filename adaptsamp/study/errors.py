@@ -11,12 +11,18 @@ from __future__ import annotations
 
 import difflib
 import math
+import re
 import types
 import typing
 from collections.abc import Iterable, Sequence
 from typing import Any
 
 from pydantic import BaseModel, ValidationError
+from pydantic_core import core_schema
+
+#: pydantic's own error kinds; any other kind is a validator's, its message its own words.
+_PYDANTIC_KINDS = frozenset(typing.get_args(core_schema.ErrorType))
+_BOUND_IN_MESSAGE = re.compile(r"(?:than|to) (-?[0-9.eE+-]+|inf|-inf)$")
 
 #: The longest value a message quotes before cutting it.
 MAX_VALUE_CHARS = 60
@@ -232,11 +238,10 @@ def _phrase(error: dict[str, Any], value: Any) -> str:
     """What is wrong, in the user's words, from one pydantic error."""
     kind, ctx = error["type"], error.get("ctx") or {}
     got = f", got {show(value)}"
+    if kind not in _PYDANTIC_KINDS:
+        return _strip_value_error(str(error["msg"]))
     if kind in _BOUNDS:
-        bound = next(iter(ctx.values())) if ctx else "?"
-        if isinstance(bound, float) and bound.is_integer():
-            bound = int(bound)
-        return f"must be {_BOUNDS[kind]} {show(bound)}{got}"
+        return f"must be {_BOUNDS[kind]} {_bound(ctx, str(error['msg']))}{got}"
     if kind == "finite_number":
         return f"must be a finite number{got}"
     if kind in _SHAPES:
@@ -265,6 +270,20 @@ def _phrase(error: dict[str, Any], value: Any) -> str:
     if kind in ("value_error", "assertion_error"):
         return msg
     return (msg[:1].lower() + msg[1:]).removeprefix("input ") + got
+
+
+def _bound(ctx: dict[str, Any], msg: str) -> str:
+    """The limit of a bound error, from its context or (re-raised without one) its message."""
+    if ctx:
+        bound = next(iter(ctx.values()))
+    else:
+        found = _BOUND_IN_MESSAGE.search(msg)
+        if found is None:
+            return "the limit"
+        bound = float(found.group(1))
+    if isinstance(bound, float) and bound.is_integer():
+        bound = int(bound)
+    return show(bound)
 
 
 class _Problem:

@@ -7,19 +7,19 @@ import pandas as pd
 import pytest
 import torch
 
-from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, AcquisitionSettings
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
 from adaptsamp.engine.limits import RunLimits
 from adaptsamp.engine.simulation import BadMeasurementError
 from adaptsamp.fields import Field, WiFiPathLoss
 from adaptsamp.models import FitSettings
+from adaptsamp.options import PositiveInt
+from adaptsamp.registry import Component
 from adaptsamp.robots import UAV, UGVS
-from adaptsamp.scenarios import Opening, Scenario, random_walk_first
+from adaptsamp.scenarios import OPENINGS, Opening, Scenario
 from adaptsamp.study import execute, expand, parse_study
 from adaptsamp.workspace import Workspace
 from tests.conftest import small_study
-
-ACQ = AcquisitionSettings()
 
 
 def runs_of(cfg):
@@ -131,24 +131,32 @@ class Stay(Opening):
         return request.position.clone() if self.left >= 0 else None
 
 
+def stay(bounds, start, baseline, times: PositiveInt = 1000) -> Stay:
+    """Measure ``times`` times at the start."""
+    return Stay(times)
+
+
+OPENINGS.add("test_stay", stay)
+WALK = Component("random_walk", {"samples": 3, "step": 1.0})
+
+
 def stress_run(
     field=None,
     workspace=None,
     robots=(UAV,),
     variant="MaxVar",
-    opening=None,
+    opening=WALK,
     battery_s=40.0,
     on_bad="fail",
 ):
-    robots = [dataclasses.replace(r, battery_s=battery_s) for r in robots]
+    budget = Component("time_budget", {"battery_s": battery_s})
+    robots = tuple(dataclasses.replace(r, cost=budget) for r in robots)
     workspace = workspace or Workspace()
     field = field or WiFiPathLoss(workspace.bounds, source=(4.0, 7.0))
-    if opening is None:
-        scenario = random_walk_first(workspace.bounds, robots, walk_samples=3, step=1.0)
-    else:
-        scenario = Scenario("stay", tuple(robots), lambda i, start, baseline: opening)
+    partition = Component("voronoi") if len(robots) > 1 else None
+    scenario = Scenario("stress", robots, opening, partition)
     setup = RunSetup(field, workspace, scenario, variant, FitSettings(), 5, RunLimits(), on_bad)
-    frame = RunRecord(Simulation(setup, VARIANTS.build(variant, settings=ACQ)).run().rows)
+    frame = RunRecord(Simulation(setup, VARIANTS.build(variant)).run().rows)
     return frame.to_frame()
 
 
@@ -161,7 +169,7 @@ def assert_sane(df, rows=None):
 
 
 def test_every_sample_at_one_point():
-    df = stress_run(opening=Stay(1000), variant="baseline")
+    df = stress_run(opening=Component("test_stay"), variant="baseline")
     assert_sane(df, rows=math.floor(40.0 / 2.15))
     assert df[["x", "y"]].drop_duplicates().shape[0] == 1
     assert df["fit_ok"].all()
@@ -216,7 +224,8 @@ def test_an_opening_of_bad_measurements_only_fails_when_the_map_is_needed():
     ws = Workspace()
     start = dataclasses.replace(UAV, start=(8.0, 3.0))
     with pytest.raises(BadMeasurementError, match="no valid measurement to map from"):
-        stress_run(Holes(ws.bounds), robots=(start,), opening=Stay(3), on_bad="skip")
+        opening = Component("test_stay", {"times": 3})
+        stress_run(Holes(ws.bounds), robots=(start,), opening=opening, on_bad="skip")
 
 
 @pytest.mark.parametrize("spacing", [1.0, 0.25])

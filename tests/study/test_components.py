@@ -1,6 +1,7 @@
 """Components registered at run time in the calling process reach the workers, or the
 study refuses to start, saying what to do (never a silent success with nothing run)."""
 
+import dataclasses
 import json
 import pickle
 import subprocess
@@ -95,19 +96,19 @@ def test_a_script_piped_on_stdin_runs_with_the_serial_executor(tmp_path):
 
 
 def test_registrations_ship_by_reference_and_install_what_is_missing():
-    used = [("variant", "MaxMean"), ("field", "wifi"), ("partition", "fixed")]
+    used = [("variant", "MaxMean"), ("field", "wifi"), ("partition", "voronoi")]
     shipped = registrations(used)
     assert [(r.kind, r.name) for r in shipped] == sorted(used)
     assert pickle.loads(pickle.dumps(shipped)) == shipped
     entry = VARIANTS.entry("MaxVar")
-    new = Registration("variant", "test_installed_variant", entry)
+    new = dataclasses.replace(Registration.of("variant", entry), name="test_installed_variant")
     install([new, *shipped])  # adds the one it lacks, leaves the others
-    assert VARIANTS.entry("test_installed_variant").defaults == entry.defaults
+    assert VARIANTS.entry("test_installed_variant").defaults() == entry.defaults()
     assert VARIANTS.entry("MaxVar") is entry
 
 
 def test_a_lambda_cannot_travel_and_a_study_using_it_is_refused():
-    VARIANTS.add("test_lambda_variant", lambda settings: WeightedVariant(1.0, 0.0, settings))
+    VARIANTS.add("test_lambda_variant", lambda: WeightedVariant(1.0, 0.0))
     registrations([("variant", "MaxMean")])  # a study that does not use it is not concerned
     with pytest.raises(ConfigError, match="variant 'test_lambda_variant' cannot reach"):
         registrations([("variant", "test_lambda_variant")])

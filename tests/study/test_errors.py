@@ -39,25 +39,51 @@ def test_every_problem_is_listed_one_line_each_unknown_keys_first():
     cfg = small_study(["HT", "RW"], ["MaxMean"])
     cfg["sweep"]["scenario"] = cfg["sweep"].pop("scenarios")  # the typo of the issue
     cfg["seed"] = "three"
-    cfg["scenarios"]["RW"]["team"]["speed"] = -1
-    cfg["acquisition"] = {"scale": "log"}
+    cfg["model"] = {"priors": "yes", "rival_margin": -1}
+    cfg["run"] = {"on_bad_measurement": "ignore"}
     assert messages(cfg) == [
         "sweep.scenario: unknown key; did you mean 'scenarios'?",
         "seed: must be a whole number, got 'three'",
-        "acquisition.scale: must be 'raw' or 'minmax', got 'log'",
-        "scenarios.RW.team.speed: must be > 0, got -1",
+        "model.priors: must be true or false, got 'yes'",
+        "model.rival_margin: must be >= 0, got -1",
+        "run.on_bad_measurement: must be 'fail' or 'skip', got 'ignore'",
         "sweep.scenarios: required, but missing",
     ]
 
 
-def test_union_branches_give_one_message_for_the_branch_that_applies():
+def test_a_teams_problems_name_each_key():
     cfg = small_study(["RW"], ["MaxMean"])
     team = cfg["scenarios"]["RW"]["team"]
-    team.update(speed="fast", battery_s=[10, -2], sample_time_s=0)
+    team.update(speed="fast", sample_time_s=0, sped=2)
+    lines = messages(cfg)
+    assert "scenarios.RW.team.speed: must be a number, got 'fast'" in lines
+    assert "scenarios.RW.team.sample_time_s: must be > 0, got 0" in lines
+    assert any(line.startswith("scenarios.RW.team.sped: unknown team key") for line in lines)
+
+
+@pytest.mark.parametrize("value", [float("nan"), float("inf")], ids=["nan", "inf"])
+def test_a_battery_that_never_ends_is_refused(value):
+    cfg = small_study(["RW"], ["MaxMean"])
+    cfg["scenarios"]["RW"]["team"]["battery_s"] = value
     assert messages(cfg) == [
-        "scenarios.RW.team.speed: must be a number or a list, got 'fast'",
-        "scenarios.RW.team.battery_s[1]: must be > 0, got -2",
-        "scenarios.RW.team.sample_time_s: must be > 0, got 0",
+        f"scenarios.RW.team.battery_s: must be a finite number, got {show(value)}"
+    ]
+
+
+def test_union_branches_give_one_message_for_the_branch_that_applies():
+    class Team(BaseModel):
+        model_config = ConfigDict(extra="forbid")
+        speed: PositiveFloat | list[PositiveFloat] = 1.0
+        battery_s: PositiveFloat | list[PositiveFloat] = 1.0
+        sample_time_s: PositiveFloat | list[PositiveFloat] = 1.0
+
+    data = {"speed": "fast", "battery_s": [10, -2], "sample_time_s": 0}
+    with pytest.raises(ValidationError) as err:
+        Team.model_validate(data)
+    assert from_validation_error(err.value, data=data, model=Team).messages == [
+        "speed: must be a number or a list, got 'fast'",
+        "battery_s[1]: must be > 0, got -2",
+        "sample_time_s: must be > 0, got 0",
     ]
 
 
@@ -111,13 +137,9 @@ def test_values_are_shown_as_yaml_on_one_line(value, text):
 
 
 def test_known_keys_follow_the_schema_through_dicts_lists_and_optionals():
-    assert "walk_samples" not in known_keys(StudyConfig, ["scenarios", "RW"])
-    assert known_keys(StudyConfig, ["scenarios", "RW", "team"])[:3] == [
-        "battery_s",
-        "cost",
-        "motion",
-    ]
+    assert known_keys(StudyConfig, ["scenarios", "RW"])[:3] == ["acquisition", "field", "model"]
     assert "trials" in known_keys(StudyConfig, ["sweep"])
+    assert known_keys(StudyConfig, ["run"]) == ["max_samples", "max_time_s", "on_bad_measurement"]
     assert known_keys(StudyConfig, ["nowhere"]) == []
 
 
