@@ -11,6 +11,9 @@ rather than wait for them: the local pool ends its workers.
 
 An executor that runs the runs in the calling process says so with a true
 ``shares_process`` attribute; the runner then need not ship components to it.
+One that can end its runs in flight at once has an ``abandon()`` method; the
+runner calls it when an interrupt's grace period is over, so that it can tell
+exactly which of them finished.
 """
 
 from __future__ import annotations
@@ -133,6 +136,7 @@ def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
                 initializer=init_pool_worker,
                 initargs=(parent_alive,),
             )
+        pool.abandon = lambda: end_workers(pool)  # type: ignore[attr-defined]
         try:
             yield pool
         except BaseException:
