@@ -1,4 +1,4 @@
-"""The rectangular workspace and its discretised candidate set (SPEC section 1)."""
+"""The rectangular workspace and its discretised candidate set (docs/method.md §1)."""
 
 from __future__ import annotations
 

@@ -413,7 +413,7 @@ class KindResult:
 
 def print_kind(kind: str, seeds: int, battery: float | None, res: KindResult) -> None:
     scenario, variant, _ = KINDS[kind]
-    bat = "SPEC battery" if battery is None else f"battery {battery:g} s"
+    bat = "the study's battery" if battery is None else f"battery {battery:g} s"
     print(f"\n== {kind}: {scenario} with {variant}, source (4, 7), {seeds} seed(s), {bat} ==")
     print(
         f"{'implementation':<14} {'median ms/sample':>16} {'(CPU ms)':>9} {'mean ms/sample':>14} "

@@ -1,4 +1,4 @@
-# The repeat of the single-robot study with path-loss exponent n = 2 (SPEC 8):
+# The repeat of the single-robot study with path-loss exponent n = 2 (docs/method.md §8):
 # HT, RW x 7 variants x 5 sources x 5 trials = 350 runs. Everything else as paper.yaml;
 # the same seed, so each cell shares its random walk and noise stream with paper.yaml's.
 name: paper-n2

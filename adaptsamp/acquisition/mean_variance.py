@@ -1,4 +1,4 @@
-"""Information functions I(q) = alpha * mu(q) + beta * sigma^2(q) (SPEC 4)."""
+"""Information functions I(q) = alpha * mu(q) + beta * sigma^2(q) (docs/method.md §4)."""
 
 from __future__ import annotations
 

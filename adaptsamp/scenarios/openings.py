@@ -52,7 +52,7 @@ class Opening(ABC):
 
 
 class Sweep(Opening):
-    """Boustrophedon sweep in horizontal strips over the workspace (HT, SPEC 6).
+    """Boustrophedon sweep in horizontal strips over the workspace (HT, docs/method.md §6).
 
     Args:
         bounds: `2 x 2` workspace bounds.
@@ -98,7 +98,7 @@ MOVES = torch.tensor([[0.0, 1.0], [0.0, -1.0], [-1.0, 0.0], [1.0, 0.0]], dtype=t
 
 class RandomWalk(Opening):
     """Steps of fixed length up, down, left or right, uniformly among those that stay
-    in the robot's region (RW, and the multi-robot start, SPEC 6).
+    in the robot's region (RW, and the multi-robot start, docs/method.md §6).
 
     If no move stays inside (a small cell), the robot goes to the nearest
     candidate of its region instead (ties: lowest index).

@@ -31,7 +31,7 @@ from adaptsamp.study.errors import ConfigError, from_validation_error
 
 #: Changes whenever a change of the code would change a run's results: it is part of
 #: every run's id, so a study directory is never resumed with runs of older code.
-ALGORITHM_VERSION = 2
+ALGORITHM_VERSION = 3  # 3: run files gain the valid column, their run id and row count
 
 
 class RunSpec(BaseModel):

@@ -1,4 +1,4 @@
-"""The shipped presets expand to the study of SPEC 8, with common random numbers."""
+"""The shipped presets expand to the study of docs/method.md §8, with common random numbers."""
 
 from collections import defaultdict
 from pathlib import Path

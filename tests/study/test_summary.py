@@ -120,7 +120,7 @@ def test_localization_csv_reads_each_run_at_each_checkpoint(reference):
     pd.testing.assert_frame_equal(
         _sorted(written, keys), _sorted(expected, keys), check_dtype=False, rtol=1e-12
     )
-    # In study order, each group's checkpoints in SPEC order.
+    # In study order, each group's checkpoints in the study's order.
     assert written["checkpoint"].tolist()[:7] == [str(c) for c in CHECKPOINTS]
     groups = written[KEY].drop_duplicates().values.tolist()
     assert groups[:2] == [["HT", "MaxMean"], ["HT", "MaxVar"]]
