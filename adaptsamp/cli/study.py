@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import logging
 import signal
 import sys
 from collections import Counter
@@ -104,28 +103,6 @@ def _report_unfinished(results: StudyResults) -> int:
     return EXIT_OK if results.ok else EXIT_FAILED
 
 
-class _Stderr(logging.StreamHandler):  # type: ignore[type-arg]
-    """Writes to whatever ``sys.stderr`` is at the time of each message."""
-
-    @property  # type: ignore[override]
-    def stream(self) -> object:
-        return sys.stderr
-
-    @stream.setter
-    def stream(self, value: object) -> None:
-        pass
-
-
-def show_warnings() -> None:
-    """Warnings of the study (bad run files found, a stale lock taken over) as
-    ``adaptsamp: warning: ...`` lines on stderr."""
-    log = logging.getLogger("adaptsamp")
-    if not any(isinstance(h, _Stderr) for h in log.handlers):
-        handler = _Stderr()
-        handler.setFormatter(logging.Formatter("adaptsamp: warning: %(message)s"))
-        log.addHandler(handler)
-
-
 @contextmanager
 def sigterm_as_interrupt() -> Iterator[None]:
     """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does."""
@@ -147,7 +124,6 @@ def sigterm_as_interrupt() -> Iterator[None]:
 @command("run", "run a study (resumes one that is under way)", _run_arguments)
 def run(args: argparse.Namespace) -> int:
     """Run a study and print its tables; non-zero unless every run is done."""
-    show_warnings()
     with sigterm_as_interrupt():
         results = run_study(
             args.config,
@@ -189,7 +165,6 @@ def summarize(args: argparse.Namespace) -> int:
     Only whole run files of their own run are summarised; a bad one is named.
     Non-zero unless the tables cover every run of the study.
     """
-    show_warnings()
     results = load_results(args.out)
     write_tables(results)
     total = len(results.manifest.runs)

@@ -13,15 +13,15 @@ longer running on this host is taken over.
 from __future__ import annotations
 
 import json
-import logging
 import os
 import socket
+import warnings
 from datetime import datetime, timezone
 from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from adaptsamp.study.errors import OutputError
+from adaptsamp.study.errors import OutputError, StudyWarning
 
 try:
     import fcntl
@@ -29,7 +29,6 @@ except ImportError:  # Windows
     fcntl = None  # type: ignore[assignment]
 
 LOCK = ".lock"
-log = logging.getLogger("adaptsamp")
 
 
 def _why(err: OSError) -> str:
@@ -140,11 +139,11 @@ class StudyLock:
 
     def _warn_if_stale(self, holder: dict[str, Any]) -> None:
         if holder.get("pid") is not None:
-            log.warning(
-                "%s: taking over the lock of a study that is no longer running (pid %s on %s)",
-                self.out,
-                holder.get("pid"),
-                holder.get("host"),
+            warnings.warn(
+                f"--out {self.out}: taking over the lock of a study that is no longer "
+                f"running (pid {holder.get('pid')} on {holder.get('host')})",
+                StudyWarning,
+                stacklevel=4,
             )
 
     def __exit__(

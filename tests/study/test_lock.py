@@ -1,7 +1,6 @@
 """One study at a time per directory: a second refuses, a dead holder's lock is taken over."""
 
 import json
-import logging
 import os
 import signal
 import socket
@@ -12,7 +11,7 @@ import pytest
 
 import adaptsamp
 from adaptsamp.study import lock as lock_module
-from adaptsamp.study.errors import OutputError
+from adaptsamp.study.errors import OutputError, StudyWarning
 from adaptsamp.study.lock import LOCK, StudyLock
 from tests.study.conftest import (
     cli,
@@ -68,18 +67,16 @@ def test_a_second_study_on_a_held_directory_refuses_and_touches_nothing(tmp_path
         proc.wait()
 
 
-def test_the_lock_of_a_killed_study_is_stale_and_taken_over(tmp_path, caplog):
+def test_the_lock_of_a_killed_study_is_stale_and_taken_over(tmp_path):
     out = tmp_path / "out"
     proc = holder(out)
     proc.send_signal(signal.SIGKILL)
     proc.wait()
     assert json.loads((out / LOCK).read_text())["pid"] == proc.pid  # left behind
-    with caplog.at_level(logging.WARNING, logger="adaptsamp"):
+    stale = f"taking over the lock of a study that is no longer running \\(pid {proc.pid} "
+    with pytest.warns(StudyWarning, match=stale):
         results = adaptsamp.run_study(small(), out, executor="serial", progress=False)
     assert results.ok
-    assert f"taking over the lock of a study that is no longer running (pid {proc.pid}" in (
-        caplog.text
-    )
     assert (out / LOCK).read_text() == ""  # released
 
 

@@ -1,7 +1,6 @@
 """Running a study: the same run files whatever the pool, resuming, the manifest, the API."""
 
 import json
-import logging
 import shutil
 from pathlib import Path
 
@@ -11,6 +10,7 @@ import pytest
 import adaptsamp
 from adaptsamp.cli import main
 from adaptsamp.study import ConfigError, StudyConfig, expand, load_results, parse_study
+from adaptsamp.study.errors import StudyWarning
 from adaptsamp.study.manifest import ManifestWriter, new_manifest
 from adaptsamp.study.runner import _reconcile
 from adaptsamp.study.storage import is_complete, record_path, run_path
@@ -195,18 +195,26 @@ def damage(path, how, other=None):
     data = path.read_bytes()
     if how == "truncated":
         path.write_bytes(data[: len(data) // 2])
-    elif how == "overwritten in part":  # 400 bytes in the middle; the footer intact
-        middle = len(data) // 3
+    elif how == "overwritten in part":  # 400 bytes amid the data pages; the footer intact
+        footer = int.from_bytes(data[-8:-4], "little") + 8
+        middle = (len(data) - footer) // 2
         path.write_bytes(data[:middle] + bytes(400) + data[middle + 400 :])
+        assert data[-footer:] == path.read_bytes()[-footer:]
     elif how == "another run's file":
         path.write_bytes(other.read_bytes())
 
 
 DAMAGES = ["truncated", "overwritten in part", "another run's file"]
+#: What each is found to be.
+WHY = {
+    "truncated": r"not a whole Parquet file \(truncated\?\)",
+    "overwritten in part": r"its checksum differs from its record's \(overwritten in part\?\)",
+    "another run's file": r"holds the table of another run \([0-9a-f]{16}\)",
+}
 
 
 @pytest.mark.parametrize("record", ["with its record", "record lost too"])
-def test_damaged_run_files_are_named_and_run_again(reference, tmp_path, record, caplog):
+def test_damaged_run_files_are_named_and_run_again(reference, tmp_path, record):
     out = tmp_path / "study"
     shutil.copytree(reference.out, out)
     ids = [r.run_id for r in reference.manifest.runs]
@@ -215,10 +223,13 @@ def test_damaged_run_files_are_named_and_run_again(reference, tmp_path, record, 
         if record == "record lost too":
             record_path(out, run_id).unlink()
     (out / "manifest.json").unlink()  # the worst case: nothing else to compare with
-    with caplog.at_level(logging.WARNING, logger="adaptsamp"):
+    with pytest.warns(StudyWarning) as caught:
         results = adaptsamp.run_study(reference_config(), out=out, jobs=2, progress=False)
+    said = [str(w.message) for w in caught]
+    assert any(m.startswith(f"--out {out}: no manifest.json; rebuilding it from ") for m in said)
     for run_id in ids[:3]:
-        assert f"{run_path(out, run_id)}: " in caplog.text and "; running it again" in caplog.text
+        assert any(m.startswith(f"{run_path(out, run_id)}: ") for m in said), said
+        assert all(m.endswith("; running it again") for m in said if "parquet" in m)
     assert results.ok
     assert_same_runs(run_files(out), run_files(reference.out))
     assert_same_bytes(out, reference.out)
@@ -232,7 +243,8 @@ def test_load_results_and_summarize_leave_a_damaged_file_out_and_name_it(
     shutil.copytree(reference.out, out)
     ids = [r.run_id for r in reference.manifest.runs]
     damage(run_path(out, ids[0]), how, other=run_path(out, ids[1]))
-    results = load_results(out)
+    with pytest.warns(StudyWarning, match=f"{ids[0]}.parquet: {WHY[how]}; left out of the tables"):
+        results = load_results(out)
     assert list(results.bad_files) == [ids[0]]
     assert [r.run_id for r in results.pending] == [ids[0]] and not results.ok
     assert ids[0] not in set(results.steps["run_id"])
@@ -250,7 +262,8 @@ def test_a_deleted_manifest_is_rebuilt_from_the_run_files(reference, tmp_path):
     before = {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()}
     (out / "manifest.json").unlink()
     (out / ".manifest.json.k3j.tmp").write_text("{")  # a write a kill cut short
-    results = adaptsamp.run_study(reference_config(), out=out, executor="serial", progress=False)
+    with pytest.warns(StudyWarning, match="no manifest.json; rebuilding it from 24 run files"):
+        results = adaptsamp.run_study(reference_config(), out, executor="serial", progress=False)
     assert {p.name: p.stat().st_mtime_ns for p in (out / "runs").iterdir()} == before
     rebuilt = json.loads((out / "manifest.json").read_text())
     original = reference.manifest
