@@ -313,3 +313,41 @@ def test_bad_scenario_options_exit_2(override, expected, capsys):
     assert main(["validate", str(quick), "--set", override]) == 2
     err = capsys.readouterr().err
     assert expected in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_problem_is_printed_one_line_each_and_nothing_is_written(
+    tmp_path, write_config, capsys
+):
+    cfg = small_study(["HT", "RW"], ["MaxMean"])
+    cfg["sweep"]["scenario"] = cfg["sweep"].pop("scenarios")
+    cfg.update(seed="three", model={"priors": "yes"})
+    out = tmp_path / "out"
+    assert main(["run", str(write_config(cfg)), "--out", str(out)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "adaptsamp: error: sweep.scenario: unknown key; did you mean 'scenarios'?",
+        "adaptsamp: error: seed: must be a whole number, got 'three'",
+        "adaptsamp: error: model.priors: must be true or false, got 'yes'",
+        "adaptsamp: error: sweep.scenarios: required, but missing",
+    ]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "expected"),
+    [
+        (["--set", "field.path_loss_exponent=.nan"], "field.path_loss_exponent: must be a finite"),
+        (["--set", "field.noise_variance=.nan"], "field.noise_variance: must be a finite number"),
+        (["--set", "seed=1:30"], "seed: must be a whole number, got '1:30'"),
+        (["--set", "run.max_samples=0"], "run.max_samples: must be > 0, got 0"),
+        (["--grace", "nan"], "--grace: must be a number of seconds >= 0, got nan"),
+        (["--grace", "-1"], "--grace: must be a number of seconds >= 0, got -1.0"),
+    ],
+)
+def test_nan_and_other_bad_values_from_the_command_line_exit_2(
+    extra, expected, tmp_path, write_config, capsys
+):
+    out = tmp_path / "out"
+    path = write_config(small_study(["HT"], ["MaxMean"]))
+    assert main(["run", str(path), "--out", str(out), *extra]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert expected in line and not out.exists()

@@ -4,6 +4,7 @@ to the very run files of an uninterrupted study. An interrupt stops it promptly.
 import json
 import os
 import random
+import re
 import signal
 import subprocess
 import sys
@@ -101,13 +102,17 @@ def test_a_worker_crash_loses_only_runs_in_flight_and_a_rerun_finishes(
     path = write_yaml(tmp_path / "study.yaml", cfg)
     out = tmp_path / "out"
 
-    first = cli("run", str(path), "--out", str(out), "--jobs", "2", "--quiet", env=plugin_env)
+    first = cli("run", str(path), "--out", str(out), "--jobs", "2", env=plugin_env)
     assert marker.exists()
     assert first.returncode == 1, first.stderr
     assert "runs pending, not run: the executor broke down (BrokenProcessPool)" in first.stderr
     assert "Traceback" not in first.stderr
     manifest = json.loads((out / "manifest.json").read_text())
     assert manifest["counts"]["pending"] >= 1 and manifest["counts"]["failed"] == 0
+    # The bar counts the runs done, and says how many were not run.
+    *_, (done, after) = re.findall(r"(\d+)/6 \[([^\]]*)\]", first.stderr)
+    assert int(done) == manifest["counts"]["done"] < 6
+    assert f", {manifest['counts']['pending']} not run" in after
     done = {r["run_id"] for r in manifest["runs"] if r["status"] == "done"}
     assert done == {p.stem for p in (out / "runs").glob("*.parquet")}
 
