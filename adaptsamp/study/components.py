@@ -62,20 +62,25 @@ class Registration:
         )
 
 
+#: Where a ``__main__`` came from that spawned workers cannot run again.
+STDIN_SCRIPT = "a script read from standard input"
+COMMAND_LINE = "the command line (python -c) or an interactive session"
+
+
 def main_module_source() -> str | None:
     """Where this process's ``__main__`` came from, if workers cannot import it again.
 
     None for a script file (spawned workers re-import it) or ``python -m``;
-    else a phrase such as ``"a script read from standard input"``.
+    else :data:`STDIN_SCRIPT` or :data:`COMMAND_LINE`.
     """
     main = sys.modules.get("__main__")
     if main is None or getattr(main, "__spec__", None) is not None:
         return None
     path = getattr(main, "__file__", None)
     if path is None:
-        return "the command line (python -c) or an interactive session"
+        return COMMAND_LINE
     if path == "<stdin>" or not Path(path).is_file():
-        return "a script read from standard input"
+        return STDIN_SCRIPT
     return None
 
 

@@ -28,7 +28,7 @@ from contextlib import AbstractContextManager, contextmanager
 from typing import Any, TypeVar
 
 from adaptsamp.registry import Registry, UnknownNameError
-from adaptsamp.study.components import main_module_source
+from adaptsamp.study.components import STDIN_SCRIPT, main_module_source
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.worker import init_pool_worker
 
@@ -119,7 +119,7 @@ def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
     """
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
-    if main_module_source() == "a script read from standard input":
+    if main_module_source() == STDIN_SCRIPT:
         raise ConfigError(
             "executor 'process': its workers re-import the main script, and a script "
             "read from standard input cannot be; save it to a file and run that, or "

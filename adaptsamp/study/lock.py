@@ -114,9 +114,13 @@ class StudyLock:
             os.close(fd)
             raise _NoFlock from err
         self._warn_if_stale(self._holder())
-        os.ftruncate(fd, 0)
-        os.pwrite(fd, self._me().encode(), 0)
         self._fd = fd
+        try:
+            os.ftruncate(fd, 0)
+            os.pwrite(fd, self._me().encode(), 0)
+        except OSError as err:
+            self.__exit__(None, None, None)
+            raise OutputError(f"--out {self.out}: cannot write there ({_why(err)})") from None
 
     def _take_file(self) -> None:
         for _ in range(2):
@@ -132,8 +136,12 @@ class StudyLock:
                 raise self._refuse(holder) from None
             except OSError as err:
                 raise OutputError(f"--out {self.out}: cannot write there ({_why(err)})") from None
-            os.write(fd, self._me().encode())
             self._fd = fd
+            try:
+                os.write(fd, self._me().encode())
+            except OSError as err:
+                self.__exit__(None, None, None)
+                raise OutputError(f"--out {self.out}: cannot write there ({_why(err)})") from None
             return
         raise self._refuse(self._holder())
 
