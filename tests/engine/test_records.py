@@ -19,6 +19,7 @@ ROW = SampleRow(
     x=1.0,
     y=2.0,
     value=-40.0,
+    valid=True,
     rmse=3.0,
     variance=1.0,
     distance=2.2,
