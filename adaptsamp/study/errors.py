@@ -246,8 +246,8 @@ def _phrase(error: dict[str, Any], value: Any) -> str:
         return f"must be a finite number{got}"
     if kind in _SHAPES:
         return f"must be {_SHAPES[kind]}{got}"
-    if kind == "literal_error":
-        return f"must be {ctx.get('expected', 'one of the allowed values')}{got}"
+    if kind in ("literal_error", "enum"):
+        return f"must be {ctx.get('expected') or _expected(str(error['msg']))}{got}"
     if kind in ("too_short", "too_long"):
         which = "at least" if kind == "too_short" else "at most"
         limit = ctx.get("min_length" if kind == "too_short" else "max_length")
@@ -264,12 +264,15 @@ def _phrase(error: dict[str, Any], value: Any) -> str:
         return f"unknown {ctx.get('discriminator', 'name')} {show(ctx.get('tag'))}; known: {tags}"
     if kind == "union_tag_not_found":
         return f"needs the key {ctx.get('discriminator', 'name')}"
-    if kind == "enum":
-        return f"must be {ctx.get('expected', 'one of the allowed values')}{got}"
     msg = _strip_value_error(str(error["msg"]))
     if kind in ("value_error", "assertion_error"):
         return msg
     return (msg[:1].lower() + msg[1:]).removeprefix("input ") + got
+
+
+def _expected(msg: str) -> str:
+    """The allowed values of a choice error re-raised without its context, from its message."""
+    return msg.removeprefix("Input should be ").strip() or "one of the allowed values"
 
 
 def _bound(ctx: dict[str, Any], msg: str) -> str:
@@ -306,11 +309,9 @@ def _problem(
         known = known_keys(model, path[:-1]) if model is not None else []
         return _Problem(path, kind, _unknown_key(path[-1] if path else "?", known), None)
     if kind == "missing" and not found:
-        if path and isinstance(path[-1], int):
-            index, parent = path[-1], path[:-1]
-            return _Problem(
-                parent, kind, f"too few items (no item [{index}]), got {show(value)}", None
-            )
+        if path and isinstance(path[-1], int) and isinstance(value, (list, tuple)):
+            items = f"{len(value)} item{'' if len(value) == 1 else 's'}"
+            return _Problem(path, kind, f"missing: the list has {items}, got {show(value)}", None)
         return _Problem(path, kind, "required, but missing", None)
     return _Problem(path, kind, _phrase(error, value), _SHAPES.get(kind))
 

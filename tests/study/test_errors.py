@@ -91,7 +91,7 @@ def test_points_and_lists_name_the_item():
     cfg = small_study(["RW"], ["MaxMean"])
     cfg["sweep"]["sources"] = [[4], "ab", [1, 2, 3]]
     assert messages(cfg) == [
-        "sweep.sources[0]: too few items (no item [1]), got [4]",
+        "sweep.sources[0][1]: missing: the list has 1 item, got [4]",
         "sweep.sources[1]: must be a list, got 'ab'",
         "sweep.sources[2]: must have at most 2 items, got [1, 2, 3]",
     ]

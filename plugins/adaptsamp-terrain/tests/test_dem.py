@@ -175,15 +175,18 @@ def test_registered_by_name():
 @pytest.mark.parametrize(
     ("setting", "message"),
     [
-        ("field.rows=2.5", "field.rows: Input should be a valid integer"),
-        ("field.row=-1", "field.row: Input should be greater than or equal to 0"),
+        ("field.rows=2.5", "field.rows: must be a whole number, got 2.5"),
+        ("field.row=-1", "field.row: must be >= 0, got -1"),
         ("field.row=330", "field (dem): row 330 + rows 43 leaves the DEM, which has 344 rows"),
-        ("field.vertical_scale=0", "field.vertical_scale: Input should be greater than 0"),
-        ("field.noise_variance=.inf", "field.noise_variance: Input should be a finite number"),
-        ("field.noise_variance=.nan", "field.noise_variance: Input should be a finite number"),
-        ("field={name: gridded}", "field.path: Field required"),
-        ("field={name: gridded, path: 3}", "field.path: Input should be a valid string"),
-        ("field={name: gridded, path: x.npy, origin: top}", "field.origin: Input should be"),
+        ("field.vertical_scale=0", "field.vertical_scale: must be > 0, got 0"),
+        ("field.noise_variance=.inf", "field.noise_variance: must be a finite number, got .inf"),
+        ("field.noise_variance=.nan", "field.noise_variance: must be a finite number, got .nan"),
+        ("field={name: gridded}", "field.path: required, but missing"),
+        ("field={name: gridded, path: 3}", "field.path: must be a string, got 3"),
+        (
+            "field={name: gridded, path: x.npy, origin: top}",
+            "field.origin: must be 'lower' or 'upper', got 'top'",
+        ),
         ("field={name: gridded, path: x.npy}", "field (gridded): x.npy: no such file"),
     ],
 )
