@@ -1,16 +1,18 @@
 """Benchmark: what checked run files cost, against plain Parquet files, in the same run.
 
-A run file is written with its record (SHA-256, row count, the outcome) and
-page checksums, and checked at every resume and ``summarize``. This measures,
-on the table of a real run of the study (HT, MaxVar, the study's battery:
-about 120 rows) copied ``--files`` times:
+A run's files (its table and its maps) are written with its record (SHA-256s,
+row count, the outcome) and page checksums, and checked at every resume and
+``summarize``. This measures, on the files of a real run of the study (HT,
+MaxVar, the study's battery: about 120 rows, a map after every sample) copied
+``--files`` times:
 
-- writing: ``write_run`` (table + record, page checksums, hashed) against
-  ``write_atomic`` (the plain Parquet file of the same table, tmp + rename);
-- checking one file: ``inspect_run`` with its record (footer + SHA-256) and
-  without (every page read, checksums verified) against ``is_complete``
-  (the footer only, the check a resume made before) and against reading the
-  table (what ``summarize`` does anyway);
+- writing: ``write_run`` (maps + record + table, page checksums, hashed)
+  against ``write_maps_atomic`` + ``write_atomic`` (the same two files, plain,
+  tmp + rename each);
+- checking one run: ``inspect_run`` with its record (footers + SHA-256s) and
+  without (every page of the table read, checksums verified) against
+  ``run_done`` (the two footers only, the check a resume made before) and
+  against reading the table (what ``summarize`` does anyway);
 - resuming a directory of ``--files`` done runs: the whole check of every file.
 
 Medians over ``--repeats`` passes (each over every file), in milliseconds per
@@ -32,15 +34,19 @@ from collections.abc import Callable
 from pathlib import Path
 
 import pandas as pd
+import pyarrow as pa
 
-from adaptsamp.study import execute, expand, parse_study
+from adaptsamp.study import expand, parse_study
+from adaptsamp.study.runs import simulate
 from adaptsamp.study.storage import (
     inspect_run,
-    is_complete,
+    maps_path,
     read_run,
     record_path,
+    run_done,
     run_path,
     write_atomic,
+    write_maps_atomic,
     write_run,
 )
 
@@ -52,15 +58,17 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     return p.parse_args(argv)
 
 
-def run_table() -> pd.DataFrame:
-    """The table of one real run: HT, MaxVar, the study's battery."""
+def run_files() -> tuple[pd.DataFrame, pa.Table]:
+    """The table and maps of one real run: HT, MaxVar, the study's battery."""
     cfg = {
         "name": "bench",
         "seed": 1,
         "sweep": {"scenarios": ["HT"], "variants": ["MaxVar"], "sources": [[4, 7]]},
     }
     (spec,) = expand(parse_study(cfg))
-    return execute(spec)
+    record = simulate(spec)
+    record.info = spec.info()
+    return record.to_frame(), record.maps_table()
 
 
 def per_file_ms(action: Callable[[int], object], files: int, repeats: int) -> list[float]:
@@ -76,7 +84,7 @@ def per_file_ms(action: Callable[[int], object], files: int, repeats: int) -> li
 
 def main(argv: list[str] | None = None) -> None:
     args = parse_args(argv)
-    frame = run_table()
+    frame, maps = run_files()
     print(
         f"python {platform.python_version()}, {os.cpu_count()} cores, load "
         f"{os.getloadavg()[0]:.1f}; table of {len(frame)} rows x {len(frame.columns)} columns, "
@@ -88,28 +96,29 @@ def main(argv: list[str] | None = None) -> None:
         plain, checked = Path(tmp) / "plain", Path(tmp) / "checked"
         rows: list[tuple[str, list[float], str]] = []
         outcome = {"seconds": 1.0, "worker": "bench:1", "max_rss_mb": 100.0}
-        ref_write = per_file_ms(
-            lambda i: write_atomic(frames[i], run_path(plain, f"r{i}")), args.files, args.repeats
-        )
-        rows.append(("write_atomic (plain Parquet), reference", ref_write, "write"))
+
+        def write_plain(i: int) -> None:
+            write_maps_atomic(maps, maps_path(plain, f"r{i}"))
+            write_atomic(frames[i], run_path(plain, f"r{i}"))
+
+        ref_write = per_file_ms(write_plain, args.files, args.repeats)
+        rows.append(("maps + table, plain Parquet: reference", ref_write, "write"))
         rows.append(
             (
-                "write_run (table + record, checksums)",
+                "write_run (maps + record + table, checksums)",
                 per_file_ms(
-                    lambda i: write_run(frames[i], checked, f"r{i}", outcome),
+                    lambda i: write_run(frames[i], checked, f"r{i}", outcome, maps=maps),
                     args.files,
                     args.repeats,
                 ),
                 "write",
             )
         )
-        ref_check = per_file_ms(
-            lambda i: is_complete(run_path(plain, f"r{i}")), args.files, args.repeats
-        )
-        rows.append(("is_complete (footer only), reference", ref_check, "check"))
+        ref_check = per_file_ms(lambda i: run_done(plain, f"r{i}"), args.files, args.repeats)
+        rows.append(("run_done (two footers): reference", ref_check, "check"))
         rows.append(
             (
-                "inspect_run with its record (footer + SHA-256)",
+                "inspect_run with its record (footers + SHA-256s)",
                 per_file_ms(lambda i: inspect_run(checked, f"r{i}"), args.files, args.repeats),
                 "check",
             )

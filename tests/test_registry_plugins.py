@@ -203,7 +203,7 @@ CANNOT_IMPORT = (
         (
             "[{name: Picky, beta: -1}]",
             "",
-            "sweep.variants[0].beta: Input should be greater than 0 "
+            "sweep.variants[0].beta: must be > 0, got -1 "
             "(variant 'Picky' of plugin package 'adaptsamp-picky')",
         ),
         (

@@ -23,6 +23,8 @@ from pydantic_core import core_schema
 #: pydantic's own error kinds; any other kind is a validator's, its message its own words.
 _PYDANTIC_KINDS = frozenset(typing.get_args(core_schema.ErrorType))
 _BOUND_IN_MESSAGE = re.compile(r"(?:than|to) (-?[0-9.eE+-]+|inf|-inf)$")
+#: What the registry adds to a message of a plugin's options: which plugin rejected the value.
+_FROM_PLUGIN = re.compile(r" \((\w+ '[^']*' of plugin package '[^']*')\)$")
 
 #: The longest value a message quotes before cutting it.
 MAX_VALUE_CHARS = 60
@@ -300,6 +302,11 @@ def _problem(
     error: dict[str, Any], data: Any, model: type[BaseModel] | None, use_data: bool
 ) -> _Problem:
     kind, loc = error["type"], tuple(error["loc"])
+    plugin = _FROM_PLUGIN.search(str(error["msg"]))
+    origin = ""
+    if plugin is not None:  # said once, after the user's words
+        origin = f" ({plugin.group(1)})"
+        error = {**error, "msg": str(error["msg"])[: plugin.start()]}
     if use_data:
         path, _, found = _walk(loc, data, kind)
     else:
@@ -307,13 +314,14 @@ def _problem(
     value = error.get("input")
     if kind == "extra_forbidden":
         known = known_keys(model, path[:-1]) if model is not None else []
-        return _Problem(path, kind, _unknown_key(path[-1] if path else "?", known), None)
+        text = _unknown_key(path[-1] if path else "?", known)
+        return _Problem(path, kind, text.replace("unknown key", f"unknown key{origin}", 1), None)
     if kind == "missing" and not found:
         if path and isinstance(path[-1], int) and isinstance(value, (list, tuple)):
             items = f"{len(value)} item{'' if len(value) == 1 else 's'}"
             return _Problem(path, kind, f"missing: the list has {items}, got {show(value)}", None)
-        return _Problem(path, kind, "required, but missing", None)
-    return _Problem(path, kind, _phrase(error, value), _SHAPES.get(kind))
+        return _Problem(path, kind, f"required, but missing{origin}", None)
+    return _Problem(path, kind, _phrase(error, value) + origin, _SHAPES.get(kind))
 
 
 def _merge(problems: list[_Problem]) -> list[_Problem]:

@@ -14,6 +14,6 @@ def test_the_run_file_benchmark_prints_every_operation_with_its_ratio():
     assert proc.returncode == 0, proc.stderr
     rows = re.findall(r"^(\S.*?)\s+([0-9.]+)\s+[0-9.]+\s+[0-9.]+\s+([0-9.]+)x$", proc.stdout, re.M)
     names = [name for name, _, _ in rows]
-    assert len(rows) == 6 and names[0].startswith("write_atomic"), proc.stdout
+    assert len(rows) == 6 and names[0].startswith("maps + table, plain"), proc.stdout
     assert {float(r) for n, _, r in rows if "reference" in n} == {1.0}
     assert "checking a study of 700 done runs at resume" in proc.stdout

@@ -7,16 +7,19 @@ import os
 import stat
 import sys
 
+import numpy as np
 import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from adaptsamp.engine import MapSnapshot, RunRecord
 from adaptsamp.study.errors import OutputError
 from adaptsamp.study.storage import (
     BadRunFile,
     clean_stale,
     inspect_run,
     is_complete,
+    maps_path,
     record_path,
     run_path,
     write_atomic,
@@ -114,32 +117,65 @@ def test_maps_round_trip_and_a_run_is_done_only_with_both_files(tmp_path):
 
 
 # Run files and their records -------------------------------------------------------------
-def test_a_run_file_carries_its_run_id_and_rows_and_its_record_its_checksum(tmp_path, frame):
-    written = write_run(frame.assign(run_id="r1"), tmp_path, "r1", {"seconds": 1.5})
+def maps_of(samples=(1, 2, 3)):
+    """A run's maps table: a 150-candidate posterior after each sample."""
+    rng = np.random.default_rng(1)
+    shots = [
+        MapSnapshot(s, rng.normal(-60, 5, 150).astype("f4"), rng.random(150).astype("f4"))
+        for s in samples
+    ]
+    return RunRecord(maps=shots).maps_table()
+
+
+def digest(path):
+    return hashlib.sha256(path.read_bytes()).hexdigest()
+
+
+def test_a_run_file_carries_its_run_id_and_rows_and_its_record_both_checksums(tmp_path, frame):
+    outcome = {"seconds": 1.5}
+    written = write_run(frame.assign(run_id="r1"), tmp_path, "r1", outcome, maps=maps_of())
     assert sorted(p.name for p in (tmp_path / "runs").iterdir()) == ["r1.json", "r1.parquet"]
+    assert [p.name for p in (tmp_path / "maps").iterdir()] == ["r1.parquet"]
     meta = pq.read_metadata(run_path(tmp_path, "r1")).metadata
     assert meta[b"adaptsamp.run_id"] == b"r1" and meta[b"adaptsamp.rows"] == b"3"
     record = json.loads(record_path(tmp_path, "r1").read_text())
     assert record == {
         "run_id": "r1",
         "rows": 3,
-        "sha256": hashlib.sha256(run_path(tmp_path, "r1").read_bytes()).hexdigest(),
+        "sha256": digest(run_path(tmp_path, "r1")),
         "bytes": run_path(tmp_path, "r1").stat().st_size,
+        "maps_sha256": digest(maps_path(tmp_path, "r1")),
         "seconds": 1.5,
     }
     assert inspect_run(tmp_path, "r1") == written
 
 
 def test_the_same_table_gives_the_same_bytes(tmp_path, frame):
-    a = write_run(frame, tmp_path / "a", "r1", {"seconds": 1.0})
-    b = write_run(frame, tmp_path / "b", "r1", {"seconds": 2.0})
+    a = write_run(frame, tmp_path / "a", "r1", {"seconds": 1.0}, maps=maps_of())
+    b = write_run(frame, tmp_path / "b", "r1", {"seconds": 2.0}, maps=maps_of())
     assert a.sha256 == b.sha256
+    assert digest(maps_path(tmp_path / "a", "r1")) == digest(maps_path(tmp_path / "b", "r1"))
+
+
+@pytest.mark.parametrize("how", ["deleted", "truncated", "another run's"])
+def test_a_run_whose_maps_are_damaged_is_not_done(tmp_path, frame, how):
+    for run_id, samples in (("r1", (1, 2, 3)), ("r2", (1, 2))):
+        write_run(frame.assign(run_id=run_id), tmp_path, run_id, {}, maps=maps_of(samples))
+    path = maps_path(tmp_path, "r1")
+    if how == "deleted":
+        path.unlink()
+    elif how == "truncated":
+        path.write_bytes(path.read_bytes()[:100])
+    else:
+        path.write_bytes(maps_path(tmp_path, "r2").read_bytes())
+    with pytest.raises(BadRunFile, match="its maps file maps/r1.parquet"):
+        inspect_run(tmp_path, "r1")
 
 
 @pytest.mark.parametrize("lose_record", [False, True])
 def test_inspect_run_finds_out_every_kind_of_damage(tmp_path, frame, lose_record):
     for run_id in ("r1", "r2"):
-        write_run(frame.assign(run_id=run_id), tmp_path, run_id, {})
+        write_run(frame.assign(run_id=run_id), tmp_path, run_id, {}, maps=maps_of())
     path, data = run_path(tmp_path, "r1"), run_path(tmp_path, "r1").read_bytes()
     damaged = {
         "truncated": data[: len(data) // 2],
@@ -152,7 +188,7 @@ def test_inspect_run_finds_out_every_kind_of_damage(tmp_path, frame, lose_record
             record_path(tmp_path, "r1").unlink(missing_ok=True)
         with pytest.raises(BadRunFile):
             inspect_run(tmp_path, "r1")
-        write_run(frame.assign(run_id="r1"), tmp_path, "r1", {})  # whole again
+        write_run(frame.assign(run_id="r1"), tmp_path, "r1", {}, maps=maps_of())  # whole again
         assert inspect_run(tmp_path, "r1") is not None, how
     assert inspect_run(tmp_path, "r3") is None
     with pytest.raises(BadRunFile, match="differs from the manifest"):
