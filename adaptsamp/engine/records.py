@@ -144,7 +144,8 @@ class RunRecord:
 
     def maps_table(self) -> pa.Table:
         """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""
-        size = len(self.maps[0].mean) if self.maps else 0
+        # Arrow's fixed-size lists need a size > 0; a run of no sample has no row at all.
+        size = len(self.maps[0].mean) if self.maps else 1
 
         def column(name: str) -> pa.FixedSizeListArray:
             flat = [getattr(m, name) for m in self.maps]

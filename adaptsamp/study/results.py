@@ -72,9 +72,10 @@ class StudyResults:
 def collect(out: Path, manifest: Manifest) -> StudyResults:
     """Read the run files of ``manifest``'s done runs and build the tables.
 
-    A done run whose file is missing or bad becomes pending in ``manifest``
-    (in memory) with the reason, and is left out of the tables.
+    A done run whose file is missing or bad is left out of the tables, and
+    pending, with the reason, in the results' copy of ``manifest``.
     """
+    manifest = manifest.model_copy(deep=True)
     frames, done, bad = [], [], {}
     for entry in manifest.with_status("done"):
         try:

@@ -334,6 +334,6 @@ def read_maps(path: Path) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
 
     def matrix(name: str) -> np.ndarray:
         flat = table.column(name).combine_chunks().flatten().to_numpy()
-        return flat.reshape(len(samples), -1)
+        return flat.reshape(len(samples), -1) if len(samples) else flat.reshape(0, 0)
 
     return samples, matrix("mean"), matrix("variance")

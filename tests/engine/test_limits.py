@@ -53,7 +53,7 @@ def simulation(spec: RobotSpec, limits: RunLimits | None = None) -> Simulation:
     ws = Workspace()
     field = WiFiPathLoss(ws.bounds, source=(4.0, 7.0))
     scenario = Scenario("RW", (spec,), Component("random_walk", {"samples": 3}))
-    setup = RunSetup(field, ws, scenario, "MaxVar", FitSettings(), 1, limits or RunLimits())
+    setup = RunSetup(field, ws, scenario, "MaxVar", FitSettings(), 1, limits=limits or RunLimits())
     return Simulation(setup, VARIANTS.build("MaxVar"))
 
 

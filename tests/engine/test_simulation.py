@@ -9,7 +9,6 @@ import torch
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
-from adaptsamp.engine.limits import RunLimits
 from adaptsamp.engine.simulation import BadMeasurementError
 from adaptsamp.fields import Field, WiFiPathLoss
 from adaptsamp.models import FitSettings
@@ -155,7 +154,9 @@ def stress_run(
     field = field or WiFiPathLoss(workspace.bounds, source=(4.0, 7.0))
     partition = Component("voronoi") if len(robots) > 1 else None
     scenario = Scenario("stress", robots, opening, partition)
-    setup = RunSetup(field, workspace, scenario, variant, FitSettings(), 5, RunLimits(), on_bad)
+    setup = RunSetup(
+        field, workspace, scenario, variant, FitSettings(), 5, on_bad_measurement=on_bad
+    )
     frame = RunRecord(Simulation(setup, VARIANTS.build(variant)).run().rows)
     return frame.to_frame()
 

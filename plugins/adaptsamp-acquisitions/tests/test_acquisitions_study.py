@@ -9,7 +9,7 @@ import pytest
 
 from adaptsamp import run_study
 from adaptsamp.study import execute, expand, load_study
-from adaptsamp.study.storage import write_atomic
+from adaptsamp.study.storage import run_path, write_run
 
 CONFIG = Path(__file__).resolve().parents[3] / "configs" / "acquisitions.yaml"
 TRAVEL = "TravelCost(inner=Alpha0.25, per_metre=0.2)"
@@ -97,6 +97,6 @@ def test_runs_are_the_same_bit_for_bit(study, tmp_path):
     ]
     assert len(specs) == 2
     for spec in specs:  # again, in this process, against the pool worker's file
-        write_atomic(execute(spec), tmp_path / f"{spec.run_id}.parquet")
+        write_run(execute(spec), tmp_path, spec.run_id, {})  # the workers' writer
         written = study.out / "runs" / f"{spec.run_id}.parquet"
-        assert (tmp_path / f"{spec.run_id}.parquet").read_bytes() == written.read_bytes()
+        assert run_path(tmp_path, spec.run_id).read_bytes() == written.read_bytes()

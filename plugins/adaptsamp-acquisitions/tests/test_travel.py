@@ -168,11 +168,11 @@ PLUGIN = "(variant 'TravelCost' of plugin package 'adaptsamp-acquisitions')"
     [
         (
             "{name: TravelCost, inner: {name: UCB, beta: -1}}",
-            f"sweep.variants[0].inner.beta: Input should be greater than 0 {PLUGIN}",
+            f"sweep.variants[0].inner.beta: must be > 0, got -1 {PLUGIN}",
         ),
         (
             "{name: TravelCost, inner: {name: TravelCost, inner: {name: UCB, beta: .nan}}}",
-            f"sweep.variants[0].inner.inner.beta: Input should be a finite number {PLUGIN}",
+            f"sweep.variants[0].inner.inner.beta: must be a finite number, got .nan {PLUGIN}",
         ),
         (
             "{name: TravelCost, inner: MaxVr}",
@@ -184,15 +184,15 @@ PLUGIN = "(variant 'TravelCost' of plugin package 'adaptsamp-acquisitions')"
         ),
         (
             "{name: TravelCost, per_metre: .inf}",
-            f"sweep.variants[0].per_metre: Input should be a finite number {PLUGIN}",
+            f"sweep.variants[0].per_metre: must be a finite number, got .inf {PLUGIN}",
         ),
         (
             "{name: TravelCost, per_metre: -0.1}",
-            "sweep.variants[0].per_metre: Input should be greater than or equal to 0",
+            "sweep.variants[0].per_metre: must be >= 0, got -0.1",
         ),
         (
             "{name: TravelCost, form: linear}",
-            "sweep.variants[0].form: Input should be 'exponential' or 'ratio'",
+            "sweep.variants[0].form: must be 'exponential' or 'ratio', got 'linear'",
         ),
         ("{name: TravelCost, per_km: 1}", f"sweep.variants[0].per_km: unknown key {PLUGIN}"),
         (

@@ -179,11 +179,11 @@ def test_weights_that_cannot_be_read_are_refused():
         ),
         (
             "scenarios.DVP.partition={name: weighted_voronoi, by: fuel}",
-            "scenarios.DVP.partition.by: Input should be 'speed' or 'battery'",
+            "scenarios.DVP.partition.by: must be 'speed' or 'battery', got 'fuel'",
         ),
         (
             "scenarios.DVP.partition={name: weighted_voronoi, fixed: 1}",
-            "scenarios.DVP.partition.fixed: Input should be a valid boolean",
+            "scenarios.DVP.partition.fixed: must be true or false, got 1",
         ),
     ],
 )
