@@ -8,7 +8,7 @@ from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import RunSetup, Simulation
 from adaptsamp.engine.limits import FALLBACK_MAX_SAMPLES, RobotLimit, RunLimitError, RunLimits
 from adaptsamp.fields import WiFiPathLoss
-from adaptsamp.models import FitSettings
+from adaptsamp.models import ModelSettings
 from adaptsamp.registry import Component
 from adaptsamp.robots import COST_MODELS, UAV, CostModel, RobotSpec, make_robot_state
 from adaptsamp.robots.robot import straight_line
@@ -53,7 +53,9 @@ def simulation(spec: RobotSpec, limits: RunLimits | None = None) -> Simulation:
     ws = Workspace()
     field = WiFiPathLoss(ws.bounds, source=(4.0, 7.0))
     scenario = Scenario("RW", (spec,), Component("random_walk", {"samples": 3}))
-    setup = RunSetup(field, ws, scenario, "MaxVar", FitSettings(), 1, limits=limits or RunLimits())
+    setup = RunSetup(
+        field, ws, scenario, "MaxVar", ModelSettings(), 1, limits=limits or RunLimits()
+    )
     return Simulation(setup, VARIANTS.build("MaxVar"))
 
 

@@ -11,7 +11,7 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
 from adaptsamp.engine.simulation import BadMeasurementError
 from adaptsamp.fields import Field, WiFiPathLoss
-from adaptsamp.models import FitSettings
+from adaptsamp.models import ModelSettings
 from adaptsamp.options import PositiveInt
 from adaptsamp.registry import Component
 from adaptsamp.robots import UAV, UGVS
@@ -155,7 +155,7 @@ def stress_run(
     partition = Component("voronoi") if len(robots) > 1 else None
     scenario = Scenario("stress", robots, opening, partition)
     setup = RunSetup(
-        field, workspace, scenario, variant, FitSettings(), 5, on_bad_measurement=on_bad
+        field, workspace, scenario, variant, ModelSettings(), 5, on_bad_measurement=on_bad
     )
     frame = RunRecord(Simulation(setup, VARIANTS.build(variant)).run().rows)
     return frame.to_frame()
