@@ -21,6 +21,7 @@ from typing import Any
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.fields import FIELDS
+from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import Component, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
@@ -30,7 +31,17 @@ from adaptsamp.study.errors import ConfigError
 #: The registries a run's components come from, by kind.
 COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
     r.kind: r
-    for r in (FIELDS, VARIANTS, SCENARIOS, OPENINGS, PARTITIONS, MOTION_MODELS, COST_MODELS)
+    for r in (
+        FIELDS,
+        VARIANTS,
+        SCENARIOS,
+        OPENINGS,
+        PARTITIONS,
+        MOTION_MODELS,
+        COST_MODELS,
+        MAP_BACKENDS,
+        KERNELS,
+    )
 }
 
 
@@ -143,6 +154,7 @@ def used_components(specs: Iterable[Any]) -> set[tuple[str, str]]:
             ("variant", spec.variant),
             ("opening", spec.opening),
             ("partition", spec.partition),
+            (MAP_BACKENDS.kind, spec.model.backend),
         ]
         for robot in spec.team:
             named += [("motion_model", robot.motion), ("cost_model", robot.cost)]

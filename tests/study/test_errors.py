@@ -39,13 +39,13 @@ def test_every_problem_is_listed_one_line_each_unknown_keys_first():
     cfg = small_study(["HT", "RW"], ["MaxMean"])
     cfg["sweep"]["scenario"] = cfg["sweep"].pop("scenarios")  # the typo of the issue
     cfg["seed"] = "three"
-    cfg["model"] = {"priors": "yes", "rival_margin": -1}
+    cfg["model"] = {"priors": "yes", "refit_every": 0}
     cfg["run"] = {"on_bad_measurement": "ignore"}
     assert messages(cfg) == [
         "sweep.scenario: unknown key; did you mean 'scenarios'?",
         "seed: must be a whole number, got 'three'",
         "model.priors: must be true or false, got 'yes'",
-        "model.rival_margin: must be >= 0, got -1",
+        "model.refit_every: must be > 0, got 0",
         "run.on_bad_measurement: must be 'fail' or 'skip', got 'ignore'",
         "sweep.scenarios: required, but missing",
     ]
