@@ -5,9 +5,11 @@ register; a component registered at run time in the calling process (by a
 script, ``python -c``, a notebook) it knows only if it is sent. The runner
 sends the registrations of the components a study uses with each run, by
 reference (the factory's module and name), and the worker adds those it
-lacks. A registration the workers cannot import (a class defined in
-``python -c`` or a notebook, a lambda) cannot travel: a study that uses one
-is refused before it starts, with what to do instead.
+lacks (adaptsamp's own and installed plugins' it has anyway: those that cannot
+be sent, such as factories adaptsamp generates, are not). A registration the
+workers cannot import (a class defined in ``python -c`` or a notebook, a
+lambda) cannot travel: a study that uses one is refused before it starts,
+with what to do instead.
 """
 
 from __future__ import annotations
@@ -23,7 +25,7 @@ from adaptsamp.acquisition import VARIANTS
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.partition import PARTITIONS
-from adaptsamp.registry import Component, Entry, Registry
+from adaptsamp.registry import BUILTIN, Component, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
 from adaptsamp.scenarios import OPENINGS, SCENARIOS
 from adaptsamp.study.errors import ConfigError
@@ -120,8 +122,11 @@ def registrations(used: Iterable[tuple[str, str]]) -> tuple[Registration, ...]:
     """
     shipped = []
     for kind, name in sorted(set(used)):
-        registration = Registration.of(kind, COMPONENT_REGISTRIES[kind].entry(name))
+        entry = COMPONENT_REGISTRIES[kind].entry(name)
+        registration = Registration.of(kind, entry)
         why = _portable(registration)
+        if why is not None and _registered_on_import(entry):
+            continue  # the workers register it themselves (adaptsamp's own, or a plugin's)
         if why is not None:
             raise ConfigError(
                 f"{kind} {name!r} cannot reach the worker processes: {why}. Define it in "
@@ -131,6 +136,15 @@ def registrations(used: Iterable[tuple[str, str]]) -> tuple[Registration, ...]:
             )
         shipped.append(registration)
     return tuple(shipped)
+
+
+def _registered_on_import(entry: Entry[Any]) -> bool:
+    """Whether a worker has ``entry`` without being sent it: one of adaptsamp's own
+    (registered when its modules are imported) or an installed plugin's."""
+    if entry.plugin:
+        return True
+    module = getattr(entry.factory, "__module__", "") or ""
+    return entry.source == BUILTIN and module.split(".")[0] == BUILTIN
 
 
 def install(shipped: Iterable[Registration]) -> None:
