@@ -5,21 +5,34 @@ futures, so it knows nothing of processes or clusters. A factory takes the
 requested ``jobs`` and ``scheduler`` and returns a context manager that opens
 the executor, yields it, and releases it (joins the pool, closes the client).
 Everything a factory can reject it rejects before it yields, so a bad
-executor setting fails before anything is written.
+executor setting fails before anything is written. Left by an exception (an
+interrupted study), a context manager abandons the runs still in flight
+rather than wait for them: the local pool ends its workers.
+
+An executor that runs the runs in the calling process says so with a true
+``shares_process`` attribute; the runner then need not ship components to it.
+One that can end its runs in flight at once has an ``abandon()`` method; the
+runner calls it when an interrupt's grace period is over, so that it can tell
+exactly which of them finished.
 """
 
 from __future__ import annotations
 
 import multiprocessing
 import os
+import signal
 import sys
-from collections.abc import Iterator
-from concurrent.futures import Executor, ProcessPoolExecutor, ThreadPoolExecutor
+from collections.abc import Callable, Iterator
+from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import AbstractContextManager, contextmanager
+from typing import Any, TypeVar
 
 from adaptsamp.registry import Registry, UnknownNameError
+from adaptsamp.study.components import STDIN_SCRIPT, main_module_source
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.worker import init_pool_worker
+
+T = TypeVar("T")
 
 #: Opens an executor for (jobs, scheduler).
 EXECUTORS: Registry[AbstractContextManager[Executor]] = Registry(
@@ -66,47 +79,123 @@ def _start_context() -> multiprocessing.context.BaseContext:
     if sys.platform != "win32" and "forkserver" in multiprocessing.get_all_start_methods():
         ctx = multiprocessing.get_context("forkserver")
         ctx.set_forkserver_preload(["adaptsamp.study.worker"])
+        _start_forkserver(ctx)
         return ctx
     return multiprocessing.get_context("spawn")
+
+
+def _start_forkserver(ctx: multiprocessing.context.BaseContext) -> None:
+    """Start the fork server now, SIGINT blocked in it and in the workers it forks, and
+    wait until it is ready.
+
+    The server spends seconds importing the worker module before it ignores
+    SIGINT: a Ctrl-C to the terminal's process group in that time would kill it
+    with a traceback (CPython's resource tracker starts the same way). And a
+    pool worker requested while the server is still busy would be forked after
+    an interrupt had ended the study, and fail, with a traceback, to attach to
+    its pool's queues: one process forked and joined here waits that out.
+    """
+    from multiprocessing import forkserver, resource_tracker
+
+    # The tracker unblocks SIGINT after starting itself: start it first.
+    resource_tracker.ensure_running()
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        forkserver.ensure_running()
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+    ready = ctx.Process(target=os.getpid, name="adaptsamp-forkserver-ready")
+    ready.start()
+    ready.join()
 
 
 @EXECUTORS.register("process", description="a local process pool, one torch thread per worker")
 @contextmanager
 def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
-    """``jobs`` worker processes (default: every available core)."""
+    """``jobs`` worker processes (default: every available core).
+
+    Workers re-import the calling script, as any ``multiprocessing`` pool's
+    do, so a script read from standard input cannot start them: refused.
+    """
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
+    if main_module_source() == STDIN_SCRIPT:
+        raise ConfigError(
+            "executor 'process': its workers re-import the main script, and a script "
+            "read from standard input cannot be; save it to a file and run that, or "
+            "use executor='serial' (--executor serial)"
+        )
     ctx = _start_context()
     # Workers watch the read end and exit when this process's write end closes.
     parent_alive, alive = ctx.Pipe(duplex=False)
     try:
-        with (
-            single_threaded_env(),
-            ProcessPoolExecutor(
+        with single_threaded_env():
+            pool = ProcessPoolExecutor(
                 max_workers=jobs or available_cores(),
                 mp_context=ctx,
                 initializer=init_pool_worker,
                 initargs=(parent_alive,),
-            ) as pool,
-        ):
+            )
+        pool.abandon = lambda: end_workers(pool)  # type: ignore[attr-defined]
+        try:
             yield pool
+        except BaseException:
+            end_workers(pool)
+            raise
+        pool.shutdown(wait=True)
     finally:
         alive.close()
         parent_alive.close()
 
 
+def end_workers(pool: ProcessPoolExecutor) -> None:
+    """Abandon the runs in flight: cancel what waits, kill the workers, join them.
+
+    A killed worker leaves nothing that outlives it but its run's temporary
+    file, which the next study on the directory removes.
+    """
+    kill = getattr(pool, "kill_workers", None)  # Python >= 3.14
+    if kill is not None:
+        kill()
+    else:
+        # Before shutdown(), which forgets them; the pool then sees them die and
+        # fails their futures, and shutdown() joins it.
+        for process in list((getattr(pool, "_processes", None) or {}).values()):
+            process.kill()
+    pool.shutdown(wait=True, cancel_futures=True)
+
+
+class InlineExecutor(Executor):
+    """Runs each submitted call at once, in the calling thread (the ``serial`` executor).
+
+    An interrupt (Ctrl-C, SIGTERM) reaches the run itself, so a long run stops
+    at once and is abandoned.
+    """
+
+    shares_process = True
+
+    def submit(self, fn: Callable[..., T], /, *args: Any, **kwargs: Any) -> Future[T]:
+        """Call ``fn(*args, **kwargs)`` now; its result or exception is in the future."""
+        future: Future[T] = Future()
+        future.set_running_or_notify_cancel()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except Exception as err:
+            future.set_exception(err)
+        return future
+
+
 @EXECUTORS.register("serial", description="one run at a time in this process (debugging)")
 @contextmanager
 def serial(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
-    """One worker thread in this process: no start-up cost; ``jobs`` is ignored.
+    """Runs in this process, one at a time: no start-up cost; ``jobs`` is ignored.
 
-    One thread only: ``execute`` pins torch to one thread process-wide, which
-    is only safe while no other run shares the process.
+    In the calling thread: ``execute`` pins torch to one thread process-wide,
+    which is only safe while no other run shares the process.
     """
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
-    with ThreadPoolExecutor(max_workers=1, thread_name_prefix="adaptsamp-run") as pool:
-        yield pool
+    yield InlineExecutor()
 
 
 @EXECUTORS.register("dask", description="a Dask distributed cluster (pip install adaptsamp[dask])")

@@ -79,7 +79,7 @@ BAD = {
     "unknown top key": (lambda c: c.update(colour="red"), "colour: unknown key"),
     "negative rival margin": (
         lambda c: c.update(model={"backend": {"rival_margin": -1}}),
-        "model.backend.rival_margin",
+        "model.backend.rival_margin: must be >= 0, got -1",
     ),
     "unknown nested key": (
         lambda c: c["sweep"].update(trails=3),
@@ -186,7 +186,9 @@ def test_cli_subprocess_bad_input_has_no_traceback(tmp_path, write_config):
         text=True,
     )
     assert res.returncode == 2
-    assert res.stderr.strip() == "adaptsamp: error: colour: unknown key"
+    (line,) = res.stderr.strip().splitlines()
+    assert line.startswith("adaptsamp: error: colour: unknown key; known keys: acquisition, ")
+    assert "scenarios, seed, sweep" in line
 
 
 def test_validate_applies_set_overrides(write_config, capsys):
@@ -227,10 +229,10 @@ def test_summarize_rebuilds_the_tables_from_the_run_files(tmp_path, write_config
     assert main(["summarize", str(out)]) == 0
     assert {name: (out / name).read_text() for name in tables} == tables
     assert "rmse_mean" in capsys.readouterr().out
-    # With a run file gone, the tables cover the others and say so.
+    # With a run file gone, the tables cover the others, say so, and exit 1.
     next((out / "runs").glob("*.parquet")).unlink()
-    assert main(["summarize", str(out)]) == 0
-    assert "1 of 4 runs have no complete file" in capsys.readouterr().err
+    assert main(["summarize", str(out)]) == 1
+    assert "1 of 4 runs have no good run file" in capsys.readouterr().err
     assert pd.read_csv(out / "summary.csv")["runs"].sum() == 3
 
 
@@ -259,8 +261,8 @@ BAD_ARGS = {
     "set without value": (["--set", "seed"], "--set 'seed': expected key.path=value"),
     "set bad yaml": (["--set", "sweep.trials=[2"], "the value is not valid YAML"),
     "set unknown key": (["--set", "sweep.trails=2"], "sweep.trails: unknown key"),
-    "set wrong type": (["--set", "seed=abc"], "seed: Input should be a valid integer"),
-    "set empty sweep": (["--set", "sweep.variants=[]"], "sweep.variants: List should have"),
+    "set wrong type": (["--set", "seed=abc"], "seed: must be a whole number, got 'abc'"),
+    "set empty sweep": (["--set", "sweep.variants=[]"], "sweep.variants: must have at least 1"),
     "set duplicate variants": (
         ["--set", "sweep.variants=[MaxVar, MaxVar]"],
         "sweep.variants: duplicate names: MaxVar",
@@ -311,3 +313,41 @@ def test_bad_scenario_options_exit_2(override, expected, capsys):
     assert main(["validate", str(quick), "--set", override]) == 2
     err = capsys.readouterr().err
     assert expected in err and len(err.strip().splitlines()) == 1
+
+
+def test_every_problem_is_printed_one_line_each_and_nothing_is_written(
+    tmp_path, write_config, capsys
+):
+    cfg = small_study(["HT", "RW"], ["MaxMean"])
+    cfg["sweep"]["scenario"] = cfg["sweep"].pop("scenarios")
+    cfg.update(seed="three", model={"priors": "yes"})
+    out = tmp_path / "out"
+    assert main(["run", str(write_config(cfg)), "--out", str(out)]) == 2
+    assert capsys.readouterr().err.splitlines() == [
+        "adaptsamp: error: sweep.scenario: unknown key; did you mean 'scenarios'?",
+        "adaptsamp: error: seed: must be a whole number, got 'three'",
+        "adaptsamp: error: model.priors: must be true or false, got 'yes'",
+        "adaptsamp: error: sweep.scenarios: required, but missing",
+    ]
+    assert not out.exists()
+
+
+@pytest.mark.parametrize(
+    ("extra", "expected"),
+    [
+        (["--set", "field.path_loss_exponent=.nan"], "field.path_loss_exponent: must be a finite"),
+        (["--set", "field.noise_variance=.nan"], "field.noise_variance: must be a finite number"),
+        (["--set", "seed=1:30"], "seed: must be a whole number, got '1:30'"),
+        (["--set", "run.max_samples=0"], "run.max_samples: must be > 0, got 0"),
+        (["--grace", "nan"], "--grace: must be a number of seconds >= 0, got nan"),
+        (["--grace", "-1"], "--grace: must be a number of seconds >= 0, got -1.0"),
+    ],
+)
+def test_nan_and_other_bad_values_from_the_command_line_exit_2(
+    extra, expected, tmp_path, write_config, capsys
+):
+    out = tmp_path / "out"
+    path = write_config(small_study(["HT"], ["MaxMean"]))
+    assert main(["run", str(path), "--out", str(out), *extra]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert expected in line and not out.exists()
