@@ -159,7 +159,7 @@ def _walk(loc: Sequence[int | str], data: Any, kind: str) -> tuple[list[int | st
             and 0 <= item < len(node)
         ):
             path.append(item)
-            node = node[item]
+            node = node[item]  # type: ignore[index]  # checked above: a key or an index
         elif kind == "missing" and i == len(loc) - 1:
             path.append(item)
             found = False
@@ -370,7 +370,7 @@ def from_validation_error(
         model: The model validated, to suggest known keys for unknown ones.
     """
     use_data = data is not None
-    problems = _merge([_problem(e, data, model, use_data) for e in err.errors()])
+    problems = _merge([_problem(dict(e), data, model, use_data) for e in err.errors()])
     messages = []
     for problem in problems[:MAX_MESSAGES]:
         where = dotted(problem.path, prefix)

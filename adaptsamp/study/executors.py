@@ -84,7 +84,7 @@ def _start_context() -> multiprocessing.context.BaseContext:
     return multiprocessing.get_context("spawn")
 
 
-def _start_forkserver(ctx: multiprocessing.context.BaseContext) -> None:
+def _start_forkserver(ctx: multiprocessing.context.ForkServerContext) -> None:
     """Start the fork server now, SIGINT blocked in it and in the workers it forks, and
     wait until it is ready.
 

@@ -21,7 +21,7 @@ import warnings
 from dataclasses import dataclass
 from multiprocessing.connection import Connection
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
 
 import torch
 
@@ -86,7 +86,11 @@ def run_one(
         record = simulate(spec)
         frame = record.to_frame()
         seconds = time.perf_counter() - start
-        report = {"seconds": seconds, "worker": _worker(), "max_rss_mb": peak_rss_mb()}
+        report: dict[str, Any] = {
+            "seconds": seconds,
+            "worker": _worker(),
+            "max_rss_mb": peak_rss_mb(),
+        }
         extra = {"created": created} if created else {}
         written = write_run(
             frame, Path(out), spec.run_id, {**report, **extra}, maps=record.maps_table()
