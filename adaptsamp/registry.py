@@ -152,14 +152,10 @@ def argument_docs(factory: Callable[..., Any]) -> dict[str, str]:
     return docs
 
 
-def options_model(
-    kind: str, name: str, factory: Callable[..., Any], context: tuple[str, ...], defaults: Mapping
-) -> type[BaseModel]:
-    """The pydantic model of a factory's options: its keyword parameters but ``context``.
-
-    Annotations give the types (unannotated parameters take any value), the
-    signature's defaults the defaults, overridden by the registered ``defaults``.
-    """
+def _signature_fields(
+    factory: Callable[..., Any], context: tuple[str, ...], defaults: Mapping
+) -> dict[str, Any]:
+    """``name -> (type, Field)`` of a factory's keyword parameters but ``context``."""
     target = factory.__init__ if inspect.isclass(factory) else factory  # type: ignore[misc]
     try:
         hints = typing.get_type_hints(target, include_extras=True)
@@ -173,6 +169,33 @@ def options_model(
         default = defaults.get(p.name, p.default)
         info = Field(... if default is p.empty else default, description=docs.get(p.name))
         fields[p.name] = (hints.get(p.name, Any), info)
+    return fields
+
+
+def options_model(
+    kind: str,
+    name: str,
+    factory: Callable[..., Any],
+    context: tuple[str, ...],
+    defaults: Mapping,
+    shared: Callable[..., Any] | None = None,
+) -> type[BaseModel]:
+    """The pydantic model of a factory's options: its keyword parameters but ``context``,
+    and those of ``shared`` (the options every component of the kind takes).
+
+    Annotations give the types (unannotated parameters take any value), the
+    signature's defaults the defaults, overridden by the registered ``defaults``.
+    """
+    fields = _signature_fields(factory, context, defaults)
+    if shared is not None:
+        common = _signature_fields(shared, (), defaults)
+        clash = sorted(set(fields) & set(common))
+        if clash:
+            raise TypeError(
+                f"{kind} {name!r}: option {clash[0]!r} is one every {kind} takes "
+                f"({shared.__qualname__}); a {kind} cannot declare it again"
+            )
+        fields.update(common)
     unknown = set(defaults) - set(fields)
     if unknown:
         raise TypeError(f"{kind} {name!r}: defaults for unknown options {sorted(unknown)}")
@@ -306,12 +329,26 @@ class Registry(Generic[T]):
             config (``("bounds",)`` for fields); they are not options.
         base: The class every component must be (checked when a class is
             registered); None for no check.
+        shared: Options every component of the kind takes, as ``(attribute,
+            cls)``: the keyword parameters of ``cls`` (typed and defaulted in its
+            signature) join every entry's options, and :meth:`build` sets
+            ``cls(**their values)`` as that attribute of the built component,
+            for the base class to read in one place (the tie rule of every
+            variant, say). A factory cannot declare one of them itself.
     """
 
-    def __init__(self, kind: str, context: tuple[str, ...] = (), base: type | None = None) -> None:
+    def __init__(
+        self,
+        kind: str,
+        context: tuple[str, ...] = (),
+        base: type | None = None,
+        shared: tuple[str, type] | None = None,
+    ) -> None:
         self.kind = kind
         self.context = tuple(context)
         self.base = base
+        self.shared = shared
+        self._shared_names = tuple(_signature_fields(shared[1], (), {})) if shared else ()
         self._entries: dict[str, Entry[T]] = {}
         self._broken: dict[str, str] = {}
         self._plugins_loaded = False
@@ -389,7 +426,8 @@ class Registry(Generic[T]):
         if source is None:
             source = getattr(factory, "__module__", "") or "?"
             source = source.split(".")[0]
-        options = options_model(self.kind, name, factory, self.context, defaults)
+        shared = self.shared[1] if self.shared is not None else None
+        options = options_model(self.kind, name, factory, self.context, defaults, shared)
         return Entry(name, factory, options, description, source)
 
     def _load_plugins(self, wanted: str | None = None) -> None:
@@ -494,15 +532,20 @@ class Registry(Generic[T]):
 
     def build(self, spec: Component | str | Mapping[str, Any], /, **context: Any) -> T:
         """Call the factory of a component (or a config's spec of one) with the engine's
-        ``context`` and its options."""
+        ``context`` and its options (the shared ones set on what it built)."""
         component = spec if isinstance(spec, Component) else self.component(spec)
         entry = self.entry(component.name)
-        built = entry.factory(**context, **entry.validate(component.options))
+        options = entry.validate(component.options)
+        shared = {k: options.pop(k) for k in self._shared_names}
+        built = entry.factory(**context, **options)
         if self.base is not None and not isinstance(built, self.base):
             raise TypeError(
                 f"{self.kind} {component.name!r}{entry.origin} made a "
                 f"{type(built).__qualname__}, not a {self.base.__qualname__}"
             )
+        if self.shared is not None:
+            attribute, cls = self.shared
+            setattr(built, attribute, cls(**shared))
         return built
 
     def names(self) -> list[str]:

@@ -11,9 +11,12 @@ from torch import Tensor
 SCALES = ("raw", "minmax")
 
 
-def _posterior_mean_var(model: Model, X: Tensor) -> tuple[Tensor, Tensor]:
-    """Mean and variance of ``f`` at `b x 1 x d` ``X``, each of shape `b`."""
-    posterior = model.posterior(X)
+def _posterior_mean_var(
+    model: Model, X: Tensor, observation_noise: bool = False
+) -> tuple[Tensor, Tensor]:
+    """Mean and variance at `b x 1 x d` ``X``, each of shape `b`: of ``f``, or with
+    ``observation_noise`` of a measurement ``y = f + noise``."""
+    posterior = model.posterior(X, observation_noise=observation_noise)
     mean, variance = posterior.mean, posterior.variance  # type: ignore[attr-defined]
     return mean.squeeze(-1).squeeze(-1), variance.squeeze(-1).squeeze(-1)
 
@@ -31,7 +34,9 @@ class MeanVariance(AnalyticAcquisitionFunction):
     sigma``) the variance enters squared, as the study writes it. With
     ``scale="minmax"`` each term is min-max normalised over the candidate set
     given at construction, whose ranges are stored, so the acquisition stays a
-    pure function of ``X``.
+    pure function of ``X``. With ``observation_noise`` the variance is that of a
+    measurement, ``sigma^2(x)`` plus the map's noise: on the raw scale every
+    score rises by ``beta`` times the noise, on the min-max scale nothing changes.
 
     Args:
         model: A single-output BoTorch model.
@@ -39,6 +44,7 @@ class MeanVariance(AnalyticAcquisitionFunction):
         beta: Weight of the variance (exploration).
         scale: ``"raw"`` (dBm and dBm^2, the study's default) or ``"minmax"``.
         candidates: `c x d` Tensor of the candidate set; required for ``"minmax"``.
+        observation_noise: Read the variance of a measurement ``y``, not of ``f``.
     """
 
     alpha: Tensor
@@ -53,25 +59,27 @@ class MeanVariance(AnalyticAcquisitionFunction):
         beta: float,
         scale: str = "raw",
         candidates: Tensor | None = None,
+        observation_noise: bool = False,
     ) -> None:
         super().__init__(model=model)
         if scale not in SCALES:
             raise ValueError(f"scale must be one of {SCALES}, got {scale!r}")
         self.scale = scale
+        self.observation_noise = observation_noise
         self.register_buffer("alpha", torch.as_tensor(alpha, dtype=torch.float64))
         self.register_buffer("beta", torch.as_tensor(beta, dtype=torch.float64))
         if scale == "minmax":
             if candidates is None:
                 raise ValueError("scale='minmax' needs the candidate set")
             with torch.no_grad():
-                mean, var = _posterior_mean_var(model, candidates.unsqueeze(-2))
+                mean, var = _posterior_mean_var(model, candidates.unsqueeze(-2), observation_noise)
             self.register_buffer("mean_range", torch.stack([mean.min(), mean.max()]))
             self.register_buffer("var_range", torch.stack([var.min(), var.max()]))
 
     @t_batch_mode_transform(expected_q=1)  # type: ignore[arg-type]
     def forward(self, X: Tensor) -> Tensor:
         """Evaluate on `b x 1 x d` ``X``; returns a `b` Tensor."""
-        mean, var = _posterior_mean_var(self.model, X)
+        mean, var = _posterior_mean_var(self.model, X, self.observation_noise)
         if self.scale == "minmax":
             mean = _unit(mean, self.mean_range[0], self.mean_range[1])
             var = _unit(var, self.var_range[0], self.var_range[1])
@@ -91,6 +99,8 @@ class MaxVarMaxMean(MeanVariance):
         threshold: Mean posterior variance (raw units^2) that ends exploration.
         switched: Whether the run has already switched to MaxMean.
         scale: ``"raw"`` or ``"minmax"``, as in :class:`MeanVariance`.
+        observation_noise: Explore, and compare with the threshold, the variance
+            of a measurement ``y`` rather than of ``f``.
     """
 
     def __init__(
@@ -100,11 +110,12 @@ class MaxVarMaxMean(MeanVariance):
         threshold: float = 5.0,
         switched: bool = False,
         scale: str = "raw",
+        observation_noise: bool = False,
     ) -> None:
         if not switched:
             with torch.no_grad():
-                _, var = _posterior_mean_var(model, candidates.unsqueeze(-2))
+                _, var = _posterior_mean_var(model, candidates.unsqueeze(-2), observation_noise)
             switched = bool(var.mean() < threshold)
         self.switched = switched
         alpha, beta = (1.0, 0.0) if switched else (0.0, 1.0)
-        super().__init__(model, alpha, beta, scale=scale, candidates=candidates)
+        super().__init__(model, alpha, beta, scale, candidates, observation_noise)

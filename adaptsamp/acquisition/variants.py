@@ -5,7 +5,10 @@ MaxVarMaxMean's switch). Each time a robot asks for a waypoint the engine hands
 it a :class:`Decision` (the map as a BoTorch model, the candidates, which of them
 the robot may choose, where it is, where the others are heading); the variant
 returns a BoTorch acquisition function over the candidates, and the waypoint
-is the allowed candidate that maximises it (:func:`choose_candidate`).
+is the allowed candidate that maximises it (:func:`choose_candidate`). How a
+score becomes a waypoint -- the tie rule, whether the robot's own position is a
+candidate -- is the same for every variant: :class:`Selection`, options every
+variant takes (the registry sets them), applied in :meth:`Variant.choose`.
 """
 
 from __future__ import annotations
@@ -14,7 +17,7 @@ import inspect
 import typing
 from abc import ABC, abstractmethod
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Annotated, Any, Literal
 
 import torch
@@ -30,11 +33,18 @@ from adaptsamp.acquisition.standard import (
     MaxValueEntropy,
     PosteriorStdDev,
 )
-from adaptsamp.options import Finite, Positive
+from adaptsamp.options import Finite, Positive, Switch
 from adaptsamp.registry import Component, ComponentOf, Registry
 
 #: How the information function's terms are scaled: raw units, or min-max over the candidates.
 Scale = Literal["raw", "minmax"]
+#: Whose posterior variance a variant reads: of the field ``f``, or of a measurement
+#: ``y = f + noise`` (the map's ``posterior(X, observation_noise=True)``).
+Variance = Literal["f", "y"]
+#: Which of the allowed candidates with the best score is chosen.
+Ties = Literal["lowest_index", "nearest"]
+#: Scores within this share of the best one's magnitude (at least 1) tie, for ``ties: nearest``.
+TIE_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
@@ -65,24 +75,58 @@ class Decision:
     travel: Callable[[Tensor], tuple[Tensor, Tensor]] | None = None
 
 
+@dataclass(frozen=True)
+class Selection:
+    """How every variant turns its scores into a waypoint: options all variants take.
+
+    Args:
+        ties: Which of several allowed candidates with the best score wins:
+            ``lowest_index`` (the plain argmax, the first in candidate order) or
+            ``nearest`` (the nearest to the robot; scores within 1e-9 of the
+            best's magnitude count as equal; then the lowest index).
+        revisit: Whether the robot's own position stays a candidate, so that it
+            may measure again where it stands (false: it must move, unless no
+            other candidate is allowed).
+    """
+
+    ties: Ties = "lowest_index"
+    revisit: Switch = True
+
+    def restrict(self, decision: Decision) -> Decision:
+        """``decision`` without the robot's own position among the allowed candidates,
+        if ``revisit`` is false and another candidate is left."""
+        if self.revisit:
+            return decision
+        here = (decision.candidates == decision.position).all(dim=-1)
+        elsewhere = decision.allowed & ~here
+        return replace(decision, allowed=elsewhere) if bool(elsewhere.any()) else decision
+
+
 class Variant(ABC):
     """One variant of a scenario, instantiated per run (it may carry run state).
 
     A new variant declares its options in ``__init__``'s signature (see
-    :mod:`adaptsamp.options`) and implements :meth:`acquisition`.
+    :mod:`adaptsamp.options`) and implements :meth:`acquisition`; it also takes
+    the options of :class:`Selection`, which the registry sets as
+    :attr:`selection` and :meth:`choose` applies.
     """
 
     #: False for the scenario's non-adaptive baseline.
     adaptive: bool = True
+    #: The tie rule and whether the own position is a candidate (set by the registry).
+    selection: Selection = Selection()
 
     @abstractmethod
     def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """The information function for this decision, given the current map."""
 
     def choose(self, decision: Decision) -> int:
-        """Index of the candidate to go to next: the allowed argmax of :meth:`acquisition`."""
+        """Index of the candidate to go to next: the allowed argmax of :meth:`acquisition`,
+        under the variant's :attr:`selection`."""
+        decision = self.selection.restrict(decision)
         acqf = self.acquisition(decision)
-        return choose_candidate(acqf, decision.candidates, decision.allowed)
+        nearest_to = decision.position if self.selection.ties == "nearest" else None
+        return choose_candidate(acqf, decision.candidates, decision.allowed, nearest_to)
 
 
 class WeightedVariant(Variant):
@@ -94,15 +138,25 @@ class WeightedVariant(Variant):
         scale: ``raw`` (mean in the field's units, variance in units^2, as the
             study applies the formula) or ``minmax`` (each term normalised to
             [0, 1] over the candidates).
+        variance: ``f`` (the posterior variance of the field) or ``y`` (of a
+            measurement, ``f``'s plus the noise, as the reference code base
+            predicts it).
     """
 
-    def __init__(self, alpha: Finite, beta: Finite, scale: Scale = "raw") -> None:
-        self.alpha, self.beta, self.scale = alpha, beta, scale
+    def __init__(
+        self, alpha: Finite, beta: Finite, scale: Scale = "raw", variance: Variance = "f"
+    ) -> None:
+        self.alpha, self.beta, self.scale, self.variance = alpha, beta, scale, variance
 
     def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """A :class:`MeanVariance` with this variant's weights."""
         return MeanVariance(
-            decision.model, self.alpha, self.beta, scale=self.scale, candidates=decision.candidates
+            decision.model,
+            self.alpha,
+            self.beta,
+            scale=self.scale,
+            candidates=decision.candidates,
+            observation_noise=self.variance == "y",
         )
 
 
@@ -114,10 +168,14 @@ class SwitchingVariant(Variant):
         threshold: Mean posterior variance (the field's units^2) that ends exploration.
             The study gives no value; 5 dBm^2 is this project's default.
         scale: ``raw`` or ``minmax``, as in :class:`WeightedVariant`.
+        variance: ``f`` or ``y``, as in :class:`WeightedVariant`: the variance
+            explored and compared with the threshold.
     """
 
-    def __init__(self, threshold: Positive = 5.0, scale: Scale = "raw") -> None:
-        self.threshold, self.scale = threshold, scale
+    def __init__(
+        self, threshold: Positive = 5.0, scale: Scale = "raw", variance: Variance = "f"
+    ) -> None:
+        self.threshold, self.scale, self.variance = threshold, scale, variance
         self.switched = False
 
     def acquisition(self, decision: Decision) -> AcquisitionFunction:
@@ -128,6 +186,7 @@ class SwitchingVariant(Variant):
             threshold=self.threshold,
             switched=self.switched,
             scale=self.scale,
+            observation_noise=self.variance == "y",
         )
         self.switched = acqf.switched
         return acqf
@@ -189,7 +248,7 @@ def acquisition_variant(acquisition_class: type[AcquisitionFunction]) -> Callabl
     return make
 
 
-VARIANTS: Registry[Variant] = Registry("variant", base=Variant)
+VARIANTS: Registry[Variant] = Registry("variant", base=Variant, shared=("selection", Selection))
 VARIANTS.add("weighted", WeightedVariant)
 for _name, _alpha in [
     ("MaxMean", 1.0),
@@ -228,19 +287,37 @@ STUDY_VARIANTS = [
 ]
 
 
-def choose_candidate(acqf: AcquisitionFunction, candidates: Tensor, allowed: Tensor) -> int:
-    """Index of the allowed candidate maximising ``acqf``; ties go to the lowest index.
+def choose_candidate(
+    acqf: AcquisitionFunction,
+    candidates: Tensor,
+    allowed: Tensor,
+    nearest_to: Tensor | None = None,
+) -> int:
+    """Index of the allowed candidate maximising ``acqf``.
+
+    Ties go to the lowest index, or, given ``nearest_to``, to the candidate
+    nearest to it among those whose score lies within :data:`TIE_TOLERANCE` of
+    the best's magnitude (then to the lowest index).
 
     Args:
         acqf: An analytic acquisition function.
         candidates: `c x d` Tensor of all candidates.
         allowed: `c` bool Tensor of the candidates the robot may choose.
+        nearest_to: `d` Tensor, the robot's position, or None.
 
     Returns:
         The index into ``candidates`` of the chosen point.
     """
     index = allowed.nonzero().squeeze(-1)
+    choices = candidates[index]
+    if nearest_to is not None:
+        with torch.no_grad():
+            scores = acqf(choices.unsqueeze(-2))
+        best = scores.max()
+        tied = scores >= best - TIE_TOLERANCE * max(1.0, float(best.abs()))
+        distance = torch.where(tied, (choices - nearest_to).norm(dim=-1), torch.inf)
+        return int(index[int(torch.argmin(distance))])  # the first of equal minima
     # optimize_acqf_discrete takes torch.argmax, which returns the first maximum.
-    best, _ = optimize_acqf_discrete(acqf, q=1, choices=candidates[index])
-    hit = (candidates[index] == best).all(dim=-1)
+    best, _ = optimize_acqf_discrete(acqf, q=1, choices=choices)
+    hit = (choices == best).all(dim=-1)
     return int(index[int(torch.nonzero(hit)[0])])

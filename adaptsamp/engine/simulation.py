@@ -210,10 +210,10 @@ class Simulation:
         workspace, partition = self.setup.workspace, self.partition
         if partition is None:
             return lambda points: workspace.contains(points)
-        positions, index = self._team_positions(time), robot.index
-        return lambda points: (
-            workspace.contains(points) & partition.contains(positions, index, points)
-        )
+        targets = [r.heading_to for r in self.robots]
+        sites = partition.generators.points(self._team_positions(time), targets)
+        index = robot.index
+        return lambda points: workspace.contains(points) & partition.contains(sites, index, points)
 
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
         in_cell = self._region(robot, time)(self.candidates)

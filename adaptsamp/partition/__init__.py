@@ -1,6 +1,6 @@
 """Workspace partitions that assign each robot the region it may sample in."""
 
-from adaptsamp.partition.base import Partition, validate_bounds
+from adaptsamp.partition.base import Generator, Generators, Partition, validate_bounds
 from adaptsamp.partition.voronoi import (
     PARTITIONS,
     DynamicVoronoi,
@@ -15,6 +15,8 @@ __all__ = [
     "PARTITIONS",
     "DynamicVoronoi",
     "FixedVoronoi",
+    "Generator",
+    "Generators",
     "Partition",
     "nearest_site",
     "power_cells",

@@ -3,10 +3,16 @@
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Sequence
+from dataclasses import dataclass
+from typing import Literal
 
 import shapely
 import torch
 from torch import Tensor
+
+#: What generates the cell of a robot in transit: where it is now, or its leg's end.
+Generator = Literal["position", "target"]
 
 
 def validate_bounds(bounds: Tensor) -> Tensor:
@@ -32,12 +38,53 @@ def validate_bounds(bounds: Tensor) -> Tensor:
     return bounds
 
 
+@dataclass(frozen=True)
+class Generators:
+    """Which point stands for each robot when the cells are made: options every partition
+    takes (the registry sets them as :attr:`Partition.generators`).
+
+    Args:
+        generator: A robot in transit is its ``position`` (where it is now,
+            mid-leg) or its ``target`` (the end of its leg). A partition whose
+            cells do not follow the robots (FVP) is not affected.
+    """
+
+    generator: Generator = "position"
+
+    def points(self, positions: Tensor, targets: Sequence[Tensor | None]) -> Tensor:
+        """The `r x 2` points the partition is asked about.
+
+        Args:
+            positions: `r x 2` robot positions now.
+            targets: Per robot, the `2` end of the leg under way, or None.
+
+        Returns:
+            ``positions``, or with ``target`` each robot in transit at its target
+            (but where another robot already stands for that point: a cell needs
+            distinct points).
+        """
+        if self.generator == "position":
+            return positions
+        points = positions.clone()
+        for i, target in enumerate(targets):
+            if target is None:
+                continue
+            taken = (points == target).all(dim=-1)
+            taken[i] = False
+            if not bool(taken.any()):
+                points[i] = target
+        return points
+
+
 class Partition(ABC):
     """Assigns the workspace to robots; a robot only chooses targets in its own cell.
 
     Attributes:
         bounds: `2 x 2` float64 workspace rectangle `[[x_lo, y_lo], [x_hi, y_hi]]`.
+        generators: Which point stands for a robot in transit (set by the registry).
     """
+
+    generators: Generators = Generators()
 
     def __init__(self, bounds: Tensor) -> None:
         """Store the workspace.

@@ -13,7 +13,7 @@ from shapely.errors import ShapelyError
 from torch import Tensor
 
 from adaptsamp.options import Switch
-from adaptsamp.partition.base import Partition, validate_bounds
+from adaptsamp.partition.base import Generators, Partition, validate_bounds
 from adaptsamp.registry import Registry
 
 
@@ -478,6 +478,9 @@ def voronoi(bounds: Tensor, team: Sequence[Any], fixed: Switch = False) -> Parti
     return FixedVoronoi(bounds, starts) if fixed else DynamicVoronoi(bounds, starts)
 
 
-#: Partitions: factories called with the workspace ``bounds`` and the ``team`` (robot specs).
-PARTITIONS: Registry[Partition] = Registry("partition", context=("bounds", "team"), base=Partition)
+#: Partitions: factories called with the workspace ``bounds`` and the ``team`` (robot specs);
+#: every one also takes the options of :class:`~adaptsamp.partition.base.Generators`.
+PARTITIONS: Registry[Partition] = Registry(
+    "partition", context=("bounds", "team"), base=Partition, shared=("generators", Generators)
+)
 PARTITIONS.add("voronoi", voronoi)

@@ -24,7 +24,7 @@ from pydantic import (
 )
 from pydantic_core import PydanticCustomError
 
-from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, VariantSpec
+from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MAP_BACKENDS
 from adaptsamp.options import (
@@ -121,10 +121,16 @@ class ModelConfig(Strict):
 
 
 class AcquisitionConfig(Strict):
-    """Options given to every variant that takes them (unset: each variant's own default)."""
+    """Options given to every variant that takes them (unset: each variant's own default):
+    the information function's ``scale`` and ``variance`` (``f`` or ``y``),
+    MaxVarMaxMean's ``threshold``, and the tie rule and own-position rule every
+    variant takes (``ties``, ``revisit``: :class:`adaptsamp.acquisition.Selection`)."""
 
     scale: Scale | None = None
     threshold: Positive | None = None
+    variance: Variance | None = None
+    ties: Ties | None = None
+    revisit: Switch | None = None
 
     def given(self) -> dict[str, Any]:
         """The options this block sets."""
