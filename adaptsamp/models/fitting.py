@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -42,12 +43,15 @@ class FitOptions:
             basin), keep warm-starting it too while its loss per datum is
             within this of the best, and switch when it becomes the better
             one (0: track one optimum only).
+        mean_at: The data as the likelihood sees them at given hyperparameters
+            (a learned constant prior mean profiled out); None: as they are.
     """
 
     use_priors: bool
     max_iterations: int
     jump_tolerance: float
     rival_margin: float
+    mean_at: Callable[[Hyperparameters, Standardized], Standardized] | None = None
 
 
 @dataclass(frozen=True)
@@ -83,8 +87,11 @@ def _loss_function(data: Standardized, options: FitOptions) -> LossAndGrad:
     n_obs = data.num_observations
 
     def loss(theta: Array) -> tuple[float, Array]:
+        hp = _from_theta(theta)
         try:
-            value, grad = log_posterior_density(_from_theta(theta), data, options.use_priors)
+            # A profiled constant sits at its optimum: its gradient is zero (envelope theorem).
+            seen = data if options.mean_at is None else options.mean_at(hp, data)
+            value, grad = log_posterior_density(hp, seen, options.use_priors)
         except np.linalg.LinAlgError:
             return FAILED_LOSS, np.zeros(3)
         if not math.isfinite(value):
@@ -147,6 +154,7 @@ def fit_hyperparameters(
     data: Standardized,
     options: FitOptions,
     cold_start: bool,
+    initial: Hyperparameters | None = None,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
 
@@ -162,14 +170,16 @@ def fit_hyperparameters(
         data: Standardised replicated data.
         options: Fit options.
         cold_start: Whether the schedule asks for a cold start now.
+        initial: Where a cold start begins (None: :meth:`Hyperparameters.initial`).
 
     Returns:
         The best of the warm, rival and (if run) cold fits, with the best
         optimum of another basin as its rival; ``ok`` is False if none
         produced a finite optimum (then the previous hyperparameters are kept).
     """
+    initial = Hyperparameters.initial() if initial is None else initial
     # The first fit is itself a cold start: from the initial values, no curvature.
-    start = previous if previous is not None else FitResult(Hyperparameters.initial(), 0.0, True, 0)
+    start = previous if previous is not None else FitResult(initial, 0.0, True, 0)
     warm = fit_from(start.hp, data, options, start.curvature)
     optima = [warm]
     if start.rival is not None:
@@ -178,7 +188,7 @@ def fit_hyperparameters(
     if previous is not None and (cold_start or jumped or not warm.ok):
         # From the cold-start values but with the current curvature: a cheap
         # probe of the other basin (L-BFGS-B takes over if BFGS does not converge).
-        optima.append(fit_from(Hyperparameters.initial(), data, options, start.curvature))
+        optima.append(fit_from(initial, data, options, start.curvature))
     evaluations = sum(r.evaluations for r in optima)
     usable = sorted((r for r in optima if r.ok), key=lambda r: r.loss)
     if not usable:

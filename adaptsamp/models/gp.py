@@ -60,6 +60,7 @@ def build_gp(
     use_priors: bool = True,
     mean: str = "zero",
     kernel: str = "se",
+    standardize: bool = True,
 ) -> SingleTaskGP:
     """A fresh BoTorch ``SingleTaskGP`` of the map, at the cold-start hyperparameters.
 
@@ -72,19 +73,22 @@ def build_gp(
             (BoTorch's default: a learned constant, a fourth hyperparameter).
         kernel: A name of :data:`~adaptsamp.models.kernel.KERNELS` (``"se"``:
             the fast path's kernel).
+        standardize: Standardise the outcomes (BoTorch's ``Standardize``), or keep
+            them in raw units.
 
     Returns:
         The model, in train mode.
     """
-    model = SingleTaskGP(
-        train_X,
-        train_Y,
-        likelihood=make_likelihood(use_priors),
-        mean_module=MEANS[mean](),
-        covar_module=KERNELS.build(kernel, use_priors=use_priors),
-        input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
-        outcome_transform=Standardize(m=1),
-    )
+    with validate_input_scaling(standardize):  # raw outcomes are not standardised, by design
+        model = SingleTaskGP(
+            train_X,
+            train_Y,
+            likelihood=make_likelihood(use_priors),
+            mean_module=MEANS[mean](),
+            covar_module=KERNELS.build(kernel, use_priors=use_priors),
+            input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
+            outcome_transform=Standardize(m=1) if standardize else None,
+        )
     # Priors hold float32 buffers by default; in float64 the log prior is exact.
     model.to(torch.float64)
     set_hyperparameters(model, Hyperparameters.initial())

@@ -7,6 +7,7 @@ import torch
 from torch import Tensor
 
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
 from adaptsamp.models.exact import PosteriorState, Standardized
 from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
 from adaptsamp.models.gp import normalising_cube
@@ -24,7 +25,9 @@ class GPMap(FieldMap):
     (warm-started, with guarded cold starts, see :mod:`adaptsamp.models.fitting`)
     and predicts over the fixed candidates. A fit that fails keeps the
     previous hyperparameters and reports it. Its BoTorch model is a
-    :class:`ReplicatedGP`. The kernel is the squared exponential.
+    :class:`ReplicatedGP`. The kernel is the squared exponential. The prior
+    mean, the units, fixed hyperparameters and the optimiser's start are the
+    open modelling choices of :mod:`adaptsamp.models.choices`.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
@@ -41,6 +44,13 @@ class GPMap(FieldMap):
             basin), keep warm-starting it too while its loss per datum is
             within this of the best, and switch when it becomes the better
             one (0: track one optimum only).
+        mean: The prior mean: ``data`` (the measurements' mean), ``constant``
+            (learned) or ``zero`` (0 in raw units).
+        units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
+        hyperparameters: ``learned``, ``libgp`` (fixed at the reference code
+            base's values) or fixed ``{lengthscale, outputscale, noise}`` (m, raw units^2).
+        start: Where cold fits start: ``botorch`` (a fresh BoTorch model's
+            values) or ``libgp`` (the reference code base's).
     """
 
     def __init__(
@@ -54,6 +64,10 @@ class GPMap(FieldMap):
         jump_tolerance: Positive = 0.25,
         max_iterations: PositiveInt = 200,
         rival_margin: NonNegative = 0.25,
+        mean: PriorMean = "data",
+        units: Units = "standardised",
+        hyperparameters: HyperparameterChoice = "learned",
+        start: Start = "botorch",
     ) -> None:
         self.bounds = bounds
         self.lower, self.extent = normalising_cube(bounds)
@@ -61,14 +75,17 @@ class GPMap(FieldMap):
         self.settings = settings
         self.cold_start_every = cold_start_every
         self.cold_start_first = cold_start_first
+        self.choices = MapChoices(mean, units, hyperparameters, start)
         self.fit_options = FitOptions(
             use_priors=settings.use_priors,
             max_iterations=max_iterations,
             jump_tolerance=jump_tolerance,
             rival_margin=rival_margin,
+            mean_at=self.choices.with_mean if mean == "constant" else None,
         )
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
-        self.hp = Hyperparameters.initial()
+        fixed = self.choices.fixed(self.extent)
+        self.hp = Hyperparameters.initial() if fixed is None else fixed
         self._fit: FitResult | None = None
         self._num_fits = 0
         self._state: PosteriorState | None = None
@@ -89,11 +106,13 @@ class GPMap(FieldMap):
 
     def refit(self) -> bool:
         """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
-        if not self.settings.refit_due(self.num_samples):
+        if self.choices.is_fixed or not self.settings.refit_due(self.num_samples):
             return True
         every, first = self.cold_start_every, self.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
-        result = fit_hyperparameters(self._fit, self.standardized(), self.fit_options, cold)
+        data = self.standardized()
+        initial = self.choices.initial(self.extent, data.y_std)
+        result = fit_hyperparameters(self._fit, data, self.fit_options, cold, initial)
         self._num_fits += 1
         self.evaluations += result.evaluations
         if result.ok:
@@ -104,17 +123,19 @@ class GPMap(FieldMap):
     def standardized(self) -> Standardized:
         """The data in the GP's units, computed once per sample (fit and posterior share it)."""
         if self._standardized is None:
-            self._standardized = Standardized.from_data(self.data)
+            self._standardized = self.choices.standardize(self.data)
         return self._standardized
 
     def _posterior_state(self) -> PosteriorState:
         if self._state is None:
             try:
-                self._state = PosteriorState.build(self.hp, self.standardized())
+                data = self.choices.with_mean(self.hp, self.standardized())
+                self._state = PosteriorState.build(self.hp, data)
             except np.linalg.LinAlgError:
                 # Only reachable with hand-set hyperparameters; nudge the noise up.
                 hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-                self._state = PosteriorState.build(hp, self.standardized())
+                data = self.choices.with_mean(hp, self.standardized())
+                self._state = PosteriorState.build(hp, data)
         return self._state
 
     def predict(self) -> MapPrediction:

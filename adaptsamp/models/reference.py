@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import math
 import warnings
-from typing import Any, Literal
+from typing import Any
 
 import numpy as np
 import torch
@@ -28,10 +28,9 @@ from linear_operator.utils.errors import NotPSDError
 from torch import Tensor
 
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
 from adaptsamp.models.exact import MIN_VARIANCE
 from adaptsamp.models.gp import (
-    MEANS,
-    build_gp,
     get_hyperparameters,
     mean_constant,
     normalising_cube,
@@ -101,20 +100,27 @@ class BoTorchLoopMap(_LoopMap):
 
     Each scheduled refit builds :func:`~adaptsamp.models.build_gp` on all raw
     measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
-    from the cold start, BoTorch's own retries). The prior mean is
-    :func:`build_gp`'s (zero, as the fast path's, unless a ``"constant"``
-    mean is asked for, whose learned value is kept in :attr:`mean_constant`,
-    standardised units). A failed fit keeps the previous hyperparameters on
-    the new data, as :class:`~adaptsamp.models.GPMap` does. Its BoTorch model
-    is the fitted ``SingleTaskGP`` itself.
+    from the start values, BoTorch's own retries). The prior mean, the units,
+    fixed hyperparameters and the start are the open modelling choices of
+    :mod:`adaptsamp.models.choices`, as for the fast path; a learned constant
+    mean's value is kept in :attr:`mean_constant` (the model's units). A
+    failed fit keeps the previous hyperparameters on the new data, as
+    :class:`~adaptsamp.models.GPMap` does. Its BoTorch model is the fitted
+    ``SingleTaskGP`` itself.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
         settings: What every backend shares (priors, refit schedule).
-        mean: ``"zero"`` (the fast path's prior mean) or ``"constant"`` (learned).
         kernel: A name of :data:`~adaptsamp.models.kernel.KERNELS`: ``"se"``
             (the fast path's), ``"matern52"``, ``"matern32"`` or a plugin's.
+        mean: The prior mean: ``data`` (the measurements' mean), ``constant``
+            (BoTorch's learned ``ConstantMean``) or ``zero`` (0 in raw units).
+        units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
+        hyperparameters: ``learned``, ``libgp`` (fixed at the reference code
+            base's values) or fixed ``{lengthscale, outputscale, noise}`` (m, raw units^2).
+        start: Where each fit starts: ``botorch`` (a fresh model's values) or
+            ``libgp`` (the reference code base's).
     """
 
     def __init__(
@@ -123,16 +129,18 @@ class BoTorchLoopMap(_LoopMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        mean: Literal["zero", "constant"] = "zero",
         kernel: str = "se",
+        mean: PriorMean = "data",
+        units: Units = "standardised",
+        hyperparameters: HyperparameterChoice = "learned",
+        start: Start = "botorch",
     ) -> None:
         super().__init__(bounds, candidates, settings)
         KERNELS.entry(kernel)  # an unknown name fails here, not at the first fit
-        if mean not in MEANS:
-            raise ValueError(f"mean must be one of {sorted(MEANS)}, got {mean!r}")
-        self.mean = mean
         self.kernel = kernel
-        self.hp = Hyperparameters.initial()
+        self.choices = MapChoices(mean, units, hyperparameters, start)
+        fixed = self.choices.fixed(self.extent)
+        self.hp = Hyperparameters.initial() if fixed is None else fixed
         self.mean_constant = 0.0
         self.gp: SingleTaskGP | None = None
 
@@ -141,18 +149,13 @@ class BoTorchLoopMap(_LoopMap):
 
     def _build(self) -> SingleTaskGP:
         X, Y = self.samples.tensors()
-        return build_gp(
-            X,
-            Y,
-            self.bounds,
-            use_priors=self.settings.use_priors,
-            mean=self.mean,
-            kernel=self.kernel,
+        return self.choices.botorch_model(
+            X, Y, self.bounds, use_priors=self.settings.use_priors, kernel=self.kernel
         )
 
     def refit(self) -> bool:
         """Build a new model on all measurements and fit it if the schedule says so."""
-        if not self.settings.refit_due(self.num_samples):
+        if self.choices.is_fixed or not self.settings.refit_due(self.num_samples):
             return True
         gp = self._build()
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
@@ -164,16 +167,17 @@ class BoTorchLoopMap(_LoopMap):
             return False
         gp.eval()
         self.gp, self.hp = gp, get_hyperparameters(gp)
-        self.mean_constant = mean_constant(gp)
+        self.mean_constant = mean_constant(gp) if self.choices.mean == "constant" else 0.0
         return True
 
     def model(self) -> SingleTaskGP:
         """The fitted ``SingleTaskGP`` on every measurement, in eval mode."""
         if self.gp is None:
-            # Off-schedule or after a failed fit: the current hyperparameters, new data.
+            # Off-schedule, fixed or after a failed fit: the current hyperparameters, new data.
             gp = self._build()
             set_hyperparameters(gp, self.hp)
-            set_mean_constant(gp, self.mean_constant)
+            if self.choices.mean == "constant":
+                set_mean_constant(gp, self.mean_constant)
             gp.eval()
             self.gp = gp
         return self.gp
@@ -196,9 +200,8 @@ class BoTorchLoopMap(_LoopMap):
 
     def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in metres and raw units."""
-        # Standardize's std (n - 1 convention, 1 for a single measurement).
-        stdvs: Tensor = self.model().outcome_transform.stdvs  # type: ignore[union-attr,assignment]
-        y_std = float(stdvs.squeeze())
+        # Standardize's std (n - 1 convention, 1 for a single measurement), or 1 raw.
+        y_std = self.choices.y_std(self.model())
         return self.hp.to_field_units(self.extent, y_std**2)
 
 

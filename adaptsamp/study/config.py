@@ -26,7 +26,7 @@ from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import MAP_BACKENDS
+from adaptsamp.models import MAP_BACKENDS, ModelSettings, backend_factory
 from adaptsamp.options import (
     Integer,
     Point,
@@ -262,7 +262,9 @@ class StudyConfig(Strict):
         if runs > MAX_RUNS:
             errors.append(_line(("sweep",), f"asks for {runs:,} runs, more than {MAX_RUNS:,}", ""))
         if errors:
-            raise ValidationError.from_exception_data("StudyConfig", errors)
+            # A shared block's error is found once per scenario: say it once.
+            unique = {(e["loc"], str(e["type"])): e for e in errors}
+            raise ValidationError.from_exception_data("StudyConfig", list(unique.values()))
         return self
 
     def setup(self, name: str) -> ScenarioSetup:
@@ -294,6 +296,8 @@ class StudyConfig(Strict):
                     )
         if team is not None and not errors:
             errors.extend(self._trial_build(at, team, opening, partition))
+        model = change.model or self.model
+        errors.extend(self._trial_map((*at, "model") if change.model else ("model",), model))
         if field is not None and "source" in field.options:
             source = tuple(field.options["source"])
             if not self.workspace.contains(source):
@@ -302,12 +306,7 @@ class StudyConfig(Strict):
             raise ValidationError.from_exception_data("StudyConfig", errors)
         assert team is not None and opening is not None and field is not None
         scenario = replace(default, team=team, opening=opening, partition=partition)
-        return ScenarioSetup(
-            scenario,
-            field,
-            change.model or self.model,
-            change.acquisition or self.acquisition,
-        )
+        return ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
 
     def _trial_build(
         self, at: tuple[Any, ...], team: Team, opening: Component, partition: Component | None
@@ -332,6 +331,21 @@ class StudyConfig(Strict):
             except (TypeError, ValueError) as err:
                 errors.append(_line((*at, key), f"{component.name}: {err}", component.to_config()))
         return errors
+
+    def _trial_map(self, at: tuple[Any, ...], model: ModelConfig) -> list[Any]:
+        """The error of the map backend's own check of its options' combination, if any
+        (located at the option it names), from a map built on the workspace's corners."""
+        bounds = self.workspace.grid().bounds
+        settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
+        try:
+            backend_factory(model.backend)(bounds=bounds, candidates=bounds, settings=settings)
+        except (TypeError, ValueError, KeyError) as err:  # KeyError: an unknown name inside
+            option = getattr(err, "option", None)
+            loc = (*at, "backend", *([option] if option else []))
+            message = getattr(err, "message", None) or f"{model.backend.name}: {err}"
+            value = model.backend.options.get(option) if option else model.backend.to_config()
+            return [_line(loc, message, value)]
+        return []
 
     def variant(self, spec: Component, acquisition: AcquisitionConfig) -> Component:
         """``spec`` with the acquisition block's options it takes (and so do the variants it

@@ -31,7 +31,8 @@ def test_keyword_options_of_the_class_become_the_variants_options():
     VARIANTS.add("test_rec", acquisition_variant(Recording))
     try:
         entry = VARIANTS.entry("test_rec")
-        assert set(entry.options.model_fields) == {"beta", "note"}
+        # Its own options, and the tie and revisit rules every variant takes.
+        assert set(entry.options.model_fields) == {"beta", "note", "ties", "revisit"}
         assert entry.options.model_fields["note"].description == "Where to note."
         variant = VARIANTS.build({"name": "test_rec", "note": "b"})
         pending = torch.tensor([[9.0, 14.0]], dtype=D)
@@ -44,7 +45,8 @@ def test_keyword_options_of_the_class_become_the_variants_options():
 
 
 def test_the_core_acquisitions_are_variants_with_their_options():
-    assert VARIANTS.entry("UCB").defaults() == {"beta": 2.0}
+    ucb = VARIANTS.entry("UCB").defaults()
+    assert ucb == {"beta": 2.0, "ties": "lowest_index", "revisit": True}
     assert "num_mv_samples" in VARIANTS.entry("MaxValueEntropy").options.model_fields
     assert VARIANTS.component({"name": "UCB", "beta": 4}).title == "UCB(beta=4)"
     decision = sample_decision()

@@ -83,8 +83,18 @@ def test_options_are_declared_in_the_factory_signature():
         "jump_tolerance": 0.25,
         "max_iterations": 200,
         "rival_margin": 0.25,
+        "mean": "data",
+        "units": "standardised",
+        "hyperparameters": "learned",
+        "start": "botorch",
     }
-    assert MAP_BACKENDS.entry("botorch").defaults() == {"mean": "zero", "kernel": "se"}
+    assert MAP_BACKENDS.entry("botorch").defaults() == {
+        "kernel": "se",
+        "mean": "data",
+        "units": "standardised",
+        "hyperparameters": "learned",
+        "start": "botorch",
+    }
     # bounds, candidates and settings are what the engine supplies, not options.
     assert "settings" not in fast.options.model_fields
 
@@ -129,7 +139,7 @@ def test_bad_fast_options_fail_at_their_key(options, key):
 
 
 def test_bad_botorch_options_and_settings_fail_clearly():
-    with pytest.raises(ValidationError, match="'zero' or 'constant'"):
+    with pytest.raises(ValidationError, match="'data', 'constant' or 'zero'"):
         backend_factory("botorch", mean="learned")
     with pytest.raises(UnknownNameError, match="unknown kernel 'rbf'"):
         backend_factory("botorch", kernel="rbf")(bounds=WS.bounds, candidates=C)
