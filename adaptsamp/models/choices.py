@@ -166,18 +166,8 @@ class MapChoices:
     def standardize(self, data: ReplicatedData) -> Standardized:
         """``data`` in the GP's units: centred on the prior mean's base (the data mean,
         or 0 for ``zero``) and divided by the std if :attr:`standardises`."""
-        mean, std = data.standardization()
-        centre = 0.0 if self.mean == "zero" else mean
-        scale = std if self.standardises else 1.0
-        return Standardized(
-            sqdist=data.sqdist,
-            counts=data.counts,
-            means=(data.means - centre) / scale,
-            within_ss=float(data.within_ss.sum()) / scale**2,
-            num_observations=data.num_observations,
-            y_mean=centre,
-            y_std=scale,
-        )
+        centre = 0.0 if self.mean == "zero" else None
+        return Standardized.from_data(data, centre, None if self.standardises else 1.0)
 
     def with_mean(self, hp: Hyperparameters, data: Standardized) -> Standardized:
         """``data`` with the prior mean at ``hp`` taken out: for ``constant``, shifted by
@@ -235,9 +225,18 @@ class MapChoices:
             gp.mean_module.raw_constant.requires_grad_(False)
         _, extent = normalising_cube(bounds)
         fixed = self.fixed(extent)
-        start = fixed if fixed is not None else self.initial(extent, self.y_std(gp))
-        set_hyperparameters(gp, start)
+        if fixed is not None:  # a fit learns the constant mean alone, if it is learned
+            gp.covar_module.requires_grad_(False)
+            gp.likelihood.requires_grad_(False)
+        set_hyperparameters(
+            gp, fixed if fixed is not None else self.initial(extent, self.y_std(gp))
+        )
         return gp
+
+    @property
+    def fits(self) -> bool:
+        """Whether a refit learns anything: the hyperparameters, or a constant mean."""
+        return not self.is_fixed or self.mean == "constant"
 
     def _botorch_zero_mean(self) -> bool:
         """Whether the model's prior mean is exactly zero in its own units."""

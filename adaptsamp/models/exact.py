@@ -58,9 +58,14 @@ class Standardized:
         self.log_count_sum = float(np.log(self.counts).sum())
 
     @classmethod
-    def from_data(cls, data: ReplicatedData) -> Standardized:
-        """Standardise ``data`` with its own mean and std (BoTorch's Standardize)."""
+    def from_data(
+        cls, data: ReplicatedData, centre: float | None = None, scale: float | None = None
+    ) -> Standardized:
+        """Standardise ``data`` with its own mean and std (BoTorch's Standardize), or with
+        a given ``centre`` (the prior mean, raw units) and ``scale``."""
         mean, std = data.standardization()
+        mean = mean if centre is None else centre
+        std = std if scale is None else scale
         return cls(
             sqdist=data.sqdist,
             counts=data.counts,

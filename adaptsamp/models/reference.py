@@ -155,7 +155,7 @@ class BoTorchLoopMap(_LoopMap):
 
     def refit(self) -> bool:
         """Build a new model on all measurements and fit it if the schedule says so."""
-        if self.choices.is_fixed or not self.settings.refit_due(self.num_samples):
+        if not self.choices.fits or not self.settings.refit_due(self.num_samples):
             return True
         gp = self._build()
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)

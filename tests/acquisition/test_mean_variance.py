@@ -135,3 +135,53 @@ def test_registry_weights(name):
 def test_unknown_variant_lists_known_names():
     with pytest.raises(KeyError, match="did you mean 'MaxVar'"):
         VARIANTS.build("MaxVarr")
+
+
+# The variance of a measurement (variance: y) ------------------------------------------
+def fitted(backend: str):
+    from adaptsamp.models import ModelSettings, backend_factory
+    from adaptsamp.testing.decisions import SAMPLES, WORKSPACE
+
+    m = backend_factory(backend)(
+        bounds=WORKSPACE.bounds, candidates=WORKSPACE.candidates(), settings=ModelSettings()
+    )
+    for x, y in SAMPLES:
+        m.add(torch.tensor(x, dtype=D), y)
+    assert m.refit()
+    return m
+
+
+@pytest.mark.parametrize("backend", ["fast", "botorch"])
+def test_y_variance_is_f_variance_plus_the_noise_on_the_candidates(backend, candidates):
+    m = fitted(backend)
+    X = candidates.unsqueeze(-2)
+    with torch.no_grad():
+        f = MeanVariance(m.model(), 0.0, 1.0)(X)
+        y = MeanVariance(m.model(), 0.0, 1.0, observation_noise=True)(X)
+        weighted_f = MeanVariance(m.model(), 0.25, 0.75)(X)
+        weighted_y = MeanVariance(m.model(), 0.25, 0.75, observation_noise=True)(X)
+    noise = m.hyperparameters().noise
+    torch.testing.assert_close(f, m.predict().variance, rtol=1e-9, atol=1e-12)
+    torch.testing.assert_close(y, f + noise, rtol=1e-9, atol=1e-12)
+    # On the raw scale every score rises by beta * noise: the same argmax.
+    torch.testing.assert_close(weighted_y, weighted_f + 0.75 * noise, rtol=1e-9, atol=1e-9)
+    assert int(weighted_y.argmax()) == int(weighted_f.argmax())
+    # On the min-max scale the noise cancels.
+    minmax = [
+        MeanVariance(m.model(), 0.5, 0.5, "minmax", candidates, observation_noise=o)(X)
+        for o in (False, True)
+    ]
+    torch.testing.assert_close(minmax[0], minmax[1], rtol=1e-9, atol=1e-9)
+
+
+def test_maxvarmaxmean_on_y_compares_the_measurement_variance_with_the_threshold(candidates):
+    m = fitted("fast")
+    f_level = float(m.predict().variance.mean())
+    threshold = f_level + 0.5 * m.hyperparameters().noise  # between f's and y's level
+    f = MaxVarMaxMean(m.model(), candidates, threshold=threshold)
+    y = MaxVarMaxMean(m.model(), candidates, threshold=threshold, observation_noise=True)
+    assert f.switched and not y.switched
+    # The variant option reaches it, and explores the variance of y until it switches.
+    variant = VARIANTS.build({"name": "MaxVarMaxMean", "threshold": threshold, "variance": "y"})
+    acqf = variant.acquisition(decision(m.model(), candidates))
+    assert not variant.switched and acqf.observation_noise

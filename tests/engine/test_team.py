@@ -156,3 +156,59 @@ def test_bad_team_exits_2(case, tmp_path, write_config, capsys):
     err = capsys.readouterr().err
     assert expected in err and len(err.strip().splitlines()) == 1
     assert not out.exists()
+
+
+def transit_sites(df: pd.DataFrame) -> list[torch.Tensor]:
+    """The points standing for the robots at the request that chose each row's target, when
+    a robot in transit stands at its target (``generator: target``).
+
+    The requesting robot has just measured; another robot is in transit to the target of
+    its next row: its first one later in time, or at the same time but after the
+    requesting robot (events at one time go to the lower index first).
+    """
+    from adaptsamp.partition import Generators
+
+    rows = list(df.itertuples())
+    sites, previous = [], {}
+    for k, row in enumerate(rows):
+        if row.robot not in previous:
+            sites.append(STARTS)  # the first request, at t = 0: no one travels yet
+        else:
+            before = rows[previous[row.robot]]
+            positions = torch.tensor([before.team_x, before.team_y], dtype=D).T
+            targets = []
+            for j in range(len(STARTS)):
+                later = [
+                    r
+                    for r in rows[previous[row.robot] + 1 :]
+                    if r.robot == j
+                    and (r.time_s > before.time_s or (r.time_s == before.time_s and j > row.robot))
+                ]
+                moving = j != row.robot and later
+                targets.append(torch.tensor([later[0].x, later[0].y], dtype=D) if moving else None)
+            sites.append(Generators("target").points(positions, targets))
+        previous[row.robot] = k
+    return sites
+
+
+def in_own_cell(df: pd.DataFrame, sites: list[torch.Tensor]) -> list[bool]:
+    """Per row, whether its target lies in its robot's cell of ``sites`` (boundary: either)."""
+    out = []
+    for row, at in zip(df.itertuples(), sites, strict=True):
+        target = torch.tensor([[row.x, row.y]], dtype=D)
+        d = (at - target).norm(dim=-1)
+        out.append(bool(d[row.robot] <= d.min() + 1e-9))
+    return out
+
+
+def test_dvp_cells_generated_by_the_targets_of_robots_in_transit():
+    cfg = small_study(["DVP"], ["Alpha0.5"], battery=120.0)
+    cfg["scenarios"]["DVP"]["partition"] = {"generator": "target"}
+    df = execute(runs_of(cfg)[("DVP", "Alpha0.5")])
+    assert all(in_own_cell(df, transit_sites(df)))
+    # The cells of the positions now are other cells: some targets lie outside them.
+    assert not all(in_own_cell(df, request_sites(df)))
+    # And the default (positions) is another run.
+    plain = execute(runs_of(small_study(["DVP"], ["Alpha0.5"], battery=120.0))[("DVP", "Alpha0.5")])
+    assert all(in_own_cell(plain, request_sites(plain)))
+    assert not plain[["x", "y"]].equals(df[["x", "y"]])

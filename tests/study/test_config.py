@@ -1,0 +1,106 @@
+"""The open modelling choices as config keys: where each is set, what it reaches, and each
+bad value refused at its key path (exit 2, one line, nothing written)."""
+
+from pathlib import Path
+
+import pytest
+
+from adaptsamp.acquisition import VARIANTS
+from adaptsamp.cli import main
+from adaptsamp.models import MAP_BACKENDS
+from adaptsamp.partition import PARTITIONS
+from adaptsamp.study import expand, load_study
+
+QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
+
+
+def test_the_acquisition_block_gives_every_variant_the_choices_it_takes():
+    study = load_study(QUICK, ["acquisition={variance: y, ties: nearest, revisit: false}"])
+    for spec in expand(study):
+        options = VARIANTS.resolve(spec.variant)
+        assert options["ties"] == "nearest" and options["revisit"] is False, spec.variant
+        if "variance" in options:  # the weighted variants and MaxVarMaxMean
+            assert options["variance"] == "y"
+        assert spec.variant.title in {"MaxMean", "Alpha0.75", "Alpha0.5", "Alpha0.25",
+                                      "MaxVar", "MaxVarMaxMean", "baseline"}  # fmt: skip
+    # A variant's own value wins over the block's.
+    study = load_study(
+        QUICK,
+        [
+            "acquisition.ties=lowest_index",
+            "sweep.variants=[{name: MaxVar, ties: nearest}, MaxMean]",
+        ],
+    )
+    first, second = (VARIANTS.resolve(s.variant)["ties"] for s in expand(study)[:2])
+    assert (first, second) == ("nearest", "lowest_index")
+
+
+def test_map_and_partition_choices_reach_the_runs():
+    study = load_study(
+        QUICK,
+        [
+            "model.backend={mean: zero, units: raw, hyperparameters: libgp}",
+            "scenarios.DVP.partition={generator: target}",
+        ],
+    )
+    for spec in expand(study):
+        backend = MAP_BACKENDS.resolve(spec.model.backend)
+        assert (backend["mean"], backend["units"], backend["hyperparameters"]) == (
+            "zero",
+            "raw",
+            "libgp",
+        )
+        if spec.scenario == "DVP":
+            assert PARTITIONS.resolve(spec.partition)["generator"] == "target"
+    fixed = "{lengthscale: 1.65, outputscale: 2.72, noise: 1.22}"
+    study = load_study(QUICK, [f"model.backend={{name: botorch, hyperparameters: {fixed}}}"])
+    backend = MAP_BACKENDS.resolve(expand(study)[0].model.backend)
+    assert backend["hyperparameters"] == {"lengthscale": 1.65, "outputscale": 2.72, "noise": 1.22}
+
+
+@pytest.mark.parametrize(
+    ("override", "expected"),
+    [
+        ("acquisition.variance=fy", "acquisition.variance: Input should be 'f' or 'y'"),
+        ("acquisition.ties=first", "acquisition.ties: Input should be 'lowest_index' or"),
+        ("acquisition.revisit=sometimes", "acquisition.revisit: Input should be a valid bool"),
+        ("sweep.variants=[{name: MaxVar, ties: any}]", "sweep.variants[0].ties"),
+        ("sweep.variants=[{name: UCB, variance: y}]", "sweep.variants[0].variance: unknown key"),
+        ("scenarios.DVP.partition={generator: goal}", "scenarios.DVP.partition.generator"),
+        ("model.backend.mean=median", "model.backend.mean: Input should be 'data', 'constant'"),
+        ("model.backend.units=dBm", "model.backend.units: Input should be 'standardised' or"),
+        ("model.backend.start=0.5", "model.backend.start: Input should be 'botorch' or"),
+        (
+            "model.backend.hyperparameters=fixed",
+            "model.backend.hyperparameters: must be 'learned', 'libgp' or fixed values",
+        ),
+        (
+            "model.backend.hyperparameters={lengthscale: 1, outputscale: .nan, noise: 1}",
+            "model.backend.hyperparameters.outputscale: Input should be a finite number",
+        ),
+        (
+            "model.backend.hyperparameters={lengthscale: 0, outputscale: 1, noise: 1}",
+            "model.backend.hyperparameters.lengthscale: Input should be greater than 0",
+        ),
+        (
+            "model.backend.hyperparameters={lengthscale: 1, outputscale: 1}",
+            "model.backend.hyperparameters.noise: Field required",
+        ),
+        (
+            "model.backend={hyperparameters: libgp, start: libgp}",
+            "model.backend.start: has no effect with fixed hyperparameters",
+        ),
+        (
+            "scenarios.RW.model={backend: {name: botorch, hyperparameters: libgp, start: libgp}}",
+            "scenarios.RW.model.backend.start: has no effect",
+        ),
+        ("model.backend={name: botorch, kernel: rbf}", "model.backend: unknown kernel 'rbf'"),
+    ],
+)
+def test_a_bad_choice_exits_2_naming_its_key(override, expected, tmp_path, capsys):
+    out = tmp_path / "out"
+    assert main(["run", str(QUICK), "--set", override, "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    assert expected in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert not out.exists()
