@@ -11,6 +11,9 @@ localises every run.
 
 ``evaluate(results, n2)`` returns the table (one row per finding) and
 ``to_markdown`` renders it; ``adaptsamp fidelity DIR [--n2 DIR2]`` prints it.
+``matrix`` sets several studies' tables side by side (the sensitivity study:
+one study per setting of the open modelling choices), as ``adaptsamp fidelity
+DIR DIR ... [--n2 DIR2 DIR2 ...]`` prints it.
 """
 
 from __future__ import annotations
@@ -649,4 +652,36 @@ def to_markdown(table: pd.DataFrame) -> str:
         lines.append(
             f"| {row.finding} | {row.statement} | {row.verdict} | {row.checks} | {figures} |"
         )
+    return "\n".join(lines) + "\n"
+
+
+#: How the matrix of several studies writes each verdict.
+MARKS = {HOLDS: "yes", FAILS: "no", NOT_APPLICABLE: "n/a"}
+
+
+def matrix(tables: Mapping[str, pd.DataFrame]) -> pd.DataFrame:
+    """The fidelity tables of several studies side by side: one row per finding, one
+    column per study (``yes 12/12``, ``no 5/8``, ``n/a 0/0``) and a last row, ``holds``,
+    counting the findings that hold.
+
+    Args:
+        tables: ``label -> evaluate(...)``'s table, in column order.
+    """
+    rows: dict[str, list[str]] = {str(f.number): [] for f in FINDINGS}
+    rows["holds"] = []
+    for table in tables.values():
+        for row in table.itertuples():
+            rows[str(row.finding)].append(f"{MARKS[row.verdict]} {row.checks}")
+        rows["holds"].append(str(int((table["verdict"] == HOLDS).sum())))
+    return pd.DataFrame.from_dict(rows, orient="index", columns=list(tables))
+
+
+def matrix_markdown(table: pd.DataFrame) -> str:
+    """:func:`matrix`'s table in Markdown, with each finding's statement."""
+    statements = {str(f.number): f.statement for f in FINDINGS}
+    head = ["#", "finding", *map(str, table.columns)]
+    lines = ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
+    for key, row in table.iterrows():
+        cells = [str(key), statements.get(str(key), ""), *map(str, row)]
+        lines.append("| " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -1,6 +1,6 @@
 """Why the failing findings fail: the figures behind each mechanism, from a sweep's run tables.
 
-Reads ``OUT/<choice>/steps.parquet`` written by ``sweep.py`` and prints:
+Reads the run files of the studies ``sweep.py`` wrote (``OUT/n3/<choice>/``) and prints:
 
 1. HT on the raw scale: after the 36-point sweep, the range of the map's mean
    and of its variance over the candidates, and the smallest beta (alpha =
@@ -13,13 +13,12 @@ Reads ``OUT/<choice>/steps.parquet`` written by ``sweep.py`` and prints:
 
 Run from the repository root after the sweep::
 
-    python benchmarks/fidelity/mechanisms.py --out results/fidelity
+    python benchmarks/fidelity/mechanisms.py --out results/sensitivity
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
@@ -27,12 +26,9 @@ import numpy as np
 import pandas as pd
 import torch
 
-sys.path.insert(0, str(Path(__file__).resolve().parent))
-
-from choices import PrototypeMap  # noqa: E402
-
-from adaptsamp.models import FieldMap, GPMap, ModelSettings  # noqa: E402
-from adaptsamp.workspace import Workspace  # noqa: E402
+from adaptsamp.models import FieldMap, backend_factory
+from adaptsamp.study import load_results
+from adaptsamp.workspace import Workspace
 
 ROOT = Path(__file__).resolve().parents[2]
 VARIANTS = ["MaxMean", "Alpha0.75", "Alpha0.5", "Alpha0.25", "MaxVar", "MaxVarMaxMean"]
@@ -98,30 +94,29 @@ def certainty(steps: pd.DataFrame) -> pd.DataFrame:
 
 def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--out", type=Path, default=ROOT / "results" / "fidelity")
+    p.add_argument("--out", type=Path, default=ROOT / "results" / "sensitivity")
     args = p.parse_args(argv)
-    today = pd.read_parquet(args.out / "today" / "steps.parquet")
+    today = load_results(args.out / "n3" / "today").steps
     ws = Workspace()
     bounds, cand = ws.bounds, ws.candidates()
-    maps = {
-        "today": lambda: GPMap(bounds, cand),
-        "libgp fixed": lambda: PrototypeMap(
-            bounds, cand, ModelSettings(), units="raw", hyper="fixed", start="libgp"
-        ),
+    backends = {
+        "today": backend_factory("fast"),
+        "libgp fixed": backend_factory("fast", mean="zero", units="raw", hyperparameters="libgp"),
+    }
+    maps: dict[str, Callable[[], FieldMap]] = {
+        name: (lambda f=factory: f(bounds=bounds, candidates=cand))
+        for name, factory in backends.items()
     }
     print("1. HT after its sweep (medians over runs)")
     print(pd.DataFrame({k: ht_after_sweep(today, m) for k, m in maps.items()}).to_string())
     print("\n2. Parking: adaptive legs of length zero")
     print(parking(today).to_string(index=False, float_format=lambda v: f"{v:.2f}"))
     for name in ("today", "libgp-fixed-y", "libgp-datamean-y"):
-        path = args.out / name / "steps.parquet"
+        path = args.out / "n3" / name
         if path.exists():
             print(f"\n3. Certainty of MaxVar's final map: {name}")
-            print(
-                certainty(pd.read_parquet(path)).to_string(
-                    index=False, float_format="{:.2f}".format
-                )
-            )
+            steps = load_results(path).steps
+            print(certainty(steps).to_string(index=False, float_format="{:.2f}".format))
 
 
 if __name__ == "__main__":

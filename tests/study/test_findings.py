@@ -4,6 +4,7 @@ hand-made run tables (built row by row, then summarised exactly as a study is)."
 from __future__ import annotations
 
 import math
+import shutil
 from typing import Any
 
 import numpy as np
@@ -135,6 +136,48 @@ def test_cli_bad_input_exits_2_with_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and message in err[0] and "Traceback" not in err[0]
     assert not list(tmp_path.glob("**/*.md"))
+
+
+def test_cli_sets_several_studies_side_by_side(reference: StudyResults, tmp_path, capsys):
+    other = tmp_path / "again"
+    shutil.copytree(reference.out, other)
+    out = tmp_path / "matrix.md"
+    argv = ["fidelity", str(reference.out), str(other), "--labels", "a", "b", "--out", str(out)]
+    assert main(argv) == 0
+    printed = capsys.readouterr().out
+    assert out.read_text() == printed
+    lines = printed.splitlines()
+    assert lines[0] == "| # | finding | a | b |"
+    rows = [line.split(" | ") for line in lines[2:]]
+    assert [r[0].strip("| ") for r in rows] == [*map(str, range(1, 10)), "holds"]
+    single = evaluate(reference)
+    for row, (_, finding) in zip(rows, single.iterrows(), strict=False):
+        mark = {HOLDS: "yes", FAILS: "no", NOT_APPLICABLE: "n/a"}[finding["verdict"]]
+        assert row[2] == row[3].rstrip(" |") == f"{mark} {finding['checks']}"
+    held = str(int((single["verdict"] == HOLDS).sum()))
+    assert rows[-1][2:] == [held, held + " |"]
+    # Without labels the columns are the directories' names.
+    assert main(["fidelity", str(reference.out), str(other)]) == 0
+    assert f"| {reference.out.name} | again |" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    "args, message",
+    [
+        (["{study}", "{again}", "--n2", "{study}"], "--n2: 1 directories for 2 studies"),
+        (["{study}", "{again}", "--labels", "x"], "--labels: 1 labels for 2 study directories"),
+        (["{study}", "{again}", "--labels", "x", "x"], "--labels: 'x' names two studies"),
+        (["{study}", "{study}"], "names two studies"),
+    ],
+)
+def test_cli_bad_matrix_input_exits_2_with_one_line(
+    reference: StudyResults, tmp_path, capsys, args: list[str], message: str
+) -> None:
+    paths = {"study": reference.out, "again": tmp_path / "again"}
+    shutil.copytree(reference.out, paths["again"])
+    assert main(["fidelity", *(a.format(**paths) for a in args)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and message in err[0] and "Traceback" not in err[0]
 
 
 def test_a_study_without_complete_runs_is_refused(reference: StudyResults) -> None:

@@ -1,0 +1,34 @@
+# The sensitivity study's base: the paper study (configs/paper.yaml's settings) at one trial
+# per source -- HT, RW, FVP, DVP x 7 variants x 5 sources = 140 runs. Every setting of the
+# open modelling choices runs this study with that setting's keys on top (and its n = 2
+# repeat, `--set field.path_loss_exponent=2 --set sweep.scenarios=[HT, RW]`: 70 runs):
+#   python benchmarks/fidelity/sweep.py --out results/sensitivity
+# lists the settings, runs them at --jobs 1 and prints the table of which of the study's
+# findings hold under which (docs/method.md, "Fidelity to the reference study").
+# One trial per source instead of five keeps the whole sweep under ~40 minutes on two cores.
+name: sensitivity
+seed: 2026
+field:
+  name: wifi
+  path_loss_exponent: 3
+  log_base: e
+  noise_variance: 0.65
+acquisition:
+  scale: raw
+  threshold: 5.0
+  variance: f
+  ties: lowest_index
+  revisit: true
+model:
+  priors: true
+  backend: {name: fast, mean: data, units: standardised, hyperparameters: learned, start: botorch}
+scenarios:
+  DVP:
+    partition: {name: voronoi, generator: position}
+sweep:
+  scenarios: [HT, RW, FVP, DVP]
+  variants: [MaxMean, Alpha0.75, Alpha0.5, Alpha0.25, MaxVar, MaxVarMaxMean, baseline]
+  sources: [[4, 7], [0, 0], [9, 0], [0, 14], [9, 14]]
+  trials: 1
+record:
+  maps_every: 1000
