@@ -1,4 +1,4 @@
-"""Wi-Fi received signal strength from one access point: log-distance path loss (method §2)."""
+"""Wi-Fi signal strength from one access point: log-distance path loss (docs/method.md §2)."""
 
 from __future__ import annotations
 

@@ -15,7 +15,7 @@ from adaptsamp.engine.records import ALL_FOUND, found_column, found_source
 
 METRICS = ["samples", "rmse", "variance", "distance"]
 GROUP = ["scenario", "variant"]
-#: Where localisation is read (method §7): after so many samples, half of the run's, its last.
+#: Where localisation is read (docs/method.md §7): after so many samples, half a run's, its last.
 CHECKPOINTS: tuple[int | str, ...] = (10, 25, 35, 45, 50, "half", "last")
 SUMMARY_COLUMNS = [*GROUP, "runs", *(f"{m}_{s}" for m in METRICS for s in ("mean", "std"))]
 LOCALIZATION_COLUMNS = [*GROUP, "checkpoint", "runs", "ended_before", "accuracy_pct"]

@@ -72,3 +72,16 @@ def test_run_ids_are_stable_and_follow_the_seed():
     assert [s.run_id for s in a] == [s.run_id for s in b]
     c = expand(load_study(CONFIGS / "quick.yaml", ["seed=1"]))
     assert not {s.run_id for s in a} & {s.run_id for s in c}
+
+
+@pytest.mark.parametrize("preset", ["paper.yaml", "paper_n2.yaml"])
+def test_paper_presets_state_every_open_choice(preset):
+    import yaml
+
+    raw = yaml.safe_load((CONFIGS / preset).read_text())
+    assert set(raw["acquisition"]) == {"scale", "threshold", "variance", "ties", "revisit"}
+    assert set(raw["model"]["backend"]) == {"name", "mean", "units", "hyperparameters", "start"}
+    for spec in expand(load_study(CONFIGS / preset)):
+        options = VARIANTS.resolve(spec.variant)
+        assert options.get("variance", "y") == "y"  # a measurement's variance (docs/method.md)
+        assert (options["ties"], options["revisit"]) == ("lowest_index", True)
