@@ -55,8 +55,15 @@ MINMAX = "acquisition.scale=minmax"
 CHOICES: dict[str, Choice] = {
     c.name: c
     for c in [
-        Choice("today", "the defaults: data mean, standardised, learned with priors, f, raw"),
-        Choice("y-var", "the variance of y = f + noise for the score and the threshold", (Y,)),
+        Choice(
+            "default",
+            "every choice at its default: data mean, standardised, learned with priors, f, raw",
+        ),
+        Choice(
+            "y-var",
+            "the variance of y = f + noise for the score and the threshold (the paper preset)",
+            (Y,),
+        ),
         Choice("no-priors", "hyperparameters by pure maximum likelihood", ("model.priors=false",)),
         Choice("const-mean", "a learned constant prior mean", ("model.backend.mean=constant",)),
         Choice("raw-units", "hyperparameters learned on raw dBm", ("model.backend.units=raw",)),

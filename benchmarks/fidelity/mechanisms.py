@@ -5,7 +5,7 @@ Reads the run files of the studies ``sweep.py`` wrote (``OUT/n3/<choice>/``) and
 1. HT on the raw scale: after the 36-point sweep, the range of the map's mean
    and of its variance over the candidates, and the smallest beta (alpha =
    1 - beta) at which ``alpha * mean + beta * variance`` stops choosing
-   MaxMean's point -- for today's map and for libgp's fixed model.
+   MaxMean's point -- for the default map and for libgp's fixed model.
 2. Parking: the share of adaptive legs of length zero (a robot measuring
    again where it stands), FVP against DVP, per variant.
 3. Certainty: the learned lengthscale and the final variance of ``f`` and of
@@ -96,11 +96,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--out", type=Path, default=ROOT / "results" / "sensitivity")
     args = p.parse_args(argv)
-    today = load_results(args.out / "n3" / "today").steps
+    default = load_results(args.out / "n3" / "default").steps
     ws = Workspace()
     bounds, cand = ws.bounds, ws.candidates()
     backends = {
-        "today": backend_factory("fast"),
+        "default": backend_factory("fast"),
         "libgp fixed": backend_factory("fast", mean="zero", units="raw", hyperparameters="libgp"),
     }
     maps: dict[str, Callable[[], FieldMap]] = {
@@ -108,10 +108,10 @@ def main(argv: Sequence[str] | None = None) -> None:
         for name, factory in backends.items()
     }
     print("1. HT after its sweep (medians over runs)")
-    print(pd.DataFrame({k: ht_after_sweep(today, m) for k, m in maps.items()}).to_string())
+    print(pd.DataFrame({k: ht_after_sweep(default, m) for k, m in maps.items()}).to_string())
     print("\n2. Parking: adaptive legs of length zero")
-    print(parking(today).to_string(index=False, float_format=lambda v: f"{v:.2f}"))
-    for name in ("today", "libgp-fixed-y", "libgp-datamean-y"):
+    print(parking(default).to_string(index=False, float_format=lambda v: f"{v:.2f}"))
+    for name in ("default", "libgp-fixed-y", "libgp-datamean-y"):
         path = args.out / "n3" / name
         if path.exists():
             print(f"\n3. Certainty of MaxVar's final map: {name}")

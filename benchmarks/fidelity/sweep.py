@@ -13,7 +13,7 @@ same matrix) and the figures behind the findings that fail.
 Run from the repository root::
 
     python benchmarks/fidelity/sweep.py --n2 --out results/sensitivity
-    python benchmarks/fidelity/sweep.py --choices today y-var --set sweep.trials=2
+    python benchmarks/fidelity/sweep.py --choices default y-var --set sweep.trials=2
 """
 
 from __future__ import annotations

@@ -38,7 +38,7 @@ def test_the_choices_are_distinct_settings():
 
 
 def test_sweep_runs_and_tabulates_every_choice(tmp_path: Path, capsys) -> None:
-    names = ["today", "libgp-fixed-y", "not-here"]
+    names = ["default", "libgp-fixed-y", "not-here"]
     argv = ["--choices", *names, "--n2", "--out", str(tmp_path)]
     main([*argv, *(a for o in SMALL for a in ("--set", o))])
     text = (tmp_path / "fidelity.md").read_text()
@@ -51,7 +51,7 @@ def test_sweep_runs_and_tabulates_every_choice(tmp_path: Path, capsys) -> None:
     # Real study directories, one per choice and exponent.
     fixed = load_results(tmp_path / "n3" / "libgp-fixed-y").steps
     assert fixed["lengthscale"].nunique() == 1
-    assert load_results(tmp_path / "n2" / "today").steps["scenario"].unique().tolist() == [
+    assert load_results(tmp_path / "n2" / "default").steps["scenario"].unique().tolist() == [
         "HT",
         "RW",
     ]
