@@ -157,9 +157,9 @@ def test_the_botorch_backend_starts_its_fit_where_start_says():
     built = m._build()  # the model fit_gpytorch_mll starts from
     assert m.choices.y_std(built) == 1.0 and getattr(built, "outcome_transform", None) is None
     got = Hyperparameters(
-        float(built.covar_module.base_kernel.lengthscale),
-        float(built.covar_module.outputscale),
-        float(built.likelihood.noise),
+        float(built.covar_module.base_kernel.lengthscale.detach()),
+        float(built.covar_module.outputscale.detach()),
+        float(built.likelihood.noise.detach()),
     )
     assert got.to_field_units(m.extent, 1.0) == pytest.approx(LIBGP)
 

@@ -61,30 +61,42 @@ def test_map_and_partition_choices_reach_the_runs():
 @pytest.mark.parametrize(
     ("override", "expected"),
     [
-        ("acquisition.variance=fy", "acquisition.variance: Input should be 'f' or 'y'"),
-        ("acquisition.ties=first", "acquisition.ties: Input should be 'lowest_index' or"),
-        ("acquisition.revisit=sometimes", "acquisition.revisit: Input should be a valid bool"),
+        ("acquisition.variance=fy", "acquisition.variance: must be 'f' or 'y', got 'fy'"),
+        (
+            "acquisition.ties=first",
+            "acquisition.ties: must be 'lowest_index' or 'nearest', got 'first'",
+        ),
+        (
+            "acquisition.revisit=sometimes",
+            "acquisition.revisit: must be true or false, got 'sometimes'",
+        ),
         ("sweep.variants=[{name: MaxVar, ties: any}]", "sweep.variants[0].ties"),
         ("sweep.variants=[{name: UCB, variance: y}]", "sweep.variants[0].variance: unknown key"),
         ("scenarios.DVP.partition={generator: goal}", "scenarios.DVP.partition.generator"),
-        ("model.backend.mean=median", "model.backend.mean: Input should be 'data', 'constant'"),
-        ("model.backend.units=dBm", "model.backend.units: Input should be 'standardised' or"),
-        ("model.backend.start=0.5", "model.backend.start: Input should be 'botorch' or"),
+        (
+            "model.backend.mean=median",
+            "model.backend.mean: must be 'data', 'constant' or 'zero', got 'median'",
+        ),
+        (
+            "model.backend.units=dBm",
+            "model.backend.units: must be 'standardised' or 'raw', got 'dBm'",
+        ),
+        ("model.backend.start=0.5", "model.backend.start: must be 'botorch' or 'libgp', got 0.5"),
         (
             "model.backend.hyperparameters=fixed",
             "model.backend.hyperparameters: must be 'learned', 'libgp' or fixed values",
         ),
         (
             "model.backend.hyperparameters={lengthscale: 1, outputscale: .nan, noise: 1}",
-            "model.backend.hyperparameters.outputscale: Input should be a finite number",
+            "model.backend.hyperparameters.outputscale: must be a finite number, got .nan",
         ),
         (
             "model.backend.hyperparameters={lengthscale: 0, outputscale: 1, noise: 1}",
-            "model.backend.hyperparameters.lengthscale: Input should be greater than 0",
+            "model.backend.hyperparameters.lengthscale: must be > 0, got 0",
         ),
         (
             "model.backend.hyperparameters={lengthscale: 1, outputscale: 1}",
-            "model.backend.hyperparameters.noise: Field required",
+            "model.backend.hyperparameters.noise: required, but missing",
         ),
         (
             "model.backend={hyperparameters: libgp, start: libgp}",
