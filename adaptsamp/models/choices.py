@@ -31,7 +31,7 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
-from typing import Annotated, Any, Literal
+from typing import TYPE_CHECKING, Annotated, Any, Literal
 
 import numpy as np
 from botorch.models import SingleTaskGP
@@ -95,18 +95,21 @@ def _named_or_fixed(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
 
 
 #: ``learned``, the ``libgp`` preset, or fixed values (one error per bad key of a mapping).
-HyperparameterChoice = Annotated[
-    FixedHyperparameters,
-    WrapValidator(_named_or_fixed),
-    WithJsonSchema(
-        {
-            "anyOf": [
-                {"enum": list(HYPERPARAMETER_NAMES)},
-                TypeAdapter(FixedHyperparameters).json_schema(),
-            ]
-        }
-    ),
-]
+if TYPE_CHECKING:  # a name or fixed values, to readers and mypy
+    HyperparameterChoice = FixedHyperparameters | str
+else:  # validated as the mapping alone, so a bad mapping's errors name its own keys
+    HyperparameterChoice = Annotated[
+        FixedHyperparameters,
+        WrapValidator(_named_or_fixed),
+        WithJsonSchema(
+            {
+                "anyOf": [
+                    {"enum": list(HYPERPARAMETER_NAMES)},
+                    TypeAdapter(FixedHyperparameters).json_schema(),
+                ]
+            }
+        ),
+    ]
 
 #: The reference code base's (libgp's) starting values: log-hyperparameters (0.5, 0.5, 0.1)
 #: for log lengthscale, log signal std and log noise std, on raw measurements.
@@ -193,7 +196,15 @@ class MapChoices:
         outcomes), or None if they are learned."""
         if not self.is_fixed:
             return None
-        raw = LIBGP if self.hyperparameters == "libgp" else Hyperparameters(**self.hyperparameters)  # type: ignore[arg-type]
+        if isinstance(self.hyperparameters, str):
+            raw = LIBGP
+        else:
+            values = self.hyperparameters
+            raw = Hyperparameters(
+                lengthscale=values["lengthscale"],
+                outputscale=values["outputscale"],
+                noise=values["noise"],
+            )
         return raw.to_model_units(extent, 1.0)
 
     def initial(self, extent: float, y_std: float) -> Hyperparameters:
