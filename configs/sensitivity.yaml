@@ -5,7 +5,8 @@
 #   python benchmarks/fidelity/sweep.py --out results/sensitivity
 # lists the settings, runs them at --jobs 1 and prints the table of which of the study's
 # findings hold under which (docs/method.md, "Fidelity to the reference study").
-# One trial per source instead of five keeps the whole sweep under ~40 minutes on two cores.
+# One trial per source instead of five keeps the whole sweep near 20 minutes on two cores
+# (17 settings x 210 runs in 1110 s, measured on a shared machine).
 name: sensitivity
 seed: 2026
 field:
