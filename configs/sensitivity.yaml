@@ -1,5 +1,6 @@
-# The sensitivity study's base: the paper study (configs/paper.yaml's settings) at one trial
-# per source -- HT, RW, FVP, DVP x 7 variants x 5 sources = 140 runs. Every setting of the
+# The sensitivity study's base: the paper study with every choice at its default, at one trial
+# per source -- HT, RW, FVP, DVP x 7 variants x 5 sources = 140 runs (configs/paper.yaml is its
+# y-var setting at five trials). Every setting of the
 # open modelling choices runs this study with that setting's keys on top (and its n = 2
 # repeat, `--set field.path_loss_exponent=2 --set sweep.scenarios=[HT, RW]`: 70 runs):
 #   python benchmarks/fidelity/sweep.py --out results/sensitivity
