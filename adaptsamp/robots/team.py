@@ -72,12 +72,11 @@ def override_team(default: Sequence[RobotSpec], changes: Mapping[str, Any]) -> T
     errors.raise_any()
     robots = list(default) if size == len(default) else _copies(default[0], size)
     values = {key: _per_robot(key, value, size, errors) for key, value in changes.items()}
+    # The starts are checked with the lists' lengths: a bad start often explains a size.
+    starts = [_start(i, p, errors) for i, p in enumerate(values.get("starts", []))]
     errors.raise_any()
-    if "starts" in values:
-        robots = [
-            replace(r, start=_start(i, p, errors))
-            for i, (r, p) in enumerate(zip(robots, values["starts"], strict=True))
-        ]
+    if starts:
+        robots = [replace(r, start=p) for r, p in zip(robots, starts, strict=True)]
     if "sample_time_s" in values:
         robots = [
             replace(r, sample_time_s=_sample_time(i, v, errors))

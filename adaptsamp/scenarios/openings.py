@@ -135,12 +135,20 @@ def _nearest_candidate(request: Request) -> Tensor:
 
 #: Rows or points per row of a sweep: it needs both ends of a row and both end rows.
 SweepCount = Annotated[int, Strict(), Field(ge=2)]
+#: The most points a sweep may have (checked before they are made): far more than a
+#: battery visits, far fewer than would fill memory.
+MAX_SWEEP_POINTS = 10_000
 
 
 def sweep(
     bounds: Tensor, start: Tensor, baseline: bool, rows: SweepCount = 6, cols: SweepCount = 6
 ) -> Sweep:
     """A boustrophedon sweep of ``rows`` x ``cols`` points; the baseline is the sweep alone."""
+    if rows * cols > MAX_SWEEP_POINTS:
+        raise ValueError(
+            f"rows x cols must be at most {MAX_SWEEP_POINTS:,}: a sweep of more than "
+            f"{MAX_SWEEP_POINTS:,} points is not an opening"
+        )
     return Sweep(bounds, start, rows, cols)
 
 

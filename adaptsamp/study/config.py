@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 
 import torch
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
@@ -171,10 +172,18 @@ class ScenarioConfig(Strict):
     acquisition: AcquisitionConfig | None = None
 
 
+def _known_scenario(name: str) -> str:
+    return _known(SCENARIOS, name)
+
+
+#: A scenario's name, checked against the registry item by item (the message names the item).
+ScenarioName = Annotated[str, AfterValidator(_known_scenario)]
+
+
 class SweepConfig(Strict):
     """The study design: scenarios x variants x sources x trials."""
 
-    scenarios: list[str] = Field(min_length=1)
+    scenarios: list[ScenarioName] = Field(min_length=1)
     variants: list[VariantSpec] = Field(
         default_factory=lambda: [Component(n) for n in STUDY_VARIANTS], min_length=1
     )
@@ -185,7 +194,7 @@ class SweepConfig(Strict):
     @classmethod
     def _scenarios(cls, v: list[str]) -> list[str]:
         _unique(v)
-        return [_known(SCENARIOS, n) for n in v]
+        return v
 
     @field_validator("variants")
     @classmethod

@@ -125,16 +125,17 @@ def expand(study: StudyConfig) -> list[RunSpec]:
     Raises:
         ConfigError: If a run's field lacks a required option (e.g. the source).
     """
-    runs = []
+    runs, places = [], []
     sources: list[Point | None] = [*study.sweep.sources] if study.sweep.sources else [None]
     for scenario in study.sweep.scenarios:
         setup = study.setup(scenario)
         variants = [study.variant(v, setup.acquisition) for v in study.sweep.variants]
-        for source in sources:
+        for s, source in enumerate(sources):
             field = _field_for(setup.field, source, scenario, study)
             for trial in range(study.sweep.trials):
                 seed = derive_seed(study.seed, scenario, source, trial)
-                for variant in variants:
+                for v, variant in enumerate(variants):
+                    places.append((v, s))
                     runs.append(
                         RunSpec(
                             study=study.name,
@@ -153,10 +154,27 @@ def expand(study: StudyConfig) -> list[RunSpec]:
                             run=study.run,
                         )
                     )
-    ids = [r.run_id for r in runs]
-    if len(set(ids)) != len(ids):
-        raise ConfigError("sweep: two runs resolve to the same settings (duplicate sources?)")
+    _distinct(runs, places)
     return runs
+
+
+def _distinct(runs: list[RunSpec], places: list[tuple[int, int]]) -> None:
+    """Refuse a sweep two of whose runs are one run: a variant or a source given twice.
+
+    Args:
+        runs: The sweep's runs.
+        places: ``(variant index, source index)`` of each run in the sweep.
+    """
+    first: dict[str, tuple[int, int]] = {}
+    for run, (v, s) in zip(runs, places, strict=True):
+        v0, s0 = first.setdefault(run.run_id, (v, s))
+        if v0 != v:
+            raise ConfigError(
+                f"sweep.variants[{v}]: the same variant as sweep.variants[{v0}] (labels "
+                "aside): its runs would be the same runs"
+            )
+        if s0 != s:
+            raise ConfigError(f"sweep.sources[{s}]: the same point as sweep.sources[{s0}]")
 
 
 def _field_for(

@@ -56,3 +56,11 @@ def test_unknown_and_bad_keys_name_themselves():
         (("battery_s", 1), "Input should be a finite number")
     ]
     assert errors({"starts": [[0, 0], [0, 0]]})[0][0] == ("starts", 1)
+
+
+def test_a_bad_start_is_listed_beside_a_list_of_the_wrong_length():
+    # Found by the config fuzzer: a team of one bad start hid the start's own error.
+    assert sorted(errors({"starts": [[1]], "battery_s": [20, 20, 20]})) == [
+        (("battery_s",), "has 3 values for 1 robots"),
+        (("starts", 0, 1), "Field required"),
+    ]

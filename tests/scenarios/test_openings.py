@@ -1,6 +1,8 @@
+import pytest
 import torch
 
-from adaptsamp.scenarios import MOVES, RandomWalk, Request, Sweep
+from adaptsamp.registry import Component
+from adaptsamp.scenarios import MOVES, OPENINGS, RandomWalk, Request, Sweep
 from adaptsamp.scenarios.openings import sweep_waypoints
 from adaptsamp.workspace import Workspace
 
@@ -93,3 +95,17 @@ def test_random_walk_is_reproducible(workspace):
 
     assert torch.equal(path(5), path(5))
     assert not torch.equal(path(5), path(6))
+
+
+@pytest.mark.parametrize(
+    "rows, cols", [(10**5, 10**5), (10**400, 2), (2, 10**12)], ids=["1e10", "1e400", "1e12"]
+)
+def test_a_sweep_too_large_is_refused_before_its_points_are_made(workspace, rows, cols):
+    # Found by the config fuzzer: rows x cols of 10^10 filled memory for minutes.
+    with pytest.raises(ValueError, match=r"more than 10,000 points"):
+        OPENINGS.build(
+            Component("sweep", {"rows": rows, "cols": cols}),
+            bounds=workspace.bounds,
+            start=torch.tensor([0.0, 0.0], dtype=D),
+            baseline=False,
+        )

@@ -163,3 +163,39 @@ def test_without_the_input_pydantic_names_are_still_dropped():
         "scenarios.X.inner.rate: must be > 0, got -1",
         "scenarios.X.names[0]: must be a string, got 1",
     ]
+
+
+def test_an_unknown_scenario_of_the_sweep_names_its_item():
+    # Found by the config fuzzer: the message named the whole list.
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["sweep"]["scenarios"] = ["HT", "XX"]
+    (line,) = messages(cfg)
+    assert line.startswith("sweep.scenarios[1]: unknown scenario 'XX'")
+
+
+@pytest.mark.parametrize(
+    "key, value, expected",
+    [
+        (
+            "variants",
+            ["MaxMean", {"name": "UCB", "label": "a"}, {"name": "UCB", "beta": 2.0, "label": "b"}],
+            "sweep.variants[2]: the same variant as sweep.variants[1] (labels aside): "
+            "its runs would be the same runs",
+        ),
+        (
+            "sources",
+            [[4, 7], [1, 1], [4.0, 7.0]],
+            "sweep.sources[2]: the same point as sweep.sources[0]",
+        ),
+    ],
+)
+def test_a_variant_or_source_given_twice_names_both(key, value, expected):
+    # Found by the config fuzzer: 'sweep: two runs resolve to the same settings
+    # (duplicate sources?)' for two variants of one setting under two labels.
+    from adaptsamp.study import expand
+
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["sweep"][key] = value
+    with pytest.raises(ConfigError) as err:
+        expand(parse_study(cfg))
+    assert err.value.messages == [expected]

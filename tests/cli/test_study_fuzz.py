@@ -1,0 +1,214 @@
+"""Fuzzing the study commands: random valid configs run to the end with finite tables;
+random invalid ones exit 2 with every message line naming a key or the file's place,
+never a traceback, never a file written, each within a bounded time.
+
+The CLI is called in-process through :func:`adaptsamp.cli.main` (and a few times as
+``python -m adaptsamp`` in a subprocess). The default suite runs a few hundred cases,
+mostly ``validate``; the slow one (``-m slow``) runs thousands.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import io
+import math
+import re
+import signal
+import subprocess
+import sys
+import tempfile
+import time
+from collections import Counter
+from pathlib import Path
+from typing import Any
+
+import pandas as pd
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from adaptsamp.cli import main
+from tests.cli.fuzz_configs import TOP_KEYS, Broken, dump, invalid_configs, valid_configs
+
+#: Longest a case may take in-process (validate, or a run of a few short runs).
+CASE_TIMEOUT_S = 10.0
+#: A key path as messages write it: ``scenarios.RW.team.starts[0][1]``.
+KEY_PATH = re.compile(r"^[A-Za-z_][\w.]*(?:\.[^\s:.\[\]]+|\[\d+\])*$")
+
+#: How many cases each test ran, by outcome (the report quotes them).
+COUNTS: Counter[str] = Counter()
+
+
+class CaseTimeout(BaseException):
+    """A case ran past :data:`CASE_TIMEOUT_S` (a BaseException: no handler swallows it)."""
+
+
+@contextlib.contextmanager
+def time_limit(seconds: float):
+    def expire(signum: int, frame: Any) -> None:
+        raise CaseTimeout(f"past {seconds:g} s")
+
+    previous = signal.signal(signal.SIGALRM, expire)
+    signal.setitimer(signal.ITIMER_REAL, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def call(*argv: str) -> tuple[int, str, str, float]:
+    """``adaptsamp ARGV`` in this process: exit code, stdout, stderr, seconds."""
+    out, err = io.StringIO(), io.StringIO()
+    start = time.perf_counter()
+    try:
+        with time_limit(CASE_TIMEOUT_S), contextlib.redirect_stdout(out):
+            with contextlib.redirect_stderr(err):
+                code = main(list(argv))
+    except CaseTimeout as late:  # an Exception, so hypothesis reports and shrinks the case
+        raise AssertionError(f"adaptsamp {' '.join(argv)}: {late}") from None
+    return code, out.getvalue(), err.getvalue(), time.perf_counter() - start
+
+
+def message_key(line: str, config: Path, roots: set[str]) -> str:
+    """What an error line names: a key path, or ``FILE`` (with its place, if any).
+
+    Fails the test if the line is not ``adaptsamp: error: WHERE: what is wrong``
+    with WHERE the config file or a key path of the config.
+    """
+    assert line.startswith("adaptsamp: error: "), line
+    body = line.removeprefix("adaptsamp: error: ")
+    if body.startswith(f"{config}: "):
+        return str(config)
+    where, sep, what = body.partition(": ")
+    assert sep and what.strip(), f"no key in {line!r}"
+    assert KEY_PATH.match(where), f"{where!r} is not a key path ({line!r})"
+    assert re.split(r"[.\[]", where)[0] in roots, f"{where!r} is not a config key ({line!r})"
+    return where
+
+
+def names(key: str, named: list[str]) -> bool:
+    """Whether one of the message keys is ``key`` or a key inside it."""
+    return any(k == key or k.startswith((key + ".", key + "[")) for k in named)
+
+
+def assert_refused(case: Broken, root: Path) -> None:
+    """``validate`` and ``run`` of a broken config: exit 2, one line per problem naming its
+    key (or the file), nothing written, no traceback."""
+    config = root / "study.yaml"
+    config.write_bytes(case.text)
+    code, out, err, seconds = call("validate", str(config))
+    assert code == 2, f"exit {code} for {case!r}:\n{out}{err}"
+    assert "Traceback" not in err and out == "", err
+    lines = err.splitlines()
+    assert lines, "no message"
+    roots = {*TOP_KEYS, *([re.split(r"[.\[]", case.key)[0]] if case.key else [])}
+    named = [message_key(line, config, roots) for line in lines]
+    if case.key is None:
+        assert named == [str(config)], err
+    else:
+        assert names(case.key, named), f"{case.key} not named by:\n{err}"
+    COUNTS["invalid validate"] += 1
+    COUNTS["max seconds x1000"] = max(COUNTS["max seconds x1000"], int(seconds * 1000))
+    run_code, _, run_err, _ = call("run", str(config), "--out", str(root / "out"), "--quiet")
+    assert run_code == 2 and run_err == err, run_err
+    assert sorted(p.name for p in root.iterdir()) == ["study.yaml"], "a file was written"
+    COUNTS["invalid run"] += 1
+
+
+FUZZ = settings(
+    deadline=None,
+    derandomize=True,
+    database=None,
+    suppress_health_check=[HealthCheck.too_slow, HealthCheck.data_too_large],
+    print_blob=True,
+)
+
+
+def check_invalid(case: Broken) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        assert_refused(case, Path(tmp))
+
+
+@settings(FUZZ, max_examples=220)
+@given(invalid_configs())
+def test_invalid_configs_exit_2_naming_the_key_and_write_nothing(case):
+    check_invalid(case)
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=2000)
+@given(invalid_configs())
+def test_thousands_of_invalid_configs_exit_2_naming_the_key(case):
+    check_invalid(case)
+
+
+def check_valid(cfg: dict[str, Any]) -> None:
+    with tempfile.TemporaryDirectory() as tmp:
+        config = Path(tmp) / "study.yaml"
+        config.write_bytes(dump(cfg))
+        code, out, err, _ = call("validate", str(config))
+        assert code == 0 and "valid;" in out, err
+        assert err == "", err
+    COUNTS["valid validate"] += 1
+
+
+@settings(FUZZ, max_examples=60)
+@given(valid_configs())
+def test_valid_configs_validate(cfg):
+    check_valid(cfg)
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=300)
+@given(valid_configs())
+def test_many_valid_configs_validate(cfg):
+    check_valid(cfg)
+
+
+def assert_runs_to_finite_tables(cfg: dict[str, Any], root: Path, *executor: str) -> None:
+    """``run`` of a valid config exits 0; its tables and run files hold finite numbers."""
+    config = root / "study.yaml"
+    config.write_bytes(dump(cfg))
+    out_dir = root / "out"
+    code, out, err, _ = call("run", str(config), "--out", str(out_dir), "--quiet", *executor)
+    assert code == 0, f"{err}\n{dump(cfg).decode()}"
+    assert "Traceback" not in err
+    summary = pd.read_csv(out_dir / "summary.csv")
+    runs = sum(1 for _ in (out_dir / "runs").glob("*.parquet"))
+    assert summary["runs"].sum() == runs > 0
+    means = summary[[c for c in summary if c.endswith("_mean")]]
+    assert means.map(math.isfinite).all().all(), summary.to_string()
+    assert (summary["samples_mean"] > 0).all()
+    for path in (out_dir / "runs").glob("*.parquet"):
+        frame = pd.read_parquet(path)
+        valid = frame[frame["valid"]]
+        assert valid[["value", "rmse", "variance", "distance"]].map(math.isfinite).all().all()
+    localization = pd.read_csv(out_dir / "localization.csv")
+    assert localization["accuracy_pct"].between(0, 100).all()
+    COUNTS["valid run"] += 1
+
+
+@settings(FUZZ, max_examples=8)
+@given(valid_configs(max_runs=3))
+def test_valid_configs_run_to_finite_tables(cfg):
+    with tempfile.TemporaryDirectory() as tmp:
+        assert_runs_to_finite_tables(cfg, Path(tmp), "--executor", "serial")
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=60)
+@given(valid_configs(max_runs=4))
+def test_many_valid_configs_run_to_finite_tables(cfg):
+    with tempfile.TemporaryDirectory() as tmp:
+        assert_runs_to_finite_tables(cfg, Path(tmp), "--executor", "serial")
+
+
+# Through a subprocess: the real entry point, its own interpreter, a hard timeout --------
+def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "adaptsamp", *args],
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+    )
