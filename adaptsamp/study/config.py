@@ -47,6 +47,7 @@ from adaptsamp.registry import (
 from adaptsamp.robots import Team, override_team
 from adaptsamp.robots.team import team_json_schema
 from adaptsamp.scenarios import OPENINGS, SCENARIOS, Scenario
+from adaptsamp.study.errors import dotted
 from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
@@ -290,13 +291,20 @@ class StudyConfig(Strict):
         where = (*at, "field") if change.field is not None else ("field",)
         field = _resolved(lambda: _patch(FIELDS, self.field, change.field, True), where, errors)
         if team is not None:
+            given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
                 if not self.workspace.contains(robot.start):
-                    errors.append(
-                        _line((*at, "team", "starts", i), _outside(robot.start), list(robot.start))
-                    )
-        if team is not None and not errors:
-            errors.extend(self._trial_build(at, team, opening, partition))
+                    where = (*at, "team", "starts", i)
+                    problem = _outside(robot.start)
+                    if not given:
+                        problem = (
+                            f"the default team's start {problem}; set {dotted(where[:-1])}"
+                        )
+                    errors.append(_line(where, problem, list(robot.start)))
+        if team is not None:
+            # A partition of starts outside the workspace says so again: built only if inside.
+            inside = all(self.workspace.contains(r.start) for r in team)
+            errors.extend(self._trial_build(at, team, opening, partition if inside else None))
         if field is not None and "source" in field.options:
             source = tuple(field.options["source"])
             if not self.workspace.contains(source):

@@ -307,7 +307,11 @@ def _problem(
     if plugin is not None:  # said once, after the user's words
         origin = f" ({plugin.group(1)})"
         error = {**error, "msg": str(error["msg"])[: plugin.start()]}
-    if use_data:
+    if kind not in _PYDANTIC_KINDS and all(not _jargon(item) for item in loc):
+        # A validator's own error is located at the config's keys, some perhaps absent
+        # from the data (a default team's start): keep its location as it is.
+        path, found = list(loc), kind != "missing"
+    elif use_data:
         path, _, found = _walk(loc, data, kind)
     else:
         path, found = [item for item in loc if not _jargon(item)], kind != "missing"

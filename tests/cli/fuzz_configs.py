@@ -218,9 +218,16 @@ class Broken:
     text: bytes
     key: str | None
     why: str
+    #: Other places a message may name instead (None: the file).
+    also: tuple[str | None, ...] = ()
 
     def __repr__(self) -> str:  # hypothesis prints it when a case fails
         return f"Broken({self.why!r}, key={self.key!r}, text={self.text[:300]!r})"
+
+    @property
+    def places(self) -> tuple[str | None, ...]:
+        """Every place one of the messages may name."""
+        return (self.key, *self.also)
 
 
 def dump(cfg: Any) -> bytes:
@@ -256,6 +263,15 @@ BAD = {
     "point": [[1], [1, 2, 3], [NAN, 1], [1, INF], ["a", 1], 5, "ab", {}, None],
     "points": [[], 5, "ab", [[1]], [[NAN, 2]], [[1, 2, 3]]],
     "name": [3, None, True, [], {}, "", "NoSuchThing"],
+}
+
+
+#: Keys whose null is valid: not set.
+OPTIONAL = {
+    ("acquisition", "scale"),
+    ("acquisition", "threshold"),
+    ("run", "max_samples"),
+    ("run", "max_time_s"),
 }
 
 
@@ -350,7 +366,10 @@ def bad_value(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
     """A valid config with one checked key given a value it refuses."""
     cfg = copy.deepcopy(draw(base))
     path, kind = draw(st.sampled_from(_leaves(cfg)))
-    value = draw(st.sampled_from(BAD[kind]))
+    bad = BAD[kind]
+    if tuple(path) in OPTIONAL:  # null means "unset" there
+        bad = [v for v in bad if v is not None]
+    value = draw(st.sampled_from(bad))
     if kind == "points" and path == ["sweep", "scenarios"]:
         value = draw(st.sampled_from([[], "HT", [1], [None], ["XX"], ["HT", "HT"], {}]))
     if path[-1] in ("rows", "cols") and value in (2.0,):
@@ -363,13 +382,9 @@ def bad_value(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
         path = path[:-1]
     _set(cfg, path, value)
     key = _dotted(path)
-    return Broken(dump(cfg), _expected_key(path, key), f"{key} = {value!r}")
-
-
-def _expected_key(path: list[Any], key: str) -> str:
-    """The key a message must name: a team's model options are checked at the team's key
-    (or at the option's), a component's name at the component."""
-    return key
+    # A component's bad name is named at the component (``field: needs a 'name'``).
+    also = (_dotted(path[:-1]),) if path[-1] == "name" else ()
+    return Broken(dump(cfg), key, f"{key} = {value!r}", also)
 
 
 def cfg_get(cfg: Any, path: list[Any]) -> Any:
@@ -403,7 +418,8 @@ def huge_size(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
         n = draw(st.sampled_from([10**4, 5 * 10**4]))
         s = draw(st.sampled_from(["FVP", "DVP"]))
         cfg["scenarios"].setdefault(s, {})["team"] = {"starts": [[1, 1]] * n}
-        key = f"scenarios.{s}.team"
+        # 50,000 points are more values than a config file may hold: the file's error.
+        return Broken(dump(cfg), f"scenarios.{s}.team", "huge starts", (None,))
     elif kind == "sources":
         cfg["field"] = {"name": "wifi"}
         cfg["sweep"]["sources"] = [[1, 1]] * 20_000

@@ -33,7 +33,7 @@ from tests.cli.fuzz_configs import TOP_KEYS, Broken, dump, invalid_configs, vali
 #: Longest a case may take in-process (validate, or a run of a few short runs).
 CASE_TIMEOUT_S = 10.0
 #: A key path as messages write it: ``scenarios.RW.team.starts[0][1]``.
-KEY_PATH = re.compile(r"^[A-Za-z_][\w.]*(?:\.[^\s:.\[\]]+|\[\d+\])*$")
+KEY_PATH = re.compile(r"^[^\s:.\[\]][^:.\[\]]*(?:\.[^:.\[\]]+|\[\d+\])*$")
 
 #: How many cases each test ran, by outcome (the report quotes them).
 COUNTS: Counter[str] = Counter()
@@ -102,12 +102,13 @@ def assert_refused(case: Broken, root: Path) -> None:
     assert "Traceback" not in err and out == "", err
     lines = err.splitlines()
     assert lines, "no message"
-    roots = {*TOP_KEYS, *([re.split(r"[.\[]", case.key)[0]] if case.key else [])}
+    roots = {*TOP_KEYS, *(re.split(r"[.\[]", k)[0] for k in case.places if k)}
     named = [message_key(line, config, roots) for line in lines]
-    if case.key is None:
-        assert named == [str(config)], err
+    if named == [str(config)]:
+        assert None in case.places, f"the file named, not {case.key}:\n{err}"
     else:
-        assert names(case.key, named), f"{case.key} not named by:\n{err}"
+        keys = [k for k in case.places if k is not None]
+        assert any(names(k, named) for k in keys), f"{case.key} not named by:\n{err}"
     COUNTS["invalid validate"] += 1
     COUNTS["max seconds x1000"] = max(COUNTS["max seconds x1000"], int(seconds * 1000))
     run_code, _, run_err, _ = call("run", str(config), "--out", str(root / "out"), "--quiet")

@@ -199,3 +199,31 @@ def test_a_variant_or_source_given_twice_names_both(key, value, expected):
     with pytest.raises(ConfigError) as err:
         expand(parse_study(cfg))
     assert err.value.messages == [expected]
+
+
+def test_a_default_start_outside_a_small_workspace_names_its_robot_and_what_to_set():
+    # Found by the config fuzzer: 'scenarios: [3.0, 10.0] is outside the workspace' for
+    # a scenario the config does not change, its key path lost.
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, 4], "y": [0, 4]}
+    cfg["sweep"].update(scenarios=["HT", "FVP"], sources=[[1, 1]])
+    cfg["scenarios"] = {"HT": {"opening": {"rows": 3}}}
+    assert messages(cfg) == [
+        "scenarios.HT.team.starts[0]: the default team's start [4.5, 0.0] is outside the "
+        "workspace; set scenarios.HT.team.starts",
+        "scenarios.FVP.team.starts[1]: the default team's start [3.0, 10.0] is outside the "
+        "workspace; set scenarios.FVP.team.starts",
+        "scenarios.FVP.team.starts[2]: the default team's start [7.0, 7.0] is outside the "
+        "workspace; set scenarios.FVP.team.starts",
+    ]
+
+
+def test_an_opening_too_large_is_listed_beside_a_start_outside():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["scenarios"]["HT"]["team"]["starts"] = [[40, 0]]
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 10**6}
+    lines = messages(cfg)
+    assert [line.split(":")[0] for line in lines] == [
+        "scenarios.HT.team.starts[0]",
+        "scenarios.HT.opening",
+    ]
