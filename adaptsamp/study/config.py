@@ -294,13 +294,13 @@ class StudyConfig(Strict):
             given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
                 if not self.workspace.contains(robot.start):
-                    where = (*at, "team", "starts", i)
+                    start_at = (*at, "team", "starts", i)
                     problem = _outside(robot.start)
                     if not given:
                         problem = (
-                            f"the default team's start {problem}; set {dotted(where[:-1])}"
+                            f"the default team's start {problem}; set {dotted(start_at[:-1])}"
                         )
-                    errors.append(_line(where, problem, list(robot.start)))
+                    errors.append(_line(start_at, problem, list(robot.start)))
         if team is not None:
             # A partition of starts outside the workspace says so again: built only if inside.
             inside = all(self.workspace.contains(r.start) for r in team)

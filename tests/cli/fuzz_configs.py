@@ -454,11 +454,11 @@ def wrong_keys(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Brok
         path = draw(st.sampled_from(options))
         del cfg_get(cfg, path[:-1])[path[-1]]
         return Broken(dump(cfg), _dotted(path), f"missing {path}")
-    if kind == "typo" and node:
-        key = draw(st.sampled_from([k for k in node if k != "name"] or ["zzz"]))
+    keys = [k for k in node if k != "name"]
+    if kind == "typo" and keys:
+        key = draw(st.sampled_from(keys))
         new = key[:-1] if len(key) > 2 else key + "x"
-        if key in node:
-            node[new] = node.pop(key)
+        node[new] = node.pop(key)
     else:
         new = draw(st.sampled_from(["colour", "Seed", "trial", "extra", "x y", "sources_"]))
         if new in node:

@@ -227,3 +227,14 @@ def test_an_opening_too_large_is_listed_beside_a_start_outside():
         "scenarios.HT.team.starts[0]",
         "scenarios.HT.opening",
     ]
+
+
+def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, 12], "y": [0, 8], "spacing": 2}
+    cfg["sweep"].pop("sources")
+    cfg["scenarios"]["DVP"] = {"field": {"source": [100, 100]}}
+    assert [line.split(": ")[0] for line in messages(cfg)] == [
+        "scenarios.DVP.team.starts[1]",
+        "scenarios.DVP.field.source",
+    ]
