@@ -192,7 +192,11 @@ class Simulation:
         return self._adaptive_target(robot, time)
 
     def _team_positions(self, time: float) -> Tensor:
-        return torch.stack([r.position_at(time) for r in self.robots])
+        # A position mid-leg lies between two points of the workspace, but a motion
+        # model's arithmetic may round it a hair outside (0 - 2e-16): clamp it back.
+        positions = torch.stack([r.position_at(time) for r in self.robots])
+        lo, hi = self.setup.workspace.bounds.to(positions)
+        return torch.maximum(torch.minimum(positions, hi), lo)
 
     def _request(self, robot: RobotState, time: float) -> Request:
         region = self._region(robot, time)

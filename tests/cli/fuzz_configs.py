@@ -12,6 +12,7 @@ not a config at all.
 from __future__ import annotations
 
 import copy
+import re
 from dataclasses import dataclass
 from typing import Any
 
@@ -21,7 +22,7 @@ from hypothesis import strategies as st
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.fields import FIELDS
 from adaptsamp.partition import PARTITIONS
-from adaptsamp.robots import COST_MODELS, MOTION_MODELS
+from adaptsamp.robots import MOTION_MODELS
 
 SCENARIOS = ["HT", "RW", "FVP", "DVP"]
 #: Robots of each scenario's default team (a team of another size is made of copies).
@@ -126,7 +127,8 @@ def _team(draw: st.DrawFn, scenario: str, w: float, h: float) -> dict[str, Any]:
     per_robot = st.lists(_half(10, 30), min_size=size, max_size=size)
     cost = draw(st.sampled_from(["time_budget", "time_budget", "energy", "distance_budget"]))
     if cost == "time_budget":
-        team["battery_s"] = draw(st.one_of(_half(12, 30), per_robot))
+        # Now and then a battery that cannot pay for one measurement: a run of no sample.
+        team["battery_s"] = draw(st.one_of(_half(12, 30), per_robot, st.just(0.5)))
     elif cost == "energy":
         team.update(cost="energy", capacity_j=draw(_half(60, 200)), j_per_m=1.0, j_per_sample=4.0)
     else:
@@ -158,9 +160,11 @@ def _scenario(draw: st.DrawFn, scenario: str, w: float, h: float) -> dict[str, A
 @st.composite
 def valid_configs(draw: st.DrawFn, max_runs: int = 4) -> dict[str, Any]:
     """A valid study of at most ``max_runs`` short runs."""
-    w, h = draw(st.sampled_from([(9.0, 14.0), (4.0, 4.0), (6.0, 10.0), (12.0, 8.0)]))
+    w, h = draw(st.sampled_from([(9.0, 14.0), (4.0, 4.0), (6.0, 10.0), (12.0, 8.0), (1.0, 1.0)]))
     cfg: dict[str, Any] = {"name": "fuzz", "seed": draw(st.integers(0, 2**31))}
-    if (w, h) != (9.0, 14.0) or draw(st.booleans()):
+    if (w, h) == (1.0, 1.0):
+        cfg["workspace"] = {"x": [0, w], "y": [0, h], "spacing": draw(st.sampled_from([0.25, 0.5]))}
+    elif (w, h) != (9.0, 14.0) or draw(st.booleans()):
         cfg["workspace"] = {"x": [0, w], "y": [0, h], "spacing": draw(st.sampled_from([1, 2]))}
     field, takes_sources = draw(_field(w, h))
     cfg["field"] = field
@@ -250,7 +254,7 @@ def _dotted(path: list[Any]) -> str:
 
 NAN, INF = float("nan"), float("inf")
 #: Bad values for a number that must be > 0, >= 0 or finite, by kind of number.
-NOT_A_NUMBER = ["three", True, False, None, [], {}, "1:30", "yes", "0x", [1, 2]]
+NOT_A_NUMBER = ["three", True, False, None, [], {}, "1:30", "yes", "0x", [1, "a"]]
 NOT_FINITE = [NAN, INF, -INF]
 BAD = {
     "positive": [0, 0.0, -1, -1e-9, -INF, *NOT_FINITE, *NOT_A_NUMBER],
@@ -356,11 +360,6 @@ def _ensure(cfg: dict[str, Any], path: list[Any]) -> None:
             raise LookupError
 
 
-def _bad_rows(path: list[Any], value: Any) -> bool:
-    """A sweep's rows/cols of 1 or 0 are refused (>= 2), but any int >= 2 is valid."""
-    return not (path[-1] in ("rows", "cols") and isinstance(value, int) and value >= 2)
-
-
 @st.composite
 def bad_value(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
     """A valid config with one checked key given a value it refuses."""
@@ -426,14 +425,26 @@ def huge_size(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
         cfg["sweep"]["trials"] = 100
         key = "sweep"
     else:
-        cfg["sweep"]["variants"] = [{"name": "UCB", "beta": 1 + i, "label": f"u{i}"} for i in range(2000)]
+        cfg["sweep"]["variants"] = [
+            {"name": "UCB", "beta": 1 + i, "label": f"u{i}"} for i in range(2000)
+        ]
         cfg["sweep"]["trials"] = 1000
         key = "sweep"
     return Broken(dump(cfg), key, f"huge {kind}")
 
 
-TOP_KEYS = ["name", "seed", "workspace", "field", "model", "acquisition", "run", "scenarios",
-            "sweep", "record"]
+TOP_KEYS = [
+    "name",
+    "seed",
+    "workspace",
+    "field",
+    "model",
+    "acquisition",
+    "run",
+    "scenarios",
+    "sweep",
+    "record",
+]
 
 
 @st.composite
@@ -441,15 +452,20 @@ def wrong_keys(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Brok
     """An unknown (misspelt or extra) key, or a required one missing."""
     cfg = copy.deepcopy(draw(base))
     kind = draw(st.sampled_from(["extra", "typo", "missing"]))
-    mappings: list[list[Any]] = [[], ["sweep"], ["field"], *(
-        [["scenarios", s], ["scenarios", s, "team"]] for s in cfg["scenarios"]
-    )]
-    mappings = [m for group in mappings for m in (group if group and isinstance(group[0], list)
-                                                   else [group])]
+    mappings: list[list[Any]] = [
+        [],
+        ["sweep"],
+        ["field"],
+        *([["scenarios", s], ["scenarios", s, "team"]] for s in cfg["scenarios"]),
+    ]
+    mappings = [
+        m
+        for group in mappings
+        for m in (group if group and isinstance(group[0], list) else [group])
+    ]
     at = draw(st.sampled_from(mappings))
     node = cfg_get(cfg, at)
     if kind == "missing":
-        required = {(): ["sweep"], ("sweep",): ["scenarios"]}
         options = [["sweep"], ["sweep", "scenarios"]]
         path = draw(st.sampled_from(options))
         del cfg_get(cfg, path[:-1])[path[-1]]
@@ -475,8 +491,21 @@ def unknown_names(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> B
     cfg = copy.deepcopy(draw(base))
     name = draw(st.sampled_from(["MaxMeen", "wify", "XX", "Voronoi", "sweeep", "solar", "ÜCB"]))
     s = draw(st.sampled_from(SCENARIOS))
-    where = draw(st.sampled_from(["variant", "scenario", "field", "opening", "partition",
-                                  "motion", "cost", "backend", "scenario_key"]))
+    where = draw(
+        st.sampled_from(
+            [
+                "variant",
+                "scenario",
+                "field",
+                "opening",
+                "partition",
+                "motion",
+                "cost",
+                "backend",
+                "scenario_key",
+            ]
+        )
+    )
     change = cfg["scenarios"].setdefault(s, {})
     if where == "variant":
         cfg["sweep"]["variants"].append(name)
@@ -525,7 +554,6 @@ def outside(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
     else:
         team = cfg["scenarios"].setdefault("DVP", {}).setdefault("team", {})
         team["starts"] = [[1, 1], [2, 2], [1, 1]]
-        team.pop("battery_s", None) if isinstance(team.get("battery_s"), list) else None
         for k in list(team):
             if isinstance(team[k], list) and k != "starts":
                 del team[k]
@@ -533,11 +561,11 @@ def outside(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
     return Broken(dump(cfg), key, f"outside: {kind} {far}")
 
 
-def _nest(depth: int, mapping: bool) -> str:
+def nested(depth: int, mapping: bool) -> str:
     return ("{a: " * depth + "1" + "}" * depth) if mapping else "[" * depth + "]" * depth
 
 
-def _bomb(levels: int) -> str:
+def alias_bomb(levels: int) -> str:
     lines = ["a0: &a0 [x, x, x, x, x, x, x, x, x, x]"]
     for i in range(1, levels):
         lines.append(f"a{i}: &a{i} [" + ", ".join([f"*a{i - 1}"] * 10) + "]")
@@ -548,52 +576,93 @@ def _bomb(levels: int) -> str:
 def bad_text(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
     """A file that is not a readable config: its messages name the file (and the place)."""
     text = dump(draw(base))
-    kind = draw(st.sampled_from([
-        "syntax", "top_level", "binary", "not_utf8", "bomb", "self_alias", "deep",
-        "duplicate", "control", "tag", "too_large", "long_number", "empty", "nul_key",
-    ]))
+    kind = draw(
+        st.sampled_from(
+            [
+                "syntax",
+                "top_level",
+                "binary",
+                "not_utf8",
+                "bomb",
+                "self_alias",
+                "deep",
+                "duplicate",
+                "control",
+                "tag",
+                "too_large",
+                "long_number",
+                "empty",
+                "nul_key",
+            ]
+        )
+    )
     if kind == "syntax":
-        junk = draw(st.sampled_from([b"sweep: [\n", b"\tkey: 1\n", b"a: b: c\n", b"- x\ny: 1\n",
-                                     b"{\n", b"sweep: {trials: 1\n", b"'unterminated\n"]))
+        junk = draw(
+            st.sampled_from(
+                [
+                    b"sweep: [\n",
+                    b"\tkey: 1\n",
+                    b"a: b: c\n",
+                    b"- x\ny: 1\n",
+                    b"{\n",
+                    b"sweep: {trials: 1\n",
+                    b"'unterminated\n",
+                ]
+            )
+        )
         at = draw(st.integers(0, len(text)))
         at = text.rfind(b"\n", 0, at) + 1
         out = text[:at] + junk + text[at:]
     elif kind == "top_level":
-        out = draw(st.sampled_from([b"- 1\n- 2\n", b"3\n", b"just text\n", b"[a, b]\n",
-                                    b"null\n", b"---\n", b"''\n"]))
+        out = draw(
+            st.sampled_from(
+                [b"- 1\n- 2\n", b"3\n", b"just text\n", b"[a, b]\n", b"null\n", b"---\n", b"''\n"]
+            )
+        )
     elif kind == "empty":
         out = draw(st.sampled_from([b"", b"\n\n", b"# only a comment\n", b"   \n"]))
     elif kind == "binary":
         out = draw(st.binary(min_size=1, max_size=200)) + b"\x00"
     elif kind == "not_utf8":
         at = draw(st.integers(0, len(text)))
-        out = text[:at] + draw(st.sampled_from([b"\xff", b"\xc3\x28", b"\xe9", b"\x80"])) + text[at:]
+        out = (
+            text[:at] + draw(st.sampled_from([b"\xff", b"\xc3\x28", b"\xe9", b"\x80"])) + text[at:]
+        )
     elif kind == "bomb":
-        out = _bomb(draw(st.integers(6, 9))).encode()
+        out = alias_bomb(draw(st.integers(6, 9))).encode()
     elif kind == "self_alias":
         out = draw(st.sampled_from([b"name: &a [*a]\n", b"a: &a {b: *a}\n", b"x: *nowhere\n"]))
     elif kind == "deep":
         depth = draw(st.sampled_from([65, 200, 5000, 20000]))
-        out = ("name: " + _nest(depth, draw(st.booleans())) + "\n").encode()
+        out = ("name: " + nested(depth, draw(st.booleans())) + "\n").encode()
     elif kind == "duplicate":
         lines = text.splitlines(keepends=True)
         top = [ln for ln in lines if ln[:1].isalpha()]
         out = text + draw(st.sampled_from(top))
     elif kind == "control":
-        ch = draw(st.sampled_from(["\x00", "\x1b", "\x07", "\x7f", "\x85"[:0] or "\x9b", "\x0c"]))
+        # As the character itself, or escaped in a quoted string (a C1 control: escaped).
+        ch = draw(st.sampled_from(["\x00", "\x1b", "\x07", "\x7f", "\x9b", "\x0c"]))
         out = text.replace(b"name: fuzz", f"name: fu{ch}zz".encode(), 1)
         if ch == "\x9b" or draw(st.booleans()):
             out = text.replace(b"name: fuzz", f'name: "fu\\x{ord(ch):02x}zz"'.encode(), 1)
     elif kind == "tag":
-        tag = draw(st.sampled_from(["!!set {a, b}", "!!python/object:os.system {}", "!!binary aGk=",
-                                    "!custom 3", "!!float 3", "!!timestamp 2024-01-01"]))
+        tag = draw(
+            st.sampled_from(
+                [
+                    "!!set {a, b}",
+                    "!!python/object:os.system {}",
+                    "!!binary aGk=",
+                    "!custom 3",
+                    "!!float 3",
+                    "!!timestamp 2024-01-01",
+                ]
+            )
+        )
         out = text.replace(b"name: fuzz", f"name: {tag}".encode(), 1)
     elif kind == "too_large":
         out = text + b"# " + b"x" * (1 << 20) + b"\n"
-    elif kind == "long_number":
-        out = text.replace(b"name: fuzz", b"name: fuzz\nseed: " + b"9" * 5000, 1)
-        out = out.replace(b"\nseed: ", b"\nseed_: ", 2).replace(b"\nseed_: ", b"\nseed: ", 1)
-        out = b"\n".join(ln for ln in out.split(b"\n") if not ln.startswith(b"seed_: "))
+    elif kind == "long_number":  # more digits than Python turns into an int
+        out = re.sub(rb"^seed: .*$", b"seed: " + b"9" * 5000, text, count=1, flags=re.M)
     else:  # a key that is not a name
         out = text + draw(st.sampled_from([b"1: 2\n", b"null: 1\n", b"[a]: 1\n", b"true: x\n"]))
     return Broken(out, None, f"bad text: {kind}")

@@ -25,13 +25,23 @@ from typing import Any
 import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
-from hypothesis import strategies as st
 
+from adaptsamp import load_results
 from adaptsamp.cli import main
-from tests.cli.fuzz_configs import TOP_KEYS, Broken, dump, invalid_configs, valid_configs
+from tests.cli.fuzz_configs import (
+    TOP_KEYS,
+    Broken,
+    alias_bomb,
+    dump,
+    invalid_configs,
+    nested,
+    valid_configs,
+)
 
-#: Longest a case may take in-process (validate, or a run of a few short runs).
+#: Longest an invalid config may take in-process (it is refused before any run).
 CASE_TIMEOUT_S = 10.0
+#: Longest a valid study of a few short runs may take (the botorch backend is slow).
+RUN_TIMEOUT_S = 120.0
 #: A key path as messages write it: ``scenarios.RW.team.starts[0][1]``.
 KEY_PATH = re.compile(r"^[^\s:.\[\]][^:.\[\]]*(?:\.[^:.\[\]]+|\[\d+\])*$")
 
@@ -57,14 +67,17 @@ def time_limit(seconds: float):
         signal.signal(signal.SIGALRM, previous)
 
 
-def call(*argv: str) -> tuple[int, str, str, float]:
+def call(*argv: str, limit: float = CASE_TIMEOUT_S) -> tuple[int, str, str, float]:
     """``adaptsamp ARGV`` in this process: exit code, stdout, stderr, seconds."""
     out, err = io.StringIO(), io.StringIO()
     start = time.perf_counter()
     try:
-        with time_limit(CASE_TIMEOUT_S), contextlib.redirect_stdout(out):
-            with contextlib.redirect_stderr(err):
-                code = main(list(argv))
+        with (
+            time_limit(limit),
+            contextlib.redirect_stdout(out),
+            contextlib.redirect_stderr(err),
+        ):
+            code = main(list(argv))
     except CaseTimeout as late:  # an Exception, so hypothesis reports and shrinks the case
         raise AssertionError(f"adaptsamp {' '.join(argv)}: {late}") from None
     return code, out.getvalue(), err.getvalue(), time.perf_counter() - start
@@ -172,18 +185,25 @@ def assert_runs_to_finite_tables(cfg: dict[str, Any], root: Path, *executor: str
     config = root / "study.yaml"
     config.write_bytes(dump(cfg))
     out_dir = root / "out"
-    code, out, err, _ = call("run", str(config), "--out", str(out_dir), "--quiet", *executor)
+    code, out, err, _ = call(
+        "run", str(config), "--out", str(out_dir), "--quiet", *executor, limit=RUN_TIMEOUT_S
+    )
     assert code == 0, f"{err}\n{dump(cfg).decode()}"
     assert "Traceback" not in err
     summary = pd.read_csv(out_dir / "summary.csv")
     runs = sum(1 for _ in (out_dir / "runs").glob("*.parquet"))
     assert summary["runs"].sum() == runs > 0
-    means = summary[[c for c in summary if c.endswith("_mean")]]
+    # A run of no sample is counted (0 samples, no RMSE or variance), never a silent gap.
+    sampled = summary[summary["samples_mean"] > 0]
+    means = sampled[[c for c in summary if c.endswith("_mean")]]
     assert means.map(math.isfinite).all().all(), summary.to_string()
-    assert (summary["samples_mean"] > 0).all()
+    empty = load_results(out_dir).manifest.with_status("done")
+    if any(r.samples == 0 for r in empty):
+        assert "took no sample" in err
+        COUNTS["runs of no sample"] += sum(r.samples == 0 for r in empty)
     for path in (out_dir / "runs").glob("*.parquet"):
         frame = pd.read_parquet(path)
-        valid = frame[frame["valid"]]
+        valid = frame.loc[frame["valid"].astype(bool)]
         assert valid[["value", "rmse", "variance", "distance"]].map(math.isfinite).all().all()
     localization = pd.read_csv(out_dir / "localization.csv")
     assert localization["accuracy_pct"].between(0, 100).all()
@@ -205,7 +225,7 @@ def test_many_valid_configs_run_to_finite_tables(cfg):
         assert_runs_to_finite_tables(cfg, Path(tmp), "--executor", "serial")
 
 
-# Through a subprocess: the real entry point, its own interpreter, a hard timeout --------
+# Through a subprocess: the real entry point in its own interpreter, under a hard timeout --
 def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
         [sys.executable, "-m", "adaptsamp", *args],
@@ -213,3 +233,71 @@ def cli(*args: str, timeout: float = 120) -> subprocess.CompletedProcess[str]:
         text=True,
         timeout=timeout,
     )
+
+
+#: Inputs that once hung, blew the stack or filled memory: each in a fresh interpreter.
+HARD_INPUTS = {
+    "alias bomb": alias_bomb(9).encode(),
+    "nesting 20,000 deep": ("name: " + nested(20_000, mapping=False) + "\n").encode(),
+    "binary bytes": bytes(range(256)) * 4,
+    "a sweep of 10^24 points": dump(
+        {
+            "scenarios": {"HT": {"opening": {"rows": 10**12, "cols": 10**12}}},
+            "sweep": {"scenarios": ["HT"], "sources": [[4, 7]]},
+        }
+    ),
+    "10^8 trials": dump({"sweep": {"scenarios": ["HT"], "trials": 10**8}}),
+}
+DEFAULT_HARD = ["alias bomb", "nesting 20,000 deep", "binary bytes"]
+
+
+def check_hard_input(text: bytes, root: Path) -> None:
+    config = root / "study.yaml"
+    config.write_bytes(text)
+    res = cli("run", str(config), "--out", str(root / "out"), "--set", "seed=.nan", timeout=60)
+    assert res.returncode == 2, res.stderr
+    assert "Traceback" not in res.stderr and res.stdout == ""
+    for line in res.stderr.splitlines():
+        message_key(line, config, set(TOP_KEYS))
+    assert sorted(p.name for p in root.iterdir()) == ["study.yaml"]
+    COUNTS["invalid subprocess"] += 1
+
+
+@pytest.mark.parametrize("name", DEFAULT_HARD)
+def test_hard_inputs_exit_2_in_a_subprocess(name, tmp_path):
+    check_hard_input(HARD_INPUTS[name], tmp_path)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("name", sorted(set(HARD_INPUTS) - set(DEFAULT_HARD)))
+def test_more_hard_inputs_exit_2_in_a_subprocess(name, tmp_path):
+    check_hard_input(HARD_INPUTS[name], tmp_path)
+
+
+def check_same_files_in_a_pool(cfg: dict[str, Any], root: Path) -> None:
+    """A random valid study run in this process, one run at a time, and by the CLI in a
+    subprocess on a pool of two workers: byte-identical run files."""
+    serial, pool = root / "serial", root / "pool"
+    serial.mkdir()
+    assert_runs_to_finite_tables(cfg, serial, "--executor", "serial")
+    res = cli("run", str(serial / "study.yaml"), "--out", str(pool), "--jobs", "2", "--quiet")
+    assert res.returncode == 0, res.stderr
+    mine = {p.name: p.read_bytes() for p in (serial / "out" / "runs").glob("*.parquet")}
+    theirs = {p.name: p.read_bytes() for p in (pool / "runs").glob("*.parquet")}
+    assert mine == theirs and mine
+    COUNTS["valid subprocess"] += 1
+
+
+@settings(FUZZ, max_examples=1)
+@given(valid_configs(max_runs=3))
+def test_a_random_valid_study_gives_the_same_files_serially_and_on_a_pool(cfg):
+    with tempfile.TemporaryDirectory() as tmp:
+        check_same_files_in_a_pool(cfg, Path(tmp))
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=10)
+@given(valid_configs(max_runs=4))
+def test_random_valid_studies_give_the_same_files_serially_and_on_a_pool(cfg):
+    with tempfile.TemporaryDirectory() as tmp:
+        check_same_files_in_a_pool(cfg, Path(tmp))

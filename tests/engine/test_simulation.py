@@ -14,7 +14,8 @@ from adaptsamp.fields import Field, WiFiPathLoss
 from adaptsamp.models import ModelSettings
 from adaptsamp.options import PositiveInt
 from adaptsamp.registry import Component
-from adaptsamp.robots import UAV, UGVS
+from adaptsamp.robots import MOTION_MODELS, UAV, UGVS
+from adaptsamp.robots.motion import StraightLine
 from adaptsamp.scenarios import OPENINGS, Opening, Scenario
 from adaptsamp.study import execute, expand, parse_study
 from adaptsamp.workspace import Workspace
@@ -248,3 +249,30 @@ def test_a_quarter_metre_spacing_on_the_study_area():
     ws = Workspace(spacing=0.25)
     assert ws.candidates().shape == (37 * 57, 2)
     assert_sane(stress_run(workspace=ws, variant="Alpha0.5"))
+
+
+class OutwardLine(StraightLine):
+    """Straight legs whose positions mid-leg round outwards by a hair, as a lattice
+    route's can (``0 - 2e-16``, ``9 + 1e-15``)."""
+
+    def position(self, leg, elapsed):
+        p = super().position(leg, elapsed)
+        if leg.duration <= 0 or elapsed >= leg.duration:
+            return p
+        centre = torch.tensor([4.5, 7.0], dtype=p.dtype)
+        return p + 1e-12 * torch.sign(p - centre)
+
+
+def test_positions_a_rounding_outside_the_workspace_do_not_fail_a_dynamic_partition():
+    # Found by the config fuzzer: DVP runs with the grid motion failed with 'robot 0 at
+    # (9, 13.1) lies outside the workspace [0, 9] x [0, 14]'.
+    MOTION_MODELS.add("outward_line", OutwardLine)
+    try:
+        cfg = small_study(["DVP"], ["MaxVar"], battery=40.0)
+        team = cfg["scenarios"]["DVP"]["team"]
+        team.update(starts=[[0, 0], [9, 14], [0, 14]], motion="outward_line")
+        (spec,) = expand(parse_study(cfg))
+        frame = execute(spec)
+    finally:
+        MOTION_MODELS.remove("outward_line")
+    assert len(frame) > 10 and frame["rmse"].notna().all()
