@@ -21,3 +21,33 @@ def test_each_study_config_of_the_readme_is_valid(block):
     runs = expand(parse_study(parse_yaml(block, "README.md")))
     check(runs)
     assert runs
+
+
+def hard_edges() -> str:
+    text = README.read_text()
+    start = text.index("**Hard edges, in short.**")
+    return text[start : text.index("**From Python**", start)]
+
+
+def test_the_readmes_exit_codes_are_the_commands():
+    from adaptsamp.cli.base import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
+
+    codes = [int(c) for c in re.findall(r"^\| (\d+) \|", hard_edges(), re.M)]
+    assert codes == [EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED]
+
+
+def test_the_readmes_bounds_are_the_codes():
+    from adaptsamp.scenarios.openings import MAX_SWEEP_POINTS
+    from adaptsamp.study.config import MAX_CANDIDATES, MAX_RUNS
+    from adaptsamp.study.loading import MAX_BYTES, MAX_DEPTH, MAX_NODES
+
+    text = " ".join(hard_edges().split())
+    for quoted in (
+        f"{MAX_RUNS:,} runs",
+        f"{MAX_CANDIDATES:,} candidates",
+        f"a sweep opening of {MAX_SWEEP_POINTS:,} points",
+        f"a file of {MAX_BYTES >> 20} MiB",
+        f"{MAX_NODES:,} values once aliases are expanded",
+        f"{MAX_DEPTH} levels of nesting",
+    ):
+        assert quoted in text, quoted
