@@ -38,8 +38,9 @@ from tests.cli.fuzz_configs import (
     valid_configs,
 )
 
-#: Longest an invalid config may take in-process (it is refused before any run).
-CASE_TIMEOUT_S = 10.0
+#: Longest an invalid config may take in-process (it is refused before any run; ~2 s at
+#: most on an idle machine, the bound leaves room for a loaded one).
+CASE_TIMEOUT_S = 30.0
 #: Longest a valid study of a few short runs may take (the botorch backend is slow).
 RUN_TIMEOUT_S = 120.0
 #: A key path as messages write it: ``scenarios.RW.team.starts[0][1]``.
