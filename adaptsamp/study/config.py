@@ -15,6 +15,7 @@ from typing import Annotated, Any, Literal
 
 import torch
 from pydantic import (
+    AfterValidator,
     BaseModel,
     ConfigDict,
     Field,
@@ -46,6 +47,7 @@ from adaptsamp.registry import (
 from adaptsamp.robots import Team, override_team
 from adaptsamp.robots.team import team_json_schema
 from adaptsamp.scenarios import OPENINGS, SCENARIOS, Scenario
+from adaptsamp.study.errors import dotted
 from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
@@ -177,10 +179,18 @@ class ScenarioConfig(Strict):
     acquisition: AcquisitionConfig | None = None
 
 
+def _known_scenario(name: str) -> str:
+    return _known(SCENARIOS, name)
+
+
+#: A scenario's name, checked against the registry item by item (the message names the item).
+ScenarioName = Annotated[str, AfterValidator(_known_scenario)]
+
+
 class SweepConfig(Strict):
     """The study design: scenarios x variants x sources x trials."""
 
-    scenarios: list[str] = Field(min_length=1)
+    scenarios: list[ScenarioName] = Field(min_length=1)
     variants: list[VariantSpec] = Field(
         default_factory=lambda: [Component(n) for n in STUDY_VARIANTS], min_length=1
     )
@@ -191,7 +201,7 @@ class SweepConfig(Strict):
     @classmethod
     def _scenarios(cls, v: list[str]) -> list[str]:
         _unique(v)
-        return [_known(SCENARIOS, n) for n in v]
+        return v
 
     @field_validator("variants")
     @classmethod
@@ -289,13 +299,20 @@ class StudyConfig(Strict):
         where = (*at, "field") if change.field is not None else ("field",)
         field = _resolved(lambda: _patch(FIELDS, self.field, change.field, True), where, errors)
         if team is not None:
+            given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
                 if not self.workspace.contains(robot.start):
-                    errors.append(
-                        _line((*at, "team", "starts", i), _outside(robot.start), list(robot.start))
-                    )
-        if team is not None and not errors:
-            errors.extend(self._trial_build(at, team, opening, partition))
+                    start_at = (*at, "team", "starts", i)
+                    problem = _outside(robot.start)
+                    if not given:
+                        problem = (
+                            f"the default team's start {problem}; set {dotted(start_at[:-1])}"
+                        )
+                    errors.append(_line(start_at, problem, list(robot.start)))
+        if team is not None:
+            # A partition of starts outside the workspace says so again: built only if inside.
+            inside = all(self.workspace.contains(r.start) for r in team)
+            errors.extend(self._trial_build(at, team, opening, partition if inside else None))
         model = change.model or self.model
         errors.extend(self._trial_map((*at, "model") if change.model else ("model",), model))
         if field is not None and "source" in field.options:

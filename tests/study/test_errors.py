@@ -163,3 +163,78 @@ def test_without_the_input_pydantic_names_are_still_dropped():
         "scenarios.X.inner.rate: must be > 0, got -1",
         "scenarios.X.names[0]: must be a string, got 1",
     ]
+
+
+def test_an_unknown_scenario_of_the_sweep_names_its_item():
+    # Found by the config fuzzer: the message named the whole list.
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["sweep"]["scenarios"] = ["HT", "XX"]
+    (line,) = messages(cfg)
+    assert line.startswith("sweep.scenarios[1]: unknown scenario 'XX'")
+
+
+@pytest.mark.parametrize(
+    "key, value, expected",
+    [
+        (
+            "variants",
+            ["MaxMean", {"name": "UCB", "label": "a"}, {"name": "UCB", "beta": 2.0, "label": "b"}],
+            "sweep.variants[2]: the same variant as sweep.variants[1] (labels aside): "
+            "its runs would be the same runs",
+        ),
+        (
+            "sources",
+            [[4, 7], [1, 1], [4.0, 7.0]],
+            "sweep.sources[2]: the same point as sweep.sources[0]",
+        ),
+    ],
+)
+def test_a_variant_or_source_given_twice_names_both(key, value, expected):
+    # Found by the config fuzzer: 'sweep: two runs resolve to the same settings
+    # (duplicate sources?)' for two variants of one setting under two labels.
+    from adaptsamp.study import expand
+
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["sweep"][key] = value
+    with pytest.raises(ConfigError) as err:
+        expand(parse_study(cfg))
+    assert err.value.messages == [expected]
+
+
+def test_a_default_start_outside_a_small_workspace_names_its_robot_and_what_to_set():
+    # Found by the config fuzzer: 'scenarios: [3.0, 10.0] is outside the workspace' for
+    # a scenario the config does not change, its key path lost.
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, 4], "y": [0, 4]}
+    cfg["sweep"].update(scenarios=["HT", "FVP"], sources=[[1, 1]])
+    cfg["scenarios"] = {"HT": {"opening": {"rows": 3}}}
+    assert messages(cfg) == [
+        "scenarios.HT.team.starts[0]: the default team's start [4.5, 0.0] is outside the "
+        "workspace; set scenarios.HT.team.starts",
+        "scenarios.FVP.team.starts[1]: the default team's start [3.0, 10.0] is outside the "
+        "workspace; set scenarios.FVP.team.starts",
+        "scenarios.FVP.team.starts[2]: the default team's start [7.0, 7.0] is outside the "
+        "workspace; set scenarios.FVP.team.starts",
+    ]
+
+
+def test_an_opening_too_large_is_listed_beside_a_start_outside():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["scenarios"]["HT"]["team"]["starts"] = [[40, 0]]
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 10**6}
+    lines = messages(cfg)
+    assert [line.split(":")[0] for line in lines] == [
+        "scenarios.HT.team.starts[0]",
+        "scenarios.HT.opening",
+    ]
+
+
+def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, 12], "y": [0, 8], "spacing": 2}
+    cfg["sweep"].pop("sources")
+    cfg["scenarios"]["DVP"] = {"field": {"source": [100, 100]}}
+    assert [line.split(": ")[0] for line in messages(cfg)] == [
+        "scenarios.DVP.team.starts[1]",
+        "scenarios.DVP.field.source",
+    ]
