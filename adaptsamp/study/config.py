@@ -305,9 +305,7 @@ class StudyConfig(Strict):
                     start_at = (*at, "team", "starts", i)
                     problem = _outside(robot.start)
                     if not given:
-                        problem = (
-                            f"the default team's start {problem}; set {dotted(start_at[:-1])}"
-                        )
+                        problem = f"the default team's start {problem}; set {dotted(start_at[:-1])}"
                     errors.append(_line(start_at, problem, list(robot.start)))
         if team is not None:
             # A partition of starts outside the workspace says so again: built only if inside.
