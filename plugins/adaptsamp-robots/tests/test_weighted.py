@@ -204,7 +204,13 @@ def test_bad_partition_settings_exit_2_naming_the_key(tmp_path, capsys, setting,
 def test_the_partition_is_registered_with_its_options():
     entry = PARTITIONS.entry("weighted_voronoi")
     assert entry.source == "adaptsamp-robots" and entry.plugin
-    assert entry.defaults() == {"by": "speed", "share": "voronoi", "fixed": False}
+    # every partition also takes the generator of a robot in transit (adaptsamp.partition)
+    assert entry.defaults() == {
+        "by": "speed",
+        "share": "voronoi",
+        "fixed": False,
+        "generator": "position",
+    }
     built = PARTITIONS.build(
         {"name": "weighted_voronoi", "share": "workspace"}, bounds=BOUNDS, team=team()
     )
