@@ -89,6 +89,11 @@ class WorkspaceConfig(Strict):
         side = min(self.x[1] - self.x[0], self.y[1] - self.y[0])
         if self.spacing > side:
             raise _error(("spacing",), f"must be at most the workspace's shorter side ({side:g} m)")
+        # Counted in floats first: a spacing of 1e-300 gives more points than an int holds.
+        nx = (self.x[1] - self.x[0]) / self.spacing + 1
+        ny = (self.y[1] - self.y[0]) / self.spacing + 1
+        if not nx * ny <= MAX_CANDIDATES + 1e-6 * MAX_CANDIDATES:
+            raise _error(("spacing",), f"gives more than {MAX_CANDIDATES:,} candidates")
         if self.num_candidates() > MAX_CANDIDATES:
             raise _error(
                 ("spacing",),

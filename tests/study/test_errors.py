@@ -238,3 +238,12 @@ def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
         "scenarios.DVP.team.starts[1]",
         "scenarios.DVP.field.source",
     ]
+
+
+@pytest.mark.parametrize("spacing", [5e-324, 1e-300])
+def test_a_spacing_too_fine_to_count_is_refused_naming_it(spacing):
+    # Found by the slow fuzzer: 5e-324 raised OverflowError (9 / 5e-324 is inf).
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["workspace"] = {"spacing": spacing}
+    (line,) = messages(cfg)
+    assert line.startswith("workspace.spacing: gives more than 1,000,000 candidates")
