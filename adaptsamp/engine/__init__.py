@@ -1,7 +1,9 @@
-"""Engine: the simulated run loop and its per-sample records."""
+"""Engine: the ask/tell session of a team, the simulated run loop that drives it, and its
+per-sample records."""
 
 from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import derive_seed, generator
+from adaptsamp.engine.session import Session, SessionError
 from adaptsamp.engine.simulation import RunSetup, Simulation
 
 __all__ = [
@@ -9,6 +11,8 @@ __all__ = [
     "RunRecord",
     "RunSetup",
     "SampleRow",
+    "Session",
+    "SessionError",
     "Simulation",
     "derive_seed",
     "generator",

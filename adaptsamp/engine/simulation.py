@@ -1,5 +1,9 @@
 """The run loop: robots ask for waypoints, travel, measure and update one shared map.
 
+The map, the decisions and the robots' state are the run's ask/tell
+:class:`~adaptsamp.engine.session.Session`; the loop drives it, supplying the
+times (travel and sampling, in simulated time) and the field's measurements.
+
 Robots act asynchronously in simulated time. Events are measurement
 completions, processed in time order (ties: lower robot index first). A robot
 that finishes a measurement adds it to the shared GP, which re-learns its
@@ -18,32 +22,29 @@ from __future__ import annotations
 import heapq
 import math
 from dataclasses import dataclass
-from functools import partial
 from typing import Literal
 
 import numpy as np
 import torch
 from torch import Tensor
 
-from adaptsamp.acquisition import Decision, Variant
+from adaptsamp.acquisition import Variant
 from adaptsamp.engine.limits import RobotLimit, RunLimits
 from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
+from adaptsamp.engine.session import BadMeasurementError, Session
 from adaptsamp.fields import Field
 from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
-from adaptsamp.models import GPMap, MapFactory, ModelSettings
-from adaptsamp.partition import PARTITIONS, Partition
-from adaptsamp.robots import RobotState, make_robot_state
-from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
-from adaptsamp.scenarios.openings import RegionTest
+from adaptsamp.models import FieldMap, GPMap, MapFactory, ModelSettings
+from adaptsamp.partition import Partition
+from adaptsamp.robots import RobotState
+from adaptsamp.scenarios import Scenario
 from adaptsamp.workspace import Workspace
+
+__all__ = ["BadMeasurementError", "BadMeasurementPolicy", "RunSetup", "Simulation"]
 
 #: What a run does with a NaN or infinite measurement: fail, or record it and map without it.
 BadMeasurementPolicy = Literal["fail", "skip"]
-
-
-class BadMeasurementError(RuntimeError):
-    """The field gave a NaN or infinite value, and the run was told to fail on one."""
 
 
 @dataclass(frozen=True)
@@ -78,6 +79,10 @@ class RunSetup:
 class Simulation:
     """One run of a scenario with one variant; :meth:`run` returns its trace.
 
+    The run's :class:`~adaptsamp.engine.session.Session` holds the map, the
+    decisions and the robots' state; the simulation is the world around it:
+    the clock, the field's measurements, the budgets and the records.
+
     Args:
         setup: The run's components.
         variant: A fresh instance of the variant (it may hold run state).
@@ -89,9 +94,10 @@ class Simulation:
 
     def __init__(self, setup: RunSetup, variant: Variant, map_factory: MapFactory = GPMap) -> None:
         self.setup = setup
-        self.variant = variant
-        bounds = setup.workspace.bounds
-        self.candidates = setup.workspace.candidates()
+        self.session = Session(
+            setup.workspace, setup.scenario, variant, map_factory, setup.model, setup.seed
+        )
+        self.candidates = self.session.candidates
         self.truth = setup.field.evaluate_true(self.candidates)
         # RMSE is taken where the truth is a number; a field undefined elsewhere fails
         # the run unless bad values are skipped.
@@ -101,24 +107,31 @@ class Simulation:
             self._bad_values(self.truth, "its truth on the candidates")
             self.truth_defined = defined
         self.sources = setup.field.sources
-        self.map = map_factory(bounds=bounds, candidates=self.candidates, settings=setup.model)
-        scenario = setup.scenario
-        self.robots = [make_robot_state(i, s) for i, s in enumerate(scenario.team)]
         self.limits = [RobotLimit.of(r, setup.limits) for r in self.robots]
-        self.measurements = 0
-        self.partition: Partition | None = None
-        if scenario.partition is not None:
-            self.partition = PARTITIONS.build(scenario.partition, bounds=bounds, team=scenario.team)
-        baseline = not variant.adaptive
-        self.openings: list[Opening | None] = [
-            OPENINGS.build(scenario.opening, bounds=bounds, start=r.position, baseline=baseline)
-            for r in self.robots
-        ]
-        self.walks = [generator(setup.seed, "walk", r.index) for r in self.robots]
         self.noise = generator(setup.seed, "noise")
         self._events: list[tuple[float, int]] = []
         self.record = RunRecord()
         self._last_map: MapSnapshot | None = None
+
+    @property
+    def variant(self) -> Variant:
+        """The run's variant (its session's)."""
+        return self.session.variant
+
+    @property
+    def robots(self) -> list[RobotState]:
+        """The team's state (its session's)."""
+        return self.session.robots
+
+    @property
+    def partition(self) -> Partition | None:
+        """The team's partition of the workspace, if any (its session's)."""
+        return self.session.partition
+
+    @property
+    def map(self) -> FieldMap:
+        """The run's GP map (its session's)."""
+        return self.session.field_map
 
     # The loop -----------------------------------------------------------------
     def run(self) -> RunRecord:
@@ -135,36 +148,31 @@ class Simulation:
 
     def _dispatch(self, robot: RobotState, time: float) -> None:
         """Give ``robot`` its next leg, or retire it when none is left or affordable."""
-        target = self._next_target(robot, time)
-        if target is None:
-            robot.done = True
+        if self.session.ask(robot.index, time) is None:
             return
-        leg = robot.motion.leg(robot.position, target)
+        leg = robot.leg
+        assert leg is not None
         if not robot.battery.can_afford(leg):
-            robot.done = True
+            self.session.retire(robot.index)
             return
         self.limits[robot.index].check(robot, time + robot.busy_for(leg))
         robot.battery.spend(leg)
-        robot.leg, robot.departed = leg, time
         # The clock runs on travel and sampling time; the budget is the cost model's.
         heapq.heappush(self._events, (time + robot.busy_for(leg), robot.index))
 
     def _complete(self, robot: RobotState, time: float) -> None:
         """``robot`` has measured at the end of its leg: update the map, record, go on."""
         assert robot.leg is not None
-        target, length = robot.leg.end, robot.leg.length
+        target = robot.leg.end
+        x, y = float(target[0]), float(target[1])
         value = float(self.setup.field(target, generator=self.noise))
         valid = math.isfinite(value)
         fit_ok = True
         if valid:
-            self.map.add(target, value)
-            fit_ok = self.map.refit()
+            fit_ok = self.session.tell(robot.index, x, y, value, time)
         else:
             self._bad_values(torch.tensor([value]), f"a measurement at {target.tolist()}")
-        robot.position, robot.leg = target, None
-        robot.distance += length
-        robot.samples += 1
-        self.measurements += 1
+            self.session.tell_invalid(robot.index, x, y, time)
         self._record(robot, time, target, value, valid, fit_ok)
         self._dispatch(robot, time)
 
@@ -179,74 +187,8 @@ class Simulation:
             "and map without them"
         )
 
-    # Choosing targets ---------------------------------------------------------
-    def _next_target(self, robot: RobotState, time: float) -> Tensor | None:
-        opening = self.openings[robot.index]
-        if opening is not None:
-            target = opening.next_target(self._request(robot, time))
-            if target is not None:
-                return target
-            self.openings[robot.index] = None
-        if not self.variant.adaptive:
-            return None
-        return self._adaptive_target(robot, time)
-
     def _team_positions(self, time: float) -> Tensor:
-        # A position mid-leg lies between two points of the workspace, but a motion
-        # model's arithmetic may round it a hair outside (0 - 2e-16): clamp it back.
-        positions = torch.stack([r.position_at(time) for r in self.robots])
-        lo, hi = self.setup.workspace.bounds.to(positions)
-        return torch.maximum(torch.minimum(positions, hi), lo)
-
-    def _request(self, robot: RobotState, time: float) -> Request:
-        region = self._region(robot, time)
-
-        return Request(
-            position=robot.position,
-            in_region=region,
-            region_candidates=region(self.candidates),
-            candidates=self.candidates,
-            generator=self.walks[robot.index],
-        )
-
-    def _region(self, robot: RobotState, time: float) -> RegionTest:
-        """Membership test of ``robot``'s region at ``time``: its cell, or the workspace."""
-        workspace, partition = self.setup.workspace, self.partition
-        if partition is None:
-            return lambda points: workspace.contains(points)
-        targets = [r.heading_to for r in self.robots]
-        sites = partition.generators.points(self._team_positions(time), targets)
-        index = robot.index
-        return lambda points: workspace.contains(points) & partition.contains(sites, index, points)
-
-    def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
-        in_cell = self._region(robot, time)(self.candidates)
-        allowed = in_cell.clone()
-        pending = []
-        for other in self.robots:
-            heading = other.heading_to
-            if other is not robot and heading is not None:
-                allowed &= ~(self.candidates == heading).all(dim=-1)
-                pending.append(heading)
-        if not allowed.any():
-            # Every point of the cell is claimed: fall back to the whole cell.
-            allowed = in_cell
-        if self.map.num_samples == 0:
-            raise BadMeasurementError(
-                f"robot {robot.index} has no valid measurement to map from: every "
-                "measurement of the opening was NaN or infinite"
-            )
-        decision = Decision(
-            model=self.map.model(),
-            candidates=self.candidates,
-            allowed=allowed,
-            position=robot.position,
-            pending=torch.stack(pending) if pending else self.candidates[:0],
-            robot=robot.index,
-            time=time,
-            travel=partial(robot.motion.legs, robot.position),
-        )
-        return self.candidates[self.variant.choose(decision)]
+        return self.session.team_positions(time)
 
     # Records ------------------------------------------------------------------
     def _record(
@@ -280,7 +222,7 @@ class Simulation:
         self.record.rows.append(
             SampleRow(
                 robot=robot.index,
-                sample=self.measurements,
+                sample=self.session.measurements,
                 time_s=time,
                 x=float(target[0]),
                 y=float(target[1]),
@@ -293,7 +235,7 @@ class Simulation:
                 robot_budget_used=robot.battery.used,
                 localized=quality[2],
                 fit_ok=fit_ok,
-                phase="opening" if self.openings[robot.index] is not None else "adaptive",
+                phase=self.session.phase(robot.index),
                 lengthscale=fitted[0],
                 outputscale=fitted[1],
                 noise=fitted[2],
@@ -311,7 +253,7 @@ class Simulation:
 
     def _keep_map(self, mean: Tensor, variance: Tensor) -> None:
         """Keep the `c` posterior mean and variance of this sample if the thinning says so."""
-        sample = self.measurements  # the row's sample: rejected measurements count
+        sample = self.session.measurements  # the row's sample: rejected measurements count
         self._last_map = MapSnapshot(
             sample,
             np.asarray(mean.detach(), dtype=np.float32),
