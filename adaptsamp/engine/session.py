@@ -133,7 +133,8 @@ class Session:
             return None
         if state.leg is not None:
             return state.leg.end
-        at = self._time(state, time, self.clock[robot], "its last call")
+        earliest = self.clock[robot]
+        at = earliest if time is None else self._time(state, time, earliest, "its last call")
         target = self._next_target(state, at)
         if target is None:
             state.done = True
