@@ -5,13 +5,18 @@ from __future__ import annotations
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
+    from adaptsamp.online.session import Session
     from adaptsamp.study import StudyResults, load_results, run_study
 
-__all__ = ["StudyResults", "load_results", "run_study"]
+__all__ = ["Session", "StudyResults", "load_results", "run_study"]
 
 
 def __getattr__(name: str) -> Any:
     # Lazy, so that importing a light submodule (the registry) does not load torch.
+    if name == "Session":
+        from adaptsamp.online.session import Session
+
+        return Session
     if name in __all__:
         from adaptsamp import study
 
