@@ -29,17 +29,21 @@ import hashlib
 import json
 import os
 import time as clock
-from collections.abc import Iterator, Mapping
+from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+from torch import Tensor
+
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import Session as EngineSession
 from adaptsamp.engine import SessionError
 from adaptsamp.fields import FIELDS
+from adaptsamp.models import MapPrediction
+from adaptsamp.online.threads import OneThread
 from adaptsamp.registry import Component, UnknownNameError
 from adaptsamp.scenarios import SCENARIOS
 from adaptsamp.study.config import StudyConfig
@@ -98,6 +102,7 @@ class Session(EngineSession):
     """
 
     recipe: Recipe
+    _one_thread: OneThread
     config: StudyConfig
     scenario_name: str
     variant_title: str
@@ -147,7 +152,34 @@ class Session(EngineSession):
         session.recipe, session.config = recipe, study
         session.scenario_name, session.variant_title = scenario, spec.title
         session.unit = _unit(setup.field)
+        session._one_thread = OneThread()
         return session
+
+    # On one thread, as a study's runs: the same bits whatever the machine's cores.
+    def ask(self, robot: int = 0, time: float | None = None) -> Tensor | None:
+        """As :meth:`adaptsamp.engine.Session.ask`, on one thread."""
+        with self._one_thread():
+            return super().ask(robot, time)
+
+    def tell(self, robot: int, x: float, y: float, value: float, time: float | None = None) -> bool:
+        """As :meth:`adaptsamp.engine.Session.tell`, on one thread."""
+        with self._one_thread():
+            return super().tell(robot, x, y, value, time)
+
+    def tell_invalid(self, robot: int, x: float, y: float, time: float | None = None) -> None:
+        """As :meth:`adaptsamp.engine.Session.tell_invalid`, on one thread."""
+        with self._one_thread():
+            super().tell_invalid(robot, x, y, time)
+
+    def prediction(self) -> MapPrediction:
+        """As :meth:`adaptsamp.engine.Session.prediction`, on one thread."""
+        with self._one_thread():
+            return super().prediction()
+
+    def apply(self, events: Iterable[Sequence[Any]]) -> None:
+        """As :meth:`adaptsamp.engine.Session.apply`, on one thread."""
+        with self._one_thread():
+            super().apply(events)
 
     # The state file ------------------------------------------------------------
     def state(self) -> dict[str, Any]:

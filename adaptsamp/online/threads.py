@@ -12,7 +12,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 
 import torch
-from threadpoolctl import threadpool_limits
+from threadpoolctl import ThreadpoolController, threadpool_limits
 
 
 @contextmanager
@@ -25,3 +25,22 @@ def one_thread() -> Iterator[None]:
             yield
     finally:
         torch.set_num_threads(threads)
+
+
+class OneThread:
+    """:func:`one_thread` for calls made many times: the pools are found once, at creation
+    (entering then costs 0.1 ms instead of 6), so create it after the imports."""
+
+    def __init__(self) -> None:
+        self._pools = ThreadpoolController()
+
+    @contextmanager
+    def __call__(self) -> Iterator[None]:
+        """Run the body with torch and the pools found on one thread."""
+        threads = torch.get_num_threads()
+        torch.set_num_threads(1)
+        try:
+            with self._pools.limit(limits=1):
+                yield
+        finally:
+            torch.set_num_threads(threads)
