@@ -32,7 +32,7 @@ from __future__ import annotations
 
 import math
 import numbers
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from functools import partial
 from typing import Any
 
@@ -274,7 +274,7 @@ class Session:
         Raises:
             SessionError: An event this session refuses, or one it does not know.
         """
-        calls = {
+        calls: dict[str, Callable[..., Any]] = {
             "ask": lambda r, t: self.ask(r, t),
             "done": lambda r, t: self.ask(r, t),
             "retire": self.retire,
