@@ -9,7 +9,6 @@ from __future__ import annotations
 import argparse
 import inspect
 import json
-import math
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
@@ -18,6 +17,7 @@ from typing import Any
 import yaml
 
 from adaptsamp.cli.base import EXIT_OK, command
+from adaptsamp.cli.base import finite_number as _number
 from adaptsamp.online import (
     OptionError,
     RecordingError,
@@ -32,17 +32,6 @@ from adaptsamp.online.bags import RosBagReader
 from adaptsamp.report import map_figure, style
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
-
-
-def _number(text: str) -> float:
-    """An argparse type: a finite number (NaN and inf are bad input)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
 
 
 def _default(func: Callable[..., Any], name: str) -> Any:

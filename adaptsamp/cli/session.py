@@ -11,27 +11,15 @@ from __future__ import annotations
 
 import argparse
 import json
-import math
 from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from adaptsamp.cli.base import EXIT_OK, command
+from adaptsamp.cli.base import EXIT_OK, command, config_arguments, finite_number
 from adaptsamp.engine import SessionError
 from adaptsamp.online.session import Session, editing
 from adaptsamp.study.errors import ConfigError
-
-
-def _number(text: str) -> float:
-    """An argparse type: a finite number (NaN and inf are bad input)."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
 
 
 def _state(p: argparse.ArgumentParser) -> None:
@@ -45,19 +33,11 @@ def _robot(p: argparse.ArgumentParser) -> None:
 def _arguments(p: argparse.ArgumentParser) -> None:
     sub = p.add_subparsers(dest="action", required=True, parser_class=type(p))
     new = sub.add_parser("new", help="start a session from a study config")
-    new.add_argument("config", type=Path, help="study config (YAML)")
+    config_arguments(new)
     new.add_argument("--state", type=Path, required=True, help="the state file to create")
     new.add_argument("--scenario", help="the scenario (default: the sweep's only one)")
     new.add_argument("--variant", help="the variant (default: the sweep's only one)")
     new.add_argument("--seed", type=int, help="seed of the robots' random streams")
-    new.add_argument(
-        "--set",
-        dest="overrides",
-        action="append",
-        default=[],
-        metavar="KEY=VALUE",
-        help="override a config key (repeatable; YAML values)",
-    )
     new.add_argument("--force", action="store_true", help="replace an existing state file")
     ask = sub.add_parser("ask", help="the robot's next waypoint (JSON on stdout)")
     _state(ask)
@@ -65,12 +45,12 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     tell = sub.add_parser("tell", help="a measurement the robot took")
     _state(tell)
     for name in ("x", "y"):
-        tell.add_argument(name, type=_number, help=f"{name} where it measured (m)")
-    tell.add_argument("value", type=_number, help="the measured value")
+        tell.add_argument(name, type=finite_number, help=f"{name} where it measured (m)")
+    tell.add_argument("value", type=finite_number, help="the measured value")
     _robot(tell)
     tell.add_argument(
         "--time",
-        type=_number,
+        type=finite_number,
         metavar="S",
         help="seconds since the session started (default: when its motion model says it "
         "arrived and measured)",
@@ -171,7 +151,7 @@ def _map(args: argparse.Namespace) -> int:
         session.points(),
         unit=session.unit,
         title=f"{session.scenario_name}, {session.variant_title}: "
-        f"{session.num_samples} measurements",
+        f"{session.num_samples} measurement{'' if session.num_samples == 1 else 's'}",
     )
     write_bytes_atomic(style.render(figure, "png"), out)
     print(f"wrote {out}")

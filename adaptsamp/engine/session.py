@@ -180,7 +180,7 @@ class Session:
         self.field_map.add(target, float(value))
         fit_ok = self.field_map.refit()
         self._arrive(state, target, length, at)
-        self.events.append(("tell", robot, float(target[0]), float(target[1]), float(value), at))
+        self.events.append(("tell", robot, float(x), float(y), float(value), at))
         return fit_ok
 
     def tell_invalid(self, robot: int, x: float, y: float, time: float | None = None) -> None:
@@ -191,7 +191,7 @@ class Session:
         """
         state, target, length, at = self._arrival(robot, x, y, time)
         self._arrive(state, target, length, at)
-        self.events.append(("lost", robot, float(target[0]), float(target[1]), at))
+        self.events.append(("lost", robot, float(x), float(y), at))
 
     def _arrival(
         self, robot: int, x: float, y: float, time: float | None
@@ -202,7 +202,7 @@ class Session:
             if not _is_number(v) or not math.isfinite(v):
                 raise SessionError(f"robot {robot}: {name} = {v!r} is not a finite number")
         leg = state.leg
-        if leg is not None and float(leg.end[0]) == x and float(leg.end[1]) == y:
+        if leg is not None and leg.end.tolist() == [x, y]:
             target, departed = leg.end, state.departed
         else:
             target = torch.tensor([float(x), float(y)], dtype=DTYPE)
