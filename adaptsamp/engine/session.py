@@ -7,7 +7,8 @@ skipping the points other robots are heading to) and tells what it measured
 (:meth:`Session.tell`: the map takes the value and re-learns). The simulation
 (:mod:`adaptsamp.engine.simulation`) drives a session with its clock and its
 field; a robot drives one with the world's measurements
-(:class:`adaptsamp.online.Session` adds the config and the state file). The
+(:class:`adaptsamp.Session`, in :mod:`adaptsamp.online.session`, adds the config and
+the state file). The
 two are one code path, so a simulated run and the same run told by hand give
 the same targets and maps.
 
