@@ -16,20 +16,48 @@ from adaptsamp.models.priors import Hyperparameters
 class ModelSettings:
     """What every map backend shares: how the GP re-learns its hyperparameters.
 
+    Between scheduled fits a backend updates its posterior at the last
+    hyperparameters (for the fast backend, rank-one steps of its factor) and
+    re-learns early on a surprise: a measurement far outside its predictive
+    distribution, or a loss per datum that has risen since the last fit.
+
     Args:
         use_priors: MAP fits with the hyperpriors (True) or pure maximum likelihood.
         refit_every: Re-learn after the first sample and then every ``k``-th one
             (1: after every sample, the faithful setting).
+        surprise_residual: Also re-learn when a new measurement's standardised
+            residual ``|y - mu(x)| / sqrt(sigma^2(x) + s^2)`` under the current
+            posterior exceeds this (None: never).
+        surprise_loss: Also re-learn when the fit's loss per datum at the current
+            hyperparameters has risen by more than this since the last fit (None: never).
     """
 
     use_priors: bool = True
     refit_every: int = 1
+    surprise_residual: float | None = None
+    surprise_loss: float | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.refit_every, bool) or not isinstance(self.refit_every, int):
             raise TypeError(f"refit_every must be a whole number, got {self.refit_every!r}")
         if self.refit_every < 1:
             raise ValueError(f"refit_every must be >= 1, got {self.refit_every}")
+        for name in ("surprise_residual", "surprise_loss"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0):
+                raise ValueError(f"{name} must be a finite number > 0 or None, got {value!r}")
+
+    @property
+    def incremental(self) -> bool:
+        """Whether some samples go without a fit (so the posterior is updated in between)."""
+        return self.refit_every > 1
+
+    def surprised(self, residual: float | None = None, loss_rise: float | None = None) -> bool:
+        """Whether a standardised residual or a rise of the loss per datum calls for a refit."""
+        r, lo = self.surprise_residual, self.surprise_loss
+        return (r is not None and residual is not None and abs(residual) > r) or (
+            lo is not None and loss_rise is not None and loss_rise > lo
+        )
 
     def refit_due(self, num_samples: int) -> bool:
         """Whether the map re-learns its hyperparameters once it holds ``num_samples``.

@@ -130,10 +130,7 @@ def log_marginal_likelihood(
     m, n_obs = data.means.shape[0], data.num_observations
     K = squared_exponential(hp, data.sqdist)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
-    logdet = 2.0 * np.log(L.diagonal()).sum()
-    value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
-    value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
-    value -= 0.5 * data.log_count_sum
+    value = log_likelihood_at(hp, data, L, alpha)
     grad = np.zeros(3)
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
@@ -143,6 +140,23 @@ def log_marginal_likelihood(
         grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
+
+
+def log_likelihood_at(hp: Hyperparameters, data: Standardized, L: Array, alpha: Array) -> float:
+    """The log marginal likelihood of :func:`log_marginal_likelihood` from a factorisation.
+
+    Args:
+        hp: Hyperparameters.
+        data: Standardised replicated data.
+        L: `m x m` lower Cholesky factor of ``A`` at ``hp``.
+        alpha: `m` ``A^{-1} ybar``.
+    """
+    m, n_obs, s2 = data.means.shape[0], data.num_observations, hp.noise
+    logdet = 2.0 * np.log(L.diagonal()).sum()
+    value = -0.5 * data.means @ alpha - 0.5 * logdet - 0.5 * m * LOG_2PI
+    value += -0.5 * (n_obs - m) * (LOG_2PI + math.log(s2)) - 0.5 * data.within_ss / s2
+    value -= 0.5 * data.log_count_sum
+    return float(value)
 
 
 def _add_noise(K: Array, hp: Hyperparameters, data: Standardized) -> Array:

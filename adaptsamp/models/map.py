@@ -2,15 +2,19 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 import torch
 from torch import Tensor
 
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.candidates import CandidateIndex, CandidatePosterior
 from adaptsamp.models.choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
-from adaptsamp.models.exact import PosteriorState, Standardized
+from adaptsamp.models.exact import Standardized
 from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
 from adaptsamp.models.gp import normalising_cube
+from adaptsamp.models.incremental import ExactPosterior, standardised_residual
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
@@ -88,7 +92,9 @@ class GPMap(FieldMap):
         self.hp = Hyperparameters.initial() if fixed is None else fixed
         self._fit: FitResult | None = None
         self._num_fits = 0
-        self._state: PosteriorState | None = None
+        self._posterior: ExactPosterior | None = None
+        self._current = False
+        self._residual: float | None = None
         self._standardized: Standardized | None = None
         self.evaluations = 0
 
@@ -100,13 +106,38 @@ class GPMap(FieldMap):
     def add(self, x: Tensor, y: float) -> None:
         """Add one measurement ``y`` at `d` location ``x``."""
         check_measurement(x, y)
+        self._residual = self._standardised_residual(x, float(y))
         self.data.add(x.numpy(), float(y))
-        self._state = None
+        self._current = False
         self._standardized = None
 
+    def _standardised_residual(self, x: Tensor, y: float) -> float | None:
+        """The new measurement's residual under the current posterior, if the rule is on."""
+        if self.settings.surprise_residual is None or self._posterior is None:
+            return None
+        post = self._current_posterior()
+        xn = (x.numpy() - self.data.lower) / self.data.extent
+        sqdist = ((self.data.points - xn) ** 2).sum(-1)
+        return standardised_residual(post, sqdist, (y - post.state.y_mean) / post.state.y_std)
+
     def refit(self) -> bool:
-        """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
-        if self.choices.is_fixed or not self.settings.refit_due(self.num_samples):
+        """Re-learn the hyperparameters if the schedule or a surprise says so; False if the
+        fit failed. Fixed hyperparameters are never refitted.
+
+        Otherwise the posterior is brought up to date at the current
+        hyperparameters (rank-one steps, :mod:`adaptsamp.models.incremental`).
+        """
+        if self.choices.is_fixed:
+            return True
+        due = self.settings.refit_due(self.num_samples)
+        if not due and self._fit is not None:
+            rise = None
+            if self.settings.surprise_loss is not None:
+                post = self._current_posterior()
+                loss = post.loss(self._gp_data(post.hp), self.settings.use_priors)
+                rise = loss - self._fit.loss
+            due = self.settings.surprised(self._residual, rise)
+        if not due:
             return True
         every, first = self.cold_start_every, self.cold_start_first
         cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
@@ -117,8 +148,13 @@ class GPMap(FieldMap):
         self.evaluations += result.evaluations
         if result.ok:
             self.hp, self._fit = result.hp, result
-        self._state = None
+        self._posterior = None
         return result.ok
+
+    @property
+    def num_fits(self) -> int:
+        """Hyperparameter fits so far."""
+        return self._num_fits
 
     def standardized(self) -> Standardized:
         """The data in the GP's units, computed once per sample (fit and posterior share it)."""
@@ -126,21 +162,38 @@ class GPMap(FieldMap):
             self._standardized = self.choices.standardize(self.data)
         return self._standardized
 
-    def _posterior_state(self) -> PosteriorState:
-        if self._state is None:
+    def _current_posterior(self) -> ExactPosterior:
+        """The posterior of all data: updated from the last one, or factorised afresh after a
+        fit (or where an update loses positive definiteness)."""
+        if self._posterior is not None and not self._current:
             try:
-                data = self.choices.with_mean(self.hp, self.standardized())
-                self._state = PosteriorState.build(self.hp, data)
+                self._posterior = self._posterior.update(
+                    self.data, self._gp_data(self._posterior.hp)
+                )
             except np.linalg.LinAlgError:
-                # Only reachable with hand-set hyperparameters; nudge the noise up.
-                hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-                data = self.choices.with_mean(hp, self.standardized())
-                self._state = PosteriorState.build(hp, data)
-        return self._state
+                self._posterior = None
+        if self._posterior is None:
+            self._posterior = self._factorised()
+        self._current = True
+        return self._posterior
+
+    def _gp_data(self, hp: Hyperparameters) -> Standardized:
+        """The data as the posterior at ``hp`` sees them: a learned constant prior mean
+        taken out (its generalised least squares at ``hp``, :meth:`MapChoices.with_mean`)."""
+        return self.choices.with_mean(hp, self.standardized())
+
+    def _factorised(self) -> ExactPosterior:
+        sqdist = self.data.eval_sqdist
+        try:
+            return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist)
+        except np.linalg.LinAlgError:
+            # Only reachable with hand-set hyperparameters; nudge the noise up.
+            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            return ExactPosterior.build(hp, self._gp_data(hp), sqdist)
 
     def predict(self) -> MapPrediction:
         """Posterior mean and variance of ``f`` over the candidates."""
-        mean, var = self._posterior_state().predict(self.data.eval_sqdist)
+        mean, var = self._current_posterior().predict()
         return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
 
     def hyperparameters(self) -> Hyperparameters:
@@ -149,10 +202,24 @@ class GPMap(FieldMap):
         return self.hp.to_field_units(self.extent, y_std**2)
 
     def model(self) -> ReplicatedGP:
-        """The current posterior as a BoTorch model (for acquisition functions)."""
-        data = self.data
+        """The current posterior as a BoTorch model (for acquisition functions).
+
+        A posterior updated since its factorisation answers queries at the
+        candidates from the posterior the map keeps (O(c)); a fresh one
+        computes them on its factor, as the reference study's runs always have.
+        """
+        data, post = self.data, self._current_posterior()
         # Points are only ever appended (and growth copies them elsewhere), so
         # views of them stay valid; counts and means change in place.
         points = torch.from_numpy(data.points)
         replicates = Replicates(data.raw_points, data.counts.copy(), data.means.copy(), self.bounds)
-        return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent, replicates)
+        cache = None
+        if not post.fresh:
+            mean, var = post.predict()
+            cache = CandidatePosterior(self.index, torch.from_numpy(mean), torch.from_numpy(var))
+        return ReplicatedGP(post.state, points, self.lower, self.extent, replicates, cache)
+
+    @cached_property
+    def index(self) -> CandidateIndex:
+        """Where query points sit among the candidates (built on first use)."""
+        return CandidateIndex(self.candidates)

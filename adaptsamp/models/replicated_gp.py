@@ -16,6 +16,7 @@ from gpytorch.distributions import MultivariateNormal
 from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
+from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
 from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
@@ -70,6 +71,8 @@ class ReplicatedGP(Model):
         extent: Side of the normalising cube.
         replicates: The distinct points in metres, their counts and mean
             measurements, and the workspace bounds (for :attr:`exact`).
+        candidates: The map's posterior on its candidates, if it keeps one
+            that answers q = 1 queries there by lookup; None: computed here.
     """
 
     _num_outputs = 1
@@ -85,6 +88,7 @@ class ReplicatedGP(Model):
         lower: Tensor,
         extent: float,
         replicates: Replicates,
+        candidates: CandidatePosterior | None = None,
     ) -> None:
         super().__init__()
         self.register_buffer("train_points", points.to(DTYPE))
@@ -96,6 +100,7 @@ class ReplicatedGP(Model):
         self.state = state
         self.extent = float(extent)
         self.replicates = replicates
+        self.candidates = candidates
 
     @property
     def hp(self) -> Hyperparameters:
@@ -210,6 +215,14 @@ class ReplicatedGP(Model):
 
     def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
         """The q = 1 case: only the variances, no q x q blocks."""
+        kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
+        if kept is not None:
+            mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
+            if observation_noise is True:
+                variance = variance + self.noise
+            elif isinstance(observation_noise, Tensor):
+                variance = variance + observation_noise.squeeze(-1)
+            return MultivariateNormal(mean, DiagLinearOperator(variance))
         batch, d = X.shape[:-2], X.shape[-1]
         flat = ((X - self.lower) / self.extent).reshape(-1, d)
         # One triangular solve for every point of every batch: broadcasting the
