@@ -113,12 +113,14 @@ class WorkspaceConfig(Strict):
 
 class ModelConfig(Strict):
     """How the GP map learns: what every backend shares (:class:`adaptsamp.models.ModelSettings`:
-    ``priors``, ``refit_every``) and the map backend with its own options
-    (``backend: fast`` or ``{name: botorch, kernel: matern52}``; a mapping
-    without ``name`` changes the fast backend's options)."""
+    ``priors``, ``refit_every``, ``surprise_residual``, ``surprise_loss``) and the map
+    backend with its own options (``backend: fast`` or ``{name: sparse, inducing: 400}``;
+    a mapping without ``name`` changes the fast backend's options)."""
 
     priors: Switch = True
     refit_every: PositiveInt = 1
+    surprise_residual: Positive | None = None
+    surprise_loss: Positive | None = None
     backend: BackendSpec = Component(DEFAULT_BACKEND)
 
 

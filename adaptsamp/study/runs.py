@@ -202,10 +202,13 @@ def _field_for(
 
 
 def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
-    """The ``model:`` section as the map's settings and its backend with options bound:
-    ``priors`` and ``refit_every`` are what every backend shares, ``backend`` names
-    the map backend and its own options."""
-    settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
+    """The ``model:`` section as the map's settings and its backend with options bound."""
+    settings = ModelSettings(
+        use_priors=model.priors,
+        refit_every=model.refit_every,
+        surprise_residual=model.surprise_residual,
+        surprise_loss=model.surprise_loss,
+    )
     return settings, backend_factory(model.backend)
 
 

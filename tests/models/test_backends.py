@@ -99,16 +99,20 @@ def test_options_are_declared_in_the_factory_signature():
     assert "settings" not in fast.options.model_fields
 
 
-def test_the_model_section_maps_onto_settings_and_the_backend_with_its_options():
-    # One table of defaults, the signature's: the config only names the backend.
-    assert set(ModelConfig.model_fields) == {"priors", "refit_every", "backend"}
-    change = {"priors": False, "refit_every": 3, "backend": {"rival_margin": 0.0}}
-    settings, factory = model_setup(ModelConfig.model_validate(change))
-    assert settings == ModelSettings(use_priors=False, refit_every=3)
+def test_model_config_maps_onto_settings_and_the_backend():
+    fields = ModelConfig.model_fields
+    assert set(fields) == {"priors", "refit_every", "surprise_residual", "surprise_loss", "backend"}
+    config = ModelConfig(
+        priors=False, refit_every=3, surprise_residual=4.0, backend={"rival_margin": 0.0}
+    )
+    settings, factory = model_setup(config)
+    assert settings == ModelSettings(use_priors=False, refit_every=3, surprise_residual=4.0)
     m = factory(bounds=WS.bounds, candidates=C, settings=settings)
     assert isinstance(m, GPMap) and m.settings == settings
     assert m.fit_options.rival_margin == 0.0 and m.fit_options.use_priors is False
     assert m.cold_start_every == 10
+    _, factory = model_setup(ModelConfig(backend="botorch"))
+    assert isinstance(factory(bounds=WS.bounds, candidates=C, settings=settings), BoTorchLoopMap)
 
 
 def test_a_backend_is_named_as_a_config_names_it():
