@@ -15,9 +15,11 @@ import functools
 from collections.abc import Callable, Mapping
 from typing import Any
 
+from adaptsamp.models.auto import AutoMap
 from adaptsamp.models.base import FieldMap
 from adaptsamp.models.map import GPMap
 from adaptsamp.models.reference import BoTorchLoopMap
+from adaptsamp.models.sparse_map import SparseGPMap
 from adaptsamp.registry import Component, Registry
 
 #: Builds a run's map; called with the keywords ``bounds``, ``candidates`` and ``settings``.
@@ -35,6 +37,16 @@ MAP_BACKENDS.add(
     "botorch",
     BoTorchLoopMap,
     description="SingleTaskGP on every measurement, fit_gpytorch_mll at every refit",
+)
+MAP_BACKENDS.add(
+    "sparse",
+    SparseGPMap,
+    description="sparse GP (SGPR) on a grid of inducing points: O(M^2 + cM) a sample",
+)
+MAP_BACKENDS.add(
+    "auto",
+    AutoMap,
+    description="fast (exact) up to `threshold` distinct points, then sparse",
 )
 DEFAULT_BACKEND = "fast"
 

@@ -81,6 +81,20 @@ class MapPrediction:
     variance: Tensor
 
 
+class BackendOptionError(ValueError):
+    """A backend option that makes no sense for a run's workspace, refused before any sample.
+
+    Args:
+        option: The option's name (its key under ``model.backend``).
+        message: What is wrong, in the user's terms.
+    """
+
+    def __init__(self, option: str, message: str) -> None:
+        super().__init__(f"{option}: {message}")
+        self.option = option
+        self.message = message
+
+
 def check_measurement(x: Tensor, y: float) -> None:
     """Refuse a measurement that no GP can take: a non-finite value or location.
 

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 from numpy.typing import NDArray
@@ -28,6 +29,14 @@ BASIN_SEPARATION = 0.1
 FAILED_LOSS = 1e25  # returned where A is not PD, so the line search backs off
 #: Stationarity tolerance on the loss per datum's (projected) gradient, both optimisers.
 GTOL = 1e-6
+
+# The fit policy's defaults, declared as options of the fast backend's signature and
+# used as they are by backends that do not offer them as options.
+COLD_START_EVERY = 10
+COLD_START_FIRST = 5
+JUMP_TOLERANCE = 0.25
+MAX_ITERATIONS = 200
+RIVAL_MARGIN = 0.25
 
 
 @dataclass(frozen=True)
@@ -82,7 +91,12 @@ def _from_theta(theta: Array) -> Hyperparameters:
     return Hyperparameters(float(ls), float(sf2), float(s2))
 
 
-def _loss_function(data: Standardized, options: FitOptions) -> LossAndGrad:
+#: ``(hp, data, use_priors) -> (log p(y) [+ log prior], gradient w.r.t. log [l, sigma_f^2, s^2])``:
+#: what a fit maximises; the exact GP's by default, a sparse backend's bound otherwise.
+Density = Callable[[Hyperparameters, Any, bool], tuple[float, Array]]
+
+
+def _loss_function(data: Any, options: FitOptions, density: Density) -> LossAndGrad:
     """``theta -> -(log p(y) + log prior) / N`` and its gradient (BoTorch's loss scale)."""
     n_obs = data.num_observations
 
@@ -91,7 +105,7 @@ def _loss_function(data: Standardized, options: FitOptions) -> LossAndGrad:
         try:
             # A profiled constant sits at its optimum: its gradient is zero (envelope theorem).
             seen = data if options.mean_at is None else options.mean_at(hp, data)
-            value, grad = log_posterior_density(hp, seen, options.use_priors)
+            value, grad = density(hp, seen, options.use_priors)
         except np.linalg.LinAlgError:
             return FAILED_LOSS, np.zeros(3)
         if not math.isfinite(value):
@@ -111,6 +125,7 @@ def fit_from(
     data: Standardized,
     options: FitOptions,
     curvature: Array | None = None,
+    density: Density = log_posterior_density,
 ) -> FitResult:
     """Minimise the loss per datum over ``log [l, sigma_f^2, s^2]`` from ``start``.
 
@@ -125,8 +140,9 @@ def fit_from(
         data: Standardised replicated data.
         options: Fit options.
         curvature: `3 x 3` inverse Hessian of the last fit, or None (cold).
+        density: What is maximised (the exact GP's log posterior density by default).
     """
-    loss = _loss_function(data, options)
+    loss = _loss_function(data, options, density)
     theta, evaluations = _to_theta(start), 0
     if curvature is not None:
         warm = minimize_bfgs(loss, theta, _LOG_LOWER, _LOG_UPPER, curvature, GTOL)
@@ -155,6 +171,7 @@ def fit_hyperparameters(
     options: FitOptions,
     cold_start: bool,
     initial: Hyperparameters | None = None,
+    density: Density = log_posterior_density,
 ) -> FitResult:
     """Warm-started fit, guarded by a cold start on schedule or on a loss jump.
 
@@ -171,6 +188,8 @@ def fit_hyperparameters(
         options: Fit options.
         cold_start: Whether the schedule asks for a cold start now.
         initial: Where a cold start begins (None: :meth:`Hyperparameters.initial`).
+        density: What is maximised (the exact GP's log posterior density by default;
+            anything with the data's ``num_observations``).
 
     Returns:
         The best of the warm, rival and (if run) cold fits, with the best
@@ -180,15 +199,15 @@ def fit_hyperparameters(
     initial = Hyperparameters.initial() if initial is None else initial
     # The first fit is itself a cold start: from the initial values, no curvature.
     start = previous if previous is not None else FitResult(initial, 0.0, True, 0)
-    warm = fit_from(start.hp, data, options, start.curvature)
+    warm = fit_from(start.hp, data, options, start.curvature, density)
     optima = [warm]
     if start.rival is not None:
-        optima.append(fit_from(start.rival.hp, data, options, start.rival.curvature))
+        optima.append(fit_from(start.rival.hp, data, options, start.rival.curvature, density))
     jumped = previous is not None and warm.loss - previous.loss > options.jump_tolerance
     if previous is not None and (cold_start or jumped or not warm.ok):
         # From the cold-start values but with the current curvature: a cheap
         # probe of the other basin (L-BFGS-B takes over if BFGS does not converge).
-        optima.append(fit_from(initial, data, options, start.curvature))
+        optima.append(fit_from(initial, data, options, start.curvature, density))
     evaluations = sum(r.evaluations for r in optima)
     usable = sorted((r for r in optima if r.ok), key=lambda r: r.loss)
     if not usable:
@@ -199,3 +218,49 @@ def fit_hyperparameters(
     ]
     rival = rivals[0] if rivals else None
     return FitResult(best.hp, best.loss, True, evaluations, best.curvature, rival)
+
+
+class FitHistory:
+    """A map's sequence of fits: which are cold-started, the last optimum and its rival.
+
+    The first ``cold_start_first`` fits and every ``cold_start_every``-th one
+    also cold-start; each fit warm-starts from the last (see
+    :func:`fit_hyperparameters`).
+
+    Args:
+        options: Fit options.
+        cold_start_every: Cold-start every ``k``-th fit too (0: never on a schedule).
+        cold_start_first: Cold-start each of the first ``k`` fits too.
+    """
+
+    def __init__(self, options: FitOptions, cold_start_every: int, cold_start_first: int) -> None:
+        self.options = options
+        self.cold_start_every = cold_start_every
+        self.cold_start_first = cold_start_first
+        self.last: FitResult | None = None
+        self.count = 0
+        self.evaluations = 0
+
+    def fit(
+        self,
+        data: Any,
+        density: Density = log_posterior_density,
+        initial: Hyperparameters | None = None,
+    ) -> FitResult:
+        """One more fit on ``data``; the last optimum moves only if this one is usable.
+
+        Args:
+            data: What ``density`` is evaluated on.
+            density: What is maximised (the exact GP's log posterior density by default).
+            initial: Where a cold start begins (None: :meth:`Hyperparameters.initial`).
+        """
+        every, first = self.cold_start_every, self.cold_start_first
+        cold = self.count < max(first, 1) or (every > 0 and self.count % every == 0)
+        result = fit_hyperparameters(
+            self.last, data, self.options, cold, initial=initial, density=density
+        )
+        self.count += 1
+        self.evaluations += result.evaluations
+        if result.ok:
+            self.last = result
+        return result

@@ -12,7 +12,16 @@ from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_
 from adaptsamp.models.candidates import CandidateIndex, CandidatePosterior
 from adaptsamp.models.choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
 from adaptsamp.models.exact import Standardized
-from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
+from adaptsamp.models.fitting import (
+    COLD_START_EVERY,
+    COLD_START_FIRST,
+    JUMP_TOLERANCE,
+    MAX_ITERATIONS,
+    RIVAL_MARGIN,
+    FitHistory,
+    FitOptions,
+    FitResult,
+)
 from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.incremental import ExactPosterior, standardised_residual
 from adaptsamp.models.priors import Hyperparameters
@@ -63,11 +72,11 @@ class GPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        cold_start_every: NonNegativeInt = 10,
-        cold_start_first: NonNegativeInt = 5,
-        jump_tolerance: Positive = 0.25,
-        max_iterations: PositiveInt = 200,
-        rival_margin: NonNegative = 0.25,
+        cold_start_every: NonNegativeInt = COLD_START_EVERY,
+        cold_start_first: NonNegativeInt = COLD_START_FIRST,
+        jump_tolerance: Positive = JUMP_TOLERANCE,
+        max_iterations: PositiveInt = MAX_ITERATIONS,
+        rival_margin: NonNegative = RIVAL_MARGIN,
         mean: PriorMean = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",
@@ -87,16 +96,15 @@ class GPMap(FieldMap):
             rival_margin=rival_margin,
             mean_at=self.choices.with_mean if mean == "constant" else None,
         )
+        self.fits = FitHistory(self.fit_options, cold_start_every, cold_start_first)
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         fixed = self.choices.fixed(self.extent)
         self.hp = Hyperparameters.initial() if fixed is None else fixed
-        self._fit: FitResult | None = None
-        self._num_fits = 0
         self._posterior: ExactPosterior | None = None
         self._current = False
         self._residual: float | None = None
+        self._predicted: tuple[ExactPosterior, MapPrediction] | None = None
         self._standardized: Standardized | None = None
-        self.evaluations = 0
 
     @property
     def num_samples(self) -> int:
@@ -130,31 +138,37 @@ class GPMap(FieldMap):
         if self.choices.is_fixed:
             return True
         due = self.settings.refit_due(self.num_samples)
-        if not due and self._fit is not None:
+        last = self.fits.last
+        if not due and last is not None:
             rise = None
             if self.settings.surprise_loss is not None:
                 post = self._current_posterior()
                 loss = post.loss(self._gp_data(post.hp), self.settings.use_priors)
-                rise = loss - self._fit.loss
+                rise = loss - last.loss
             due = self.settings.surprised(self._residual, rise)
         if not due:
             return True
-        every, first = self.cold_start_every, self.cold_start_first
-        cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
         data = self.standardized()
-        initial = self.choices.initial(self.extent, data.y_std)
-        result = fit_hyperparameters(self._fit, data, self.fit_options, cold, initial)
-        self._num_fits += 1
-        self.evaluations += result.evaluations
+        result = self.fits.fit(data, initial=self.choices.initial(self.extent, data.y_std))
         if result.ok:
-            self.hp, self._fit = result.hp, result
+            self.hp = result.hp
         self._posterior = None
         return result.ok
 
     @property
+    def _fit(self) -> FitResult | None:
+        """The last usable fit."""
+        return self.fits.last
+
+    @property
     def num_fits(self) -> int:
         """Hyperparameter fits so far."""
-        return self._num_fits
+        return self.fits.count
+
+    @property
+    def evaluations(self) -> int:
+        """Evaluations of the loss over all fits."""
+        return self.fits.evaluations
 
     def standardized(self) -> Standardized:
         """The data in the GP's units, computed once per sample (fit and posterior share it)."""
@@ -193,8 +207,11 @@ class GPMap(FieldMap):
 
     def predict(self) -> MapPrediction:
         """Posterior mean and variance of ``f`` over the candidates."""
-        mean, var = self._current_posterior().predict()
-        return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+        post = self._current_posterior()
+        if self._predicted is None or self._predicted[0] is not post:
+            mean, var = post.predict()
+            self._predicted = post, MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+        return self._predicted[1]
 
     def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in metres and raw units."""
@@ -204,9 +221,10 @@ class GPMap(FieldMap):
     def model(self) -> ReplicatedGP:
         """The current posterior as a BoTorch model (for acquisition functions).
 
-        A posterior updated since its factorisation answers queries at the
-        candidates from the posterior the map keeps (O(c)); a fresh one
-        computes them on its factor, as the reference study's runs always have.
+        Where fits are not every sample (``refit_every > 1``), it answers
+        queries at the candidates from the posterior the map keeps (O(c));
+        refitted every sample, it computes them on its factor, as the reference
+        study's runs always have.
         """
         data, post = self.data, self._current_posterior()
         # Points are only ever appended (and growth copies them elsewhere), so
@@ -214,9 +232,9 @@ class GPMap(FieldMap):
         points = torch.from_numpy(data.points)
         replicates = Replicates(data.raw_points, data.counts.copy(), data.means.copy(), self.bounds)
         cache = None
-        if not post.fresh:
-            mean, var = post.predict()
-            cache = CandidatePosterior(self.index, torch.from_numpy(mean), torch.from_numpy(var))
+        if self.settings.incremental:
+            prediction = self.predict()
+            cache = CandidatePosterior(self.index, prediction.mean, prediction.variance)
         return ReplicatedGP(post.state, points, self.lower, self.extent, replicates, cache)
 
     @cached_property

@@ -24,10 +24,17 @@ class ReplicatedData:
         eval_points: `c x d` array of fixed evaluation points (the candidates),
             whose cross-distances are cached; may be empty.
         capacity: Initial storage for distinct points (grows by doubling).
+        pairwise: Keep the distinct points' squared distances to each other (an
+            exact GP's; a sparse GP needs none).
     """
 
     def __init__(
-        self, lower: Array, extent: float, eval_points: Array, capacity: int = 256
+        self,
+        lower: Array,
+        extent: float,
+        eval_points: Array,
+        capacity: int = 256,
+        pairwise: bool = True,
     ) -> None:
         self.lower = np.asarray(lower, dtype=np.float64)
         self.extent = float(extent)
@@ -39,7 +46,8 @@ class ReplicatedData:
         self._counts = np.zeros(capacity)
         self._means = np.zeros(capacity)
         self._m2 = np.zeros(capacity)
-        self._sqdist = np.zeros((capacity, capacity))
+        self.pairwise = pairwise
+        self._sqdist = np.zeros((capacity, capacity) if pairwise else (0, 0))
         self._eval_sqdist = np.zeros((self.eval_points.shape[0], capacity))
         self.num_distinct = 0
         self.num_observations = 0
@@ -70,9 +78,10 @@ class ReplicatedData:
         xn = self._normalise(x)
         self._points[i] = xn
         self._raw_points[i] = x
-        row = ((self._points[: i + 1] - xn) ** 2).sum(-1)
-        self._sqdist[i, : i + 1] = row
-        self._sqdist[: i + 1, i] = row
+        if self.pairwise:
+            row = ((self._points[: i + 1] - xn) ** 2).sum(-1)
+            self._sqdist[i, : i + 1] = row
+            self._sqdist[: i + 1, i] = row
         if self.eval_points.shape[0]:
             self._eval_sqdist[:, i] = ((self.eval_points - xn) ** 2).sum(-1)
         self.num_distinct += 1
@@ -92,7 +101,8 @@ class ReplicatedData:
         self._counts = grown(self._counts, (cap,))
         self._means = grown(self._means, (cap,))
         self._m2 = grown(self._m2, (cap,))
-        self._sqdist = grown(self._sqdist[:m, :m], (cap, cap))
+        if self.pairwise:
+            self._sqdist = grown(self._sqdist[:m, :m], (cap, cap))
         self._eval_sqdist = grown(self._eval_sqdist, (self._eval_sqdist.shape[0], cap))
 
     # Views of the filled part -------------------------------------------------
@@ -131,6 +141,13 @@ class ReplicatedData:
     def eval_sqdist(self) -> Array:
         """`c x m` squared distances from the evaluation points to the distinct points."""
         return self._eval_sqdist[:, : self.num_distinct]
+
+    def drop_distances(self) -> None:
+        """Stop keeping the pairwise and evaluation-point distances (and free them)."""
+        self.pairwise = False
+        self._sqdist = np.zeros((0, 0))
+        self.eval_points = self.eval_points[:0]
+        self._eval_sqdist = np.zeros((0, self._points.shape[0]))
 
     def standardization(self) -> tuple[float, float]:
         """Mean and std of all raw measurements, exactly as BoTorch's ``Standardize``.

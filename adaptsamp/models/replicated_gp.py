@@ -162,7 +162,7 @@ class ReplicatedGP(Model):
 
     def subset_output(self, idcs: list[int]) -> ReplicatedGP:
         """The model itself for ``[0]``, its only output."""
-        _check_output_indices(idcs)
+        check_output_indices(idcs)
         return self
 
     # Posterior ----------------------------------------------------------------
@@ -196,12 +196,8 @@ class ReplicatedGP(Model):
                 whose last dimension is not 1.
         """
         if output_indices is not None:
-            _check_output_indices(output_indices)
-        if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
-            raise ValueError(
-                "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
-                f"{list(observation_noise.shape)}"
-            )
+            check_output_indices(output_indices)
+        noise_tensor_shape(observation_noise)
         if X.shape[-2] != 1:
             return self.exact.posterior(
                 X,
@@ -277,6 +273,24 @@ class ReplicatedGP(Model):
         return self.exact.fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
 
 
-def _check_output_indices(idcs: Sequence[int]) -> None:
+def check_output_indices(idcs: Sequence[int]) -> None:
+    """Refuse output indices other than ``[0]`` (a map has one output).
+
+    Raises:
+        ValueError: Naming the indices.
+    """
     if list(idcs) != [0]:
         raise ValueError(f"the map has one output (index 0), got output indices {list(idcs)}")
+
+
+def noise_tensor_shape(observation_noise: bool | Tensor) -> None:
+    """Refuse an observation-noise Tensor whose last dimension is not 1.
+
+    Raises:
+        ValueError: Naming its shape.
+    """
+    if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
+        raise ValueError(
+            "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
+            f"{list(observation_noise.shape)}"
+        )

@@ -15,7 +15,7 @@ from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import RunRecord, RunSetup, Simulation, derive_seed
 from adaptsamp.engine.limits import RunLimits
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import MapFactory, ModelSettings, backend_factory
+from adaptsamp.models import BackendOptionError, MapFactory, ModelSettings, backend_factory
 from adaptsamp.registry import Component
 from adaptsamp.robots import RobotSpec
 from adaptsamp.scenarios import Scenario
@@ -247,6 +247,8 @@ def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
     )
     try:
         return Simulation(setup, variant, map_factory or configured)
+    except BackendOptionError as err:
+        raise ConfigError(f"model.backend.{err.option}: {err.message}") from None
     except (TypeError, ValueError) as err:
         raise ConfigError(f"scenarios.{spec.scenario}: cannot set up a run ({err})") from None
 

@@ -49,6 +49,18 @@ class TestFastBackendSingleOptimum(MapBackendTestCase, unittest.TestCase):
         return factory(bounds=bounds, candidates=candidates, settings=settings)
 
 
+class TestSparseBackend(MapBackendTestCase, unittest.TestCase):
+    def create_map(self, bounds, candidates, settings):
+        factory = backend_factory("sparse", inducing=60)
+        return factory(bounds=bounds, candidates=candidates, settings=settings)
+
+
+class TestAutoBackendAfterItsSwitch(MapBackendTestCase, unittest.TestCase):
+    def create_map(self, bounds, candidates, settings):
+        factory = backend_factory("auto", threshold=10, inducing=60)
+        return factory(bounds=bounds, candidates=candidates, settings=settings)
+
+
 class TestBoTorchBackend(MapBackendTestCase, unittest.TestCase):
     def create_map(self, bounds, candidates, settings):
         return backend_factory("botorch")(bounds=bounds, candidates=candidates, settings=settings)
@@ -67,8 +79,8 @@ class TestScikitLearnLoop(MapBackendTestCase, unittest.TestCase):
 
 
 # Registry ----------------------------------------------------------------------
-def test_registry_holds_the_two_backends():
-    assert MAP_BACKENDS.names()[:2] == ["fast", "botorch"]
+def test_registry_holds_the_backends():
+    assert MAP_BACKENDS.names()[:4] == ["fast", "botorch", "sparse", "auto"]
     assert MAP_BACKENDS.entry("fast").factory is GPMap
     assert MAP_BACKENDS.entry("botorch").factory is BoTorchLoopMap
     with pytest.raises(UnknownNameError, match="did you mean 'botorch'"):

@@ -1,0 +1,162 @@
+"""The sparse backend's posterior as a BoTorch ``Model``, for acquisition functions."""
+
+from __future__ import annotations
+
+import torch
+from botorch.models.model import Model
+from botorch.posteriors.gpytorch import GPyTorchPosterior
+from botorch.posteriors.posterior import Posterior
+from gpytorch.distributions import MultivariateNormal
+from linear_operator.operators import DiagLinearOperator
+from torch import Tensor
+
+from adaptsamp.models.candidates import CandidatePosterior
+from adaptsamp.models.exact import MIN_VARIANCE
+from adaptsamp.models.kernel import squared_exponential
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.replicated_gp import check_output_indices, noise_tensor_shape
+from adaptsamp.models.sparse import SparsePosterior
+
+DTYPE = torch.float64
+
+
+class SparseGP(Model):
+    """The SGPR posterior of :class:`~adaptsamp.models.sparse.SparsePosterior` at fixed
+    hyperparameters, in the field's units.
+
+    ``posterior`` answers any `batch_shape x q x d` points: q = 1 queries at
+    the map's candidates by lookup in the posterior the map keeps, other q = 1
+    queries from their projections onto the inducing points (O(M^2) each),
+    and q > 1 with the joint covariance ``K_xx - Q_xx + A_x^T B^{-1} A_x``.
+    Observation noise is one measurement's ``s^2`` (``True``) or a Tensor added
+    as given. It does not condition on new observations (``fantasize``): the
+    acquisitions that need it want an exact model (the ``fast`` backend).
+
+    Args:
+        posterior: The SGPR posterior (GP units).
+        inducing: `M x d` Tensor of inducing points, normalised.
+        lower: `d` Tensor, lower corner of the normalising cube.
+        extent: Side of the normalising cube.
+        y_mean: The standardisation mean (raw units).
+        y_std: The standardisation std (raw units).
+        candidates: The map's posterior on its candidates (None: computed here).
+    """
+
+    _num_outputs = 1
+    inducing: Tensor
+    chol: Tensor
+    b_inverse: Tensor
+    weights: Tensor
+    lower: Tensor
+
+    def __init__(
+        self,
+        posterior: SparsePosterior,
+        inducing: Tensor,
+        lower: Tensor,
+        extent: float,
+        y_mean: float,
+        y_std: float,
+        candidates: CandidatePosterior | None = None,
+    ) -> None:
+        super().__init__()
+        self.register_buffer("inducing", inducing.to(DTYPE))
+        self.register_buffer("chol", torch.from_numpy(posterior.chol))
+        self.register_buffer("b_inverse", torch.from_numpy(posterior.b_inverse))
+        self.register_buffer("weights", torch.from_numpy(posterior.weights(y_mean)))
+        self.register_buffer("lower", lower.to(DTYPE))
+        self.hp: Hyperparameters = posterior.hp
+        self.extent = float(extent)
+        self.y_mean, self.y_std = float(y_mean), float(y_std)
+        self.candidates = candidates
+
+    @property
+    def num_outputs(self) -> int:
+        """One output: the field."""
+        return 1
+
+    @property
+    def batch_shape(self) -> torch.Size:
+        """Empty: one model (inputs may still carry batch dimensions)."""
+        return torch.Size([])
+
+    @property
+    def noise(self) -> float:
+        """Noise variance of one measurement, raw units^2."""
+        return self.y_std**2 * self.hp.noise
+
+    def subset_output(self, idcs: list[int]) -> SparseGP:
+        """The model itself for ``[0]``, its only output."""
+        check_output_indices(idcs)
+        return self
+
+    def _projections(self, Xn: Tensor) -> Tensor:
+        """`batch x M x n` ``a = L_m^{-1} k_m(x)`` of `batch x n x d` normalised points."""
+        Z = self.inducing.expand(*Xn.shape[:-2], *self.inducing.shape)
+        sq = torch.cdist(Z, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+        return torch.linalg.solve_triangular(
+            self.chol, squared_exponential(self.hp, sq), upper=False
+        )
+
+    def posterior(
+        self,
+        X: Tensor,
+        output_indices: list[int] | None = None,
+        observation_noise: bool | Tensor = False,
+        posterior_transform: object = None,
+    ) -> Posterior:
+        """Posterior of ``f`` (raw units) at `batch_shape x q x d` points ``X`` (metres).
+
+        Args:
+            X: Points in metres.
+            output_indices: None or ``[0]``.
+            observation_noise: False (latent ``f``), True (plus one measurement's
+                noise) or a `batch_shape x q x 1` Tensor of noise variances.
+            posterior_transform: A BoTorch ``PosteriorTransform``, applied last.
+        """
+        if output_indices is not None:
+            check_output_indices(output_indices)
+        noise_tensor_shape(observation_noise)
+        if X.shape[-2] == 1:
+            mvn = self._marginal(X, observation_noise)
+        else:
+            mvn = self._joint(X, observation_noise)
+        posterior = GPyTorchPosterior(mvn)
+        if posterior_transform is not None:
+            return posterior_transform(posterior=posterior, X=X)  # type: ignore[operator]
+        return posterior
+
+    def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
+        batch, d = X.shape[:-2], X.shape[-1]
+        kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
+        if kept is not None:
+            mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
+        else:
+            flat = ((X - self.lower) / self.extent).reshape(-1, d)
+            A = self._projections(flat)  # M x n
+            mean = (self.y_mean + self.weights @ A).reshape(*batch, 1)
+            explained = (A * (self.b_inverse @ A)).sum(0) - A.pow(2).sum(0)
+            var = (self.hp.outputscale + explained).clamp_min(MIN_VARIANCE)
+            variance = self.y_std**2 * var.reshape(*batch, 1)
+        if observation_noise is True:
+            variance = variance + self.noise
+        elif isinstance(observation_noise, Tensor):
+            variance = variance + observation_noise.squeeze(-1)
+        return MultivariateNormal(mean, DiagLinearOperator(variance))
+
+    def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
+        Xn = (X - self.lower) / self.extent
+        A = self._projections(Xn)  # batch x M x q
+        sq = torch.cdist(Xn, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+        At = A.transpose(-1, -2)
+        cov = squared_exponential(self.hp, sq) - At @ A + At @ (self.b_inverse @ A)
+        cov = self.y_std**2 * (0.5 * (cov + cov.transpose(-1, -2)))
+        q = X.shape[-2]
+        eye = torch.eye(q, dtype=DTYPE)
+        cov = cov + self.y_std**2 * MIN_VARIANCE * eye
+        if observation_noise is True:
+            cov = cov + self.noise * eye
+        elif isinstance(observation_noise, Tensor):
+            cov = cov + torch.diag_embed(observation_noise.squeeze(-1))
+        mean = self.y_mean + (self.weights.unsqueeze(-2) @ A).squeeze(-2)
+        return MultivariateNormal(mean, cov)

@@ -1,0 +1,254 @@
+"""The scalable map backend: a sparse GP on inducing points, updated in O(M^2 + cM) a sample."""
+
+from __future__ import annotations
+
+from functools import cached_property
+
+import numpy as np
+import torch
+from numpy.typing import NDArray
+from torch import Tensor
+
+from adaptsamp.models.base import (
+    BackendOptionError,
+    FieldMap,
+    MapPrediction,
+    ModelSettings,
+    check_measurement,
+)
+from adaptsamp.models.candidates import CandidateIndex, CandidatePosterior
+from adaptsamp.models.exact import log_prior
+from adaptsamp.models.fitting import (
+    COLD_START_FIRST,
+    JUMP_TOLERANCE,
+    MAX_ITERATIONS,
+    RIVAL_MARGIN,
+    FitHistory,
+    FitOptions,
+)
+from adaptsamp.models.gp import normalising_cube
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.replicated import ReplicatedData
+from adaptsamp.models.sparse import SparseData, SparsePosterior, inducing_grid, log_bound
+from adaptsamp.models.sparse_gp import SparseGP
+from adaptsamp.options import NonNegativeInt, PositiveInt
+
+Array = NDArray[np.float64]
+#: The most memory a sparse map may plan for its `M x c` arrays (three of them), in bytes.
+MEMORY_LIMIT = 4 * 2**30
+
+
+def check_inducing(inducing: int, num_candidates: int) -> None:
+    """Refuse an inducing-point count that makes no sense for the candidates.
+
+    Raises:
+        BackendOptionError: More inducing points than candidates (the map
+            would hold more than it describes: use the exact backend), or
+            ``M x c`` arrays beyond :data:`MEMORY_LIMIT`.
+    """
+    if inducing > num_candidates:
+        raise BackendOptionError(
+            "inducing",
+            f"{inducing:,} inducing points for {num_candidates:,} candidates: a sparse map "
+            "needs fewer inducing points than candidates (the fast backend is exact)",
+        )
+    need = 3 * 8 * inducing * num_candidates
+    if need > MEMORY_LIMIT:
+        raise BackendOptionError(
+            "inducing",
+            f"{inducing:,} inducing points x {num_candidates:,} candidates need "
+            f"{need / 2**30:.1f} GiB, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
+            "fewer inducing points or a coarser candidate spacing",
+        )
+
+
+def _sqdist(A: Array, B: Array) -> Array:
+    """`a x b` squared distances between the rows of ``A`` and ``B``."""
+    return ((A[:, None, :] - B[None, :, :]) ** 2).sum(-1)
+
+
+class SparseGPMap(FieldMap):
+    """A sparse GP map of the field on a grid of inducing points (backend ``sparse``).
+
+    SGPR (:mod:`adaptsamp.models.sparse`): the hyperparameters maximise the
+    collapsed bound (O(n M^2) a loss evaluation, with the fast backend's
+    warm-started fit policy), and between fits every measurement is a
+    rank-one update of the posterior, O(M^2 + c M), whatever the number of
+    samples. Its BoTorch model is a :class:`~adaptsamp.models.sparse_gp.SparseGP`,
+    answering queries at the candidates from the posterior the map keeps.
+    Memory: three `M x c` arrays and a few `M x M` (400 inducing points and
+    10,000 candidates: 96 MB).
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: What every backend shares (priors, refit schedule, surprises).
+        inducing: About how many inducing points, on a grid of cell centres
+            over the workspace (at most one per candidate).
+        cold_start_every: Also fit from the cold-start values every ``k``-th
+            refit (0: only on a loss jump, as the fast backend also does). A
+            cold start from far away can take a hundred evaluations of an
+            O(n M^2) bound; warm starts take four or five.
+
+    Raises:
+        BackendOptionError: If ``inducing`` makes no sense for the candidates.
+    """
+
+    def __init__(
+        self,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings = ModelSettings(),
+        *,
+        inducing: PositiveInt = 400,
+        cold_start_every: NonNegativeInt = 0,
+    ) -> None:
+        check_inducing(inducing, candidates.shape[0])
+        self.bounds = bounds
+        self.lower, self.extent = normalising_cube(bounds)
+        self.candidates = candidates
+        self.settings = settings
+        lower = self.lower.numpy()
+        Z = (inducing_grid(bounds.numpy(), inducing) - lower) / self.extent
+        self.inducing = torch.from_numpy(Z)
+        self.inducing_sqdist = _sqdist(Z, Z)
+        self.candidate_sqdist = _sqdist(Z, (candidates.numpy() - lower) / self.extent)
+        options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
+        self.fits = FitHistory(options, cold_start_every, COLD_START_FIRST)
+        self.data = ReplicatedData(lower, self.extent, np.zeros((0, Z.shape[1])), pairwise=False)
+        self.hp = Hyperparameters.initial()
+        self._posterior: SparsePosterior | None = None
+        self._pending: list[tuple[Array, float]] = []
+        self._residual: float | None = None
+        self._predicted: tuple[SparsePosterior, MapPrediction] | None = None
+
+    @classmethod
+    def adopt(
+        cls,
+        data: ReplicatedData,
+        hp: Hyperparameters,
+        fits: FitHistory,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings,
+        inducing: int,
+    ) -> SparseGPMap:
+        """A sparse map taking over an exact map's data, hyperparameters and fit history."""
+        new = cls(bounds, candidates, settings, inducing=inducing)
+        data.drop_distances()
+        new.data, new.hp = data, hp
+        new.fits.last, new.fits.count = fits.last, fits.count
+        new.fits.evaluations = fits.evaluations
+        return new
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return self.data.num_observations
+
+    @property
+    def num_inducing(self) -> int:
+        """Inducing points of the grid."""
+        return self.inducing.shape[0]
+
+    def _to_inducing(self, x: Array) -> Array:
+        xn = (x - self.data.lower) / self.data.extent
+        return ((self.inducing.numpy() - xn) ** 2).sum(-1)
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        check_measurement(x, y)
+        xs = x.numpy().astype(np.float64)
+        self._residual = None
+        if self.settings.surprise_residual is not None and self._posterior is not None:
+            mean_sd = self.data.standardization()
+            mean, var = self._current().predict_point(self._to_inducing(xs), *mean_sd)
+            self._residual = (float(y) - mean) / (mean_sd[1] * np.sqrt(var + self.hp.noise))
+        self.data.add(xs, float(y))
+        self._pending.append((xs, float(y)))
+
+    def _sparse_data(self) -> SparseData:
+        data = self.data
+        mean, std = data.standardization()
+        return SparseData(
+            self.inducing_sqdist,
+            _sqdist(self.inducing.numpy(), data.points),
+            data.counts,
+            (data.means - mean) / std,
+            float(data.within_ss.sum()) / std**2,
+            data.num_observations,
+        )
+
+    def _loss(self) -> float:
+        """The fit's loss per datum at the current hyperparameters, from the kept posterior."""
+        data, post = self.data, self._current()
+        mean, std = data.standardization()
+        sum_sq = float(data.within_ss.sum() + (data.counts * (data.means - mean) ** 2).sum())
+        value = post.log_bound(mean, std, sum_sq / std**2)
+        if self.settings.use_priors:
+            value += log_prior(post.hp)[0]
+        return -value / data.num_observations
+
+    def refit(self) -> bool:
+        """Re-learn the hyperparameters if the schedule or a surprise says so; False if the
+        fit failed. Otherwise the posterior takes the new measurements as rank-one updates."""
+        due = self.settings.refit_due(self.num_samples)
+        last = self.fits.last
+        if not due and last is not None:
+            rise = self._loss() - last.loss if self.settings.surprise_loss is not None else None
+            due = self.settings.surprised(self._residual, rise)
+        if not due:
+            return True
+        result = self.fits.fit(self._sparse_data(), log_bound)
+        if result.ok:
+            self.hp = result.hp
+        self._posterior, self._pending = None, []
+        return result.ok
+
+    def _current(self) -> SparsePosterior:
+        """The posterior of all measurements: built after a fit, updated in between."""
+        if self._posterior is None:
+            self._posterior, self._pending = self._built(), []
+        for x, y in self._pending:
+            self._posterior = self._posterior.add(self._to_inducing(x), y)
+        self._pending = []
+        return self._posterior
+
+    def _built(self) -> SparsePosterior:
+        data = self.data
+        cross = _sqdist(self.inducing.numpy(), data.points)
+        try:
+            return SparsePosterior.build(
+                self.hp, self.inducing_sqdist, cross, data.counts, data.means, self.candidate_sqdist
+            )
+        except np.linalg.LinAlgError:
+            # Only reachable with hand-set hyperparameters; nudge the noise up.
+            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            return SparsePosterior.build(
+                hp, self.inducing_sqdist, cross, data.counts, data.means, self.candidate_sqdist
+            )
+
+    def predict(self) -> MapPrediction:
+        """Posterior mean and variance of ``f`` over the candidates."""
+        post = self._current()
+        if self._predicted is None or self._predicted[0] is not post:
+            mean, var = post.predict(*self.data.standardization())
+            self._predicted = post, MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+        return self._predicted[1]
+
+    def hyperparameters(self) -> Hyperparameters:
+        """The current hyperparameters in metres and raw units."""
+        _, std = self.data.standardization()
+        return self.hp.to_field_units(self.extent, std**2)
+
+    def model(self) -> SparseGP:
+        """The current posterior as a BoTorch model (for acquisition functions)."""
+        prediction, post = self.predict(), self._current()
+        kept = CandidatePosterior(self.index, prediction.mean, prediction.variance)
+        mean, std = self.data.standardization()
+        return SparseGP(post, self.inducing, self.lower, self.extent, mean, std, kept)
+
+    @cached_property
+    def index(self) -> CandidateIndex:
+        """Where query points sit among the candidates (built on first use)."""
+        return CandidateIndex(self.candidates)

@@ -1,0 +1,200 @@
+"""The sparse GP: its bound against GPyTorch's SGPR, its updates, its approach to the exact GP."""
+
+import math
+
+import gpytorch
+import numpy as np
+import pytest
+import torch
+
+from adaptsamp.fields import WiFiPathLoss
+from adaptsamp.models import (
+    BackendOptionError,
+    GPMap,
+    Hyperparameters,
+    ModelSettings,
+    SparseGPMap,
+)
+from adaptsamp.models.exact import Standardized, log_posterior_density
+from adaptsamp.models.replicated import ReplicatedData
+from adaptsamp.models.sparse import (
+    SparseData,
+    SparsePosterior,
+    inducing_grid,
+    log_bound,
+)
+from adaptsamp.models.sparse_map import MEMORY_LIMIT, check_inducing
+from adaptsamp.workspace import Workspace
+
+D = torch.float64
+HP = Hyperparameters(0.3, 1.2, 0.05)
+
+
+def sqdist(A, B):
+    return ((A[:, None] - B[None]) ** 2).sum(-1)
+
+
+def replicated(seed: int = 1, n: int = 40):
+    """Points in the unit square (some measured three times), standardised values."""
+    rng = np.random.default_rng(seed)
+    X = rng.uniform(0, 1, (n, 2))
+    X = np.concatenate([X, X[:5], X[:2]])
+    y = np.sin(4 * X[:, 0]) + np.cos(3 * X[:, 1]) + 0.1 * rng.normal(size=len(X))
+    y = (y - y.mean()) / y.std(ddof=1)
+    data = ReplicatedData(np.zeros(2), 1.0, np.zeros((0, 2)), pairwise=True)
+    for x, v in zip(X, y, strict=True):
+        data.add(x, float(v))
+    return X, y, data
+
+
+def sparse_data(data: ReplicatedData, Z: np.ndarray, jitter: float) -> SparseData:
+    return SparseData(
+        sqdist(Z, Z),
+        sqdist(Z, data.points),
+        data.counts,
+        data.means,
+        float(data.within_ss.sum()),
+        data.num_observations,
+        jitter,
+    )
+
+
+class SGPR(gpytorch.models.ExactGP):
+    """GPyTorch's own SGPR: the SE kernel in an InducingPointKernel, zero mean."""
+
+    def __init__(self, X, y, Z, likelihood):
+        super().__init__(X, y, likelihood)
+        self.mean_module = gpytorch.means.ZeroMean()
+        base = gpytorch.kernels.ScaleKernel(gpytorch.kernels.RBFKernel())
+        self.covar_module = gpytorch.kernels.InducingPointKernel(
+            base, inducing_points=Z, likelihood=likelihood
+        )
+
+    def forward(self, x):
+        return gpytorch.distributions.MultivariateNormal(self.mean_module(x), self.covar_module(x))
+
+
+@pytest.fixture
+def float64_default():
+    # GPyTorch's inducing-point loss term makes some tensors in the default dtype.
+    before = torch.get_default_dtype()
+    torch.set_default_dtype(D)
+    yield
+    torch.set_default_dtype(before)
+
+
+def test_the_collapsed_bound_is_gpytorch_sgpr_objective(float64_default):
+    X, y, data = replicated()
+    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 16)
+    value, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-12), use_priors=False)
+    likelihood = gpytorch.likelihoods.GaussianLikelihood().to(D)
+    model = SGPR(torch.tensor(X), torch.tensor(y), torch.tensor(Z), likelihood).to(D)
+    model.covar_module.base_kernel.base_kernel.lengthscale = HP.lengthscale
+    model.covar_module.base_kernel.outputscale = HP.outputscale
+    likelihood.noise = HP.noise
+    model.train()
+    mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)
+    # GPyTorch's Cholesky of K_mm adds its jitter setting to the diagonal, as the bound does.
+    with torch.no_grad(), gpytorch.settings.cholesky_jitter(double_value=1e-12):
+        reference = float(mll(model(torch.tensor(X)), torch.tensor(y))) * len(y)
+    assert value == pytest.approx(reference, rel=1e-9, abs=1e-8)
+
+
+def test_the_bound_gradient_matches_finite_differences():
+    _, _, data = replicated(seed=2)
+    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 25)
+    sd = sparse_data(data, Z, jitter=1e-6)
+    _, grad = log_bound(HP, sd, use_priors=True)
+    theta, eps = np.log([HP.lengthscale, HP.outputscale, HP.noise]), 1e-6
+    for k in range(3):
+        up, down = theta.copy(), theta.copy()
+        up[k] += eps
+        down[k] -= eps
+        numeric = (
+            log_bound(Hyperparameters(*np.exp(up)), sd, True)[0]
+            - log_bound(Hyperparameters(*np.exp(down)), sd, True)[0]
+        ) / (2 * eps)
+        assert grad[k] == pytest.approx(numeric, rel=1e-5, abs=1e-6)
+
+
+def test_with_inducing_points_at_the_data_the_bound_is_the_exact_likelihood():
+    _, _, data = replicated(seed=3, n=25)
+    Z = data.points.copy()
+    value, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-12), use_priors=False)
+    exact, _ = log_posterior_density(
+        HP,
+        Standardized(
+            data.sqdist, data.counts, data.means, float(data.within_ss.sum()), data.num_observations
+        ),
+        use_priors=False,
+    )
+    assert value == pytest.approx(exact, rel=1e-6)
+
+
+def test_one_measurement_at_a_time_equals_all_at_once():
+    X, y, data = replicated(seed=4)
+    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 36)
+    C = np.random.default_rng(0).uniform(0, 1, (50, 2))
+    empty = np.zeros((Z.shape[0], 0))
+    post = SparsePosterior.build(HP, sqdist(Z, Z), empty, np.zeros(0), np.zeros(0), sqdist(Z, C))
+    for x, v in zip(X, y, strict=True):
+        post = post.add(sqdist(Z, x[None])[:, 0], float(v))
+    full = SparsePosterior.build(
+        HP, sqdist(Z, Z), sqdist(Z, data.points), data.counts, data.means, sqdist(Z, C)
+    )
+    for a, b in zip(post.predict(0.3, 2.0), full.predict(0.3, 2.0), strict=True):
+        np.testing.assert_allclose(a, b, atol=1e-10, rtol=1e-10)
+    sum_sq = float((y**2).sum())
+    assert post.log_bound(0.0, 1.0, sum_sq) == pytest.approx(full.log_bound(0.0, 1.0, sum_sq))
+    bound, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-6), use_priors=False)
+    assert full.log_bound(0.0, 1.0, sum_sq) == pytest.approx(bound, rel=1e-9)
+
+
+def test_the_posterior_approaches_the_exact_one_as_inducing_points_grow():
+    ws = Workspace((0.0, 12.0), (0.0, 12.0), 1.0)
+    C = ws.candidates()
+    field = WiFiPathLoss(ws.bounds, source=(5.0, 6.0))
+    g = torch.Generator().manual_seed(0)
+    X = C[torch.randperm(len(C), generator=g)[:60]]
+    Y = field(X, generator=g)
+    exact = GPMap(ws.bounds, C, ModelSettings())
+    for x, v in zip(X, Y, strict=True):
+        exact.add(x, float(v))
+    exact.refit()
+    truth = exact.predict()
+    gaps = []
+    for count in (4, 16, 49, 100):
+        sparse = SparseGPMap(ws.bounds, C, ModelSettings(), inducing=count)
+        for x, v in zip(X, Y, strict=True):
+            sparse.add(x, float(v))
+        sparse.hp = exact.hp  # the same hyperparameters: only the approximation differs
+        pred = sparse.predict()
+        gaps.append(
+            (
+                float((pred.mean - truth.mean).abs().max()),
+                float((pred.variance - truth.variance).abs().max()),
+            )
+        )
+    means, variances = zip(*gaps, strict=True)
+    assert all(a > b for a, b in zip(means, means[1:])), gaps
+    assert all(a > b for a, b in zip(variances, variances[1:])), gaps
+    assert means[-1] < 0.05 * means[0] and variances[-1] < 0.05 * variances[0], gaps
+
+
+def test_inducing_grid_follows_the_workspace_shape():
+    Z = inducing_grid(np.array([[0.0, 0.0], [100.0, 50.0]]), 200)
+    assert Z.shape == (200, 2)
+    assert len(np.unique(Z[:, 0])) == 20 and len(np.unique(Z[:, 1])) == 10
+    assert Z.min() > 0 and Z[:, 0].max() < 100 and Z[:, 1].max() < 50
+
+
+def test_inducing_points_that_make_no_sense_are_refused():
+    with pytest.raises(BackendOptionError, match="inducing: 200 inducing points for 150"):
+        check_inducing(200, 150)
+    too_many = int(math.sqrt(MEMORY_LIMIT / 24)) + 1
+    with pytest.raises(BackendOptionError, match="GiB"):
+        check_inducing(too_many, too_many)
+    ws = Workspace()
+    with pytest.raises(BackendOptionError) as err:
+        SparseGPMap(ws.bounds, ws.candidates(), inducing=151)
+    assert err.value.option == "inducing"
