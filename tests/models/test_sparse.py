@@ -176,8 +176,8 @@ def test_the_posterior_approaches_the_exact_one_as_inducing_points_grow():
             )
         )
     means, variances = zip(*gaps, strict=True)
-    assert all(a > b for a, b in zip(means, means[1:])), gaps
-    assert all(a > b for a, b in zip(variances, variances[1:])), gaps
+    assert all(a > b for a, b in zip(means, means[1:], strict=False)), gaps
+    assert all(a > b for a, b in zip(variances, variances[1:], strict=False)), gaps
     assert means[-1] < 0.05 * means[0] and variances[-1] < 0.05 * variances[0], gaps
 
 
