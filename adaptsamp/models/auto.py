@@ -28,6 +28,8 @@ class AutoMap(FieldMap):
         settings: What every backend shares.
         threshold: Distinct sample points up to which the map stays exact.
         inducing: The sparse map's inducing points (see ``sparse``).
+        subset: The most distinct points the sparse map's hyperparameter fits
+            see (``sparse``'s ``learn: subset``).
 
     Raises:
         BackendOptionError: If ``inducing`` makes no sense for the candidates
@@ -42,10 +44,11 @@ class AutoMap(FieldMap):
         *,
         threshold: PositiveInt = 1000,
         inducing: PositiveInt = 400,
+        subset: PositiveInt = 1000,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
         self.bounds, self.candidates, self.settings = bounds, candidates, settings
-        self.threshold, self.inducing = threshold, inducing
+        self.threshold, self.inducing, self.subset = threshold, inducing, subset
         self.current: GPMap | SparseGPMap = GPMap(bounds, candidates, settings)
         #: The sample at which the map turned sparse (None while it is exact).
         self.switched_at: int | None = None
@@ -68,6 +71,7 @@ class AutoMap(FieldMap):
                 self.candidates,
                 self.settings,
                 self.inducing,
+                self.subset,
             )
             self.switched_at = self.num_samples
 

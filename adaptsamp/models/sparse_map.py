@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from functools import cached_property
+from typing import Literal
 
 import numpy as np
 import torch
@@ -17,7 +18,7 @@ from adaptsamp.models.base import (
     check_measurement,
 )
 from adaptsamp.models.candidates import CandidateIndex, CandidatePosterior
-from adaptsamp.models.exact import log_prior
+from adaptsamp.models.exact import Standardized, log_posterior_density, log_prior
 from adaptsamp.models.fitting import (
     COLD_START_FIRST,
     JUMP_TOLERANCE,
@@ -34,6 +35,8 @@ from adaptsamp.models.sparse_gp import SparseGP
 from adaptsamp.options import NonNegativeInt, PositiveInt
 
 Array = NDArray[np.float64]
+#: How the sparse map learns its hyperparameters (see :class:`SparseGPMap`).
+Learning = Literal["subset", "bound"]
 #: The most memory a sparse map may plan for its `M x c` arrays (three of them), in bytes.
 MEMORY_LIMIT = 4 * 2**30
 
@@ -70,11 +73,21 @@ def _sqdist(A: Array, B: Array) -> Array:
 class SparseGPMap(FieldMap):
     """A sparse GP map of the field on a grid of inducing points (backend ``sparse``).
 
-    SGPR (:mod:`adaptsamp.models.sparse`): the hyperparameters maximise the
-    collapsed bound (O(n M^2) a loss evaluation, with the fast backend's
-    warm-started fit policy), and between fits every measurement is a
-    rank-one update of the posterior, O(M^2 + c M), whatever the number of
-    samples. Its BoTorch model is a :class:`~adaptsamp.models.sparse_gp.SparseGP`,
+    SGPR (:mod:`adaptsamp.models.sparse`): the posterior of all measurements
+    through ``M`` inducing points, and between fits every measurement is a
+    rank-one update of it, O(M^2 + c M), whatever the number of samples.
+
+    The hyperparameters are learned (with the fast backend's warm-started fit
+    policy) either from the exact marginal likelihood of a subset of the
+    distinct points (``learn: subset``, the default: at most ``subset`` of
+    them, every k-th in the order they were first sampled, so the subset
+    spans the whole mission; O(s^3) a loss evaluation) or from the collapsed
+    bound on all of them (``learn: bound``, O(n M^2)). The bound's optimum is
+    known to be biased towards long lengthscales and large noise when the
+    inducing points are coarser than the field's features (Bauer et al.
+    2016), while the posterior through the same inducing points at the exact
+    GP's hyperparameters is close to the exact one (the README's scale
+    section has the figures). Its BoTorch model is a :class:`~adaptsamp.models.sparse_gp.SparseGP`,
     answering queries at the candidates from the posterior the map keeps.
     Memory: three `M x c` arrays and a few `M x M` (400 inducing points and
     10,000 candidates: 96 MB).
@@ -85,6 +98,9 @@ class SparseGPMap(FieldMap):
         settings: What every backend shares (priors, refit schedule, surprises).
         inducing: About how many inducing points, on a grid of cell centres
             over the workspace (at most one per candidate).
+        learn: ``subset`` (the exact likelihood of at most ``subset`` distinct
+            points) or ``bound`` (the collapsed bound of all of them).
+        subset: The most distinct points the ``subset`` fits see.
         cold_start_every: Also fit from the cold-start values every ``k``-th
             refit (0: only on a loss jump, as the fast backend also does). A
             cold start from far away can take a hundred evaluations of an
@@ -101,9 +117,12 @@ class SparseGPMap(FieldMap):
         settings: ModelSettings = ModelSettings(),
         *,
         inducing: PositiveInt = 400,
+        learn: Learning = "subset",
+        subset: PositiveInt = 1000,
         cold_start_every: NonNegativeInt = 0,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
+        self.learn, self.subset = learn, subset
         self.bounds = bounds
         self.lower, self.extent = normalising_cube(bounds)
         self.candidates = candidates
@@ -132,9 +151,11 @@ class SparseGPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings,
         inducing: int,
+        subset: int,
     ) -> SparseGPMap:
-        """A sparse map taking over an exact map's data, hyperparameters and fit history."""
-        new = cls(bounds, candidates, settings, inducing=inducing)
+        """A sparse map (``learn: subset``) taking over an exact map's data, hyperparameters
+        and fit history."""
+        new = cls(bounds, candidates, settings, inducing=inducing, subset=subset)
         data.drop_distances()
         new.data, new.hp = data, hp
         new.fits.last, new.fits.count = fits.last, fits.count
@@ -179,8 +200,35 @@ class SparseGPMap(FieldMap):
             data.num_observations,
         )
 
+    def _subset_data(self) -> Standardized:
+        """The distinct points an exact ``subset`` fit sees, in the units of all the data.
+
+        Every k-th point in the order of first sampling, at most ``subset`` of
+        them, with all their measurements; standardised with the mean and std
+        of all measurements, so that the hyperparameters mean the same in the
+        sparse map.
+        """
+        data = self.data
+        m = data.num_distinct
+        keep = np.unique(np.linspace(0, m - 1, min(m, self.subset)).round().astype(int))
+        mean, std = data.standardization()
+        counts, points = data.counts[keep], data.points[keep]
+        return Standardized(
+            sqdist=_sqdist(points, points),
+            counts=counts,
+            means=(data.means[keep] - mean) / std,
+            within_ss=float(data.within_ss[keep].sum()) / std**2,
+            num_observations=int(counts.sum()),
+            y_mean=mean,
+            y_std=std,
+        )
+
     def _loss(self) -> float:
-        """The fit's loss per datum at the current hyperparameters, from the kept posterior."""
+        """The fit's loss per datum at the current hyperparameters (for the surprise rule)."""
+        if self.learn == "subset":
+            subset = self._subset_data()
+            value, _ = log_posterior_density(self.hp, subset, self.settings.use_priors)
+            return -value / subset.num_observations
         data, post = self.data, self._current()
         mean, std = data.standardization()
         sum_sq = float(data.within_ss.sum() + (data.counts * (data.means - mean) ** 2).sum())
@@ -199,7 +247,10 @@ class SparseGPMap(FieldMap):
             due = self.settings.surprised(self._residual, rise)
         if not due:
             return True
-        result = self.fits.fit(self._sparse_data(), log_bound)
+        if self.learn == "subset":
+            result = self.fits.fit(self._subset_data())
+        else:
+            result = self.fits.fit(self._sparse_data(), log_bound)
         if result.ok:
             self.hp = result.hp
         self._posterior, self._pending = None, []

@@ -81,6 +81,29 @@ BAD = {
         lambda c: c.update(model={"backend": {"rival_margin": -1}}),
         "model.backend.rival_margin: must be >= 0, got -1",
     ),
+    "more inducing points than candidates": (
+        lambda c: c.update(model={"backend": {"name": "sparse", "inducing": 1000}}),
+        "model.backend.inducing: 1,000 inducing points for 150 candidates",
+    ),
+    "inducing grid beyond memory": (
+        lambda c: c.update(
+            workspace={"x": [0, 400], "y": [0, 400], "spacing": 1},
+            model={"backend": {"name": "auto", "inducing": 100_000}},
+        ),
+        "model.backend.inducing: 100,000 inducing points x 160,801 candidates need",
+    ),
+    "NaN inducing points": (
+        lambda c: c.update(model={"backend": {"name": "auto", "inducing": float("nan")}}),
+        "model.backend.inducing",
+    ),
+    "zero auto threshold": (
+        lambda c: c.update(model={"backend": {"name": "auto", "threshold": 0}}),
+        "model.backend.threshold",
+    ),
+    "infinite surprise residual": (
+        lambda c: c.update(model={"surprise_residual": float("inf")}),
+        "model.surprise_residual",
+    ),
     "unknown nested key": (
         lambda c: c["sweep"].update(trails=3),
         "sweep.trails: unknown key",
