@@ -1,5 +1,5 @@
 # A large site: a 100 x 100 m area at 1 m (10,201 candidates), five UGVs in dynamic
-# Voronoi cells, a battery of 15,000 s each (MaxVar: about 3,000 samples in all), one variant
+# Voronoi cells, a battery of 19,500 s each (MaxVar: about 3,000 samples in all), one variant
 # per kind: pure exploration, a mix, pure exploitation (3 runs).
 # The map is exact up to 500 distinct points and a sparse GP on 400 inducing points
 # beyond (backend auto); hyperparameters are re-learned every 100 samples, or at once
@@ -18,7 +18,7 @@ scenarios:
   DVP:
     team:
       starts: [[20, 20], [80, 20], [50, 50], [20, 80], [80, 80]]
-      battery_s: 15000
+      battery_s: 19500
 sweep:
   scenarios: [DVP]
   variants: [MaxVar, Alpha0.25, MaxMean]

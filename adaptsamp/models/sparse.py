@@ -17,6 +17,13 @@ a_j^T / s^2`` over all measurements, the posterior of ``f`` is
 
 so a new measurement is a rank-one update of ``B^{-1}`` (Sherman-Morrison)
 and the candidates' posterior follows in O(M^2 + c M).
+
+The term ``sigma_f^2 - a_x^T a_x = k(x, x) - Q(x, x)`` is the part of the
+prior the inducing points cannot represent; through ``u`` no measurement
+reduces it. Left so, a variance-seeking robot returns to the same point
+forever wherever it is the largest variance left. :func:`at_measured_points`
+treats it as a per-location effect (as FITC's prior does), which the
+measurements at that very location inform.
 """
 
 from __future__ import annotations
@@ -41,10 +48,17 @@ JITTER = 1e-6
 
 
 def inducing_grid(bounds: Array, count: int) -> Array:
-    """About ``count`` inducing points on a grid of cell centres over the workspace.
+    """About ``count`` inducing points on a lattice over the workspace, its edges included.
 
-    The grid has ``nx x ny`` cells of near-square shape (``nx / ny`` follows the
-    workspace's sides), ``nx * ny`` as close to ``count`` as that allows.
+    The lattice has ``nx x ny`` points in near-square cells (``nx / ny``
+    follows the workspace's sides), ``nx * ny`` as close to ``count`` as that
+    allows, its outer rows and columns on the workspace's boundary. There the
+    part of the prior the inducing points cannot represent (``k(x, x) -
+    Q(x, x)``, which no measurement reduces) would otherwise be largest: a
+    lattice of cell centres leaves the boundary half a cell from the nearest
+    point and, on ``configs/large.yaml``, twenty times the residual variance
+    of this lattice, enough for a variance-seeking robot to come back to the
+    same corner again and again.
 
     Args:
         bounds: `2 x 2` array ``[[x_lo, y_lo], [x_hi, y_hi]]``.
@@ -56,10 +70,54 @@ def inducing_grid(bounds: Array, count: int) -> Array:
     width, height = bounds[1] - bounds[0]
     nx = max(1, round(math.sqrt(count * width / height)))
     ny = max(1, round(count / nx))
-    xs = bounds[0, 0] + (np.arange(nx) + 0.5) * width / nx
-    ys = bounds[0, 1] + (np.arange(ny) + 0.5) * height / ny
+    xs = _lattice_axis(bounds[0, 0], bounds[1, 0], nx)
+    ys = _lattice_axis(bounds[0, 1], bounds[1, 1], ny)
     gx, gy = np.meshgrid(xs, ys)
     return np.stack([gx.ravel(), gy.ravel()], axis=-1)
+
+
+def _lattice_axis(low: float, high: float, count: int) -> Array:
+    """``count`` points from ``low`` to ``high`` inclusive (the middle for one)."""
+    if count == 1:
+        return np.array([(low + high) / 2])
+    return np.linspace(low, high, count)
+
+
+def at_measured_points(
+    mean: Array,
+    variance: Array,
+    residual: Array,
+    counts: Array,
+    point_means: Array,
+    noise: float,
+) -> tuple[Array, Array]:
+    """The posterior of ``f`` at measured points, their residual informed by their data.
+
+    With ``f(x) = g(x) + r(x)``, ``g`` the process through the inducing points
+    and ``r`` independent per location with variance ``d = k(x, x) - Q(x, x)``,
+    ``n`` measurements of mean ``ybar`` at ``x`` give ``r(x)`` the weight
+    ``w = d / (d + s^2 / n)`` and
+
+        mu = (1 - w) mu_g + w ybar,   sigma^2 = (1 - w)^2 (sigma_g^2 - d) + (1 - w) d,
+
+    where ``mu_g`` and ``sigma_g^2`` (which includes ``d``) are the sparse
+    posterior's. As ``d -> 0`` (inducing points dense enough) nothing changes.
+
+    Args:
+        mean: `k` sparse posterior means at the measured points (raw units).
+        variance: `k` sparse posterior latent variances there (raw units^2).
+        residual: `k` ``d`` there (raw units^2).
+        counts: `k` measurements at each point.
+        point_means: `k` mean measurement at each point (raw units).
+        noise: One measurement's noise variance ``s^2`` (raw units^2).
+
+    Returns:
+        The `k` means and latent variances.
+    """
+    w = residual / (residual + noise / counts)
+    reducible = np.maximum(variance - residual, 0.0)
+    out_var = (1 - w) ** 2 * reducible + (1 - w) * residual
+    return (1 - w) * mean + w * point_means, np.maximum(out_var, MIN_VARIANCE)
 
 
 @dataclass(frozen=True)

@@ -30,7 +30,13 @@ from adaptsamp.models.fitting import (
 from adaptsamp.models.gp import normalising_cube
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.models.sparse import SparseData, SparsePosterior, inducing_grid, log_bound
+from adaptsamp.models.sparse import (
+    SparseData,
+    SparsePosterior,
+    at_measured_points,
+    inducing_grid,
+    log_bound,
+)
 from adaptsamp.models.sparse_gp import SparseGP
 from adaptsamp.options import NonNegativeInt, PositiveInt
 
@@ -96,8 +102,8 @@ class SparseGPMap(FieldMap):
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
         settings: What every backend shares (priors, refit schedule, surprises).
-        inducing: About how many inducing points, on a grid of cell centres
-            over the workspace (at most one per candidate).
+        inducing: About how many inducing points, on a lattice over the
+            workspace, its boundary included (at most one per candidate).
         learn: ``subset`` (the exact likelihood of at most ``subset`` distinct
             points) or ``bound`` (the collapsed bound of all of them).
         subset: The most distinct points the ``subset`` fits see.
@@ -140,6 +146,9 @@ class SparseGPMap(FieldMap):
         self._pending: list[tuple[Array, float]] = []
         self._residual: float | None = None
         self._predicted: tuple[SparsePosterior, MapPrediction] | None = None
+        # Distinct point i (of those looked up so far) is candidate measured[1][k] ...
+        self._measured: tuple[list[int], list[int]] = ([], [])
+        self._looked_up = 0
 
     @classmethod
     def adopt(
@@ -279,11 +288,36 @@ class SparseGPMap(FieldMap):
                 hp, self.inducing_sqdist, cross, data.counts, data.means, self.candidate_sqdist
             )
 
+    def _measured_candidates(self) -> tuple[Array, Array]:
+        """The distinct points that are candidates and their candidates' indices."""
+        points, rows, cols = self.data.raw_points, *self._measured
+        for i in range(self._looked_up, points.shape[0]):
+            found = self.index.find(torch.from_numpy(points[i : i + 1]))
+            if found is not None:
+                rows.append(i)
+                cols.append(int(found[0]))
+        self._looked_up = points.shape[0]
+        return np.asarray(rows, dtype=np.int64), np.asarray(cols, dtype=np.int64)
+
     def predict(self) -> MapPrediction:
-        """Posterior mean and variance of ``f`` over the candidates."""
+        """Posterior mean and variance of ``f`` over the candidates (at the measured ones
+        with their residual informed, :func:`~adaptsamp.models.sparse.at_measured_points`)."""
         post = self._current()
         if self._predicted is None or self._predicted[0] is not post:
-            mean, var = post.predict(*self.data.standardization())
+            y_mean, y_std = self.data.standardization()
+            mean, var = post.predict(y_mean, y_std)
+            rows, cols = self._measured_candidates()
+            if rows.size:
+                scale = y_std**2
+                residual = scale * np.maximum(post.hp.outputscale - post.prior_explained[cols], 0)
+                mean[cols], var[cols] = at_measured_points(
+                    mean[cols],
+                    var[cols],
+                    residual,
+                    self.data.counts[rows],
+                    self.data.means[rows],
+                    scale * post.hp.noise,
+                )
             self._predicted = post, MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
         return self._predicted[1]
 

@@ -20,6 +20,7 @@ from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.sparse import (
     SparseData,
     SparsePosterior,
+    at_measured_points,
     inducing_grid,
     log_bound,
 )
@@ -185,7 +186,8 @@ def test_inducing_grid_follows_the_workspace_shape():
     Z = inducing_grid(np.array([[0.0, 0.0], [100.0, 50.0]]), 200)
     assert Z.shape == (200, 2)
     assert len(np.unique(Z[:, 0])) == 20 and len(np.unique(Z[:, 1])) == 10
-    assert Z.min() > 0 and Z[:, 0].max() < 100 and Z[:, 1].max() < 50
+    assert Z.min() == 0 and Z[:, 0].max() == 100 and Z[:, 1].max() == 50
+    assert inducing_grid(np.array([[0.0, 0.0], [4.0, 2.0]]), 1).tolist() == [[2.0, 1.0]]
 
 
 def test_inducing_points_that_make_no_sense_are_refused():
@@ -198,3 +200,36 @@ def test_inducing_points_that_make_no_sense_are_refused():
     with pytest.raises(BackendOptionError) as err:
         SparseGPMap(ws.bounds, ws.candidates(), inducing=151)
     assert err.value.option == "inducing"
+
+
+def test_the_residual_at_a_measured_point_is_informed_by_its_measurements():
+    mean, var, ybar = np.array([1.0, 1.0]), np.array([0.5, 0.5]), np.array([3.0, 3.0])
+    # Nothing left to inform: the sparse posterior as it is.
+    m, v = at_measured_points(mean, var, np.zeros(2), np.array([1.0, 9.0]), ybar, 0.1)
+    assert np.array_equal(m, mean) and np.array_equal(v, var)
+    # More measurements at a point: its mean moves to theirs, its variance falls.
+    m, v = at_measured_points(mean, var, np.full(2, 0.3), np.array([1.0, 1e6]), ybar, 0.1)
+    assert 1.0 < m[0] < m[1] and m[1] == pytest.approx(3.0, abs=1e-5)
+    assert var[0] > v[0] > v[1] and v[1] < 1e-6
+
+
+def test_a_point_measured_again_and_again_loses_its_variance_on_a_coarse_lattice():
+    # 4 inducing points for a 12 x 12 m area: most of the prior is residual.
+    ws = Workspace((0.0, 12.0), (0.0, 12.0), 1.0)
+    C = ws.candidates()
+    field = WiFiPathLoss(ws.bounds, source=(5.0, 6.0))
+    sparse = SparseGPMap(ws.bounds, C, ModelSettings(), inducing=4)
+    sparse.hp = Hyperparameters(0.1, 1.0, 0.01)
+    g = torch.Generator().manual_seed(0)
+    for i in (0, 12, 160, 168):  # the corners
+        sparse.add(C[i], float(field(C[i], generator=g)))
+    x = C[40]
+    before = float(sparse.predict().variance[40])
+    variances = []
+    for _ in range(20):
+        sparse.add(x, float(field(x, generator=g)))
+        variances.append(float(sparse.predict().variance[40]))
+    assert before > variances[0] > variances[-1]
+    assert variances[-1] < 0.05 * before
+    others = sparse.predict().variance[torch.arange(len(C)) != 40]
+    assert float(others.min()) > variances[-1]  # the measured point is no longer the max
