@@ -202,8 +202,10 @@ def curves(args: argparse.Namespace) -> list[Point]:
                 points.append(exact[n])
                 print(f"  c={c:>6,} n={n:>5} exact refit  {exact[n].mean_ms:9.1f} ms", flush=True)
         for method in METHODS[1:]:
+            limit = args.incremental_max if method == "exact incremental" else None
+            marks = [n for n in args.checkpoints if limit is None or n <= limit]
             for p in streamed_points(
-                method, stream, args.checkpoints, args.window, args.refit_every, args.inducing
+                method, stream, marks, args.window, args.refit_every, args.inducing
             ):
                 if p.samples in exact:
                     p.rmse_ratio = p.rmse / exact[p.samples].rmse
@@ -381,7 +383,10 @@ def main(argv: list[str] | None = None) -> int:
         default=[250, 500, 1000, 2000, 3000],
         help="sample counts n to measure at",
     )
-    p.add_argument("--exact-max", type=int, default=2000, help="largest n refitted every sample")
+    p.add_argument("--exact-max", type=int, default=1000, help="largest n refitted every sample")
+    p.add_argument(
+        "--incremental-max", type=int, default=2000, help="largest n of the exact incremental map"
+    )
     p.add_argument("--window", type=int, default=100, help="samples averaged up to a checkpoint")
     p.add_argument("--refit-every", type=int, default=100)
     p.add_argument("--inducing", type=int, default=400)
