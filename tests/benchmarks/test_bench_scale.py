@@ -5,9 +5,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_scale.py"
 
 
+@pytest.mark.slow
 def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
     png, out_json = tmp_path / "scale.png", tmp_path / "scale.json"
     cmd = [
