@@ -262,10 +262,12 @@ def large_run(config: Path, variant: str, battery: float | None) -> LargeRun:
     (spec,) = expand(load_study(config, overrides))
     stamps: list[tuple[float, float]] = []
     maps: list[FieldMap] = []
+    sizes: list[int] = []
     _, configured = model_setup(spec.model)
 
     def timed_factory(*, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> FieldMap:
         maps.append(configured(bounds=bounds, candidates=candidates, settings=settings))
+        sizes.append(candidates.shape[0])
         return TimedMap(maps[-1], stamps)
 
     gc.collect()
@@ -274,8 +276,7 @@ def large_run(config: Path, variant: str, battery: float | None) -> LargeRun:
         frame = execute(spec, timed_factory)
         end = time.perf_counter()
     stamps.append((end, time.process_time()))
-    inner = maps[-1]
-    candidates = inner.candidates.shape[0]
+    inner, candidates = maps[-1], sizes[-1]
     ms = [1e3 * (b[0] - a[0]) for a, b in zip(stamps[:-1], stamps[1:], strict=True)]
     lo, hi = 2500, min(3000, len(ms))
     if hi - lo < 50:  # a shorter run (a smaller battery): its last sixth
