@@ -27,7 +27,7 @@ from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import MAP_BACKENDS, ModelSettings, backend_factory
+from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
 from adaptsamp.options import (
     Integer,
     Point,
@@ -356,6 +356,10 @@ class StudyConfig(Strict):
         settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
         try:
             backend_factory(model.backend)(bounds=bounds, candidates=bounds, settings=settings)
+        except BackendOptionError:
+            # Checked against the candidates, which these two corners are not: the run's
+            # build makes that check on the real ones, at the same key, before any run.
+            return []
         except (TypeError, ValueError, KeyError) as err:  # KeyError: an unknown name inside
             option = getattr(err, "option", None)
             loc = (*at, "backend", *([option] if option else []))

@@ -1,6 +1,7 @@
 """The fast map between fits: rank-one updates against fresh factorisations, surprise refits."""
 
 import numpy as np
+import pytest
 import torch
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -109,3 +110,54 @@ def test_a_rise_of_the_loss_per_datum_triggers_a_refit():
     m.add(C[3], -60.0)
     m.refit()
     assert m.num_fits == fits + 1
+
+
+# The open modelling choices (models/choices.py) between fits ---------------------------
+CHOICES = [
+    {"mean": "constant"},
+    {"mean": "zero"},
+    {"units": "raw"},
+    {"mean": "zero", "units": "raw"},
+    {"hyperparameters": "libgp"},
+    {"hyperparameters": "libgp", "mean": "constant"},
+    {"start": "libgp"},
+]
+
+
+@pytest.mark.parametrize(
+    "choices", CHOICES, ids=lambda c: ",".join(f"{k}={v}" for k, v in c.items())
+)
+def test_updates_with_each_choice_equal_a_fresh_factorisation(choices):
+    g = torch.Generator().manual_seed(11)
+    X = C[torch.randint(len(C), (40,), generator=g)]  # replicates among them
+    Y = FIELD(X, generator=g)
+    m = GPMap(WS.bounds, C, ModelSettings(refit_every=15, surprise_residual=3.0), **choices)
+    for k, (x, y) in enumerate(zip(X, Y, strict=True)):
+        m.add(x, float(y))
+        assert m.refit()
+        pred = m.predict()
+        if k % 6 == 5:
+            # A learned constant is re-profiled at every sample, as a fresh build does.
+            ref = ExactPosterior.build(m.hp, m._gp_data(m.hp), m.data.eval_sqdist)
+            assert m._current_posterior().state.y_mean == pytest.approx(ref.state.y_mean)
+            mean, var = ref.predict()
+            np.testing.assert_allclose(pred.mean.numpy(), mean, atol=1e-7, rtol=0)
+            np.testing.assert_allclose(pred.variance.numpy(), var, atol=1e-8, rtol=0)
+    if "hyperparameters" in choices:
+        assert m.num_fits == 0 and m.hp == m.choices.fixed(m.extent)
+
+
+def test_fixed_hyperparameters_are_never_refitted_even_on_a_surprise():
+    m = filled(ModelSettings(refit_every=1, surprise_residual=0.1, surprise_loss=0.01))
+    fixed = GPMap(
+        WS.bounds,
+        C,
+        ModelSettings(surprise_residual=0.1, surprise_loss=0.01),
+        hyperparameters="libgp",
+    )
+    for x, y in zip(m.data.raw_points, m.data.means, strict=True):
+        fixed.add(torch.from_numpy(x), float(y))
+        fixed.refit()
+    fixed.add(C[40], float(fixed.predict().mean[40]) + 60.0)
+    assert fixed.refit() and fixed.num_fits == 0 and fixed.evaluations == 0
+    assert fixed.hp == fixed.choices.fixed(fixed.extent)
