@@ -2,15 +2,28 @@
 
 from __future__ import annotations
 
+from functools import cached_property
+
 import numpy as np
 import torch
 from torch import Tensor
 
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.candidates import CandidateIndex, CandidatePosterior
 from adaptsamp.models.choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
-from adaptsamp.models.exact import PosteriorState, Standardized
-from adaptsamp.models.fitting import FitOptions, FitResult, fit_hyperparameters
+from adaptsamp.models.exact import Standardized
+from adaptsamp.models.fitting import (
+    COLD_START_EVERY,
+    COLD_START_FIRST,
+    JUMP_TOLERANCE,
+    MAX_ITERATIONS,
+    RIVAL_MARGIN,
+    FitHistory,
+    FitOptions,
+    FitResult,
+)
 from adaptsamp.models.gp import normalising_cube
+from adaptsamp.models.incremental import ExactPosterior, standardised_residual
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
@@ -59,11 +72,11 @@ class GPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        cold_start_every: NonNegativeInt = 10,
-        cold_start_first: NonNegativeInt = 5,
-        jump_tolerance: Positive = 0.25,
-        max_iterations: PositiveInt = 200,
-        rival_margin: NonNegative = 0.25,
+        cold_start_every: NonNegativeInt = COLD_START_EVERY,
+        cold_start_first: NonNegativeInt = COLD_START_FIRST,
+        jump_tolerance: Positive = JUMP_TOLERANCE,
+        max_iterations: PositiveInt = MAX_ITERATIONS,
+        rival_margin: NonNegative = RIVAL_MARGIN,
         mean: PriorMean = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",
@@ -83,14 +96,15 @@ class GPMap(FieldMap):
             rival_margin=rival_margin,
             mean_at=self.choices.with_mean if mean == "constant" else None,
         )
+        self.fits = FitHistory(self.fit_options, cold_start_every, cold_start_first)
         self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
         fixed = self.choices.fixed(self.extent)
         self.hp = Hyperparameters.initial() if fixed is None else fixed
-        self._fit: FitResult | None = None
-        self._num_fits = 0
-        self._state: PosteriorState | None = None
+        self._posterior: ExactPosterior | None = None
+        self._current = False
+        self._residual: float | None = None
+        self._predicted: tuple[ExactPosterior, MapPrediction] | None = None
         self._standardized: Standardized | None = None
-        self.evaluations = 0
 
     @property
     def num_samples(self) -> int:
@@ -100,25 +114,61 @@ class GPMap(FieldMap):
     def add(self, x: Tensor, y: float) -> None:
         """Add one measurement ``y`` at `d` location ``x``."""
         check_measurement(x, y)
+        self._residual = self._standardised_residual(x, float(y))
         self.data.add(x.numpy(), float(y))
-        self._state = None
+        self._current = False
         self._standardized = None
 
+    def _standardised_residual(self, x: Tensor, y: float) -> float | None:
+        """The new measurement's residual under the current posterior, if the rule is on."""
+        if self.settings.surprise_residual is None or self._posterior is None:
+            return None
+        post = self._current_posterior()
+        xn = (x.numpy() - self.data.lower) / self.data.extent
+        sqdist = ((self.data.points - xn) ** 2).sum(-1)
+        return standardised_residual(post, sqdist, (y - post.state.y_mean) / post.state.y_std)
+
     def refit(self) -> bool:
-        """Re-learn the hyperparameters if the schedule says so; False if the fit failed."""
-        if self.choices.is_fixed or not self.settings.refit_due(self.num_samples):
+        """Re-learn the hyperparameters if the schedule or a surprise says so; False if the
+        fit failed. Fixed hyperparameters are never refitted.
+
+        Otherwise the posterior is brought up to date at the current
+        hyperparameters (rank-one steps, :mod:`adaptsamp.models.incremental`).
+        """
+        if self.choices.is_fixed:
             return True
-        every, first = self.cold_start_every, self.cold_start_first
-        cold = self._num_fits < max(first, 1) or (every > 0 and self._num_fits % every == 0)
+        due = self.settings.refit_due(self.num_samples)
+        last = self.fits.last
+        if not due and last is not None:
+            rise = None
+            if self.settings.surprise_loss is not None:
+                post = self._current_posterior()
+                loss = post.loss(self._gp_data(post.hp), self.settings.use_priors)
+                rise = loss - last.loss
+            due = self.settings.surprised(self._residual, rise)
+        if not due:
+            return True
         data = self.standardized()
-        initial = self.choices.initial(self.extent, data.y_std)
-        result = fit_hyperparameters(self._fit, data, self.fit_options, cold, initial)
-        self._num_fits += 1
-        self.evaluations += result.evaluations
+        result = self.fits.fit(data, initial=self.choices.initial(self.extent, data.y_std))
         if result.ok:
-            self.hp, self._fit = result.hp, result
-        self._state = None
+            self.hp = result.hp
+        self._posterior = None
         return result.ok
+
+    @property
+    def _fit(self) -> FitResult | None:
+        """The last usable fit."""
+        return self.fits.last
+
+    @property
+    def num_fits(self) -> int:
+        """Hyperparameter fits so far."""
+        return self.fits.count
+
+    @property
+    def evaluations(self) -> int:
+        """Evaluations of the loss over all fits."""
+        return self.fits.evaluations
 
     def standardized(self) -> Standardized:
         """The data in the GP's units, computed once per sample (fit and posterior share it)."""
@@ -126,22 +176,42 @@ class GPMap(FieldMap):
             self._standardized = self.choices.standardize(self.data)
         return self._standardized
 
-    def _posterior_state(self) -> PosteriorState:
-        if self._state is None:
+    def _current_posterior(self) -> ExactPosterior:
+        """The posterior of all data: updated from the last one, or factorised afresh after a
+        fit (or where an update loses positive definiteness)."""
+        if self._posterior is not None and not self._current:
             try:
-                data = self.choices.with_mean(self.hp, self.standardized())
-                self._state = PosteriorState.build(self.hp, data)
+                self._posterior = self._posterior.update(
+                    self.data, self._gp_data(self._posterior.hp)
+                )
             except np.linalg.LinAlgError:
-                # Only reachable with hand-set hyperparameters; nudge the noise up.
-                hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-                data = self.choices.with_mean(hp, self.standardized())
-                self._state = PosteriorState.build(hp, data)
-        return self._state
+                self._posterior = None
+        if self._posterior is None:
+            self._posterior = self._factorised()
+        self._current = True
+        return self._posterior
+
+    def _gp_data(self, hp: Hyperparameters) -> Standardized:
+        """The data as the posterior at ``hp`` sees them: a learned constant prior mean
+        taken out (its generalised least squares at ``hp``, :meth:`MapChoices.with_mean`)."""
+        return self.choices.with_mean(hp, self.standardized())
+
+    def _factorised(self) -> ExactPosterior:
+        sqdist = self.data.eval_sqdist
+        try:
+            return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist)
+        except np.linalg.LinAlgError:
+            # Only reachable with hand-set hyperparameters; nudge the noise up.
+            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            return ExactPosterior.build(hp, self._gp_data(hp), sqdist)
 
     def predict(self) -> MapPrediction:
         """Posterior mean and variance of ``f`` over the candidates."""
-        mean, var = self._posterior_state().predict(self.data.eval_sqdist)
-        return MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+        post = self._current_posterior()
+        if self._predicted is None or self._predicted[0] is not post:
+            mean, var = post.predict()
+            self._predicted = post, MapPrediction(torch.from_numpy(mean), torch.from_numpy(var))
+        return self._predicted[1]
 
     def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in metres and raw units."""
@@ -149,10 +219,25 @@ class GPMap(FieldMap):
         return self.hp.to_field_units(self.extent, y_std**2)
 
     def model(self) -> ReplicatedGP:
-        """The current posterior as a BoTorch model (for acquisition functions)."""
-        data = self.data
+        """The current posterior as a BoTorch model (for acquisition functions).
+
+        Where fits are not every sample (``refit_every > 1``), it answers
+        queries at the candidates from the posterior the map keeps (O(c));
+        refitted every sample, it computes them on its factor, as the reference
+        study's runs always have.
+        """
+        data, post = self.data, self._current_posterior()
         # Points are only ever appended (and growth copies them elsewhere), so
         # views of them stay valid; counts and means change in place.
         points = torch.from_numpy(data.points)
         replicates = Replicates(data.raw_points, data.counts.copy(), data.means.copy(), self.bounds)
-        return ReplicatedGP(self._posterior_state(), points, self.lower, self.extent, replicates)
+        cache = None
+        if self.settings.incremental:
+            prediction = self.predict()
+            cache = CandidatePosterior(self.index, prediction.mean, prediction.variance)
+        return ReplicatedGP(post.state, points, self.lower, self.extent, replicates, cache)
+
+    @cached_property
+    def index(self) -> CandidateIndex:
+        """Where query points sit among the candidates (built on first use)."""
+        return CandidateIndex(self.candidates)

@@ -16,6 +16,7 @@ from gpytorch.distributions import MultivariateNormal
 from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
+from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
 from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
@@ -70,6 +71,8 @@ class ReplicatedGP(Model):
         extent: Side of the normalising cube.
         replicates: The distinct points in metres, their counts and mean
             measurements, and the workspace bounds (for :attr:`exact`).
+        candidates: The map's posterior on its candidates, if it keeps one
+            that answers q = 1 queries there by lookup; None: computed here.
     """
 
     _num_outputs = 1
@@ -85,6 +88,7 @@ class ReplicatedGP(Model):
         lower: Tensor,
         extent: float,
         replicates: Replicates,
+        candidates: CandidatePosterior | None = None,
     ) -> None:
         super().__init__()
         self.register_buffer("train_points", points.to(DTYPE))
@@ -96,6 +100,7 @@ class ReplicatedGP(Model):
         self.state = state
         self.extent = float(extent)
         self.replicates = replicates
+        self.candidates = candidates
 
     @property
     def hp(self) -> Hyperparameters:
@@ -157,7 +162,7 @@ class ReplicatedGP(Model):
 
     def subset_output(self, idcs: list[int]) -> ReplicatedGP:
         """The model itself for ``[0]``, its only output."""
-        _check_output_indices(idcs)
+        check_output_indices(idcs)
         return self
 
     # Posterior ----------------------------------------------------------------
@@ -191,12 +196,8 @@ class ReplicatedGP(Model):
                 whose last dimension is not 1.
         """
         if output_indices is not None:
-            _check_output_indices(output_indices)
-        if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
-            raise ValueError(
-                "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
-                f"{list(observation_noise.shape)}"
-            )
+            check_output_indices(output_indices)
+        noise_tensor_shape(observation_noise)
         if X.shape[-2] != 1:
             return self.exact.posterior(
                 X,
@@ -210,6 +211,14 @@ class ReplicatedGP(Model):
 
     def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
         """The q = 1 case: only the variances, no q x q blocks."""
+        kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
+        if kept is not None:
+            mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
+            if observation_noise is True:
+                variance = variance + self.noise
+            elif isinstance(observation_noise, Tensor):
+                variance = variance + observation_noise.squeeze(-1)
+            return MultivariateNormal(mean, DiagLinearOperator(variance))
         batch, d = X.shape[:-2], X.shape[-1]
         flat = ((X - self.lower) / self.extent).reshape(-1, d)
         # One triangular solve for every point of every batch: broadcasting the
@@ -264,6 +273,24 @@ class ReplicatedGP(Model):
         return self.exact.fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
 
 
-def _check_output_indices(idcs: Sequence[int]) -> None:
+def check_output_indices(idcs: Sequence[int]) -> None:
+    """Refuse output indices other than ``[0]`` (a map has one output).
+
+    Raises:
+        ValueError: Naming the indices.
+    """
     if list(idcs) != [0]:
         raise ValueError(f"the map has one output (index 0), got output indices {list(idcs)}")
+
+
+def noise_tensor_shape(observation_noise: bool | Tensor) -> None:
+    """Refuse an observation-noise Tensor whose last dimension is not 1.
+
+    Raises:
+        ValueError: Naming its shape.
+    """
+    if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
+        raise ValueError(
+            "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
+            f"{list(observation_noise.shape)}"
+        )

@@ -27,7 +27,7 @@ from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import MAP_BACKENDS, ModelSettings, backend_factory
+from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
 from adaptsamp.options import (
     Integer,
     Point,
@@ -118,12 +118,14 @@ class WorkspaceConfig(Strict):
 
 class ModelConfig(Strict):
     """How the GP map learns: what every backend shares (:class:`adaptsamp.models.ModelSettings`:
-    ``priors``, ``refit_every``) and the map backend with its own options
-    (``backend: fast`` or ``{name: botorch, kernel: matern52}``; a mapping
-    without ``name`` changes the fast backend's options)."""
+    ``priors``, ``refit_every``, ``surprise_residual``, ``surprise_loss``) and the map
+    backend with its own options (``backend: fast`` or ``{name: sparse, inducing: 400}``;
+    a mapping without ``name`` changes the fast backend's options)."""
 
     priors: Switch = True
     refit_every: PositiveInt = 1
+    surprise_residual: Positive | None = None
+    surprise_loss: Positive | None = None
     backend: BackendSpec = Component(DEFAULT_BACKEND)
 
 
@@ -359,6 +361,10 @@ class StudyConfig(Strict):
         settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
         try:
             backend_factory(model.backend)(bounds=bounds, candidates=bounds, settings=settings)
+        except BackendOptionError:
+            # Checked against the candidates, which these two corners are not: the run's
+            # build makes that check on the real ones, at the same key, before any run.
+            return []
         except (TypeError, ValueError, KeyError) as err:  # KeyError: an unknown name inside
             option = getattr(err, "option", None)
             loc = (*at, "backend", *([option] if option else []))

@@ -49,6 +49,18 @@ class TestFastBackendSingleOptimum(MapBackendTestCase, unittest.TestCase):
         return factory(bounds=bounds, candidates=candidates, settings=settings)
 
 
+class TestSparseBackend(MapBackendTestCase, unittest.TestCase):
+    def create_map(self, bounds, candidates, settings):
+        factory = backend_factory("sparse", inducing=60)
+        return factory(bounds=bounds, candidates=candidates, settings=settings)
+
+
+class TestAutoBackendAfterItsSwitch(MapBackendTestCase, unittest.TestCase):
+    def create_map(self, bounds, candidates, settings):
+        factory = backend_factory("auto", threshold=10, inducing=60)
+        return factory(bounds=bounds, candidates=candidates, settings=settings)
+
+
 class TestBoTorchBackend(MapBackendTestCase, unittest.TestCase):
     def create_map(self, bounds, candidates, settings):
         return backend_factory("botorch")(bounds=bounds, candidates=candidates, settings=settings)
@@ -67,8 +79,8 @@ class TestScikitLearnLoop(MapBackendTestCase, unittest.TestCase):
 
 
 # Registry ----------------------------------------------------------------------
-def test_registry_holds_the_two_backends():
-    assert MAP_BACKENDS.names()[:2] == ["fast", "botorch"]
+def test_registry_holds_the_backends():
+    assert MAP_BACKENDS.names()[:4] == ["fast", "botorch", "sparse", "auto"]
     assert MAP_BACKENDS.entry("fast").factory is GPMap
     assert MAP_BACKENDS.entry("botorch").factory is BoTorchLoopMap
     with pytest.raises(UnknownNameError, match="did you mean 'botorch'"):
@@ -99,16 +111,20 @@ def test_options_are_declared_in_the_factory_signature():
     assert "settings" not in fast.options.model_fields
 
 
-def test_the_model_section_maps_onto_settings_and_the_backend_with_its_options():
-    # One table of defaults, the signature's: the config only names the backend.
-    assert set(ModelConfig.model_fields) == {"priors", "refit_every", "backend"}
-    change = {"priors": False, "refit_every": 3, "backend": {"rival_margin": 0.0}}
-    settings, factory = model_setup(ModelConfig.model_validate(change))
-    assert settings == ModelSettings(use_priors=False, refit_every=3)
+def test_model_config_maps_onto_settings_and_the_backend():
+    fields = ModelConfig.model_fields
+    assert set(fields) == {"priors", "refit_every", "surprise_residual", "surprise_loss", "backend"}
+    config = ModelConfig(
+        priors=False, refit_every=3, surprise_residual=4.0, backend={"rival_margin": 0.0}
+    )
+    settings, factory = model_setup(config)
+    assert settings == ModelSettings(use_priors=False, refit_every=3, surprise_residual=4.0)
     m = factory(bounds=WS.bounds, candidates=C, settings=settings)
     assert isinstance(m, GPMap) and m.settings == settings
     assert m.fit_options.rival_margin == 0.0 and m.fit_options.use_priors is False
     assert m.cold_start_every == 10
+    _, factory = model_setup(ModelConfig(backend="botorch"))
+    assert isinstance(factory(bounds=WS.bounds, candidates=C, settings=settings), BoTorchLoopMap)
 
 
 def test_a_backend_is_named_as_a_config_names_it():
