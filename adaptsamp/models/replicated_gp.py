@@ -214,10 +214,7 @@ class ReplicatedGP(Model):
         kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
         if kept is not None:
             mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
-            if observation_noise is True:
-                variance = variance + self.noise
-            elif isinstance(observation_noise, Tensor):
-                variance = variance + observation_noise.squeeze(-1)
+            variance = with_observation_noise(variance, observation_noise, self.noise)
             return MultivariateNormal(mean, DiagLinearOperator(variance))
         batch, d = X.shape[:-2], X.shape[-1]
         flat = ((X - self.lower) / self.extent).reshape(-1, d)
@@ -281,6 +278,19 @@ def check_output_indices(idcs: Sequence[int]) -> None:
     """
     if list(idcs) != [0]:
         raise ValueError(f"the map has one output (index 0), got output indices {list(idcs)}")
+
+
+def with_observation_noise(
+    variance: Tensor, observation_noise: bool | Tensor, noise: Tensor | float
+) -> Tensor:
+    """`batch_shape x q` variances of ``f`` plus what ``observation_noise`` asks for: one
+    measurement's ``noise`` (True), the `batch_shape x q x 1` Tensor's own values, or
+    nothing (False)."""
+    if observation_noise is True:
+        return variance + noise
+    if isinstance(observation_noise, Tensor):
+        return variance + observation_noise.squeeze(-1)
+    return variance
 
 
 def noise_tensor_shape(observation_noise: bool | Tensor) -> None:

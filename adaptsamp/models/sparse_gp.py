@@ -14,7 +14,11 @@ from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE
 from adaptsamp.models.kernel import squared_exponential
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.models.replicated_gp import check_output_indices, noise_tensor_shape
+from adaptsamp.models.replicated_gp import (
+    check_output_indices,
+    noise_tensor_shape,
+    with_observation_noise,
+)
 from adaptsamp.models.sparse import SparsePosterior
 
 DTYPE = torch.float64
@@ -138,10 +142,7 @@ class SparseGP(Model):
             explained = (A * (self.b_inverse @ A)).sum(0) - A.pow(2).sum(0)
             var = (self.hp.outputscale + explained).clamp_min(MIN_VARIANCE)
             variance = self.y_std**2 * var.reshape(*batch, 1)
-        if observation_noise is True:
-            variance = variance + self.noise
-        elif isinstance(observation_noise, Tensor):
-            variance = variance + observation_noise.squeeze(-1)
+        variance = with_observation_noise(variance, observation_noise, self.noise)
         return MultivariateNormal(mean, DiagLinearOperator(variance))
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
