@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 
 import torch
 from torch import Tensor
@@ -47,8 +48,18 @@ class Workspace:
 
     def contains(self, points: Tensor, tol: float = 1e-9) -> Tensor:
         """`n` bool Tensor: whether each of the `n x 2` ``points`` lies in the rectangle."""
+        if tol == 1e-9:
+            lo, hi = self._box  # asked at every step of a run: built once
+        else:
+            b = self.bounds
+            lo, hi = b[0] - tol, b[1] + tol
+        return ((points >= lo) & (points <= hi)).all(dim=-1)
+
+    @cached_property
+    def _box(self) -> tuple[Tensor, Tensor]:
+        """`2` lower and `2` upper corners widened by the default tolerance of :meth:`contains`."""
         b = self.bounds
-        return ((points >= b[0] - tol) & (points <= b[1] + tol)).all(dim=-1)
+        return b[0] - 1e-9, b[1] + 1e-9
 
 
 def _axis(lims: tuple[float, float], spacing: float) -> Tensor:

@@ -93,6 +93,7 @@ class Session:
         self.variant = variant
         bounds = workspace.bounds
         self.candidates = workspace.candidates()
+        self._corners = bounds[0], bounds[1]
         self.field_map = map_factory(bounds=bounds, candidates=self.candidates, settings=settings)
         self.robots = [make_robot_state(i, s) for i, s in enumerate(scenario.team)]
         self.partition: Partition | None = None
@@ -260,8 +261,7 @@ class Session:
         # A position mid-leg lies between two points of the workspace, but a motion
         # model's arithmetic may round it a hair outside (0 - 2e-16): clamp it back.
         positions = torch.stack([r.position_at(time) for r in self.robots])
-        lo, hi = self.workspace.bounds.to(positions)
-        return torch.maximum(torch.minimum(positions, hi), lo)
+        return positions.clamp_(*self._corners)
 
     def points(self) -> Tensor:
         """`n x 2` locations of the measurements told, in order (lost ones left out)."""
@@ -401,4 +401,6 @@ class Session:
 
 def _is_number(value: Any) -> bool:
     """Whether ``value`` is a real number (not a bool, a string or a tensor)."""
+    if type(value) is float:  # the common case, without the abstract class's check
+        return True
     return isinstance(value, numbers.Real) and not isinstance(value, bool)

@@ -256,8 +256,8 @@ class Simulation:
         sample = self.session.measurements  # the row's sample: rejected measurements count
         self._last_map = MapSnapshot(
             sample,
-            np.asarray(mean.detach(), dtype=np.float32),
-            np.asarray(variance.detach(), dtype=np.float32),
+            mean.detach().numpy().astype(np.float32),
+            variance.detach().numpy().astype(np.float32),
         )
         if sample % self.setup.maps_every == 0:
             self.record.maps.append(self._last_map)
