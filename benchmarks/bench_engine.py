@@ -488,6 +488,18 @@ def check_targets(results: dict[str, KindResult]) -> list[dict[str, Any]]:
                     "met": ratio >= target,
                 }
             )
+        # The whole run per sample (set-up, openings and records included) against the
+        # scikit-learn loop's median fit-and-predict per sample.
+        whole = res.impls["sklearn"].median_ms / res.impls["adaptsamp"].mean_ms
+        checks.append(
+            {
+                "kind": kind,
+                "target": f"sklearn median / adaptsamp whole run >= {TARGETS['sklearn']:g}x",
+                "value": f"{res.impls['sklearn'].median_ms:.2f} / "
+                f"{res.impls['adaptsamp'].mean_ms:.2f} ms = {whole:.1f}x",
+                "met": whole >= TARGETS["sklearn"],
+            }
+        )
         fast, ref = res.impls["adaptsamp"].final_rmse, res.impls["botorch"].final_rmse
         rel = (fast - ref) / ref
         checks.append(
@@ -517,7 +529,7 @@ def print_targets(checks: list[dict[str, Any]]) -> None:
         print("(no single-robot kind was run)")
     for c in checks:
         verdict = "MET" if c["met"] else "NOT MET"
-        print(f"{c['kind']:<14} {c['target']:<50} {c['value']:<28} {verdict}")
+        print(f"{c['kind']:<14} {c['target']:<52} {c['value']:<28} {verdict}")
 
 
 def run_quick(path: Path) -> dict[str, Any]:

@@ -104,3 +104,24 @@ def test_benchmark_script_rejects_unknown_kinds():
     )
     assert proc.returncode == 2
     assert "unknown kind" in proc.stderr and "RW-MaxVar" in proc.stderr
+
+
+def test_whole_run_target_divides_the_sklearn_median_by_the_whole_run_per_sample():
+    bench = load_bench()
+    # RunResult(seed, samples, sample_ms, sample_cpu_ms, rmse, variance, failed, wall_s)
+    sklearn = bench.summarise([bench.RunResult(0, 10, [10.0] * 10, [10.0] * 10, 1, 1, 0, 0.2)])
+
+    def whole(wall_s):
+        # Its median per sample is 1 ms whatever the whole run: the median is not what counts.
+        adaptsamp = bench.summarise(
+            [bench.RunResult(0, 10, [1.0] * 10, [1.0] * 10, 1, 1, 0, wall_s)]
+        )
+        impls = {"adaptsamp": adaptsamp, "sklearn": sklearn, "botorch": sklearn}
+        checks = bench.check_targets({"RW-MaxVar": bench.KindResult(impls, [])})
+        (check,) = [c for c in checks if "whole run" in c["target"]]
+        return check
+
+    # 10 ms median against 4 ms a sample over the whole run (0.04 s / 10): 2.5x, short of 5x.
+    assert whole(0.04)["value"].endswith("= 2.5x") and whole(0.04)["met"] is False
+    assert whole(0.025)["value"].endswith("= 4.0x") and whole(0.025)["met"] is False
+    assert whole(0.01)["value"].endswith("= 10.0x") and whole(0.01)["met"] is True
