@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import gpytorch
 import torch
 from botorch.acquisition.analytic import AnalyticAcquisitionFunction
 from botorch.models.model import Model
@@ -15,7 +16,20 @@ def _posterior_mean_var(
     model: Model, X: Tensor, observation_noise: bool = False
 ) -> tuple[Tensor, Tensor]:
     """Mean and variance at `b x 1 x d` ``X``, each of shape `b`: of ``f``, or with
-    ``observation_noise`` of a measurement ``y = f + noise``."""
+    ``observation_noise`` of a measurement ``y = f + noise``.
+
+    A model with a ``marginal(X, observation_noise)`` method (the map's,
+    :class:`~adaptsamp.models.ReplicatedGP`) is asked for the two directly: the
+    same numbers as its posterior's, without the distribution objects.
+    """
+    marginal = getattr(model, "marginal", None)
+    if marginal is not None:
+        mean, variance = marginal(X, observation_noise)
+        # What a GPyTorch posterior's variance does to values below its floor.
+        floor = gpytorch.settings.min_variance.value(variance.dtype)
+        if bool(variance.lt(floor).any()):
+            variance = variance.clamp_min(floor)
+        return mean.squeeze(-1), variance.squeeze(-1)
     posterior = model.posterior(X, observation_noise=observation_noise)
     mean, variance = posterior.mean, posterior.variance  # type: ignore[attr-defined]
     return mean.squeeze(-1).squeeze(-1), variance.squeeze(-1).squeeze(-1)

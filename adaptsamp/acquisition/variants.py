@@ -23,7 +23,6 @@ from typing import Annotated, Any, Literal
 import torch
 from botorch.acquisition import AcquisitionFunction
 from botorch.models.model import Model
-from botorch.optim import optimize_acqf_discrete
 from torch import Tensor
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
@@ -45,6 +44,8 @@ Variance = Literal["f", "y"]
 Ties = Literal["lowest_index", "nearest"]
 #: Scores within this share of the best one's magnitude (at least 1) tie, for ``ties: nearest``.
 TIE_TOLERANCE = 1e-9
+#: Choices an acquisition is evaluated on at once (BoTorch's ``optimize_acqf_discrete``'s).
+DISCRETE_BATCH = 2048
 
 
 @dataclass(frozen=True)
@@ -317,7 +318,8 @@ def choose_candidate(
         tied = scores >= best - TIE_TOLERANCE * max(1.0, float(best.abs()))
         distance = torch.where(tied, (choices - nearest_to).norm(dim=-1), torch.inf)
         return int(index[int(torch.argmin(distance))])  # the first of equal minima
-    # optimize_acqf_discrete takes torch.argmax, which returns the first maximum.
-    best, _ = optimize_acqf_discrete(acqf, q=1, choices=choices)
-    hit = (choices == best).all(dim=-1)
-    return int(index[int(torch.nonzero(hit)[0])])
+    # BoTorch's optimize_acqf_discrete at q = 1, without its checks and copies: the same
+    # batches of at most DISCRETE_BATCH choices, and torch.argmax, the first maximum.
+    with torch.no_grad():
+        scores = torch.cat([acqf(X) for X in choices.unsqueeze(-2).split(DISCRETE_BATCH)])
+    return int(index[int(torch.argmax(scores))])

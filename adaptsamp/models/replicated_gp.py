@@ -211,11 +211,27 @@ class ReplicatedGP(Model):
 
     def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
         """The q = 1 case: only the variances, no q x q blocks."""
+        mean, variance = self.marginal(X, observation_noise)
+        return MultivariateNormal(mean, DiagLinearOperator(variance))
+
+    def marginal(
+        self, X: Tensor, observation_noise: bool | Tensor = False
+    ) -> tuple[Tensor, Tensor]:
+        """The mean and variance :meth:`posterior` holds at `batch_shape x 1 x d` points
+        ``X`` (q = 1), without building its distribution objects (the acquisitions ask
+        this at every step of a run).
+
+        Args:
+            X: Points in metres.
+            observation_noise: As in :meth:`posterior`.
+
+        Returns:
+            `batch_shape x 1` mean and `batch_shape x 1` variance (raw units).
+        """
         kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
         if kept is not None:
             mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
-            variance = with_observation_noise(variance, observation_noise, self.noise)
-            return MultivariateNormal(mean, DiagLinearOperator(variance))
+            return mean, with_observation_noise(variance, observation_noise, self.noise)
         batch, d = X.shape[:-2], X.shape[-1]
         flat = ((X - self.lower) / self.extent).reshape(-1, d)
         # One triangular solve for every point of every batch: broadcasting the
@@ -228,7 +244,7 @@ class ReplicatedGP(Model):
         variance = self.y_std**2 * var.reshape(*batch, 1)
         if isinstance(observation_noise, Tensor):
             variance = variance + observation_noise.squeeze(-1)
-        return MultivariateNormal(self.y_mean + self.y_std * mean, DiagLinearOperator(variance))
+        return self.y_mean + self.y_std * mean, variance
 
     # New observations ---------------------------------------------------------
     def condition_on_observations(
