@@ -14,6 +14,12 @@ written maps, record, table, so a table under its final name has the other
 two. :func:`inspect_run` holds a run's files to its record, so a file
 truncated, overwritten in part, or copied from another run is found out by
 name and never taken for the run's.
+
+Run files are renamed into place without being flushed to the disk first
+(``durable=False``): a killed process loses nothing it renamed, and after a
+power failure a run whose files did not all reach the disk fails that check
+and runs again. Flushing them cost a study of short runs 4 disk flushes, about
+16 ms, a run. The manifest and the tables are flushed before they are renamed.
 """
 
 from __future__ import annotations
@@ -66,8 +72,14 @@ def _why(err: OSError) -> str:
     return err.strerror or errno.errorcode.get(err.errno or 0, "") or str(err)
 
 
-def write_file_atomic(path: Path, write: Callable[[str], object]) -> None:
+def write_file_atomic(path: Path, write: Callable[[str], object], durable: bool = True) -> None:
     """Call ``write(tmp)`` to write a temporary file beside ``path``, then rename it into place.
+
+    Args:
+        path: Where the file goes.
+        write: Writes the whole file at the path it is given.
+        durable: Flush the file to the disk before the rename, and the rename after it
+            (false for files a checksum holds to, which a power failure may lose).
 
     Raises:
         OutputError: If it cannot be written (nothing is left behind).
@@ -81,15 +93,17 @@ def write_file_atomic(path: Path, write: Callable[[str], object]) -> None:
     try:
         write(tmp)
         os.chmod(tmp, 0o666 & ~_UMASK)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
+        if durable:
+            with open(tmp, "rb") as fh:
+                os.fsync(fh.fileno())
         os.replace(tmp, path)
     except BaseException as err:
         Path(tmp).unlink(missing_ok=True)
         if isinstance(err, OSError):
             raise OutputError(f"{path}: cannot write ({_why(err)})") from None
         raise
-    _fsync_dir(path.parent)
+    if durable:
+        _fsync_dir(path.parent)
 
 
 def _fsync_dir(directory: Path) -> None:
@@ -111,11 +125,11 @@ def write_atomic(frame: pd.DataFrame, path: Path) -> None:
     write_file_atomic(path, lambda tmp: frame.to_parquet(tmp, index=False))
 
 
-def write_maps_atomic(table: pa.Table, path: Path) -> None:
+def write_maps_atomic(table: pa.Table, path: Path, durable: bool = True) -> None:
     """Write a run's maps table (``sample``, ``mean``, ``variance``) atomically.
 
     Floats are stored byte-stream-split under zstd, which packs smooth maps
-    tighter than plain encoding.
+    tighter than plain encoding. ``durable``: as in :func:`write_file_atomic`.
     """
     write_file_atomic(
         path,
@@ -127,6 +141,7 @@ def write_maps_atomic(table: pa.Table, path: Path) -> None:
             use_byte_stream_split=["mean.list.element", "variance.list.element"],
             write_page_checksum=True,
         ),
+        durable,
     )
 
 
@@ -135,9 +150,9 @@ def write_csv_atomic(frame: pd.DataFrame, path: Path) -> None:
     write_file_atomic(path, lambda tmp: frame.to_csv(tmp, index=False))
 
 
-def write_text_atomic(text: str, path: Path) -> None:
-    """Write ``text`` (UTF-8), atomically."""
-    write_file_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"))
+def write_text_atomic(text: str, path: Path, durable: bool = True) -> None:
+    """Write ``text`` (UTF-8), atomically (``durable``: as in :func:`write_file_atomic`)."""
+    write_file_atomic(path, lambda tmp: Path(tmp).write_text(text, encoding="utf-8"), durable)
 
 
 def write_bytes_atomic(data: bytes, path: Path) -> None:
@@ -191,7 +206,7 @@ def write_run(
     """
     extra: dict[str, Any] = {}
     if maps is not None:
-        write_maps_atomic(maps, maps_path(out, run_id))
+        write_maps_atomic(maps, maps_path(out, run_id), durable=False)
         extra["maps_sha256"] = sha256(maps_path(out, run_id))
     table = pa.Table.from_pandas(frame, preserve_index=False)
     meta = {
@@ -206,9 +221,10 @@ def write_run(
     def write(tmp: str) -> None:
         pq.write_table(table, tmp, write_page_checksum=True)
         record.update(sha256=sha256(Path(tmp)), bytes=os.path.getsize(tmp), **extra, **outcome)
-        write_text_atomic(json.dumps(record, sort_keys=True) + "\n", record_path(out, run_id))
+        text = json.dumps(record, sort_keys=True) + "\n"
+        write_text_atomic(text, record_path(out, run_id), durable=False)
 
-    write_file_atomic(path, write)
+    write_file_atomic(path, write, durable=False)
     return RunFile(run_id, len(frame), record["sha256"], record)
 
 

@@ -225,3 +225,19 @@ cp -a {mnt}/out {copy}
     )
     assert clean.returncode == 0
     assert_same_bytes(copy, tmp_path / "clean")
+
+
+def test_run_files_are_not_flushed_to_disk_but_the_manifest_and_tables_are(
+    tmp_path, frame, monkeypatch
+):
+    # Run files are held to their checksums, so a power failure that loses one makes it
+    # run again; the files without a checksum (manifest, tables) are flushed.
+    flushed = []
+    real = os.fsync
+    monkeypatch.setattr(os, "fsync", lambda fd: (flushed.append(fd), real(fd)))
+    write_run(frame.assign(run_id="r1"), tmp_path, "r1", {"seconds": 1.0}, maps=maps_of())
+    assert flushed == []
+    assert inspect_run(tmp_path, "r1") is not None
+    write_text_atomic("{}\n", tmp_path / "manifest.json")
+    write_atomic(frame, tmp_path / "steps.parquet")
+    assert len(flushed) == 4  # each file, then its directory's rename
