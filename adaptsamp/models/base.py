@@ -10,11 +10,15 @@ from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.options import Positive, PositiveInt, Switch
 
 
 @dataclass(frozen=True)
 class ModelSettings:
     """What every map backend shares: how the GP re-learns its hyperparameters.
+
+    Its signature is the one declaration of these options: the config's
+    ``model:`` block takes its types, defaults and descriptions from it.
 
     Between scheduled fits a backend updates its posterior at the last
     hyperparameters (for the fast backend, rank-one steps of its factor) and
@@ -32,10 +36,10 @@ class ModelSettings:
             hyperparameters has risen by more than this since the last fit (None: never).
     """
 
-    use_priors: bool = True
-    refit_every: int = 1
-    surprise_residual: float | None = None
-    surprise_loss: float | None = None
+    use_priors: Switch = True
+    refit_every: PositiveInt = 1
+    surprise_residual: Positive | None = None
+    surprise_loss: Positive | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.refit_every, bool) or not isinstance(self.refit_every, int):

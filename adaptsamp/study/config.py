@@ -20,6 +20,7 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    create_model,
     field_validator,
     model_validator,
 )
@@ -28,13 +29,7 @@ from pydantic_core import PydanticCustomError
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
-from adaptsamp.options import (
-    Integer,
-    Point,
-    Positive,
-    PositiveInt,
-    Switch,
-)
+from adaptsamp.options import Integer, Point, Positive, PositiveInt, Switch
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import (
     Component,
@@ -42,6 +37,7 @@ from adaptsamp.registry import (
     DynamicSchema,
     Registry,
     UnknownNameError,
+    options_model,
     patch_json_schema,
 )
 from adaptsamp.robots import Team, override_team
@@ -116,17 +112,37 @@ class WorkspaceConfig(Strict):
         return self.x[0] <= p[0] <= self.x[1] and self.y[0] <= p[1] <= self.y[1]
 
 
-class ModelConfig(Strict):
-    """How the GP map learns: what every backend shares (:class:`adaptsamp.models.ModelSettings`:
-    ``priors``, ``refit_every``, ``surprise_residual``, ``surprise_loss``) and the map
-    backend with its own options (``backend: fast`` or ``{name: sparse, inducing: 400}``;
-    a mapping without ``name`` changes the fast backend's options)."""
+#: The ``model:`` key of each :class:`~adaptsamp.models.ModelSettings` parameter the
+#: config names otherwise (every other key is the parameter's name).
+SETTINGS_KEYS = {"use_priors": "priors"}
 
-    priors: Switch = True
-    refit_every: PositiveInt = 1
-    surprise_residual: Positive | None = None
-    surprise_loss: Positive | None = None
+
+def settings_options(settings: type[ModelSettings] = ModelSettings) -> type[Strict]:
+    """The map settings' keys of ``model:``: the config model of ``settings``' signature
+    (its types, defaults and descriptions), as a component's options come from its
+    factory's, keyed as :data:`SETTINGS_KEYS` says."""
+    fields = options_model("model", "settings", settings, (), {}).model_fields
+    keyed = {SETTINGS_KEYS.get(k, k): (f.annotation, f) for k, f in fields.items()}
+    model: type[Strict] = create_model(  # type: ignore[call-overload]
+        "ModelSettingsConfig", __base__=Strict, **keyed
+    )
+    return model
+
+
+class ModelConfig(settings_options()):  # type: ignore[misc]
+    """How the GP map learns: what every backend shares (the keys of
+    :class:`adaptsamp.models.ModelSettings`: ``priors``, ``refit_every``,
+    ``surprise_residual``, ``surprise_loss``) and the map backend with its own
+    options (``backend: fast`` or ``{name: sparse, inducing: 400}``; a mapping
+    without ``name`` changes the fast backend's options)."""
+
     backend: BackendSpec = Component(DEFAULT_BACKEND)
+
+    def settings(self) -> ModelSettings:
+        """The map's settings these keys give."""
+        keys = {v: k for k, v in SETTINGS_KEYS.items()}
+        values = self.model_dump(exclude={"backend"})
+        return ModelSettings(**{keys.get(k, k): v for k, v in values.items()})
 
 
 class AcquisitionConfig(Strict):
@@ -358,9 +374,10 @@ class StudyConfig(Strict):
         """The error of the map backend's own check of its options' combination, if any
         (located at the option it names), from a map built on the workspace's corners."""
         bounds = self.workspace.grid().bounds
-        settings = ModelSettings(use_priors=model.priors, refit_every=model.refit_every)
         try:
-            backend_factory(model.backend)(bounds=bounds, candidates=bounds, settings=settings)
+            backend_factory(model.backend)(
+                bounds=bounds, candidates=bounds, settings=model.settings()
+            )
         except BackendOptionError:
             # Checked against the candidates, which these two corners are not: the run's
             # build makes that check on the real ones, at the same key, before any run.

@@ -203,13 +203,7 @@ def _field_for(
 
 def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
     """The ``model:`` section as the map's settings and its backend with options bound."""
-    settings = ModelSettings(
-        use_priors=model.priors,
-        refit_every=model.refit_every,
-        surprise_residual=model.surprise_residual,
-        surprise_loss=model.surprise_loss,
-    )
-    return settings, backend_factory(model.backend)
+    return model.settings(), backend_factory(model.backend)
 
 
 def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:

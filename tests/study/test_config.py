@@ -1,15 +1,20 @@
 """The open modelling choices as config keys: where each is set, what it reaches, and each
 bad value refused at its key path (exit 2, one line, nothing written)."""
 
+import dataclasses
+import math
 from pathlib import Path
 
 import pytest
+from pydantic import ValidationError
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.cli import main
-from adaptsamp.models import MAP_BACKENDS
+from adaptsamp.models import MAP_BACKENDS, ModelSettings
+from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.study import expand, load_study
+from adaptsamp.study.config import SETTINGS_KEYS, ModelConfig, settings_options
 
 QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
 
@@ -116,3 +121,48 @@ def test_a_bad_choice_exits_2_naming_its_key(override, expected, tmp_path, capsy
     assert expected in err, err
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert not out.exists()
+
+
+def test_the_model_block_declares_no_setting_of_its_own():
+    # Its keys, types and defaults are ModelSettings' signature: nothing is repeated here.
+    assert set(ModelConfig.__annotations__) == {"backend"}
+    fields = {SETTINGS_KEYS.get(f.name, f.name): f for f in dataclasses.fields(ModelSettings)}
+    assert set(ModelConfig.model_fields) == {*fields, "backend"}
+    for key, field in fields.items():
+        assert ModelConfig.model_fields[key].default == field.default, key
+        assert ModelConfig.model_fields[key].description, key
+    assert ModelConfig().settings() == ModelSettings()
+
+
+def test_a_default_changed_in_model_settings_changes_the_config():
+    @dataclasses.dataclass(frozen=True)
+    class Changed(ModelSettings):
+        use_priors: Switch = False
+        refit_every: PositiveInt = 7
+
+    defaults = {k: f.default for k, f in settings_options(Changed).model_fields.items()}
+    assert defaults == {
+        "priors": False,
+        "refit_every": 7,
+        "surprise_residual": None,
+        "surprise_loss": None,
+    }
+
+
+def test_the_model_block_gives_the_map_every_setting():
+    config = load_study(
+        QUICK,
+        ["model={priors: false, refit_every: 3, surprise_residual: 4.0, surprise_loss: 0.5}"],
+    )
+    assert config.model.settings() == ModelSettings(False, 3, 4.0, 0.5)
+
+
+@pytest.mark.parametrize(
+    "key, value",
+    [("refit_every", True), ("refit_every", "2"), ("refit_every", 0), ("priors", "yes"),
+     ("surprise_loss", math.nan), ("surprise_residual", -1.0), ("use_priors", False)],
+)  # fmt: skip
+def test_the_model_block_keeps_the_strict_types(key, value):
+    with pytest.raises(ValidationError) as err:
+        ModelConfig(**{key: value})
+    assert err.value.errors()[0]["loc"] == (key,)
