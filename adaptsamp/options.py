@@ -11,6 +11,10 @@ config is checked, and ``adaptsamp schema`` documents it, from that one place::
 
 Numbers are strict: a string, a boolean or a float where a whole number is
 expected is an error, not a coercion, and NaN and infinities are refused.
+How many of something a component draws or makes (Monte-Carlo samples,
+fantasies, an opening's steps) is a :data:`Count`, at most :data:`MAX_COUNT`,
+and a component's own seed a :data:`Seed`: a config asking for more is
+refused when it is read, not when a run runs out of memory or overflows.
 """
 
 from __future__ import annotations
@@ -33,12 +37,21 @@ Integer = Annotated[int, Strict()]
 PositiveInt = Annotated[int, Strict(), Field(gt=0)]
 #: A whole number >= 0.
 NonNegativeInt = Annotated[int, Strict(), Field(ge=0)]
+#: The most a :data:`Count` may be: far past what a run draws, far below what
+#: overflows a tensor's size or a machine's memory.
+MAX_COUNT = 100_000
+#: How many of something a component draws or makes: a whole number in [1, MAX_COUNT].
+Count = Annotated[int, Strict(), Field(gt=0, le=MAX_COUNT)]
+#: A component's seed: a whole number in [0, 2**64), what ``torch.manual_seed`` takes.
+Seed = Annotated[int, Strict(), Field(ge=0, lt=2**64)]
 #: A true/false switch (``yes``/``no`` and ``1``/``0`` are not booleans).
 Switch = Annotated[bool, Strict()]
 #: A point ``(x, y)`` in metres.
 Point = tuple[Finite, Finite]
 
 __all__ = [
+    "MAX_COUNT",
+    "Count",
     "Finite",
     "Integer",
     "NonNegative",
@@ -47,5 +60,6 @@ __all__ = [
     "Positive",
     "PositiveInt",
     "Probability",
+    "Seed",
     "Switch",
 ]

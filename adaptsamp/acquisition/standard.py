@@ -31,7 +31,7 @@ from botorch.models.model import Model
 from botorch.sampling.normal import SobolQMCNormalSampler
 from torch import Tensor
 
-from adaptsamp.options import NonNegativeInt, Positive, PositiveInt, Switch
+from adaptsamp.options import Count, Positive, Seed, Switch
 
 
 def condition_on_pending(model: Model, pending: Tensor | None) -> Model:
@@ -135,11 +135,11 @@ class MaxValueEntropy(qMaxValueEntropy):
         candidates: Tensor,
         pending: Tensor | None = None,
         *,
-        num_mv_samples: PositiveInt = 10,
-        num_y_samples: PositiveInt = 128,
-        num_fantasies: PositiveInt = 16,
+        num_mv_samples: Count = 10,
+        num_y_samples: Count = 128,
+        num_fantasies: Count = 16,
         use_gumbel: Switch = True,
-        seed: NonNegativeInt = 0,
+        seed: Seed = 0,
     ) -> None:
         with torch.random.fork_rng(devices=[]):
             torch.manual_seed(seed)

@@ -11,7 +11,7 @@ import torch
 from pydantic import Field, Strict
 from torch import Tensor
 
-from adaptsamp.options import Positive, PositiveInt
+from adaptsamp.options import Count, Positive
 from adaptsamp.registry import Registry
 
 #: Maps `n x d` points to an `n` bool mask: whether each lies in the robot's region.
@@ -153,7 +153,7 @@ def sweep(
 
 
 def random_walk(
-    bounds: Tensor, start: Tensor, baseline: bool, samples: PositiveInt = 15, step: Positive = 3.0
+    bounds: Tensor, start: Tensor, baseline: bool, samples: Count = 15, step: Positive = 3.0
 ) -> RandomWalk:
     """A random walk of ``samples`` steps of ``step`` m; the baseline walks on until the
     budget is spent."""

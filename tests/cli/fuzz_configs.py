@@ -21,6 +21,7 @@ from hypothesis import strategies as st
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.fields import FIELDS
+from adaptsamp.options import MAX_COUNT
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.robots import MOTION_MODELS
 
@@ -261,6 +262,7 @@ BAD = {
     "nonnegative": [-1, -1e-300, *NOT_FINITE, *NOT_A_NUMBER],
     "finite": [*NOT_FINITE, *NOT_A_NUMBER],
     "positive_int": [0, -3, 1.5, 2.0, "3", NAN, INF, True, None, [], "1:30"],
+    "count": [0, -3, 1.5, "3", NAN, True, None, MAX_COUNT + 1, 10**11, 10**400],
     "int": [1.5, "3", NAN, INF, True, None, [], "1:30"],
     "switch": ["yes", "no", 1, 0, "true", None, []],
     "choice": ["nope", 3, None, True, []],
@@ -319,6 +321,8 @@ def _leaves(cfg: dict[str, Any]) -> list[tuple[list[Any], str]]:
             leaves += [(["sweep", "variants", i, k], "finite") for k in ("alpha", "beta")]
         if name in ("UCB", "qUCB"):
             leaves.append((["sweep", "variants", i, "beta"], "positive"))
+        if name == "qUCB":
+            leaves.append((["sweep", "variants", i, "samples"], "count"))
         if name == "MaxVarMaxMean":
             leaves.append((["sweep", "variants", i, "threshold"], "positive"))
         if name == "TravelCost":
@@ -341,7 +345,7 @@ def _leaves(cfg: dict[str, Any]) -> list[tuple[list[Any], str]]:
             leaves += [(["scenarios", s, "opening", k], "positive_int") for k in ("rows", "cols")]
         else:
             leaves += [
-                (["scenarios", s, "opening", "samples"], "positive_int"),
+                (["scenarios", s, "opening", "samples"], "count"),
                 (["scenarios", s, "opening", "step"], "positive"),
             ]
         if s in ("FVP", "DVP"):
@@ -394,13 +398,19 @@ def cfg_get(cfg: Any, path: list[Any]) -> Any:
 
 
 HUGE = [10**9, 10**12, 10**30, 10**400]
+#: Counts past the bound of every count option (:data:`adaptsamp.options.MAX_COUNT`).
+HUGE_COUNTS = [MAX_COUNT + 1, 10**11, 10**30, 10**400]
 
 
 @st.composite
 def huge_size(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
-    """A size far past what a config may ask for: trials, candidates, team size, a sweep."""
+    """A size far past what a config may ask for: trials, candidates, team size, a sweep,
+    a component's count of samples."""
     cfg = copy.deepcopy(draw(base))
-    kind = draw(st.sampled_from(["trials", "spacing", "sweep", "starts", "runs", "sources"]))
+    kinds = ["trials", "spacing", "sweep", "starts", "runs", "sources", "count"]
+    kind = draw(st.sampled_from(kinds))
+    if kind == "count":
+        return _huge_count(draw, cfg)
     if kind == "trials":
         cfg["sweep"]["trials"] = draw(st.sampled_from(HUGE))
         key = "sweep"
@@ -433,6 +443,33 @@ def huge_size(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
         cfg["sweep"]["trials"] = 10_000
         key = "sweep"
     return Broken(dump(cfg), key, f"huge {kind}")
+
+
+def _variant_name(v: Any) -> str:
+    return v if isinstance(v, str) else v["name"]
+
+
+def _huge_count(draw: st.DrawFn, cfg: dict[str, Any]) -> Broken:
+    """A valid config with one component asking for more samples than a count may be."""
+    n = draw(st.sampled_from(HUGE_COUNTS))
+    counts = [("MaxValueEntropy", k) for k in ("num_mv_samples", "num_y_samples", "num_fantasies")]
+    if installed(VARIANTS, "qUCB"):
+        counts.append(("qUCB", "samples"))
+    where = draw(st.sampled_from(["opening", *counts]))
+    if where == "opening":
+        s = draw(st.sampled_from(["RW", "FVP", "DVP"]))
+        change = cfg["scenarios"].setdefault(s, {})
+        opening = change.get("opening")
+        change["opening"] = {**(opening if isinstance(opening, dict) else {}), "samples": n}
+        key = f"scenarios.{s}.opening.samples"
+    else:
+        name, option = where
+        variants = [v for v in cfg["sweep"]["variants"] if _variant_name(v) != name]
+        i = draw(st.integers(0, len(variants)))
+        variants.insert(i, {"name": name, option: n, "label": "counted"})
+        cfg["sweep"]["variants"] = variants
+        key = f"sweep.variants[{i}].{option}"
+    return Broken(dump(cfg), key, f"huge count {key} = {n}")
 
 
 TOP_KEYS = [

@@ -23,7 +23,7 @@ from botorch.acquisition.monte_carlo import qUpperConfidenceBound
 from botorch.sampling.normal import SobolQMCNormalSampler
 
 from adaptsamp.acquisition import Decision, Variant
-from adaptsamp.options import NonNegativeInt, Positive, PositiveInt
+from adaptsamp.options import Count, Positive, Seed
 
 
 class BatchUCB(Variant):
@@ -35,9 +35,7 @@ class BatchUCB(Variant):
         seed: Seed of the samples.
     """
 
-    def __init__(
-        self, beta: Positive = 2.0, samples: PositiveInt = 256, seed: NonNegativeInt = 0
-    ) -> None:
+    def __init__(self, beta: Positive = 2.0, samples: Count = 256, seed: Seed = 0) -> None:
         self.beta, self.samples, self.seed = beta, samples, seed
 
     def acquisition(self, decision: Decision) -> qUpperConfidenceBound:

@@ -1,5 +1,6 @@
 """Batch UCB: UCB for a robot alone, steered away from the targets others are heading to."""
 
+import json
 import math
 import unittest
 from dataclasses import replace
@@ -10,6 +11,7 @@ from adaptsamp_acquisitions import BatchUCB
 from botorch.acquisition.monte_carlo import qUpperConfidenceBound
 
 from adaptsamp.acquisition import VARIANTS
+from adaptsamp.cli import main
 from adaptsamp.models import ModelSettings
 from adaptsamp.models.reference import BoTorchLoopMap
 from adaptsamp.testing import VariantTestCase
@@ -77,3 +79,17 @@ def test_it_runs_on_the_botorch_reference_map_too():
     values = BatchUCB().acquisition(decision)(C.unsqueeze(-2))
     assert values.shape == (len(C),) and bool(torch.isfinite(values).all())
     assert BatchUCB().choose(decision) not in (7, 40)
+
+
+@pytest.mark.parametrize(
+    "options, key",
+    [({"samples": 10**11}, "samples"), ({"samples": 0}, "samples"), ({"seed": 2**64}, "seed")],
+)
+def test_validate_refuses_a_count_or_seed_out_of_bounds(options, key, tmp_path, capsys):
+    config = tmp_path / "q.yaml"
+    variant = json.dumps({"name": "qUCB", **options})
+    config.write_text(f"sweep: {{scenarios: [DVP], variants: [{variant}]}}\n")
+    assert main(["validate", str(config)]) == 2
+    err = capsys.readouterr().err
+    assert f"sweep.variants[0].{key}: must be " in err, err
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
