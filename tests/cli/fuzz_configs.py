@@ -435,10 +435,10 @@ def huge_size(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broke
         cfg["sweep"]["trials"] = 100
         key = "sweep"
     else:
-        # Many runs from a short text: 2,000 variants in YAML take PyYAML's pure-Python
-        # parser seconds (twice: checked, then read), past the bound on a loaded machine.
+        # Many runs from a text of 2,000 variants (read in tens of milliseconds by
+        # libyaml's parser; PyYAML's pure-Python one took seconds).
         cfg["sweep"]["variants"] = [
-            {"name": "UCB", "beta": 1 + i, "label": f"u{i}"} for i in range(200)
+            {"name": "UCB", "beta": 1 + i, "label": f"u{i}"} for i in range(2000)
         ]
         cfg["sweep"]["trials"] = 10_000
         key = "sweep"

@@ -1,10 +1,15 @@
 """Reading a config: YAML 1.2 values, plain data only, ``--set key.path=value`` overrides."""
 
 import math
+from pathlib import Path
+from typing import Any
 
 import pytest
+import yaml
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
-from adaptsamp.study import ConfigError, check, expand, load_study, parse_study
+from adaptsamp.study import ConfigError, check, expand, load_study, loading, parse_study
 from adaptsamp.study.loading import MAX_BYTES, apply_overrides, parse_yaml, read_yaml
 from adaptsamp.study.runner import resolve_study
 from tests.conftest import small_study
@@ -275,3 +280,126 @@ def test_set_values_go_through_the_same_reader(path, override, message):
 def test_set_values_are_yaml_1_2_too(path):
     study = load_study(path, ["field.noise_variance=1e-6", "name=yes"])
     assert study.field.options["noise_variance"] == 1e-6 and study.name == "yes"
+
+
+# One parse, on libyaml's parser where PyYAML has it ------------------------------------
+@pytest.fixture
+def pure_only(monkeypatch):
+    """The loader as it reads where PyYAML has no libyaml."""
+    monkeypatch.setattr(loading, "_CParser", None)
+
+
+def _read(text: str) -> tuple[str, Any]:
+    """What the loader makes of ``text``: its data, or its one-line message."""
+    try:
+        return "data", parse_yaml(text, "x.yaml")
+    except ConfigError as err:
+        return "error", str(err)
+
+
+def _same(a: Any, b: Any) -> bool:
+    """Equal, NaN equal to NaN."""
+    if isinstance(a, float) and isinstance(b, float) and math.isnan(a):
+        return math.isnan(b)
+    if isinstance(a, dict) and isinstance(b, dict):
+        return list(a) == list(b) and all(_same(a[k], b[k]) for k in a)
+    if isinstance(a, (list, tuple)) and isinstance(b, (list, tuple)):
+        return len(a) == len(b) and all(_same(x, y) for x, y in zip(a, b, strict=True))
+    return type(a) is type(b) and a == b
+
+
+def test_pyyaml_here_has_libyaml():
+    # Otherwise the tests below compare the pure parser with itself.
+    assert loading._CParser is not None
+
+
+def test_a_config_is_parsed_once_by_libyaml(monkeypatch, tmp_path):
+    made = []
+
+    def counted(parser):
+        def make(text):
+            made.append(parser.__name__)
+            return parser(text)
+
+        return make
+
+    monkeypatch.setattr(loading, "_CParser", counted(loading._CParser))
+    monkeypatch.setattr(loading, "_PureParser", counted(loading._PureParser))
+    path = tmp_path / "study.yaml"
+    path.write_text((Path(__file__).parents[2] / "configs" / "paper.yaml").read_text())
+    assert read_yaml(path)["sweep"]["trials"] == 5
+    assert made == ["CParser"]
+    # A text libyaml refuses is read again by the pure parser, for its message.
+    with pytest.raises(ConfigError, match="found character '@' that cannot start any token"):
+        parse_yaml("seed: @1", "x.yaml")
+    assert made == ["CParser", "CParser", "_PureParser"]
+
+
+@pytest.mark.parametrize("case", sorted(REFUSED))
+def test_without_libyaml_the_same_texts_are_refused_alike(case, pure_only):
+    text, message = REFUSED[case]
+    kind, said = _read(text)
+    assert kind == "error" and message in said, said
+
+
+@pytest.mark.parametrize("text", ["a: 1e-6", "a: 0x1F", "a: yes", "a: ~", "a: 'x'", "<<: {b: 1}"])
+def test_without_libyaml_scalars_are_read_alike(text, monkeypatch):
+    with_libyaml = _read(text)
+    monkeypatch.setattr(loading, "_CParser", None)
+    assert _same(_read(text), with_libyaml)
+
+
+SCALARS = st.one_of(
+    st.none(), st.booleans(), st.integers(), st.floats(),
+    st.text(st.characters(codec="utf-8", exclude_categories=("Cs",)), max_size=12),
+    st.sampled_from(["1e-6", "yes", "0o17", "1:30", "~", "", " x ", "a: b", "- c", "#", "é"]),
+)  # fmt: skip
+DATA = st.recursive(
+    SCALARS,
+    lambda inner: st.one_of(
+        st.lists(inner, max_size=4), st.dictionaries(st.text(max_size=6), inner, max_size=4)
+    ),
+    max_leaves=20,
+)
+
+
+@st.composite
+def yaml_texts(draw: st.DrawFn) -> str:
+    """YAML as PyYAML writes it (block or flow), then perhaps cut, spliced or retyped."""
+    data = {"a": draw(DATA), "seed": 1}
+    text = yaml.safe_dump(data, default_flow_style=draw(st.sampled_from([False, True, None])))
+    anchors = draw(st.sampled_from(["", "x: &k [1, 2]\ny: *k\n", "x: &k {u: 1}\ny: [*k, *k]\n"]))
+    text += anchors
+    edit = draw(st.sampled_from(["none", "cut", "insert", "replace"]))
+    if edit != "none" and text:
+        at = draw(st.integers(0, len(text) - 1))
+        chars = draw(st.text(st.sampled_from(list("[]{}:,-?&*!|>'\"#%@` \t\n\\xé")), max_size=3))
+        if edit == "cut":
+            text = text[:at] + text[at + draw(st.integers(1, 5)) :]
+        elif edit == "insert":
+            text = text[:at] + chars + text[at:]
+        else:
+            text = text[:at] + chars + text[at + len(chars) :]
+    return text
+
+
+@settings(max_examples=400, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(yaml_texts())
+def test_libyaml_and_the_pure_parser_read_every_text_alike(text):
+    with_libyaml = _read(text)
+    saved = loading._CParser
+    loading._CParser = None  # no fixture: hypothesis runs this body many times
+    try:
+        pure = _read(text)
+    finally:
+        loading._CParser = saved
+    # The same data, or both refuse the text. libyaml reads some YAML the pure parser
+    # does not (a tab before a ':', ...), and then the data or a later problem: a
+    # matter of syntax only, never a text the loader's own rules refuse.
+    if with_libyaml[0] == "data" and pure[0] == "error":
+        assert pure[1].startswith("x.yaml: YAML syntax error at "), (with_libyaml, pure)
+        assert not any(m in pure[1] for m in ("duplicate", "single document")), pure
+    elif with_libyaml[0] == "data":
+        assert _same(with_libyaml, pure), (with_libyaml, pure)
+    else:
+        assert pure[0] == "error", (with_libyaml, pure)
