@@ -2,6 +2,8 @@
 
 import unittest
 
+import pytest
+
 from adaptsamp.acquisition import VARIANTS, MeanVariance
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.partition import PARTITIONS
@@ -113,3 +115,30 @@ def test_a_throwaway_environment_sees_this_one_but_the_hidden(tmp_path):
     hidden = env.python("-c", "import yaml")
     assert hidden.returncode == 1 and "No module named 'yaml'" in hidden.stderr
     assert yaml.__file__  # still here, in this environment
+
+
+def test_a_plugin_package_is_found_by_its_name_alone():
+    from adaptsamp.testing import PluginPackage
+
+    package = PluginPackage.installed("adaptsamp-terrain")
+    assert (package.folder / "pyproject.toml").is_file()
+    assert package.folder.name == "adaptsamp-terrain" and package.module == "adaptsamp_terrain"
+    assert package.components == (("field", "dem"), ("field", "gridded"))
+    assert package.unknown() == ["unknown field 'dem'", "unknown field 'gridded'"]
+    robots = PluginPackage.installed("adaptsamp-robots")
+    assert ("motion_model", "trapezoidal") in robots.components
+    with pytest.raises(LookupError, match="not installed"):
+        PluginPackage.installed("no-such-distribution")
+
+
+def test_a_probe_runs_commands_and_imports_in_one_interpreter(tmp_path):
+    from adaptsamp.testing.probe import run_step
+
+    missing = run_step({"cli": ["validate", str(tmp_path / "none.yaml")]})
+    assert missing["code"] == 2 and "cannot read" in missing["stderr"]
+    listing = run_step({"cli": ["list"]})
+    assert listing["code"] == 0 and "  MaxVar" in listing["stdout"]
+    assert run_step({"import": "no_such_module_here"}) == {"file": None}
+    assert run_step({"import": "adaptsamp"})["file"] == __import__("adaptsamp").__file__
+    usage = run_step({"cli": ["no-such-command"]})
+    assert usage["code"] == 2 and usage["stderr"]

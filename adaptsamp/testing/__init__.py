@@ -10,7 +10,7 @@ Each mixin checks the contract the engine relies on for its kind: shapes,
 dtypes, finite values, determinism under a generator, budgets that are never
 overspent, partitions that cover the workspace without overlap.
 
-A plugin package's install test is a few attributes
+A plugin package's install test is its package's name
 (:class:`PluginPackageTestCase`).
 """
 
@@ -22,7 +22,11 @@ from adaptsamp.testing.cases import (
     MotionModelTestCase,
 )
 from adaptsamp.testing.decisions import OpeningTestCase, PartitionTestCase, VariantTestCase
-from adaptsamp.testing.environment import PluginPackageTestCase, ThrowawayEnvironment
+from adaptsamp.testing.environment import (
+    PluginPackage,
+    PluginPackageTestCase,
+    ThrowawayEnvironment,
+)
 
 __all__ = [
     "AcquisitionTestCase",
@@ -33,6 +37,7 @@ __all__ = [
     "OpeningTestCase",
     "PartitionTestCase",
     "VariantTestCase",
+    "PluginPackage",
     "PluginPackageTestCase",
     "ThrowawayEnvironment",
 ]

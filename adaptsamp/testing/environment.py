@@ -21,16 +21,22 @@ first on the path, and leaves with the venv.
 
 from __future__ import annotations
 
+import json
 import os
 import shutil
 import subprocess
 import sys
 import sysconfig
 import tempfile
+import urllib.parse
+import urllib.request
 from collections.abc import Iterable
+from dataclasses import dataclass
 from importlib import metadata
 from pathlib import Path
 from typing import Any
+
+from adaptsamp.registry import ENTRY_POINT_PREFIX
 
 
 def hidden_entries(names: Iterable[str]) -> set[Path]:
@@ -125,6 +131,19 @@ class ThrowawayEnvironment:
         """``python -m adaptsamp ARGS`` in the venv."""
         return self.python("-m", "adaptsamp", *args, cwd=cwd)
 
+    def probe(self, *steps: dict[str, Any]) -> list[dict[str, Any]]:
+        """Run ``steps`` (adaptsamp commands, imports) in one interpreter of the venv.
+
+        See :mod:`adaptsamp.testing.probe`; one result per step.
+
+        Raises:
+            RuntimeError: With its output, if the interpreter fails.
+        """
+        done = self.python("-m", "adaptsamp.testing.probe", json.dumps(list(steps)))
+        self._check(done)
+        results: list[dict[str, Any]] = json.loads(done.stdout.splitlines()[-1])
+        return results
+
     def install(self, folder: str | Path) -> None:
         """``pip install`` the package in ``folder`` into the venv (no dependencies).
 
@@ -153,34 +172,86 @@ class ThrowawayEnvironment:
             raise RuntimeError(f"{' '.join(done.args)} failed:\n{done.stdout}\n{done.stderr}")
 
 
+@dataclass(frozen=True)
+class PluginPackage:
+    """A plugin package as the running environment has it installed (``make install``).
+
+    Args:
+        distribution: Its distribution name (``adaptsamp-terrain``).
+        folder: The folder it was installed from (holding its ``pyproject.toml``).
+        module: Its top-level module (``adaptsamp_terrain``).
+        components: ``(kind, name)`` of every component it registers (``("field", "dem")``),
+            from its entry points.
+    """
+
+    distribution: str
+    folder: Path
+    module: str
+    components: tuple[tuple[str, str], ...]
+
+    @classmethod
+    def installed(cls, distribution: str) -> PluginPackage:
+        """The package ``distribution`` from its metadata here.
+
+        Raises:
+            LookupError: If it is not installed here from a folder.
+        """
+        try:
+            dist = metadata.distribution(distribution)
+        except metadata.PackageNotFoundError:
+            raise LookupError(f"{distribution} is not installed here (make install)") from None
+        url = json.loads(dist.read_text("direct_url.json") or "{}").get("url", "")
+        if not url.startswith("file://"):
+            raise LookupError(f"{distribution} is not installed from a folder here")
+        folder = Path(urllib.request.url2pathname(urllib.parse.urlparse(url).path))
+        components = tuple(
+            sorted(
+                (ep.group[len(ENTRY_POINT_PREFIX) : -1], ep.name)
+                for ep in dist.entry_points
+                if ep.group.startswith(ENTRY_POINT_PREFIX)
+            )
+        )
+        return cls(distribution, folder, distribution.replace("-", "_"), components)
+
+    def unknown(self) -> list[str]:
+        """What a config naming one of its components is told without it."""
+        return [f"unknown {kind} {name!r}" for kind, name in self.components]
+
+
 class PluginPackageTestCase:
     """Mix into ``unittest.TestCase``: installing a plugin package makes its components
     known by name, a study config using them runs, and uninstalling removes them.
 
     All of it happens in a :class:`ThrowawayEnvironment` that hides the package,
-    so the environment the tests run in is left as it was. Set the class
-    attributes; override :meth:`check_study` to check what the run wrote.
+    so the environment the tests run in is left as it was: ``pip install`` of
+    its folder, ``adaptsamp list`` showing each of its entry points' components
+    and ``adaptsamp validate`` of its config refusing one of them by name
+    before the install and after the uninstall, and ``adaptsamp run`` of the
+    config in between. The package's name is all it needs::
+
+        class TestTerrainPackage(PluginPackageTestCase, unittest.TestCase):
+            distribution = "adaptsamp-terrain"
+            overrides = ("sweep.variants=[Alpha0.5, baseline]",)  # a short study
+
+    The folder and the components come from the package's installed metadata,
+    the config is ``configs/<name less "adaptsamp-">.yaml`` beside the folder's
+    ``plugins/`` (set :attr:`config` for another); override :meth:`check_study`
+    to check what the run wrote. The commands of each state share one
+    interpreter (:mod:`adaptsamp.testing.probe`).
     """
 
-    #: The package's folder (holding its ``pyproject.toml``).
-    folder: Path
     #: Its distribution name (``adaptsamp-terrain``).
     distribution: str
-    #: A study config that uses its components.
-    config: Path
-    #: What ``adaptsamp validate`` says of the config without the package
-    #: (``unknown field 'dem'``).
-    unknown: str
+    #: A study config that uses its components (None: the one named as above).
+    config: Path | None = None
     #: ``--set`` overrides for the run (e.g. fewer variants, to keep it short).
     overrides: tuple[str, ...] = ()
-    #: The names it registers, which ``adaptsamp list`` must show (with the
-    #: package) once it is installed, and no longer once it is uninstalled.
-    components: tuple[str, ...] = ()
 
     assertEqual: Any
     assertIn: Any
     assertNotIn: Any
     assertTrue: Any
+    assertIsNone: Any
 
     def check_study(self, out: Path, stdout: str) -> None:
         """What the run wrote in ``out`` (and printed); by default the usual tables exist."""
@@ -188,38 +259,55 @@ class PluginPackageTestCase:
             self.assertTrue((out / name).is_file(), name)
         self.assertTrue(any((out / "runs").glob("*.parquet")), "no run files")
 
+    def study_config(self, package: PluginPackage) -> Path:
+        """The config the test validates and runs."""
+        if self.config is not None:
+            return Path(self.config)
+        short = package.distribution.removeprefix("adaptsamp-")
+        return package.folder.parents[1] / "configs" / f"{short}.yaml"
+
     def test_install_run_uninstall(self) -> None:
+        package = PluginPackage.installed(self.distribution)
+        self.assertTrue(package.components, f"{self.distribution} registers no component")
+        config = str(self.study_config(package))
+        absent: list[dict[str, Any]] = [
+            {"cli": ["validate", config]},
+            {"cli": ["list"]},
+            {"import": package.module},
+        ]
         with tempfile.TemporaryDirectory() as tmp:
             root = Path(tmp)
             env = ThrowawayEnvironment(root / "env", hide=[self.distribution])
-            self._assert_unknown(env.adaptsamp("validate", str(self.config)))
-            self._assert_listed(env, False)
-            env.install(self.folder)
-            self._assert_listed(env, True)
-            module = self.folder.name.replace("-", "_")
-            where = env.python("-c", f"import {module}; print({module}.__file__)")
-            self.assertTrue(where.stdout.startswith(str(env.venv)), where)
+            self._assert_absent(package, env.probe(*absent))
+            env.install(package.folder)
             out = root / "study"
             sets = [arg for o in self.overrides for arg in ("--set", o)]
-            args = ["run", str(self.config), "--out", str(out), "--jobs", "1", "--quiet", *sets]
-            run = env.adaptsamp(*args)
-            self.assertEqual(run.returncode, 0, run.stderr)
-            self.check_study(out, run.stdout)
+            run = ["run", config, "--out", str(out), "--jobs", "1", "--quiet", *sets]
+            listing, where, ran = env.probe(
+                {"cli": ["list"]}, {"import": package.module}, {"cli": run}
+            )
+            self._assert_listed(package, listing, True)
+            self.assertTrue(str(where["file"]).startswith(str(env.venv)), where)
+            self.assertEqual(ran["code"], 0, ran["stderr"])
+            self.check_study(out, ran["stdout"])
             env.uninstall(self.distribution)
-            self._assert_unknown(env.adaptsamp("validate", str(self.config)))
-            self._assert_listed(env, False)
-            self.assertEqual(env.python("-c", f"import {module}").returncode, 1)
+            self._assert_absent(package, env.probe(*absent))
 
-    def _assert_listed(self, env: ThrowawayEnvironment, installed: bool) -> None:
-        listing = env.adaptsamp("list")
-        self.assertEqual(listing.returncode, 0, listing.stderr)
-        for name in self.components:
+    def _assert_absent(self, package: PluginPackage, results: list[dict[str, Any]]) -> None:
+        validate, listing, where = results
+        self.assertEqual(validate["code"], 2, validate["stderr"])
+        named = [m for m in package.unknown() if m in validate["stderr"]]
+        self.assertTrue(named, f"no message names one of {package.unknown()}: {validate}")
+        self._assert_listed(package, listing, False)
+        self.assertIsNone(where["file"], where)
+
+    def _assert_listed(
+        self, package: PluginPackage, listing: dict[str, Any], installed: bool
+    ) -> None:
+        self.assertEqual(listing["code"], 0, listing["stderr"])
+        for _, name in package.components:
             line = f"  {name}  ({self.distribution})"
             if installed:
-                self.assertIn(line, listing.stdout)
+                self.assertIn(line, listing["stdout"])
             else:
-                self.assertNotIn(line, listing.stdout)
-
-    def _assert_unknown(self, done: subprocess.CompletedProcess[str]) -> None:
-        self.assertEqual(done.returncode, 2, done.stderr)
-        self.assertIn(self.unknown, done.stderr)
+                self.assertNotIn(line, listing["stdout"])

@@ -10,17 +10,12 @@ import pytest
 from adaptsamp import run_study
 from adaptsamp.testing import PluginPackageTestCase
 
-PLUGIN = Path(__file__).resolve().parents[1]
-CONFIG = PLUGIN.parents[1] / "configs" / "acquisitions.yaml"
+CONFIG = Path(__file__).resolve().parents[3] / "configs" / "acquisitions.yaml"
 
 
 class TestAcquisitionsPackage(PluginPackageTestCase, unittest.TestCase):
-    folder = PLUGIN
     distribution = "adaptsamp-acquisitions"
-    config = CONFIG
-    unknown = "sweep.variants[1]: unknown variant 'TravelCost'"
-    components = ("TravelCost", "qUCB")
-    # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
+    # Two of its config's runs: a real `adaptsamp run` writing the usual tables.
     overrides = (
         "sweep.scenarios=[DVP]",
         "sweep.variants=[{name: TravelCost, inner: UCB}, qUCB]",

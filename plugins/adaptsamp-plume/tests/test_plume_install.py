@@ -9,18 +9,13 @@ import pytest
 from adaptsamp import run_study
 from adaptsamp.testing import PluginPackageTestCase
 
-PLUGIN = Path(__file__).resolve().parents[1]
-CONFIG = PLUGIN.parents[1] / "configs" / "plume.yaml"
+CONFIG = Path(__file__).resolve().parents[3] / "configs" / "plume.yaml"
 BREAKDOWN = {"found_0_pct", "found_1_pct", "all_found_pct"}
 
 
 class TestPlumePackage(PluginPackageTestCase, unittest.TestCase):
-    folder = PLUGIN
     distribution = "adaptsamp-plume"
-    config = CONFIG
-    unknown = "unknown field 'plume'"
-    # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
-    components = ("plume", "radiation")
+    # Two of its config's runs: a real `adaptsamp run` writing the usual tables.
     overrides = ("sweep.scenarios=[RW]", "sweep.variants=[Alpha0.5, baseline]")
 
     def check_study(self, out, stdout):

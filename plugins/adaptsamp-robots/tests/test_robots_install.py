@@ -10,17 +10,12 @@ import pytest
 from adaptsamp import run_study
 from adaptsamp.testing import PluginPackageTestCase
 
-PLUGIN = Path(__file__).resolve().parents[1]
-CONFIG = PLUGIN.parents[1] / "configs" / "robots.yaml"
+CONFIG = Path(__file__).resolve().parents[3] / "configs" / "robots.yaml"
 
 
 class TestRobotsPackage(PluginPackageTestCase, unittest.TestCase):
-    folder = PLUGIN
     distribution = "adaptsamp-robots"
-    config = CONFIG
-    unknown = "unknown motion_model 'trapezoidal'"
-    components = ("grid", "trapezoidal", "hover_energy", "weighted_voronoi")
-    # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
+    # Two of its config's runs: a real `adaptsamp run` writing the usual tables.
     overrides = ("sweep.variants=[MaxVar]",)
 
     def check_study(self, out, stdout):

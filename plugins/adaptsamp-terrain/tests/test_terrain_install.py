@@ -9,17 +9,12 @@ import pytest
 from adaptsamp import run_study
 from adaptsamp.testing import PluginPackageTestCase
 
-PLUGIN = Path(__file__).resolve().parents[1]
-CONFIG = PLUGIN.parents[1] / "configs" / "terrain.yaml"
+CONFIG = Path(__file__).resolve().parents[3] / "configs" / "terrain.yaml"
 
 
 class TestTerrainPackage(PluginPackageTestCase, unittest.TestCase):
-    folder = PLUGIN
     distribution = "adaptsamp-terrain"
-    config = CONFIG
-    unknown = "unknown field 'dem'"
-    # The config itself, two of its runs: a real `adaptsamp run` writing the usual tables.
-    components = ("dem", "gridded")
+    # Two of its config's runs: a real `adaptsamp run` writing the usual tables.
     overrides = ("sweep.scenarios=[RW]", "sweep.variants=[Alpha0.5, baseline]")
 
     def check_study(self, out, stdout):
