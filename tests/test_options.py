@@ -15,7 +15,7 @@ from adaptsamp.fields import FIELDS
 from adaptsamp.models import MAP_BACKENDS
 from adaptsamp.options import MAX_COUNT, Count, Seed
 from adaptsamp.partition import PARTITIONS
-from adaptsamp.registry import Registry
+from adaptsamp.registry import BUILTIN, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
 from adaptsamp.scenarios import OPENINGS
 
@@ -71,6 +71,8 @@ def _unbounded_whole_numbers() -> set[tuple[str, str, str]]:
     found = set()
     for registry in REGISTRIES:
         for entry in registry.entries():
+            if not (entry.plugin or entry.source == BUILTIN):
+                continue  # registered by another test of this session
             for key, info in entry.options.model_fields.items():
                 upper = any(isinstance(m, (annotated_types.Le, annotated_types.Lt))
                             for m in info.metadata)  # fmt: skip
