@@ -205,6 +205,9 @@ def test_sigterm_stops_the_serial_executor_in_the_middle_of_a_run(tmp_path):
 def test_runs_in_flight_that_finish_within_the_grace_period_are_kept(tmp_path):
     cfg = reference_config()
     cfg["sweep"].update(scenarios=["FVP"], variants=["MaxVar"], trials=3)
+    # Runs of about a second each (a 90 s battery's take 0.1 s: all six could end
+    # before the signal, leaving none in flight), well within the grace period.
+    cfg["scenarios"]["FVP"]["team"]["battery_s"] = 2000.0
     out = tmp_path / "out"
     proc = start_cli(write_yaml(tmp_path / "s.yaml", cfg), out, "--jobs", "2", "--grace", "60")
     wait_for(lambda: started(out), proc)
