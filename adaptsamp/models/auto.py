@@ -8,7 +8,7 @@ from torch import Tensor
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings
 from adaptsamp.models.map import GPMap
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.models.sparse_map import SparseGPMap, check_inducing
+from adaptsamp.models.sparse_map import Learning, SparseGPMap, check_inducing
 from adaptsamp.options import PositiveInt
 
 
@@ -28,8 +28,9 @@ class AutoMap(FieldMap):
         settings: What every backend shares.
         threshold: Distinct sample points up to which the map stays exact.
         inducing: The sparse map's inducing points (see ``sparse``).
+        learn: How the sparse map learns its hyperparameters (see ``sparse``).
         subset: The most distinct points the sparse map's hyperparameter fits
-            see (``sparse``'s ``learn: subset``).
+            see (``learn: subset``).
 
     Raises:
         BackendOptionError: If ``inducing`` makes no sense for the candidates
@@ -44,11 +45,13 @@ class AutoMap(FieldMap):
         *,
         threshold: PositiveInt = 1000,
         inducing: PositiveInt = 400,
+        learn: Learning = "subset",
         subset: PositiveInt = 1000,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
         self.bounds, self.candidates, self.settings = bounds, candidates, settings
         self.threshold, self.inducing, self.subset = threshold, inducing, subset
+        self.learn = learn
         self.current: GPMap | SparseGPMap = GPMap(bounds, candidates, settings)
         #: The sample at which the map turned sparse (None while it is exact).
         self.switched_at: int | None = None
@@ -72,6 +75,7 @@ class AutoMap(FieldMap):
                 self.settings,
                 self.inducing,
                 self.subset,
+                self.learn,
             )
             self.switched_at = self.num_samples
 

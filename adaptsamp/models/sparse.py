@@ -1,22 +1,25 @@
 """The sparse GP of the scalable backend: Titsias' collapsed bound and its posterior.
 
-With ``M`` inducing points ``Z`` (a grid over the workspace, fixed) the map's
+With ``M`` inducing points ``Z`` (a lattice over the workspace, fixed) the map's
 GP is approximated as in SGPR (Titsias 2009; GPyTorch's
 ``InducingPointKernel``): ``Q = K_nm K_mm^{-1} K_mn`` replaces ``K_nn``, and the
 hyperparameters maximise the collapsed bound
 
-    log N(y; 0, Q + s^2 I) - tr(K_nn - Q) / (2 s^2),
+    log N(y; 0, Q + s^2 I) - tr(K_nn - Q) / (2 s^2).
 
-which costs O(n M^2), not O(n^3). Replicated measurements enter through
-their counts (each measurement is one row of ``K_nm``). In the GP's units,
-with ``a = L_m^{-1} k_m(x)`` (``K_mm = L_m L_m^T``) and ``B = I + sum_j a_j
-a_j^T / s^2`` over all measurements, the posterior of ``f`` is
+Replicated measurements enter through their counts (each measurement is one
+row of ``K_nm``). In the GP's units, with ``a = L_m^{-1} k_m(x)`` (``K_mm =
+L_m L_m^T``) and ``B = I + sum_j a_j a_j^T / s^2`` over all measurements, the
+posterior of ``f`` is
 
     mu(x) = a_x^T B^{-1} sum_j a_j y_j / s^2,
     sigma^2(x) = sigma_f^2 - a_x^T a_x + a_x^T B^{-1} a_x,
 
-so a new measurement is a rank-one update of ``B^{-1}`` (Sherman-Morrison)
-and the candidates' posterior follows in O(M^2 + c M).
+so a new measurement is a rank-one update of ``B^{-1}`` (Sherman-Morrison).
+On the lattice, ``K_mm`` and every ``a`` are Kronecker products of the axes'
+(:mod:`adaptsamp.models.lattice`): no `M x c` array is formed, a measurement
+costs O(M^2 + M cx + ny c) (``cx`` distinct candidate ``x``), a refit's
+``B`` O(M^2 u_y) (``u_y`` distinct sampled ``y``) and its inverse O(M^3).
 
 The term ``sigma_f^2 - a_x^T a_x = k(x, x) - Q(x, x)`` is the part of the
 prior the inducing points cannot represent; through ``u`` no measurement
@@ -29,36 +32,27 @@ measurements at that very location inform.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
 from scipy.linalg.lapack import dpotrf, dpotri
 
-from adaptsamp.models.cholesky import solve_lower
 from adaptsamp.models.exact import MIN_VARIANCE, log_prior
-from adaptsamp.models.kernel import squared_exponential
+from adaptsamp.models.lattice import JITTER, AxisIndex, Lattice, Projections
 from adaptsamp.models.priors import Hyperparameters
 
 Array = NDArray[np.float64]
 LOG_2PI = math.log(2 * math.pi)
-#: Added to the inducing points' correlation matrix's diagonal (GPflow's default).
-JITTER = 1e-6
 
 
 def inducing_grid(bounds: Array, count: int) -> Array:
     """About ``count`` inducing points on a lattice over the workspace, its edges included.
 
-    The lattice has ``nx x ny`` points in near-square cells (``nx / ny``
-    follows the workspace's sides), ``nx * ny`` as close to ``count`` as that
-    allows, its outer rows and columns on the workspace's boundary. There the
-    part of the prior the inducing points cannot represent (``k(x, x) -
-    Q(x, x)``, which no measurement reduces) would otherwise be largest: a
-    lattice of cell centres leaves the boundary half a cell from the nearest
-    point and, on ``configs/large.yaml``, twenty times the residual variance
-    of this lattice, enough for a variance-seeking robot to come back to the
-    same corner again and again.
+    The points of :meth:`Lattice.over <adaptsamp.models.lattice.Lattice.over>`:
+    ``nx x ny`` of them in near-square cells, ``nx * ny`` as close to
+    ``count`` as that allows.
 
     Args:
         bounds: `2 x 2` array ``[[x_lo, y_lo], [x_hi, y_hi]]``.
@@ -67,20 +61,7 @@ def inducing_grid(bounds: Array, count: int) -> Array:
     Returns:
         `M x 2` array, row-major (``y`` outer, ``x`` inner).
     """
-    width, height = bounds[1] - bounds[0]
-    nx = max(1, round(math.sqrt(count * width / height)))
-    ny = max(1, round(count / nx))
-    xs = _lattice_axis(bounds[0, 0], bounds[1, 0], nx)
-    ys = _lattice_axis(bounds[0, 1], bounds[1, 1], ny)
-    gx, gy = np.meshgrid(xs, ys)
-    return np.stack([gx.ravel(), gy.ravel()], axis=-1)
-
-
-def _lattice_axis(low: float, high: float, count: int) -> Array:
-    """``count`` points from ``low`` to ``high`` inclusive (the middle for one)."""
-    if count == 1:
-        return np.array([(low + high) / 2])
-    return np.linspace(low, high, count)
+    return Lattice.over(bounds, count).points().numpy()
 
 
 def at_measured_points(
@@ -125,17 +106,17 @@ class SparseData:
     """Replicated data as the collapsed bound sees it (GP units).
 
     Args:
-        inducing_sqdist: `M x M` squared distances between the inducing points.
-        cross_sqdist: `M x m` squared distances from the inducing to the distinct points.
+        lattice: The inducing points.
+        index: The `m` distinct points, by their coordinates.
         counts: `m` replicate counts.
         means: `m` standardised point means.
         within_ss: Total within-point sum of squares, standardised.
         num_observations: ``N``, all measurements.
-        jitter: Added to the inducing correlation matrix's diagonal.
+        jitter: Added to each lattice axis' correlation matrix's diagonal.
     """
 
-    inducing_sqdist: Array
-    cross_sqdist: Array
+    lattice: Lattice
+    index: AxisIndex
     counts: Array
     means: Array
     within_ss: float
@@ -146,8 +127,8 @@ class SparseData:
 def log_bound(hp: Hyperparameters, data: SparseData, use_priors: bool) -> tuple[float, Array]:
     """The collapsed bound (plus the log hyperprior) and its gradient w.r.t. log-parameters.
 
-    Evaluated in float64 torch for the gradient (autograd): two O(m M^2)
-    products (``A = L_m^{-1} K_md`` and ``A diag(n) A^T``), the rest O(M^3).
+    Evaluated in float64 torch for the gradient (autograd): ``A diag(n) A^T``
+    from the lattice's factors (O(M^2 u_y)), its Cholesky factor O(M^3).
 
     Raises:
         numpy.linalg.LinAlgError: If ``K_mm`` or ``B`` is not positive definite.
@@ -177,25 +158,19 @@ def _cholesky(A: torch.Tensor) -> torch.Tensor:
 
 def _bound(theta: torch.Tensor, data: SparseData) -> torch.Tensor:
     ls, sf2, s2 = theta[0].exp(), theta[1].exp(), theta[2].exp()
-    scale = -0.5 / ls**2
     counts = torch.from_numpy(data.counts)
     means = torch.from_numpy(data.means)
-    M, n_obs = data.inducing_sqdist.shape[0], data.num_observations
-    eye = torch.eye(M, dtype=torch.float64)
-    Kmm = sf2 * (torch.exp(scale * torch.from_numpy(data.inducing_sqdist)) + data.jitter * eye)
-    Lm = _cholesky(Kmm)
-    Kmd = sf2 * torch.exp(scale * torch.from_numpy(data.cross_sqdist))
-    # A = L^-1 K_md, then P = A diag(n) A^T: one triangular solve more than
-    # L^-1 (K_md diag(n) K_dm) L^-T, but conditioned as L, not as L squared.
-    A = torch.linalg.solve_triangular(Lm, Kmd, upper=False)
-    P = (A * counts) @ A.T
-    LB = _cholesky(eye + P / s2)
-    Ay = A @ (counts * means)
+    n_obs = data.num_observations
+    factors = data.lattice.factors(ls, data.jitter)
+    A = data.lattice.project(factors, ls, sf2.sqrt(), data.index)
+    eye = torch.eye(data.lattice.size, dtype=torch.float64)
+    LB = _cholesky(eye + A.gram(counts) / s2)
+    Ay = A.weighted_sum(counts * means)
     c = torch.linalg.solve_triangular(LB, Ay.unsqueeze(-1), upper=False).squeeze(-1) / s2
     yy = (counts * means * means).sum() + data.within_ss
     value = -0.5 * n_obs * (LOG_2PI + torch.log(s2)) - torch.log(torch.diagonal(LB)).sum()
     value = value - 0.5 * yy / s2 + 0.5 * (c @ c)
-    return value - 0.5 * (n_obs * sf2 - (A * A * counts).sum()) / s2
+    return value - 0.5 * (n_obs * sf2 - (A.sqnorms() * counts).sum()) / s2
 
 
 def _inverse(A: Array) -> tuple[Array, float]:
@@ -212,16 +187,20 @@ def _inverse(A: Array) -> tuple[Array, float]:
     return full, logdet
 
 
+@dataclass(frozen=True)
 class SparsePosterior:
     """The SGPR posterior at fixed hyperparameters, updated one measurement at a time.
 
     Built by :meth:`build` after a fit; :meth:`add` returns the posterior with one
     more measurement (a new object: a posterior handed out never changes).
+    Memory: a few `M x M` arrays (``B^{-1}``, and its update's copy) and
+    vectors of the candidates; the candidates' projections stay factored.
 
     Args:
         hp: Hyperparameters (GP units).
-        chol: `M x M` lower factor of ``K_mm`` (jitter included).
-        projections: `M x c` ``a`` of every candidate.
+        lattice: The inducing points.
+        factors: ``(L_x, L_y)``, the lattice axes' Cholesky factors at ``hp``.
+        candidates: The candidates' projections ``a``.
         prior_explained: `c` ``a^T a`` of every candidate.
         b_inverse: `M x M` ``B^{-1}``.
         weighted: `M` ``sum_j a_j y_j`` over the measurements (``y`` raw).
@@ -232,109 +211,93 @@ class SparsePosterior:
         trace: ``sum_j a_j^T a_j``, the trace of ``Q`` over the measurements.
     """
 
-    def __init__(
-        self,
-        hp: Hyperparameters,
-        chol: Array,
-        projections: Array,
-        prior_explained: Array,
-        b_inverse: Array,
-        weighted: Array,
-        total: Array,
-        data_explained: Array,
-        num_observations: int,
-        logdet: float,
-        trace: float,
-    ) -> None:
-        self.hp = hp
-        self.chol = chol
-        self.projections = projections
-        self.prior_explained = prior_explained
-        self.b_inverse = b_inverse
-        self.weighted = weighted
-        self.total = total
-        self.data_explained = data_explained
-        self.num_observations = num_observations
-        self.logdet = logdet
-        self.trace = trace
+    hp: Hyperparameters
+    lattice: Lattice
+    factors: tuple[torch.Tensor, torch.Tensor]
+    candidates: Projections
+    prior_explained: Array
+    b_inverse: Array
+    weighted: Array
+    total: Array
+    data_explained: Array
+    num_observations: int
+    logdet: float
+    trace: float
 
     @classmethod
     def build(
         cls,
         hp: Hyperparameters,
-        inducing_sqdist: Array,
-        cross_sqdist: Array,
+        lattice: Lattice,
+        points: AxisIndex,
         counts: Array,
         means: Array,
-        candidate_sqdist: Array,
+        candidates: AxisIndex,
         jitter: float = JITTER,
     ) -> SparsePosterior:
         """The posterior of all the data at ``hp``.
 
         Args:
             hp: Hyperparameters (GP units).
-            inducing_sqdist: `M x M` squared distances between inducing points.
-            cross_sqdist: `M x m` squared distances from them to the distinct points.
+            lattice: The inducing points (GP units).
+            points: The `m` distinct points (GP units).
             counts: `m` replicate counts.
             means: `m` point means, raw units.
-            candidate_sqdist: `M x c` squared distances from them to the candidates.
-            jitter: Added to the inducing correlation matrix's diagonal.
+            candidates: The `c` candidates (GP units).
+            jitter: Added to each lattice axis' correlation matrix's diagonal.
 
         Raises:
             numpy.linalg.LinAlgError: If ``K_mm`` or ``B`` is not positive definite.
         """
-        M = inducing_sqdist.shape[0]
-        Kmm = squared_exponential(hp, inducing_sqdist)
-        Kmm.flat[:: M + 1] += jitter * hp.outputscale
-        L, info = dpotrf(Kmm, lower=1, clean=1)
-        if info != 0:
-            raise np.linalg.LinAlgError(f"K_mm is not positive definite (potrf info={info})")
-        A = solve_lower(L, squared_exponential(hp, cross_sqdist))  # M x m
-        B = np.eye(M) + (A * counts) @ A.T / hp.noise
+        factors = lattice.factors(hp.lengthscale, jitter)
+        scale = math.sqrt(hp.outputscale)
+        A = lattice.project(factors, hp.lengthscale, scale, points)
+        n = torch.from_numpy(np.asarray(counts, dtype=np.float64))
+        B = np.eye(lattice.size) + A.gram(n).numpy() / hp.noise
         b_inverse, logdet = _inverse(B)
-        projections = solve_lower(L, squared_exponential(hp, candidate_sqdist))
-        data_explained = (projections * (b_inverse @ projections)).sum(0)
+        at = lattice.project(factors, hp.lengthscale, scale, candidates)
         return cls(
             hp,
-            L,
-            projections,
-            (projections * projections).sum(0),
+            lattice,
+            factors,
+            at,
+            at.sqnorms().numpy(),
             b_inverse,
-            A @ (counts * means),
-            A @ counts,
-            data_explained,
-            int(counts.sum()),
+            A.weighted_sum(n * torch.from_numpy(np.asarray(means, dtype=np.float64))).numpy(),
+            A.weighted_sum(n).numpy(),
+            at.quadratic(torch.from_numpy(b_inverse)).numpy(),
+            int(n.sum()),
             logdet,
-            float(((A * A).sum(0) * counts).sum()),
+            float((A.sqnorms() * n).sum()),
         )
 
-    def project(self, sqdist: Array) -> Array:
-        """``a = L_m^{-1} k_m(x)`` from `M` or `M x n` squared distances to the inducing points."""
-        return solve_lower(self.chol, squared_exponential(self.hp, sqdist))
+    def project(self, x: Array) -> Array:
+        """`M` ``a = L_m^{-1} k_m(x)`` of one `d` point (GP units)."""
+        index = AxisIndex.of(np.asarray(x, dtype=np.float64)[None])
+        hp = self.hp
+        a = self.lattice.project(self.factors, hp.lengthscale, math.sqrt(hp.outputscale), index)
+        return a.dense()[:, 0].numpy()
 
-    def add(self, sqdist: Array, y: float) -> SparsePosterior:
+    def add(self, x: Array, y: float) -> SparsePosterior:
         """The posterior with one more measurement ``y`` (raw units).
 
         Args:
-            sqdist: `M` squared distances from its location to the inducing points.
+            x: `d` location, GP units.
             y: The measurement.
         """
-        a = self.project(sqdist)
+        a = self.project(x)
         u = self.b_inverse @ a
         denom = self.hp.noise + float(a @ u)
-        g = u @ self.projections
-        return SparsePosterior(
-            self.hp,
-            self.chol,
-            self.projections,
-            self.prior_explained,
-            self.b_inverse - np.outer(u, u) / denom,
-            self.weighted + a * y,
-            self.total + a,
-            self.data_explained - g * g / denom,
-            self.num_observations + 1,
-            self.logdet + math.log(denom / self.hp.noise),
-            self.trace + float(a @ a),
+        g = self.candidates.contract(torch.from_numpy(u)).numpy()
+        return replace(
+            self,
+            b_inverse=self.b_inverse - np.outer(u, u) / denom,
+            weighted=self.weighted + a * y,
+            total=self.total + a,
+            data_explained=self.data_explained - g * g / denom,
+            num_observations=self.num_observations + 1,
+            logdet=self.logdet + math.log(denom / self.hp.noise),
+            trace=self.trace + float(a @ a),
         )
 
     def log_bound(self, y_mean: float, y_std: float, sum_sq: float) -> float:
@@ -357,13 +320,14 @@ class SparsePosterior:
 
     def predict(self, y_mean: float, y_std: float) -> tuple[Array, Array]:
         """Posterior mean and latent variance of ``f`` at the candidates, raw units."""
-        mean = y_mean + self.weights(y_mean) @ self.projections
+        v = torch.from_numpy(self.weights(y_mean))
+        mean = y_mean + self.candidates.contract(v).numpy()
         var = self.hp.outputscale - self.prior_explained + self.data_explained
         return mean, y_std**2 * np.maximum(var, MIN_VARIANCE)
 
-    def predict_point(self, sqdist: Array, y_mean: float, y_std: float) -> tuple[float, float]:
-        """Mean (raw units) and latent variance (GP units) of ``f`` at one point."""
-        a = self.project(sqdist)
+    def predict_point(self, x: Array, y_mean: float, y_std: float) -> tuple[float, float]:
+        """Mean (raw units) and latent variance (GP units) of ``f`` at one `d` point (GP units)."""
+        a = self.project(x)
         mean = y_mean + float(a @ self.weights(y_mean))
         var = self.hp.outputscale - float(a @ a) + float(a @ self.b_inverse @ a)
         return mean, max(var, MIN_VARIANCE)

@@ -13,6 +13,7 @@ from torch import Tensor
 from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE
 from adaptsamp.models.kernel import squared_exponential
+from adaptsamp.models.lattice import AxisIndex
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated_gp import (
     check_output_indices,
@@ -30,15 +31,14 @@ class SparseGP(Model):
 
     ``posterior`` answers any `batch_shape x q x d` points: q = 1 queries at
     the map's candidates by lookup in the posterior the map keeps, other q = 1
-    queries from their projections onto the inducing points (O(M^2) each),
+    queries from their projections onto the inducing lattice (O(M^2) each),
     and q > 1 with the joint covariance ``K_xx - Q_xx + A_x^T B^{-1} A_x``.
     Observation noise is one measurement's ``s^2`` (``True``) or a Tensor added
     as given. It does not condition on new observations (``fantasize``): the
     acquisitions that need it want an exact model (the ``fast`` backend).
 
     Args:
-        posterior: The SGPR posterior (GP units).
-        inducing: `M x d` Tensor of inducing points, normalised.
+        posterior: The SGPR posterior (GP units), its inducing lattice included.
         lower: `d` Tensor, lower corner of the normalising cube.
         extent: Side of the normalising cube.
         y_mean: The standardisation mean (raw units).
@@ -47,8 +47,6 @@ class SparseGP(Model):
     """
 
     _num_outputs = 1
-    inducing: Tensor
-    chol: Tensor
     b_inverse: Tensor
     weights: Tensor
     lower: Tensor
@@ -56,7 +54,6 @@ class SparseGP(Model):
     def __init__(
         self,
         posterior: SparsePosterior,
-        inducing: Tensor,
         lower: Tensor,
         extent: float,
         y_mean: float,
@@ -64,8 +61,7 @@ class SparseGP(Model):
         candidates: CandidatePosterior | None = None,
     ) -> None:
         super().__init__()
-        self.register_buffer("inducing", inducing.to(DTYPE))
-        self.register_buffer("chol", torch.from_numpy(posterior.chol))
+        self.lattice, self.factors = posterior.lattice, posterior.factors
         self.register_buffer("b_inverse", torch.from_numpy(posterior.b_inverse))
         self.register_buffer("weights", torch.from_numpy(posterior.weights(y_mean)))
         self.register_buffer("lower", lower.to(DTYPE))
@@ -96,11 +92,12 @@ class SparseGP(Model):
 
     def _projections(self, Xn: Tensor) -> Tensor:
         """`batch x M x n` ``a = L_m^{-1} k_m(x)`` of `batch x n x d` normalised points."""
-        Z = self.inducing.expand(*Xn.shape[:-2], *self.inducing.shape)
-        sq = torch.cdist(Z, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
-        return torch.linalg.solve_triangular(
-            self.chol, squared_exponential(self.hp, sq), upper=False
-        )
+        flat = Xn.reshape(-1, Xn.shape[-1])
+        hp = self.hp
+        A = self.lattice.project(
+            self.factors, hp.lengthscale, hp.outputscale**0.5, AxisIndex.each(flat)
+        ).dense()  # M x (batch n)
+        return A.reshape(A.shape[0], *Xn.shape[:-1]).movedim(0, -2)
 
     def posterior(
         self,
@@ -137,7 +134,7 @@ class SparseGP(Model):
             mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)
         else:
             flat = ((X - self.lower) / self.extent).reshape(-1, d)
-            A = self._projections(flat)  # M x n
+            A = self._projections(flat.unsqueeze(0))[0]  # M x n
             mean = (self.y_mean + self.weights @ A).reshape(*batch, 1)
             explained = (A * (self.b_inverse @ A)).sum(0) - A.pow(2).sum(0)
             var = (self.hp.outputscale + explained).clamp_min(MIN_VARIANCE)

@@ -1,4 +1,4 @@
-"""The scalable map backend: a sparse GP on inducing points, updated in O(M^2 + cM) a sample."""
+"""The scalable map backend: a sparse GP on a lattice of inducing points, O(M^2) a sample."""
 
 from __future__ import annotations
 
@@ -28,23 +28,21 @@ from adaptsamp.models.fitting import (
     FitOptions,
 )
 from adaptsamp.models.gp import normalising_cube
+from adaptsamp.models.lattice import AxisIndex, Lattice
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.models.sparse import (
-    SparseData,
-    SparsePosterior,
-    at_measured_points,
-    inducing_grid,
-    log_bound,
-)
+from adaptsamp.models.sparse import SparseData, SparsePosterior, at_measured_points, log_bound
 from adaptsamp.models.sparse_gp import SparseGP
 from adaptsamp.options import NonNegativeInt, PositiveInt
 
 Array = NDArray[np.float64]
 #: How the sparse map learns its hyperparameters (see :class:`SparseGPMap`).
 Learning = Literal["subset", "bound"]
-#: The most memory a sparse map may plan for its `M x c` arrays (three of them), in bytes.
+#: The most memory a sparse map may plan for its `M x M` arrays, in bytes.
 MEMORY_LIMIT = 4 * 2**30
+#: `M x M` float64 arrays a sparse map holds at its peak (a refit's ``B``, its factor
+#: and inverse, the gram's product; an update's ``B^{-1}`` and its successor).
+MATRICES = 6
 
 
 def check_inducing(inducing: int, num_candidates: int) -> None:
@@ -53,7 +51,7 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
     Raises:
         BackendOptionError: More inducing points than candidates (the map
             would hold more than it describes: use the exact backend), or
-            ``M x c`` arrays beyond :data:`MEMORY_LIMIT`.
+            :data:`MATRICES` `M x M` arrays beyond :data:`MEMORY_LIMIT`.
     """
     if inducing > num_candidates:
         raise BackendOptionError(
@@ -61,13 +59,13 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
             f"{inducing:,} inducing points for {num_candidates:,} candidates: a sparse map "
             "needs fewer inducing points than candidates (the fast backend is exact)",
         )
-    need = 3 * 8 * inducing * num_candidates
+    need = MATRICES * 8 * inducing**2
     if need > MEMORY_LIMIT:
         raise BackendOptionError(
             "inducing",
-            f"{inducing:,} inducing points x {num_candidates:,} candidates need "
-            f"{need / 2**30:.1f} GiB, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
-            "fewer inducing points or a coarser candidate spacing",
+            f"{inducing:,} inducing points need {need / 2**30:.1f} GiB for their "
+            f"{inducing:,} x {inducing:,} matrices, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
+            "fewer inducing points",
         )
 
 
@@ -76,12 +74,21 @@ def _sqdist(A: Array, B: Array) -> Array:
     return ((A[:, None, :] - B[None, :, :]) ** 2).sum(-1)
 
 
+def _normalised(lattice: Lattice, lower: Array, extent: float) -> Lattice:
+    """A lattice in metres in the GP's units."""
+    low = torch.from_numpy(lower)
+    return Lattice((lattice.xs - low[0]) / extent, (lattice.ys - low[1]) / extent)
+
+
 class SparseGPMap(FieldMap):
     """A sparse GP map of the field on a grid of inducing points (backend ``sparse``).
 
     SGPR (:mod:`adaptsamp.models.sparse`): the posterior of all measurements
-    through ``M`` inducing points, and between fits every measurement is a
-    rank-one update of it, O(M^2 + c M), whatever the number of samples.
+    through ``M`` inducing points on a lattice, and between fits every
+    measurement is a rank-one update of it, O(M^2 + M cx + ny c) (``cx``
+    distinct candidate ``x``, ``ny`` lattice rows), whatever the number of
+    samples. A refit costs O(M^3 + M^2 (u_y + cx)) (``u_y`` distinct sampled
+    ``y``), after the hyperparameters' fit.
 
     The hyperparameters are learned (with the fast backend's warm-started fit
     policy) either from the exact marginal likelihood of a subset of the
@@ -93,17 +100,20 @@ class SparseGPMap(FieldMap):
     inducing points are coarser than the field's features (Bauer et al.
     2016), while the posterior through the same inducing points at the exact
     GP's hyperparameters is close to the exact one (the README's scale
-    section has the figures). Its BoTorch model is a :class:`~adaptsamp.models.sparse_gp.SparseGP`,
-    answering queries at the candidates from the posterior the map keeps.
-    Memory: three `M x c` arrays and a few `M x M` (400 inducing points and
-    10,000 candidates: 96 MB).
+    section has the figures); with a fine enough lattice (three points per
+    lengthscale) the bound's optimum is the exact one's. Its BoTorch model is a
+    :class:`~adaptsamp.models.sparse_gp.SparseGP`, answering queries at the
+    candidates from the posterior the map keeps. Memory: a few `M x M`
+    arrays (:data:`MATRICES`; 900 inducing points: 39 MB) and vectors of the
+    candidates, which the lattice's product structure keeps from `M x c`.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
         settings: What every backend shares (priors, refit schedule, surprises).
         inducing: About how many inducing points, on a lattice over the
-            workspace, its boundary included (at most one per candidate).
+            workspace, its boundary included (at most one per candidate, and
+            their `M x M` matrices within :data:`MEMORY_LIMIT`).
         learn: ``subset`` (the exact likelihood of at most ``subset`` distinct
             points) or ``bound`` (the collapsed bound of all of them).
         subset: The most distinct points the ``subset`` fits see.
@@ -134,13 +144,12 @@ class SparseGPMap(FieldMap):
         self.candidates = candidates
         self.settings = settings
         lower = self.lower.numpy()
-        Z = (inducing_grid(bounds.numpy(), inducing) - lower) / self.extent
-        self.inducing = torch.from_numpy(Z)
-        self.inducing_sqdist = _sqdist(Z, Z)
-        self.candidate_sqdist = _sqdist(Z, (candidates.numpy() - lower) / self.extent)
+        self.lattice = _normalised(Lattice.over(bounds.numpy(), inducing), lower, self.extent)
+        self.inducing = self.lattice.points()
+        self.candidate_index = AxisIndex.of((candidates.numpy() - lower) / self.extent)
         options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
         self.fits = FitHistory(options, cold_start_every, COLD_START_FIRST)
-        self.data = ReplicatedData(lower, self.extent, np.zeros((0, Z.shape[1])), pairwise=False)
+        self.data = ReplicatedData(lower, self.extent, np.zeros((0, 2)), pairwise=False)
         self.hp = Hyperparameters.initial()
         self._posterior: SparsePosterior | None = None
         self._pending: list[tuple[Array, float]] = []
@@ -161,10 +170,10 @@ class SparseGPMap(FieldMap):
         settings: ModelSettings,
         inducing: int,
         subset: int,
+        learn: Learning = "subset",
     ) -> SparseGPMap:
-        """A sparse map (``learn: subset``) taking over an exact map's data, hyperparameters
-        and fit history."""
-        new = cls(bounds, candidates, settings, inducing=inducing, subset=subset)
+        """A sparse map taking over an exact map's data, hyperparameters and fit history."""
+        new = cls(bounds, candidates, settings, inducing=inducing, learn=learn, subset=subset)
         data.drop_distances()
         new.data, new.hp = data, hp
         new.fits.last, new.fits.count = fits.last, fits.count
@@ -181,9 +190,8 @@ class SparseGPMap(FieldMap):
         """Inducing points of the grid."""
         return self.inducing.shape[0]
 
-    def _to_inducing(self, x: Array) -> Array:
-        xn = (x - self.data.lower) / self.data.extent
-        return ((self.inducing.numpy() - xn) ** 2).sum(-1)
+    def _normalise(self, x: Array) -> Array:
+        return (x - self.data.lower) / self.data.extent
 
     def add(self, x: Tensor, y: float) -> None:
         """Add one measurement ``y`` at `d` location ``x``."""
@@ -192,7 +200,7 @@ class SparseGPMap(FieldMap):
         self._residual = None
         if self.settings.surprise_residual is not None and self._posterior is not None:
             mean_sd = self.data.standardization()
-            mean, var = self._current().predict_point(self._to_inducing(xs), *mean_sd)
+            mean, var = self._current().predict_point(self._normalise(xs), *mean_sd)
             self._residual = (float(y) - mean) / (mean_sd[1] * np.sqrt(var + self.hp.noise))
         self.data.add(xs, float(y))
         self._pending.append((xs, float(y)))
@@ -201,8 +209,8 @@ class SparseGPMap(FieldMap):
         data = self.data
         mean, std = data.standardization()
         return SparseData(
-            self.inducing_sqdist,
-            _sqdist(self.inducing.numpy(), data.points),
+            self.lattice,
+            AxisIndex.of(data.points),
             data.counts,
             (data.means - mean) / std,
             float(data.within_ss.sum()) / std**2,
@@ -270,23 +278,19 @@ class SparseGPMap(FieldMap):
         if self._posterior is None:
             self._posterior, self._pending = self._built(), []
         for x, y in self._pending:
-            self._posterior = self._posterior.add(self._to_inducing(x), y)
+            self._posterior = self._posterior.add(self._normalise(x), y)
         self._pending = []
         return self._posterior
 
     def _built(self) -> SparsePosterior:
         data = self.data
-        cross = _sqdist(self.inducing.numpy(), data.points)
+        args = (AxisIndex.of(data.points), data.counts, data.means, self.candidate_index)
         try:
-            return SparsePosterior.build(
-                self.hp, self.inducing_sqdist, cross, data.counts, data.means, self.candidate_sqdist
-            )
+            return SparsePosterior.build(self.hp, self.lattice, *args)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
             hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-            return SparsePosterior.build(
-                hp, self.inducing_sqdist, cross, data.counts, data.means, self.candidate_sqdist
-            )
+            return SparsePosterior.build(hp, self.lattice, *args)
 
     def _measured_candidates(self) -> tuple[Array, Array]:
         """The distinct points that are candidates and their candidates' indices."""
@@ -331,7 +335,7 @@ class SparseGPMap(FieldMap):
         prediction, post = self.predict(), self._current()
         kept = CandidatePosterior(self.index, prediction.mean, prediction.variance)
         mean, std = self.data.standardization()
-        return SparseGP(post, self.inducing, self.lower, self.extent, mean, std, kept)
+        return SparseGP(post, self.lower, self.extent, mean, std, kept)
 
     @cached_property
     def index(self) -> CandidateIndex:

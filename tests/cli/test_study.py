@@ -90,7 +90,7 @@ BAD = {
             workspace={"x": [0, 400], "y": [0, 400], "spacing": 1},
             model={"backend": {"name": "auto", "inducing": 100_000}},
         ),
-        "model.backend.inducing: 100,000 inducing points x 160,801 candidates need",
+        "model.backend.inducing: 100,000 inducing points need 447.0 GiB for their",
     ),
     "NaN inducing points": (
         lambda c: c.update(model={"backend": {"name": "auto", "inducing": float("nan")}}),

@@ -16,6 +16,7 @@ from adaptsamp.models import (
     SparseGPMap,
 )
 from adaptsamp.models.exact import Standardized, log_posterior_density
+from adaptsamp.models.lattice import AxisIndex, Lattice
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.sparse import (
     SparseData,
@@ -24,11 +25,12 @@ from adaptsamp.models.sparse import (
     inducing_grid,
     log_bound,
 )
-from adaptsamp.models.sparse_map import MEMORY_LIMIT, check_inducing
+from adaptsamp.models.sparse_map import MATRICES, MEMORY_LIMIT, check_inducing
 from adaptsamp.workspace import Workspace
 
 D = torch.float64
 HP = Hyperparameters(0.3, 1.2, 0.05)
+UNIT = np.array([[0.0, 0.0], [1.0, 1.0]])
 
 
 def sqdist(A, B):
@@ -48,10 +50,10 @@ def replicated(seed: int = 1, n: int = 40):
     return X, y, data
 
 
-def sparse_data(data: ReplicatedData, Z: np.ndarray, jitter: float) -> SparseData:
+def sparse_data(data: ReplicatedData, lattice: Lattice, jitter: float) -> SparseData:
     return SparseData(
-        sqdist(Z, Z),
-        sqdist(Z, data.points),
+        lattice,
+        AxisIndex.of(data.points),
         data.counts,
         data.means,
         float(data.within_ss.sum()),
@@ -86,8 +88,9 @@ def float64_default():
 
 def test_the_collapsed_bound_is_gpytorch_sgpr_objective(float64_default):
     X, y, data = replicated()
-    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 16)
-    value, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-12), use_priors=False)
+    lattice = Lattice.over(UNIT, 16)
+    Z = lattice.points().numpy()
+    value, _ = log_bound(HP, sparse_data(data, lattice, jitter=1e-12), use_priors=False)
     likelihood = gpytorch.likelihoods.GaussianLikelihood().to(D)
     model = SGPR(torch.tensor(X), torch.tensor(y), torch.tensor(Z), likelihood).to(D)
     model.covar_module.base_kernel.base_kernel.lengthscale = HP.lengthscale
@@ -95,7 +98,8 @@ def test_the_collapsed_bound_is_gpytorch_sgpr_objective(float64_default):
     likelihood.noise = HP.noise
     model.train()
     mll = gpytorch.mlls.ExactMarginalLogLikelihood(likelihood, model)
-    # GPyTorch's Cholesky of K_mm adds its jitter setting to the diagonal, as the bound does.
+    # GPyTorch's Cholesky of K_mm adds its jitter setting to the diagonal; the bound adds it
+    # to each lattice axis' factor, which differs by O(jitter).
     with torch.no_grad(), gpytorch.settings.cholesky_jitter(double_value=1e-12):
         reference = float(mll(model(torch.tensor(X)), torch.tensor(y))) * len(y)
     assert value == pytest.approx(reference, rel=1e-9, abs=1e-8)
@@ -103,8 +107,7 @@ def test_the_collapsed_bound_is_gpytorch_sgpr_objective(float64_default):
 
 def test_the_bound_gradient_matches_finite_differences():
     _, _, data = replicated(seed=2)
-    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 25)
-    sd = sparse_data(data, Z, jitter=1e-6)
+    sd = sparse_data(data, Lattice.over(UNIT, 25), jitter=1e-6)
     _, grad = log_bound(HP, sd, use_priors=True)
     theta, eps = np.log([HP.lengthscale, HP.outputscale, HP.noise]), 1e-6
     for k in range(3):
@@ -119,9 +122,15 @@ def test_the_bound_gradient_matches_finite_differences():
 
 
 def test_with_inducing_points_at_the_data_the_bound_is_the_exact_likelihood():
-    _, _, data = replicated(seed=3, n=25)
-    Z = data.points.copy()
-    value, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-12), use_priors=False)
+    # Data on a 5 x 4 lattice (some points measured twice), inducing points on the same one.
+    lattice = Lattice.over(np.array([[0.0, 0.0], [1.0, 0.8]]), 20)
+    assert lattice.shape == (4, 5)
+    rng = np.random.default_rng(3)
+    data = ReplicatedData(np.zeros(2), 1.0, np.zeros((0, 2)), pairwise=True)
+    points = lattice.points().numpy()
+    for x in np.concatenate([points, points[::3]]):
+        data.add(x, float(np.sin(4 * x[0]) + x[1] + 0.1 * rng.normal()))
+    value, _ = log_bound(HP, sparse_data(data, lattice, jitter=1e-12), use_priors=False)
     exact, _ = log_posterior_density(
         HP,
         Standardized(
@@ -134,20 +143,18 @@ def test_with_inducing_points_at_the_data_the_bound_is_the_exact_likelihood():
 
 def test_one_measurement_at_a_time_equals_all_at_once():
     X, y, data = replicated(seed=4)
-    Z = inducing_grid(np.array([[0.0, 0.0], [1.0, 1.0]]), 36)
-    C = np.random.default_rng(0).uniform(0, 1, (50, 2))
-    empty = np.zeros((Z.shape[0], 0))
-    post = SparsePosterior.build(HP, sqdist(Z, Z), empty, np.zeros(0), np.zeros(0), sqdist(Z, C))
+    lattice = Lattice.over(UNIT, 36)
+    C = AxisIndex.of(np.random.default_rng(0).uniform(0, 1, (50, 2)))
+    empty = AxisIndex.of(np.zeros((0, 2)))
+    post = SparsePosterior.build(HP, lattice, empty, np.zeros(0), np.zeros(0), C)
     for x, v in zip(X, y, strict=True):
-        post = post.add(sqdist(Z, x[None])[:, 0], float(v))
-    full = SparsePosterior.build(
-        HP, sqdist(Z, Z), sqdist(Z, data.points), data.counts, data.means, sqdist(Z, C)
-    )
+        post = post.add(x, float(v))
+    full = SparsePosterior.build(HP, lattice, AxisIndex.of(data.points), data.counts, data.means, C)
     for a, b in zip(post.predict(0.3, 2.0), full.predict(0.3, 2.0), strict=True):
         np.testing.assert_allclose(a, b, atol=1e-10, rtol=1e-10)
     sum_sq = float((y**2).sum())
     assert post.log_bound(0.0, 1.0, sum_sq) == pytest.approx(full.log_bound(0.0, 1.0, sum_sq))
-    bound, _ = log_bound(HP, sparse_data(data, Z, jitter=1e-6), use_priors=False)
+    bound, _ = log_bound(HP, sparse_data(data, lattice, jitter=1e-6), use_priors=False)
     assert full.log_bound(0.0, 1.0, sum_sq) == pytest.approx(bound, rel=1e-9)
 
 
@@ -193,9 +200,10 @@ def test_inducing_grid_follows_the_workspace_shape():
 def test_inducing_points_that_make_no_sense_are_refused():
     with pytest.raises(BackendOptionError, match="inducing: 200 inducing points for 150"):
         check_inducing(200, 150)
-    too_many = int(math.sqrt(MEMORY_LIMIT / 24)) + 1
-    with pytest.raises(BackendOptionError, match="GiB"):
-        check_inducing(too_many, too_many)
+    most = math.isqrt(MEMORY_LIMIT // (8 * MATRICES))
+    check_inducing(most, 10**6)
+    with pytest.raises(BackendOptionError, match="GiB for their"):
+        check_inducing(most + 1, 10**6)
     ws = Workspace()
     with pytest.raises(BackendOptionError) as err:
         SparseGPMap(ws.bounds, ws.candidates(), inducing=151)

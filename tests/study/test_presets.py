@@ -94,14 +94,15 @@ def test_paper_presets_state_every_open_choice(preset):
 
 # The large site ------------------------------------------------------------------
 #: configs/large.yaml shrunk to a 30 x 30 m area and about 300 samples; the switch to
-#: the sparse map comes at 100 distinct points, on 225 inducing points (about 2 m apart).
+#: the sparse map comes at 100 distinct points, on 225 inducing points (about 2 m apart),
+#: its hyperparameters from the collapsed bound (as large.yaml has them).
 SMALL_LARGE = [
     "workspace={x: [0, 30], y: [0, 30], spacing: 1}",
     "scenarios.DVP.team.starts=[[6, 6], [24, 6], [15, 15], [6, 24], [24, 24]]",
     "scenarios.DVP.team.battery_s=750",
     "sweep.sources=[[9, 18]]",
     "sweep.variants=[MaxVar]",
-    "model.backend={name: auto, threshold: 100, inducing: 225}",
+    "model.backend={name: auto, threshold: 100, inducing: 225, learn: bound}",
     "model.refit_every=50",
 ]
 
@@ -114,7 +115,7 @@ def test_the_large_preset_is_a_five_robot_team_on_10201_candidates():
     sim = build(specs[0])
     assert sim.candidates.shape[0] == 10_201 and len(sim.robots) == 5
     assert isinstance(sim.map, AutoMap) and sim.map.threshold == 500
-    assert sim.map.inducing == 400
+    assert sim.map.inducing == 900 and sim.map.learn == "bound"
 
 
 def _exact_rmse_on(spec, frame) -> float:
@@ -146,9 +147,9 @@ def test_a_small_large_style_run_turns_sparse_and_maps_as_well_as_the_exact_gp()
     assert 100 < auto.switched_at < len(frame)
     assert frame["fit_ok"].all() and frame["rmse"].notna().all()
     assert sorted(frame["robot"].unique()) == [0, 1, 2, 3, 4]
-    # Within 5% of the exact GP re-learned on the same samples (1.7% measured).
+    # Within 3% of the exact GP re-learned on the same samples (1.2% measured).
     final = float(frame["rmse"].iloc[-1])
-    assert final <= 1.05 * _exact_rmse_on(spec, frame)
+    assert final <= 1.03 * _exact_rmse_on(spec, frame)
     # No robot is held at one point: the sparse variance falls where it measures.
     assert frame[["x", "y"]].value_counts().max() <= 5
 
