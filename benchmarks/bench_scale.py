@@ -7,8 +7,10 @@ Three ways to keep a map, fed the same stream of measurements:
 - ``exact incremental``: the fast backend re-learning every ``--refit-every``
   samples (and on a surprising measurement), its factor and the candidates'
   posterior updated by rank-one steps in between (O(n^2 + c n) a sample);
-- ``sparse``: the sparse backend on ``--inducing`` inducing points, on the same
-  schedule (O(M^2 + c M) a sample between fits, O(n M^2) a loss evaluation).
+- ``sparse``: the sparse backend on ``--inducing`` inducing points, its
+  hyperparameters learned as ``--learn`` says (``configs/large.yaml``'s
+  choice, the collapsed bound, by default), on the same schedule (O(M^2 + M cx
+  + ny c) a sample between fits; a bound evaluation O(M^3 + M^2 u_y)).
 
 The stream is a seeded sequence of uniformly drawn candidates (replicates
 included) measured on the Wi-Fi field with its noise, over a square area at
@@ -44,7 +46,7 @@ import sys
 import time
 from dataclasses import asdict, dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, get_args
 
 import matplotlib
 import torch
@@ -53,6 +55,7 @@ from torch import Tensor
 
 from adaptsamp.metrics import rmse
 from adaptsamp.models import FieldMap, GPMap, ModelSettings, SparseGPMap
+from adaptsamp.models.sparse_map import Learning
 from adaptsamp.study import build, execute, expand, load_study, parse_study
 from adaptsamp.study.runs import model_setup
 
@@ -101,14 +104,16 @@ def make_stream(side: int, samples: int) -> Stream:
     return Stream(side, sim.setup.workspace.bounds, sim.candidates, sim.truth, points, values)
 
 
-def make_map(method: str, stream: Stream, refit_every: int, inducing: int) -> FieldMap:
+def make_map(
+    method: str, stream: Stream, refit_every: int, inducing: int, learn: Learning = "bound"
+) -> FieldMap:
     """A map of ``method`` over the stream's candidates."""
     if method == "exact refit":
         return GPMap(stream.bounds, stream.candidates, ModelSettings())
     settings = ModelSettings(refit_every=refit_every, surprise_residual=4.0)
     if method == "exact incremental":
         return GPMap(stream.bounds, stream.candidates, settings)
-    return SparseGPMap(stream.bounds, stream.candidates, settings, inducing=inducing)
+    return SparseGPMap(stream.bounds, stream.candidates, settings, inducing=inducing, learn=learn)
 
 
 def step(m: FieldMap, x: torch.Tensor, y: float) -> float:
@@ -165,9 +170,10 @@ def streamed_points(
     window: int,
     refit_every: int,
     inducing: int,
+    learn: Learning,
 ) -> list[Point]:
     """``method`` fed the whole stream sample by sample; one point per checkpoint."""
-    m = make_map(method, stream, refit_every, inducing)
+    m = make_map(method, stream, refit_every, inducing, learn)
     times: list[float] = []
     out = []
     for i, (x, y) in enumerate(zip(stream.points, stream.values, strict=True), start=1):
@@ -205,7 +211,7 @@ def curves(args: argparse.Namespace) -> list[Point]:
             limit = args.incremental_max if method == "exact incremental" else None
             marks = [n for n in args.checkpoints if limit is None or n <= limit]
             for p in streamed_points(
-                method, stream, marks, args.window, args.refit_every, args.inducing
+                method, stream, marks, args.window, args.refit_every, args.inducing, args.learn
             ):
                 if p.samples in exact:
                     p.rmse_ratio = p.rmse / exact[p.samples].rmse
@@ -390,7 +396,8 @@ def main(argv: list[str] | None = None) -> int:
     )
     p.add_argument("--window", type=int, default=100, help="samples averaged up to a checkpoint")
     p.add_argument("--refit-every", type=int, default=100)
-    p.add_argument("--inducing", type=int, default=400)
+    p.add_argument("--inducing", type=int, default=900)
+    p.add_argument("--learn", choices=get_args(Learning), default="bound")
     p.add_argument("--large-config", type=Path, default=ROOT / "configs" / "large.yaml")
     p.add_argument("--large-battery", type=float, default=None, help="battery_s of the large run")
     p.add_argument("--skip-curves", action="store_true")

@@ -19,6 +19,7 @@ in the GP's units; the map's standardisation is applied on prediction.
 from __future__ import annotations
 
 import math
+from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
@@ -39,6 +40,7 @@ from adaptsamp.models.replicated import ReplicatedData
 Array = NDArray[np.float64]
 
 
+@dataclass(frozen=True)
 class ExactPosterior:
     """The exact GP posterior at fixed hyperparameters on the distinct points and candidates.
 
@@ -58,23 +60,13 @@ class ExactPosterior:
         fresh: Whether it comes straight from a factorisation.
     """
 
-    def __init__(
-        self,
-        state: PosteriorState,
-        counts: Array,
-        cross: Array,
-        appended: Array,
-        num_appended: int,
-        explained: Array,
-        fresh: bool,
-    ) -> None:
-        self.state = state
-        self.counts = counts
-        self.cross = cross
-        self.appended = appended
-        self.num_appended = num_appended
-        self.explained = explained
-        self.fresh = fresh
+    state: PosteriorState
+    counts: Array
+    cross: Array
+    appended: Array
+    num_appended: int
+    explained: Array
+    fresh: bool
 
     @property
     def hp(self) -> Hyperparameters:

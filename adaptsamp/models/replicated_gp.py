@@ -2,14 +2,11 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
 import torch
-from botorch.models.model import Model
-from botorch.posteriors.gpytorch import GPyTorchPosterior
 from botorch.posteriors.posterior import Posterior
 from botorch.sampling.base import MCSampler
 from gpytorch.distributions import MultivariateNormal
@@ -20,6 +17,7 @@ from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE, PosteriorState
 from adaptsamp.models.gp import ReplicatedSingleTaskGP, replicated_gp
 from adaptsamp.models.kernel import squared_exponential
+from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
 
 DTYPE = torch.float64
@@ -42,7 +40,7 @@ class Replicates:
     bounds: Tensor
 
 
-class ReplicatedGP(Model):
+class ReplicatedGP(MapModel):
     """The map's GP posterior at fixed hyperparameters, from the distinct points only.
 
     It is the posterior of the :func:`~adaptsamp.models.build_gp` model
@@ -58,11 +56,10 @@ class ReplicatedGP(Model):
       distinct points with fixed noise ``s^2 / n_i`` per point mean, which has
       the same posterior.
 
-    Observation noise means one new measurement's: ``observation_noise=True``
-    and the fantasies of ``fantasize`` add the map's noise variance ``s^2``
-    (so do the fantasy models' own posteriors); a Tensor is added as given
-    (raw units^2, there is no outcome transform). The model is single-output
-    and not batched (``batch_shape`` is empty; inputs may carry any batch shape).
+    Observation noise means one new measurement's (:class:`~adaptsamp.models.map_model.MapModel`):
+    ``observation_noise=True`` and the fantasies of ``fantasize`` add the map's
+    noise variance ``s^2`` (so do the fantasy models' own posteriors); a Tensor
+    is added as given (raw units^2, there is no outcome transform).
 
     Args:
         state: Cholesky factor, weights and standardisation of the posterior.
@@ -75,7 +72,6 @@ class ReplicatedGP(Model):
             that answers q = 1 queries there by lookup; None: computed here.
     """
 
-    _num_outputs = 1
     train_points: Tensor
     chol: Tensor
     alpha: Tensor
@@ -118,22 +114,6 @@ class ReplicatedGP(Model):
         return self.state.y_std
 
     @property
-    def noise(self) -> float:
-        """Noise variance of one measurement, raw units^2."""
-        return self.y_std**2 * self.hp.noise
-
-    # The model's shape --------------------------------------------------------
-    @property
-    def num_outputs(self) -> int:
-        """One output: the field."""
-        return 1
-
-    @property
-    def batch_shape(self) -> torch.Size:
-        """Empty: one model (inputs may still carry batch dimensions)."""
-        return torch.Size([])
-
-    @property
     def train_inputs(self) -> tuple[Tensor]:
         """The distinct points, normalised, as a BoTorch model with input transform keeps them."""
         return (self.train_points,)
@@ -160,54 +140,14 @@ class ReplicatedGP(Model):
             self.y_std,
         )
 
-    def subset_output(self, idcs: list[int]) -> ReplicatedGP:
-        """The model itself for ``[0]``, its only output."""
-        check_output_indices(idcs)
-        return self
-
     # Posterior ----------------------------------------------------------------
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
         sq = torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
         return squared_exponential(self.hp, sq)
 
-    def posterior(
-        self,
-        X: Tensor,
-        output_indices: list[int] | None = None,
-        observation_noise: bool | Tensor = False,
-        posterior_transform: object = None,
-    ) -> Posterior:
-        """Posterior of ``f`` (raw units) at `batch_shape x q x d` points ``X``.
-
-        Args:
-            X: Points in metres.
-            output_indices: None or ``[0]``.
-            observation_noise: False (latent ``f``), True (plus one
-                measurement's noise ``s^2``) or a `batch_shape x q x 1` Tensor of
-                noise variances to add (raw units^2).
-            posterior_transform: A BoTorch ``PosteriorTransform``, applied last.
-
-        Returns:
-            A ``GPyTorchPosterior`` with `batch_shape x q x 1` mean (or what
-            ``posterior_transform`` makes of it).
-
-        Raises:
-            ValueError: For an output index other than 0, or a noise Tensor
-                whose last dimension is not 1.
-        """
-        if output_indices is not None:
-            check_output_indices(output_indices)
-        noise_tensor_shape(observation_noise)
-        if X.shape[-2] != 1:
-            return self.exact.posterior(
-                X,
-                observation_noise=observation_noise,
-                posterior_transform=posterior_transform,  # type: ignore[arg-type]
-            )
-        posterior = GPyTorchPosterior(self._marginal(X, observation_noise))
-        if posterior_transform is not None:
-            return posterior_transform(posterior=posterior, X=X)  # type: ignore[operator]
-        return posterior
+    def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> Posterior:
+        """q > 1: the ``SingleTaskGP`` of :attr:`exact`."""
+        return self.exact.posterior(X, observation_noise=observation_noise)
 
     def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
         """The q = 1 case: only the variances, no q x q blocks."""
@@ -284,39 +224,3 @@ class ReplicatedGP(Model):
             A model with batch shape `sampler.sample_shape x batch_shape`.
         """
         return self.exact.fantasize(X, sampler, observation_noise=observation_noise, **kwargs)
-
-
-def check_output_indices(idcs: Sequence[int]) -> None:
-    """Refuse output indices other than ``[0]`` (a map has one output).
-
-    Raises:
-        ValueError: Naming the indices.
-    """
-    if list(idcs) != [0]:
-        raise ValueError(f"the map has one output (index 0), got output indices {list(idcs)}")
-
-
-def with_observation_noise(
-    variance: Tensor, observation_noise: bool | Tensor, noise: Tensor | float
-) -> Tensor:
-    """`batch_shape x q` variances of ``f`` plus what ``observation_noise`` asks for: one
-    measurement's ``noise`` (True), the `batch_shape x q x 1` Tensor's own values, or
-    nothing (False)."""
-    if observation_noise is True:
-        return variance + noise
-    if isinstance(observation_noise, Tensor):
-        return variance + observation_noise.squeeze(-1)
-    return variance
-
-
-def noise_tensor_shape(observation_noise: bool | Tensor) -> None:
-    """Refuse an observation-noise Tensor whose last dimension is not 1.
-
-    Raises:
-        ValueError: Naming its shape.
-    """
-    if isinstance(observation_noise, Tensor) and observation_noise.shape[-1:] != (1,):
-        raise ValueError(
-            "observation_noise must be a `batch_shape x q x 1` Tensor, got shape "
-            f"{list(observation_noise.shape)}"
-        )

@@ -3,9 +3,7 @@
 from __future__ import annotations
 
 import torch
-from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
-from botorch.posteriors.posterior import Posterior
 from gpytorch.distributions import MultivariateNormal
 from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
@@ -14,18 +12,14 @@ from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact import MIN_VARIANCE
 from adaptsamp.models.kernel import squared_exponential
 from adaptsamp.models.lattice import AxisIndex
+from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.models.replicated_gp import (
-    check_output_indices,
-    noise_tensor_shape,
-    with_observation_noise,
-)
 from adaptsamp.models.sparse import SparsePosterior
 
 DTYPE = torch.float64
 
 
-class SparseGP(Model):
+class SparseGP(MapModel):
     """The SGPR posterior of :class:`~adaptsamp.models.sparse.SparsePosterior` at fixed
     hyperparameters, in the field's units.
 
@@ -34,8 +28,9 @@ class SparseGP(Model):
     queries from their projections onto the inducing lattice (O(M^2) each),
     and q > 1 with the joint covariance ``K_xx - Q_xx + A_x^T B^{-1} A_x``.
     Observation noise is one measurement's ``s^2`` (``True``) or a Tensor added
-    as given. It does not condition on new observations (``fantasize``): the
-    acquisitions that need it want an exact model (the ``fast`` backend).
+    as given (:class:`~adaptsamp.models.map_model.MapModel`). It does not
+    condition on new observations (``fantasize``): the acquisitions that need
+    it want an exact model (the ``fast`` backend).
 
     Args:
         posterior: The SGPR posterior (GP units), its inducing lattice included.
@@ -46,7 +41,6 @@ class SparseGP(Model):
         candidates: The map's posterior on its candidates (None: computed here).
     """
 
-    _num_outputs = 1
     b_inverse: Tensor
     weights: Tensor
     lower: Tensor
@@ -65,30 +59,20 @@ class SparseGP(Model):
         self.register_buffer("b_inverse", torch.from_numpy(posterior.b_inverse))
         self.register_buffer("weights", torch.from_numpy(posterior.weights(y_mean)))
         self.register_buffer("lower", lower.to(DTYPE))
-        self.hp: Hyperparameters = posterior.hp
+        self._hp = posterior.hp
         self.extent = float(extent)
-        self.y_mean, self.y_std = float(y_mean), float(y_std)
+        self.y_mean, self._y_std = float(y_mean), float(y_std)
         self.candidates = candidates
 
     @property
-    def num_outputs(self) -> int:
-        """One output: the field."""
-        return 1
+    def hp(self) -> Hyperparameters:
+        """The hyperparameters (GP units)."""
+        return self._hp
 
     @property
-    def batch_shape(self) -> torch.Size:
-        """Empty: one model (inputs may still carry batch dimensions)."""
-        return torch.Size([])
-
-    @property
-    def noise(self) -> float:
-        """Noise variance of one measurement, raw units^2."""
-        return self.y_std**2 * self.hp.noise
-
-    def subset_output(self, idcs: list[int]) -> SparseGP:
-        """The model itself for ``[0]``, its only output."""
-        check_output_indices(idcs)
-        return self
+    def y_std(self) -> float:
+        """The standardisation std (raw units)."""
+        return self._y_std
 
     def _projections(self, Xn: Tensor) -> Tensor:
         """`batch x M x n` ``a = L_m^{-1} k_m(x)`` of `batch x n x d` normalised points."""
@@ -98,34 +82,6 @@ class SparseGP(Model):
             self.factors, hp.lengthscale, hp.outputscale**0.5, AxisIndex.each(flat)
         ).dense()  # M x (batch n)
         return A.reshape(A.shape[0], *Xn.shape[:-1]).movedim(0, -2)
-
-    def posterior(
-        self,
-        X: Tensor,
-        output_indices: list[int] | None = None,
-        observation_noise: bool | Tensor = False,
-        posterior_transform: object = None,
-    ) -> Posterior:
-        """Posterior of ``f`` (raw units) at `batch_shape x q x d` points ``X`` (metres).
-
-        Args:
-            X: Points in metres.
-            output_indices: None or ``[0]``.
-            observation_noise: False (latent ``f``), True (plus one measurement's
-                noise) or a `batch_shape x q x 1` Tensor of noise variances.
-            posterior_transform: A BoTorch ``PosteriorTransform``, applied last.
-        """
-        if output_indices is not None:
-            check_output_indices(output_indices)
-        noise_tensor_shape(observation_noise)
-        if X.shape[-2] == 1:
-            mvn = self._marginal(X, observation_noise)
-        else:
-            mvn = self._joint(X, observation_noise)
-        posterior = GPyTorchPosterior(mvn)
-        if posterior_transform is not None:
-            return posterior_transform(posterior=posterior, X=X)  # type: ignore[operator]
-        return posterior
 
     def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
         batch, d = X.shape[:-2], X.shape[-1]
@@ -142,7 +98,7 @@ class SparseGP(Model):
         variance = with_observation_noise(variance, observation_noise, self.noise)
         return MultivariateNormal(mean, DiagLinearOperator(variance))
 
-    def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
+    def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> GPyTorchPosterior:
         Xn = (X - self.lower) / self.extent
         A = self._projections(Xn)  # batch x M x q
         sq = torch.cdist(Xn, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
@@ -157,4 +113,4 @@ class SparseGP(Model):
         elif isinstance(observation_noise, Tensor):
             cov = cov + torch.diag_embed(observation_noise.squeeze(-1))
         mean = self.y_mean + (self.weights.unsqueeze(-2) @ A).squeeze(-2)
-        return MultivariateNormal(mean, cov)
+        return GPyTorchPosterior(MultivariateNormal(mean, cov))
