@@ -39,6 +39,9 @@ DTYPE = torch.float64
 JITTER = 1e-6
 #: The most points whose ``a^T C a`` are computed in one block (memory `ny^2 x` this).
 QUADRATIC_BLOCK = 2048
+#: How many times the points their distinct coordinates' grid may hold for a contraction
+#: over the whole grid (a candidate grid: once).
+GRID_EXCESS = 4
 
 
 def _lattice_axis(low: float, high: float, count: int) -> Array:
@@ -222,11 +225,18 @@ class Projections:
         return self.scale**2 * ny2[self.index.iy] * nx2[self.index.ix]
 
     def contract(self, v: Tensor) -> Tensor:
-        """`k` ``a_k^T v`` for an `M` Tensor ``v``."""
+        """`k` ``a_k^T v`` for an `M` Tensor ``v``.
+
+        On the grid of the points' distinct coordinates (``u_y x u_x``, when it
+        is at most :data:`GRID_EXCESS` times the points) ``q_y^T V q_x`` is
+        formed and picked from; otherwise each point's ``q_y`` closes ``V q_x``.
+        """
         ny, nx = self.qy.shape[0], self.qx.shape[0]
         V = v.reshape(ny, nx) @ self.qx  # ny x u_x
-        picked = V[:, self.index.ix]  # ny x k
-        return self.scale * (self.qy[:, self.index.iy] * picked).sum(0)
+        ix, iy = self.index.ix, self.index.iy
+        if self.qx.shape[1] * self.qy.shape[1] <= GRID_EXCESS * len(self.index):
+            return self.scale * (self.qy.T @ V)[iy, ix]
+        return self.scale * (self.qy[:, iy] * V[:, ix]).sum(0)
 
     def weighted_sum(self, w: Tensor) -> Tensor:
         """`M` ``sum_k w_k a_k`` for `k` weights ``w``."""

@@ -33,10 +33,12 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass, replace
+from typing import Any
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
+from scipy.linalg.blas import dger
 from scipy.linalg.lapack import dpotrf, dpotri
 
 from adaptsamp.models.exact import MIN_VARIANCE, log_prior
@@ -156,6 +158,29 @@ def _cholesky(A: torch.Tensor) -> torch.Tensor:
     return L
 
 
+class _LogDetQuadratic(torch.autograd.Function):
+    """``-log det(B) / 2 + b^T B^{-1} b / 2`` of a symmetric positive-definite ``B``.
+
+    Its gradient, ``-(B^{-1} + w w^T) / 2`` for ``B`` and ``w = B^{-1} b`` for
+    ``b``, takes one inverse from the Cholesky factor (about twice the
+    factorisation's cost), where differentiating through the factorisation
+    takes about ten times it.
+    """
+
+    @staticmethod
+    def forward(ctx: Any, B: torch.Tensor, b: torch.Tensor) -> torch.Tensor:
+        L = _cholesky(B)
+        w = torch.cholesky_solve(b.unsqueeze(-1), L).squeeze(-1)
+        ctx.save_for_backward(L, w)
+        return -torch.log(torch.diagonal(L)).sum() + 0.5 * (b @ w)
+
+    @staticmethod
+    def backward(ctx: Any, grad: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
+        L, w = ctx.saved_tensors
+        inverse = torch.cholesky_inverse(L)
+        return -0.5 * grad * (inverse + torch.outer(w, w)), grad * w
+
+
 def _bound(theta: torch.Tensor, data: SparseData) -> torch.Tensor:
     ls, sf2, s2 = theta[0].exp(), theta[1].exp(), theta[2].exp()
     counts = torch.from_numpy(data.counts)
@@ -164,12 +189,11 @@ def _bound(theta: torch.Tensor, data: SparseData) -> torch.Tensor:
     factors = data.lattice.factors(ls, data.jitter)
     A = data.lattice.project(factors, ls, sf2.sqrt(), data.index)
     eye = torch.eye(data.lattice.size, dtype=torch.float64)
-    LB = _cholesky(eye + A.gram(counts) / s2)
+    B = eye + A.gram(counts) / s2
     Ay = A.weighted_sum(counts * means)
-    c = torch.linalg.solve_triangular(LB, Ay.unsqueeze(-1), upper=False).squeeze(-1) / s2
     yy = (counts * means * means).sum() + data.within_ss
-    value = -0.5 * n_obs * (LOG_2PI + torch.log(s2)) - torch.log(torch.diagonal(LB)).sum()
-    value = value - 0.5 * yy / s2 + 0.5 * (c @ c)
+    value = -0.5 * n_obs * (LOG_2PI + torch.log(s2)) - 0.5 * yy / s2
+    value = value + _LogDetQuadratic.apply(B, Ay / s2)
     return value - 0.5 * (n_obs * sf2 - (A.sqnorms() * counts).sum()) / s2
 
 
@@ -185,6 +209,12 @@ def _inverse(A: Array) -> tuple[Array, float]:
     full = inv + inv.T
     full.flat[:: inv.shape[0] + 1] *= 0.5
     return full, logdet
+
+
+def _rank_one(A: Array, alpha: float, u: Array) -> Array:
+    """A new ``A + alpha u u^T`` (BLAS ger on a copy: two passes over ``A``, not four)."""
+    out = np.array(A, order="F")
+    return dger(alpha, u, u, a=out, overwrite_a=True)
 
 
 @dataclass(frozen=True)
@@ -291,7 +321,7 @@ class SparsePosterior:
         g = self.candidates.contract(torch.from_numpy(u)).numpy()
         return replace(
             self,
-            b_inverse=self.b_inverse - np.outer(u, u) / denom,
+            b_inverse=_rank_one(self.b_inverse, -1.0 / denom, u),
             weighted=self.weighted + a * y,
             total=self.total + a,
             data_explained=self.data_explained - g * g / denom,

@@ -92,6 +92,10 @@ BAD = {
         ),
         "model.backend.inducing: 100,000 inducing points need 447.0 GiB for their",
     ),
+    "unknown way to learn the sparse map's hyperparameters": (
+        lambda c: c.update(model={"backend": {"name": "auto", "learn": "guess"}}),
+        "model.backend.learn",
+    ),
     "NaN inducing points": (
         lambda c: c.update(model={"backend": {"name": "auto", "inducing": float("nan")}}),
         "model.backend.inducing",

@@ -5,6 +5,7 @@ import torch
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.models import AutoMap, GPMap, ModelSettings, SparseGP, SparseGPMap
 from adaptsamp.models.replicated_gp import ReplicatedGP
+from adaptsamp.models.sparse import log_bound
 from adaptsamp.workspace import Workspace
 
 WS = Workspace((0.0, 20.0), (0.0, 20.0), 1.0)
@@ -53,3 +54,20 @@ def test_past_the_threshold_it_goes_on_sparse_from_the_same_data():
     truth = FIELD.evaluate_true(C)
     rmse = float((auto.predict().mean - truth).pow(2).mean().sqrt())
     assert rmse < float((truth - truth.mean()).pow(2).mean().sqrt())
+
+
+def test_past_the_threshold_the_sparse_map_learns_as_told():
+    X, Y = samples(40)
+    settings = ModelSettings(refit_every=5)
+    auto = AutoMap(WS.bounds, C, settings, threshold=25, inducing=100, learn="bound")
+    for x, y in zip(X[:41], Y[:41], strict=True):  # sample 41 is a refit
+        auto.add(x, float(y))
+        assert auto.refit()
+    assert isinstance(auto.current, SparseGPMap) and auto.current.learn == "bound"
+    # Its hyperparameters are the collapsed bound's optimum on all the data: a fit from
+    # there moves them no further.
+    before = auto.current.hp
+    auto.current.fits.fit(auto.current._sparse_data(), log_bound)
+    after = auto.current.fits.last
+    assert after is not None
+    assert abs(after.hp.lengthscale / before.lengthscale - 1) < 1e-4
