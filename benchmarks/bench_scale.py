@@ -64,6 +64,7 @@ from bench_engine import PeakRSS, TimedMap  # noqa: E402
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
+from matplotlib.ticker import NullFormatter  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 SEED = 2026
@@ -363,6 +364,9 @@ def plot(points: list[Point], run: LargeRun | None, path: Path) -> None:
             if ps:
                 ax.plot([p.samples for p in ps], [p.mean_ms for p in ps], "o-", label=method)
         ax.set(xscale="log", yscale="log", xlabel="samples n", ylabel="ms per sample")
+        marks = sorted({p.samples for p in points if p.candidates == c})
+        ax.xaxis.set_minor_formatter(NullFormatter())  # the checkpoints' own labels only
+        ax.set_xticks(marks, [f"{n:,}" for n in marks])
         ax.set_title(f"c = {c:,} candidates")
         ax.grid(True, which="both", alpha=0.3)
         ax.legend(fontsize=8)

@@ -95,12 +95,13 @@ class SparseGPMap(FieldMap):
     distinct points (``learn: subset``, the default: at most ``subset`` of
     them, every k-th in the order they were first sampled, so the subset
     spans the whole mission; O(s^3) a loss evaluation) or from the collapsed
-    bound on all of them (``learn: bound``, O(n M^2)). The bound's optimum is
-    known to be biased towards long lengthscales and large noise when the
+    bound on all of them (``learn: bound``, O(M^3 + M^2 u_y) an evaluation,
+    ``u_y`` distinct sampled ``y``). The bound's optimum is known to be
+    biased towards long lengthscales and large noise when the
     inducing points are coarser than the field's features (Bauer et al.
     2016), while the posterior through the same inducing points at the exact
     GP's hyperparameters is close to the exact one (the README's scale
-    section has the figures); with a fine enough lattice (three points per
+    section has the figures); with a fine enough lattice (two points per
     lengthscale) the bound's optimum is the exact one's. Its BoTorch model is a
     :class:`~adaptsamp.models.sparse_gp.SparseGP`, answering queries at the
     candidates from the posterior the map keeps. Memory: a few `M x M`
