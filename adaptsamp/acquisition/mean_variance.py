@@ -18,9 +18,10 @@ def _posterior_mean_var(
     """Mean and variance at `b x 1 x d` ``X``, each of shape `b`: of ``f``, or with
     ``observation_noise`` of a measurement ``y = f + noise``.
 
-    A model with a ``marginal(X, observation_noise)`` method (the map's,
-    :class:`~adaptsamp.models.ReplicatedGP`) is asked for the two directly: the
-    same numbers as its posterior's, without the distribution objects.
+    A model with a ``marginal(X, observation_noise)`` method (the maps' models,
+    :class:`~adaptsamp.models.ReplicatedGP` and :class:`~adaptsamp.models.SparseGP`)
+    is asked for the two directly: the same numbers as its posterior's, without
+    the distribution objects.
     """
     marginal = getattr(model, "marginal", None)
     if marginal is not None:

@@ -11,6 +11,7 @@ from botorch.models.model import Model
 from botorch.posteriors.gpytorch import GPyTorchPosterior
 from botorch.posteriors.posterior import Posterior
 from gpytorch.distributions import MultivariateNormal
+from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.priors import Hyperparameters
@@ -58,11 +59,12 @@ class MapModel(Model):
     One output (the field, raw units), not batched (``batch_shape`` is empty;
     inputs may carry any batch shape). :meth:`posterior` checks the output
     indices and the observation-noise Tensor, answers q = 1 queries (what
-    analytic acquisitions ask at every sample) with :meth:`_marginal` and
+    analytic acquisitions ask at every sample) from :meth:`marginal` and
     every other with :meth:`_joint`, and applies the posterior transform last.
-    Observation noise means one new measurement's (:attr:`noise`).
+    The acquisitions ask :meth:`marginal` directly, without the distribution
+    objects. Observation noise means one new measurement's (:attr:`noise`).
 
-    A subclass gives :attr:`hp`, :attr:`y_std`, :meth:`_marginal` and :meth:`_joint`.
+    A subclass gives :attr:`hp`, :attr:`y_std`, :meth:`marginal` and :meth:`_joint`.
     """
 
     _num_outputs = 1
@@ -128,7 +130,9 @@ class MapModel(Model):
             check_output_indices(output_indices)
         noise_tensor_shape(observation_noise)
         if X.shape[-2] == 1:
-            posterior: Posterior = GPyTorchPosterior(self._marginal(X, observation_noise))
+            mean, variance = self.marginal(X, observation_noise)
+            mvn = MultivariateNormal(mean, DiagLinearOperator(variance))
+            posterior: Posterior = GPyTorchPosterior(mvn)
         else:
             posterior = self._joint(X, observation_noise)
         if posterior_transform is not None:
@@ -136,8 +140,19 @@ class MapModel(Model):
         return posterior
 
     @abstractmethod
-    def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
-        """The `batch_shape x 1` posterior at `batch_shape x 1 x d` points (variances only)."""
+    def marginal(
+        self, X: Tensor, observation_noise: bool | Tensor = False
+    ) -> tuple[Tensor, Tensor]:
+        """The mean and variance :meth:`posterior` holds at `batch_shape x 1 x d` points
+        ``X`` (q = 1), without its distribution objects.
+
+        Args:
+            X: Points in metres.
+            observation_noise: As in :meth:`posterior`.
+
+        Returns:
+            `batch_shape x 1` mean and `batch_shape x 1` variance (raw units).
+        """
 
     @abstractmethod
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> Posterior:

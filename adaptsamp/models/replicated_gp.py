@@ -9,8 +9,6 @@ import numpy as np
 import torch
 from botorch.posteriors.posterior import Posterior
 from botorch.sampling.base import MCSampler
-from gpytorch.distributions import MultivariateNormal
-from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.candidates import CandidatePosterior
@@ -149,25 +147,11 @@ class ReplicatedGP(MapModel):
         """q > 1: the ``SingleTaskGP`` of :attr:`exact`."""
         return self.exact.posterior(X, observation_noise=observation_noise)
 
-    def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
-        """The q = 1 case: only the variances, no q x q blocks."""
-        mean, variance = self.marginal(X, observation_noise)
-        return MultivariateNormal(mean, DiagLinearOperator(variance))
-
     def marginal(
         self, X: Tensor, observation_noise: bool | Tensor = False
     ) -> tuple[Tensor, Tensor]:
-        """The mean and variance :meth:`posterior` holds at `batch_shape x 1 x d` points
-        ``X`` (q = 1), without building its distribution objects (the acquisitions ask
-        this at every step of a run).
-
-        Args:
-            X: Points in metres.
-            observation_noise: As in :meth:`posterior`.
-
-        Returns:
-            `batch_shape x 1` mean and `batch_shape x 1` variance (raw units).
-        """
+        """The q = 1 mean and variance: at the map's candidates by lookup, elsewhere
+        from the cached factor (only the variances, no q x q blocks)."""
         kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
         if kept is not None:
             mean, variance = kept[0].unsqueeze(-1), kept[1].unsqueeze(-1)

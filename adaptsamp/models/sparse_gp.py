@@ -5,7 +5,6 @@ from __future__ import annotations
 import torch
 from botorch.posteriors.gpytorch import GPyTorchPosterior
 from gpytorch.distributions import MultivariateNormal
-from linear_operator.operators import DiagLinearOperator
 from torch import Tensor
 
 from adaptsamp.models.candidates import CandidatePosterior
@@ -83,7 +82,11 @@ class SparseGP(MapModel):
         ).dense()  # M x (batch n)
         return A.reshape(A.shape[0], *Xn.shape[:-1]).movedim(0, -2)
 
-    def _marginal(self, X: Tensor, observation_noise: bool | Tensor) -> MultivariateNormal:
+    def marginal(
+        self, X: Tensor, observation_noise: bool | Tensor = False
+    ) -> tuple[Tensor, Tensor]:
+        """The q = 1 mean and variance: at the map's candidates by lookup, elsewhere
+        from the points' projections onto the lattice."""
         batch, d = X.shape[:-2], X.shape[-1]
         kept = None if self.candidates is None else self.candidates.at(X.squeeze(-2))
         if kept is not None:
@@ -95,8 +98,7 @@ class SparseGP(MapModel):
             explained = (A * (self.b_inverse @ A)).sum(0) - A.pow(2).sum(0)
             var = (self.hp.outputscale + explained).clamp_min(MIN_VARIANCE)
             variance = self.y_std**2 * var.reshape(*batch, 1)
-        variance = with_observation_noise(variance, observation_noise, self.noise)
-        return MultivariateNormal(mean, DiagLinearOperator(variance))
+        return mean, with_observation_noise(variance, observation_noise, self.noise)
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> GPyTorchPosterior:
         Xn = (X - self.lower) / self.extent

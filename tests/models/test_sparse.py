@@ -241,3 +241,22 @@ def test_a_point_measured_again_and_again_loses_its_variance_on_a_coarse_lattice
     assert variances[-1] < 0.05 * before
     others = sparse.predict().variance[torch.arange(len(C)) != 40]
     assert float(others.min()) > variances[-1]  # the measured point is no longer the max
+
+
+def test_the_sparse_model_marginal_is_its_posterior():
+    ws = Workspace((0.0, 12.0), (0.0, 12.0), 1.0)
+    C = ws.candidates()
+    field = WiFiPathLoss(ws.bounds, source=(5.0, 6.0))
+    sparse = SparseGPMap(ws.bounds, C, ModelSettings(), inducing=49)
+    g = torch.Generator().manual_seed(0)
+    for i in torch.randperm(len(C), generator=g)[:30]:
+        sparse.add(C[i], float(field(C[i], generator=g)))
+    sparse.refit()
+    model = sparse.model()
+    X = torch.cat([C[:5], C[:3] + 0.5]).unsqueeze(-2)  # at candidates and between them
+    for noise in (False, True):
+        mean, variance = model.marginal(X, noise)
+        posterior = model.posterior(X, observation_noise=noise)
+        assert torch.equal(mean, posterior.mean.squeeze(-1))
+        assert torch.equal(variance, posterior.variance.squeeze(-1))
+    assert torch.allclose(model.marginal(X[:5])[0].squeeze(-1), sparse.predict().mean[:5])
