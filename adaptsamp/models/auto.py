@@ -16,7 +16,8 @@ class AutoMap(FieldMap):
     """The fast exact map until the distinct points pass ``threshold``, then the sparse one.
 
     An exact fit costs O(m^3) in the ``m`` distinct points and its posterior
-    O(c m^2) after each fit; the sparse map's are O(m M^2) and O(M^2 + c M).
+    O(c m^2) after each fit; the sparse map's, on a lattice of ``M`` inducing
+    points, O(M^3 + M^2 u_y) (``u_y`` distinct sampled ``y``) and O(M^2) a sample.
     Below the threshold this map *is* the fast backend at its defaults (same
     numbers bit for bit); at the sample that brings the ``threshold + 1``-th
     distinct point it hands its data, hyperparameters and fit history to a

@@ -41,7 +41,7 @@ MAP_BACKENDS.add(
 MAP_BACKENDS.add(
     "sparse",
     SparseGPMap,
-    description="sparse GP (SGPR) on a grid of inducing points: O(M^2 + cM) a sample",
+    description="sparse GP (SGPR) on a lattice of inducing points: O(M^2) a sample",
 )
 MAP_BACKENDS.add(
     "auto",

@@ -81,7 +81,7 @@ def _normalised(lattice: Lattice, lower: Array, extent: float) -> Lattice:
 
 
 class SparseGPMap(FieldMap):
-    """A sparse GP map of the field on a grid of inducing points (backend ``sparse``).
+    """A sparse GP map of the field on a lattice of inducing points (backend ``sparse``).
 
     SGPR (:mod:`adaptsamp.models.sparse`): the posterior of all measurements
     through ``M`` inducing points on a lattice, and between fits every
