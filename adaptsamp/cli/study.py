@@ -105,7 +105,9 @@ def _report_unfinished(results: StudyResults) -> int:
 
 @contextmanager
 def sigterm_as_interrupt() -> Iterator[None]:
-    """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does."""
+    """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does, and Ctrl-C
+    stops it even if the process that started it had SIGINT ignored or blocked (both
+    are inherited: Python then leaves Ctrl-C ignored)."""
 
     def interrupt(signum: int, frame: FrameType | None) -> None:
         raise KeyboardInterrupt
@@ -115,9 +117,13 @@ def sigterm_as_interrupt() -> Iterator[None]:
     except ValueError:  # not the main thread: leave signals alone
         yield
         return
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
     try:
         yield
     finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        signal.signal(signal.SIGINT, previous_int)
         signal.signal(signal.SIGTERM, previous)
 
 

@@ -277,3 +277,32 @@ def test_twelve_sigkills_at_random_moments_each_resumed(reference, tmp_path):
     out, survived = kill_and_resume(tmp_path, reference, kills=12, seed=12)
     assert survived == 12
     assert_resumed_to_the_reference(out, reference)
+
+
+def test_ctrl_c_stops_a_study_started_with_sigint_ignored_and_blocked(tmp_path):
+    # A shell's background job, or a parent that ignores Ctrl-C, hands both on to the
+    # study; Python would then leave Ctrl-C ignored for good.
+    def ignore_and_block():
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+        signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+
+    out = tmp_path / "out"
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "adaptsamp",
+            "run",
+            str(write_yaml(tmp_path / "long.yaml", long_config())),
+        ]
+        + ["--out", str(out), "--grace", "2"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+        preexec_fn=ignore_and_block,
+    )
+    wait_for(lambda: started(out), proc)
+    time.sleep(1.0)
+    os.killpg(proc.pid, signal.SIGINT)
+    assert "1 abandoned" in assert_stopped_promptly(proc, within_s=2 + 15)
