@@ -8,7 +8,14 @@ from torch import Tensor
 from adaptsamp.models.base import FieldMap, MapPrediction, ModelSettings
 from adaptsamp.models.map import GPMap
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.models.sparse_map import Learning, SparseGPMap, check_inducing
+from adaptsamp.models.sparse_map import (
+    INDUCING,
+    LEARN,
+    SUBSET,
+    Learning,
+    SparseGPMap,
+    check_inducing,
+)
 from adaptsamp.options import PositiveInt
 
 
@@ -45,9 +52,9 @@ class AutoMap(FieldMap):
         settings: ModelSettings = ModelSettings(),
         *,
         threshold: PositiveInt = 1000,
-        inducing: PositiveInt = 400,
-        learn: Learning = "subset",
-        subset: PositiveInt = 1000,
+        inducing: PositiveInt = INDUCING,
+        learn: Learning = LEARN,
+        subset: PositiveInt = SUBSET,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
         self.bounds, self.candidates, self.settings = bounds, candidates, settings

@@ -38,6 +38,11 @@ from adaptsamp.options import NonNegativeInt, PositiveInt
 Array = NDArray[np.float64]
 #: How the sparse map learns its hyperparameters (see :class:`SparseGPMap`).
 Learning = Literal["subset", "bound"]
+#: The sparse map's defaults, which the ``auto`` backend shares: inducing points, how it
+#: learns, and the most distinct points a ``subset`` fit sees.
+INDUCING = 400
+LEARN: Learning = "subset"
+SUBSET = 1000
 #: The most memory a sparse map may plan for its `M x M` arrays, in bytes.
 MEMORY_LIMIT = 4 * 2**30
 #: `M x M` float64 arrays a sparse map holds at its peak (a refit's ``B``, its factor
@@ -133,9 +138,9 @@ class SparseGPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        inducing: PositiveInt = 400,
-        learn: Learning = "subset",
-        subset: PositiveInt = 1000,
+        inducing: PositiveInt = INDUCING,
+        learn: Learning = LEARN,
+        subset: PositiveInt = SUBSET,
         cold_start_every: NonNegativeInt = 0,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
@@ -171,7 +176,7 @@ class SparseGPMap(FieldMap):
         settings: ModelSettings,
         inducing: int,
         subset: int,
-        learn: Learning = "subset",
+        learn: Learning = LEARN,
     ) -> SparseGPMap:
         """A sparse map taking over an exact map's data, hyperparameters and fit history."""
         new = cls(bounds, candidates, settings, inducing=inducing, learn=learn, subset=subset)
