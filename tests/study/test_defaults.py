@@ -1,6 +1,12 @@
 """The open choices' defaults are the behaviour before they were options: the quick preset's
-run files are what they were, bit for bit (every column but ``run_id``), and so are they
-with every choice set explicitly to its default."""
+runs are what they were, and so are they with every choice set explicitly to its default.
+
+Across machines that means the same trajectories and the fitted floats within
+:data:`adaptsamp.testing.reproducibility.RTOL` of the reference tables
+(``quick_reference.parquet``, written by ``benchmarks/bench_kernels.py --reference``);
+on the numerical stack the digests were recorded on, the same bits (every column but
+``run_id``).
+"""
 
 from __future__ import annotations
 
@@ -15,11 +21,21 @@ import pytest
 
 from adaptsamp.study import expand, load_study
 from adaptsamp.study.runs import execute
+from adaptsamp.testing.reproducibility import compare_tables, split_runs, stack_differences
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
-#: ``"scenario variant" -> digest`` of the 28 run files of configs/quick.yaml, written by
-#: the code before the choices were options (every column but run_id).
-DIGESTS = json.loads((Path(__file__).parent / "quick_digests.json").read_text())
+_RECORDED = json.loads((Path(__file__).parent / "quick_digests.json").read_text())
+#: ``"scenario variant" -> digest`` of the 28 run files of configs/quick.yaml (every column
+#: but run_id), the same runs as the reference tables ...
+DIGESTS: dict[str, str] = _RECORDED["digests"]
+#: ... on this numerical stack (:func:`adaptsamp.testing.reproducibility.numerical_stack`).
+STACK: dict = _RECORDED["stack"]
+#: The same runs' tables: what every machine must reproduce to the tolerance.
+REFERENCE = split_runs(pd.read_parquet(Path(__file__).parent / "quick_reference.parquet"))
+#: Runs whose trajectory is stable only up to a sample: HT MaxVar's sweep leaves the
+#: posterior variance mirror-symmetric about y = 7, an exact tie that the last bits
+#: break either way at sample 37 (measured under seven OpenBLAS kernel sets).
+TIES = {"HT MaxVar": 36}
 #: Every choice at its default, written out.
 EXPLICIT = [
     "acquisition={variance: f, ties: lowest_index, revisit: true}",
@@ -27,7 +43,7 @@ EXPLICIT = [
     "start: botorch}",
     "scenarios.DVP.partition={generator: position}",
 ]
-#: The runs the default suite checks (the slow one checks all 28).
+#: The runs the default suite checks (the slow ones check all 28).
 FEW = {"HT MaxVarMaxMean", "RW Alpha0.5", "FVP MaxMean", "DVP Alpha0.25", "DVP MaxVar"}
 
 
@@ -47,7 +63,7 @@ def digest(frame: pd.DataFrame) -> str:
     return h.hexdigest()
 
 
-def _digests(overrides: list[str], only: set[str] | None) -> dict[str, str]:
+def _tables(overrides: list[str], only: set[str] | None) -> dict[str, pd.DataFrame]:
     out = {}
     for spec in expand(load_study(CONFIGS / "quick.yaml", overrides)):
         key = f"{spec.scenario} {spec.variant.title}"
@@ -55,24 +71,59 @@ def _digests(overrides: list[str], only: set[str] | None) -> dict[str, str]:
             # Through Parquet, as a study writes and reads its run files.
             buffer = io.BytesIO()
             execute(spec).to_parquet(buffer)
-            out[key] = digest(pd.read_parquet(io.BytesIO(buffer.getvalue())))
+            out[key] = pd.read_parquet(io.BytesIO(buffer.getvalue()))
     return out
+
+
+def _differences(tables: dict[str, pd.DataFrame]) -> dict[str, list[str]]:
+    found = {
+        key: compare_tables(REFERENCE[key], table, rows=TIES.get(key))
+        for key, table in tables.items()
+    }
+    return {key: problems for key, problems in found.items() if problems}
+
+
+def _needs_recorded_stack() -> None:
+    differences = stack_differences(STACK)
+    if differences:
+        pytest.skip(f"bits pinned on another numerical stack: {'; '.join(differences)}")
 
 
 @pytest.mark.parametrize("overrides", [[], EXPLICIT], ids=["implicit", "explicit"])
 def test_defaults_leave_a_few_quick_runs_as_they_were(overrides):
-    assert _digests(overrides, FEW) == {k: DIGESTS[k] for k in FEW}
+    tables = _tables(overrides, FEW)
+    assert sorted(tables) == sorted(FEW)
+    assert _differences(tables) == {}
+
+
+@pytest.mark.parametrize("overrides", [[], EXPLICIT], ids=["implicit", "explicit"])
+def test_defaults_leave_a_few_quick_runs_bit_for_bit_where_they_were_recorded(overrides):
+    _needs_recorded_stack()
+    tables = _tables(overrides, FEW)
+    assert {k: digest(t) for k, t in tables.items()} == {k: DIGESTS[k] for k in FEW}
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("overrides", [[], EXPLICIT], ids=["implicit", "explicit"])
 def test_defaults_leave_every_quick_run_as_it_was(overrides):
-    assert _digests(overrides, None) == DIGESTS
+    tables = _tables(overrides, None)
+    assert sorted(tables) == sorted(REFERENCE)
+    assert _differences(tables) == {}
+    if not stack_differences(STACK):
+        assert {k: digest(t) for k, t in tables.items()} == DIGESTS
 
 
-def test_a_choice_that_changes_a_run_changes_its_digest():
+def test_the_reference_is_the_recorded_runs():
+    # The tables the tolerance checks use are the runs the digests pin.
+    assert sorted(REFERENCE) == sorted(DIGESTS)
+    assert min(len(t) for t in REFERENCE.values()) > 0
+
+
+def test_a_choice_that_changes_a_run_changes_its_digest_and_its_table():
     key = "HT MaxVarMaxMean"
-    assert _digests(["acquisition.variance=y"], {key})[key] != DIGESTS[key]
+    changed = _tables(["acquisition.variance=y"], {key})[key]
+    assert digest(changed) != digest(_tables([], {key})[key])
+    assert compare_tables(REFERENCE[key], changed) != []
 
 
 def test_the_explicit_defaults_name_the_same_runs():
