@@ -2,6 +2,10 @@
 
 Bad input of any command exits 2 with one line per problem and no traceback; so
 does a study directory that cannot be used (read-only, full, held by another study).
+
+Only the command that runs builds its arguments, and the modules import torch, pandas
+and the study's code inside their commands: ``adaptsamp --help`` and most
+``adaptsamp <command> --help`` load none of them.
 """
 
 from __future__ import annotations
@@ -21,8 +25,6 @@ from adaptsamp.cli.base import (
     EXIT_USAGE,
     Parser,
 )
-from adaptsamp.registry import PluginWarning
-from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
 
 __all__ = ["COMMANDS", "main"]
 
@@ -36,12 +38,16 @@ def _load_commands() -> None:
             importlib.import_module(f"{__name__}.{info.name}")
 
 
-def _parser() -> Parser:
+def _parser(argv: Sequence[str]) -> Parser:
+    """Every command with its help line; the arguments of the one ``argv`` names alone."""
     _load_commands()
+    named = next((word for word in argv if not word.startswith("-")), None)
     p = Parser(prog="adaptsamp", description=DESCRIPTION)
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS.values():
-        cmd.arguments(sub.add_parser(cmd.name, help=cmd.help))
+        parser = sub.add_parser(cmd.name, help=cmd.help)
+        if cmd.name == named:
+            cmd.arguments(parser)
     return p
 
 
@@ -51,6 +57,9 @@ _plugin_warnings: list[str] = []
 
 def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
     """adaptsamp's own warnings as one ``adaptsamp: warning:`` line; others as Python shows them."""
+    from adaptsamp.registry import PluginWarning
+    from adaptsamp.study.errors import StudyWarning
+
     if issubclass(category, PluginWarning):
         _plugin_warnings.append(f"adaptsamp: warning: {message}")
     elif issubclass(category, StudyWarning):
@@ -80,10 +89,13 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _run(argv: Sequence[str] | None) -> int:
+    argv = sys.argv[1:] if argv is None else list(argv)
     try:
-        args = _parser().parse_args(argv)
+        args = _parser(argv).parse_args(argv)
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed
         return int(exit_.code or 0)
+    from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted
+
     try:
         return COMMANDS[args.command].handler(args)
     except ConfigError as err:

@@ -4,26 +4,31 @@ from __future__ import annotations
 
 import argparse
 import sys
-from typing import Any
-
-from pydantic.fields import FieldInfo
+from typing import TYPE_CHECKING, Any
 
 from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
-from adaptsamp.online import READERS
-from adaptsamp.registry import Component, ComponentOf, Entry, Registry
-from adaptsamp.study.components import COMPONENT_REGISTRIES
-from adaptsamp.study.executors import EXECUTORS
 
-#: Every kind of component, by the name ``adaptsamp list`` takes.
-KINDS: dict[str, Registry[Any]] = {
-    **COMPONENT_REGISTRIES,
-    EXECUTORS.kind: EXECUTORS,
-    READERS.kind: READERS,
-}
+if TYPE_CHECKING:
+    from pydantic.fields import FieldInfo
+
+    from adaptsamp.registry import Entry, Registry
+
+
+def kinds() -> dict[str, Registry[Any]]:
+    """Every kind of component, by the name ``adaptsamp list`` takes (loads them all)."""
+    from adaptsamp.online import READERS
+    from adaptsamp.study.components import COMPONENT_REGISTRIES
+    from adaptsamp.study.executors import EXECUTORS
+
+    return {**COMPONENT_REGISTRIES, EXECUTORS.kind: EXECUTORS, READERS.kind: READERS}
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("kind", nargs="?", help=f"one of: {', '.join(KINDS)} (default: all)")
+    p.add_argument(
+        "kind",
+        nargs="?",
+        help="a kind of component, e.g. variant or field (default: every kind)",
+    )
 
 
 def render(schema: dict[str, Any]) -> str:
@@ -58,6 +63,8 @@ def render(schema: dict[str, Any]) -> str:
 
 
 def _option(name: str, info: FieldInfo, schema: dict[str, Any]) -> str:
+    from adaptsamp.registry import Component, ComponentOf
+
     if info.is_required():
         default = "required"
     else:
@@ -86,6 +93,7 @@ def describe(entry: Entry[Any]) -> list[str]:
 @command("list", "list registered components, their package and options", _arguments)
 def list_components(args: argparse.Namespace) -> int:
     """Print every component of ``args.kind`` (or of every kind)."""
+    KINDS = kinds()
     if args.kind is not None and args.kind not in KINDS:
         known = ", ".join(KINDS)
         print(f"adaptsamp: error: unknown kind {args.kind!r}; known: {known}", file=sys.stderr)

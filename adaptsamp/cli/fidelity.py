@@ -7,9 +7,6 @@ from pathlib import Path
 
 from adaptsamp.cli.base import EXIT_OK, command
 from adaptsamp.study.errors import ConfigError
-from adaptsamp.study.findings import evaluate, matrix, matrix_markdown, to_markdown
-from adaptsamp.study.results import load_results
-from adaptsamp.study.storage import write_text_atomic
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -72,6 +69,10 @@ def _labels(args: argparse.Namespace) -> list[str]:
 )
 def fidelity(args: argparse.Namespace) -> int:
     """Print the findings table (one row per finding) and optionally write it."""
+    from adaptsamp.study.findings import evaluate, matrix, matrix_markdown, to_markdown
+    from adaptsamp.study.results import load_results
+    from adaptsamp.study.storage import write_text_atomic
+
     if args.table is not None:
         _check_table_path(args.table)
     repeats = args.n2 or []

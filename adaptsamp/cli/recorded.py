@@ -12,26 +12,15 @@ import json
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any
-
-import yaml
+from typing import TYPE_CHECKING, Any
 
 from adaptsamp.cli.base import EXIT_OK, command
 from adaptsamp.cli.base import finite_number as _number
-from adaptsamp.online import (
-    OptionError,
-    RecordingError,
-    Survey,
-    VariantOptionError,
-    map_survey,
-    read_recording,
-    replay,
-    survey,
-)
-from adaptsamp.online.bags import RosBagReader
-from adaptsamp.report import map_figure, style
 from adaptsamp.study.errors import ConfigError
-from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
+
+# The recorded-data tools (torch, pandas, matplotlib) load in these commands alone.
+if TYPE_CHECKING:
+    from adaptsamp.online import Survey
 
 
 def _default(func: Callable[..., Any], name: str) -> Any:
@@ -44,6 +33,9 @@ def _flag(option: str) -> str:
 
 
 def _data_arguments(p: argparse.ArgumentParser) -> None:
+    from adaptsamp.online import survey
+    from adaptsamp.online.bags import RosBagReader
+
     p.add_argument(
         "file",
         type=Path,
@@ -91,6 +83,8 @@ def _out_dir(out: Path | None) -> None:
 @contextmanager
 def _bad_input() -> Iterator[None]:
     """A recording's errors as the CLI's bad input: one line naming the option or file."""
+    from adaptsamp.online import OptionError, RecordingError, VariantOptionError
+
     try:
         yield
     except VariantOptionError as err:
@@ -102,6 +96,8 @@ def _bad_input() -> Iterator[None]:
 
 
 def _survey(args: argparse.Namespace) -> Survey:
+    from adaptsamp.online import read_recording, survey
+
     recording = read_recording(
         args.file,
         pose_topic=args.pose_topic,
@@ -121,6 +117,9 @@ def _json(data: dict[str, Any]) -> str:
 
 
 def _map_arguments(p: argparse.ArgumentParser) -> None:
+    from adaptsamp.online import map_survey
+    from adaptsamp.report import map_figure
+
     _data_arguments(p)
     p.add_argument("--out", type=Path, required=True, help="output directory")
     p.add_argument(
@@ -139,6 +138,10 @@ def _map_arguments(p: argparse.ArgumentParser) -> None:
 @command("map", "map recorded measurements (CSV, Parquet, ROS 1/2 bag)", _map_arguments)
 def map_command(args: argparse.Namespace) -> int:
     """Write the GP map of a recording: map.parquet, map.json, map.png."""
+    from adaptsamp.online import map_survey
+    from adaptsamp.report import map_figure, style
+    from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
+
     _out_dir(args.out)
     with _bad_input():
         data = _survey(args)
@@ -176,6 +179,8 @@ def map_command(args: argparse.Namespace) -> int:
 
 
 def _replay_arguments(p: argparse.ArgumentParser) -> None:
+    from adaptsamp.online import replay
+
     _data_arguments(p)
     p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
     p.add_argument("--out", type=Path, help="write replay.parquet and replay.json here")
@@ -200,6 +205,8 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
 
 def _variant(args: argparse.Namespace) -> dict[str, Any]:
     """The variant as a config names it: its name and the ``--option`` values."""
+    import yaml
+
     spec: dict[str, Any] = {"name": args.variant}
     for item in args.options:
         key, sep, text = item.partition("=")
@@ -217,6 +224,9 @@ def _variant(args: argparse.Namespace) -> dict[str, Any]:
 )
 def replay_command(args: argparse.Namespace) -> int:
     """Replay a recording with a variant; print the summary, write the table with --out."""
+    from adaptsamp.online import replay
+    from adaptsamp.study.storage import write_atomic, write_text_atomic
+
     _out_dir(args.out)
     variant = _variant(args)
     with _bad_input():

@@ -9,7 +9,7 @@ from collections.abc import Callable
 from pathlib import Path
 
 from adaptsamp.cli.base import EXIT_OK, command
-from adaptsamp.study import ConfigError
+from adaptsamp.study.errors import ConfigError
 
 # adaptsamp.report (matplotlib, Pillow) is imported by these commands' handlers only:
 # every command of the CLI loads this module, and `adaptsamp run` needs none of it.

@@ -17,9 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from adaptsamp.cli.base import EXIT_OK, command, config_arguments, finite_number
-from adaptsamp.engine import SessionError
-from adaptsamp.online.session import Session, editing
 from adaptsamp.study.errors import ConfigError
+
+# The session (torch, the map) loads in the actions that use it: `session --help` needs none.
 
 
 def _state(p: argparse.ArgumentParser) -> None:
@@ -65,6 +65,8 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 @contextmanager
 def _refused() -> Iterator[None]:
     """A call the session refuses, as the CLI's bad input (exit 2, one line)."""
+    from adaptsamp.engine import SessionError
+
     try:
         yield
     except SessionError as err:
@@ -83,6 +85,8 @@ def session_command(args: argparse.Namespace) -> int:
 
 
 def _new(args: argparse.Namespace) -> int:
+    from adaptsamp.online.session import Session
+
     state: Path = args.state
     if state.exists() and not args.force:
         raise ConfigError(
@@ -106,6 +110,8 @@ def _new(args: argparse.Namespace) -> int:
 
 
 def _ask(args: argparse.Namespace) -> int:
+    from adaptsamp.online.session import editing
+
     with editing(args.state) as session:
         target = session.ask(args.robot)
         robot = session.robots[args.robot]
@@ -123,6 +129,8 @@ def _ask(args: argparse.Namespace) -> int:
 
 
 def _tell(args: argparse.Namespace) -> int:
+    from adaptsamp.online.session import editing
+
     with editing(args.state) as session:
         fit_ok = session.tell(args.robot, args.x, args.y, args.value, args.time)
         answer = {
@@ -136,6 +144,7 @@ def _tell(args: argparse.Namespace) -> int:
 
 
 def _map(args: argparse.Namespace) -> int:
+    from adaptsamp.online.session import Session
     from adaptsamp.report import map_figure, style
     from adaptsamp.study.storage import write_bytes_atomic
 
@@ -159,6 +168,8 @@ def _map(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
+    from adaptsamp.online.session import Session
+
     session = Session.load(args.state)
     _print(
         {

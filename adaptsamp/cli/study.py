@@ -11,23 +11,20 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 from types import FrameType
-
-import pandas as pd
+from typing import TYPE_CHECKING
 
 from adaptsamp.cli.base import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
-from adaptsamp.study import StudyConfig, check, expand, load_study
-from adaptsamp.study.executors import EXECUTORS
-from adaptsamp.study.results import (
-    LOCALIZATION_CSV,
-    SUMMARY_CSV,
-    StudyResults,
-    load_results,
-    write_tables,
-)
-from adaptsamp.study.runner import GRACE_S, run_study
+
+if TYPE_CHECKING:  # the study's code (torch, pandas) loads in the commands that use it
+    import pandas as pd
+
+    from adaptsamp.study.results import StudyResults
 
 
 def _run_arguments(p: argparse.ArgumentParser) -> None:
+    from adaptsamp.study.executors import EXECUTORS
+    from adaptsamp.study.runner import GRACE_S
+
     config_arguments(p)
     p.add_argument("--out", type=Path, required=True, help="study output directory")
     p.add_argument(
@@ -80,6 +77,8 @@ def print_tables(results: StudyResults) -> None:
             last = table[table["checkpoint"] == "last"].set_index(key)[per_source]
             print("\neach source found at the last sample (% of runs)")
             print(_percentages(last))
+    from adaptsamp.study.results import LOCALIZATION_CSV, SUMMARY_CSV
+
     print(f"\nwrote {results.out / SUMMARY_CSV} and {results.out / LOCALIZATION_CSV}")
 
 
@@ -130,6 +129,8 @@ def sigterm_as_interrupt() -> Iterator[None]:
 @command("run", "run a study (resumes one that is under way)", _run_arguments)
 def run(args: argparse.Namespace) -> int:
     """Run a study and print its tables; non-zero unless every run is done."""
+    from adaptsamp.study.runner import run_study
+
     with sigterm_as_interrupt():
         results = run_study(
             args.config,
@@ -148,6 +149,8 @@ def run(args: argparse.Namespace) -> int:
 @command("validate", "check a config, count its runs", config_arguments)
 def validate(args: argparse.Namespace) -> int:
     """Check a config and every component's options; count its runs."""
+    from adaptsamp.study import check, expand, load_study
+
     study = load_study(args.config, args.overrides)
     runs = expand(study)
     check(runs)
@@ -171,6 +174,8 @@ def summarize(args: argparse.Namespace) -> int:
     Only whole run files of their own run are summarised; a bad one is named.
     Non-zero unless the tables cover every run of the study.
     """
+    from adaptsamp.study.results import load_results, write_tables
+
     results = load_results(args.out)
     write_tables(results)
     total = len(results.manifest.runs)
@@ -188,5 +193,7 @@ def summarize(args: argparse.Namespace) -> int:
 @command("schema", "print the JSON schema of a study config", no_arguments)
 def schema(args: argparse.Namespace) -> int:
     """Print the JSON schema of a study config."""
+    from adaptsamp.study.config import StudyConfig
+
     print(json.dumps(StudyConfig.model_json_schema(), indent=2))
     return EXIT_OK

@@ -15,13 +15,21 @@ import re
 import types
 import typing
 from collections.abc import Iterable, Sequence
+from functools import cache
 from typing import Any
 
-from pydantic import BaseModel, ValidationError
-from pydantic_core import core_schema
+if typing.TYPE_CHECKING:  # pydantic loads with the first message: the CLI's --help needs none
+    from pydantic import BaseModel, ValidationError
 
-#: pydantic's own error kinds; any other kind is a validator's, its message its own words.
-_PYDANTIC_KINDS = frozenset(typing.get_args(core_schema.ErrorType))
+
+@cache
+def _pydantic_kinds() -> frozenset[str]:
+    """pydantic's own error kinds; any other kind is a validator's, its message its own words."""
+    from pydantic_core import core_schema
+
+    return frozenset(typing.get_args(core_schema.ErrorType))
+
+
 _BOUND_IN_MESSAGE = re.compile(r"(?:than|to) (-?[0-9.eE+-]+|inf|-inf)$")
 #: What the registry adds to a message of a plugin's options: which plugin rejected the value.
 _FROM_PLUGIN = re.compile(r" \((\w+ '[^']*' of plugin package '[^']*')\)$")
@@ -192,6 +200,8 @@ def _members(annotation: Any) -> list[Any]:
 
 
 def _child(annotation: Any, item: int | str) -> list[Any]:
+    from pydantic import BaseModel
+
     found = []
     for member in _members(annotation):
         origin, args = typing.get_origin(member), typing.get_args(member)
@@ -208,6 +218,8 @@ def _child(annotation: Any, item: int | str) -> list[Any]:
 
 def known_keys(model: type[BaseModel], path: Sequence[int | str]) -> list[str]:
     """The keys the schema allows in the mapping at ``path`` (empty if unknown)."""
+    from pydantic import BaseModel
+
     annotations: list[Any] = [model]
     for item in path:
         annotations = [c for a in annotations for c in _child(a, item)]
@@ -240,7 +252,7 @@ def _phrase(error: dict[str, Any], value: Any) -> str:
     """What is wrong, in the user's words, from one pydantic error."""
     kind, ctx = error["type"], error.get("ctx") or {}
     got = f", got {show(value)}"
-    if kind not in _PYDANTIC_KINDS:
+    if kind not in _pydantic_kinds():
         return _strip_value_error(str(error["msg"]))
     if kind in _BOUNDS:
         return f"must be {_BOUNDS[kind]} {_bound(ctx, str(error['msg']))}{got}"
@@ -307,7 +319,7 @@ def _problem(
     if plugin is not None:  # said once, after the user's words
         origin = f" ({plugin.group(1)})"
         error = {**error, "msg": str(error["msg"])[: plugin.start()]}
-    if kind not in _PYDANTIC_KINDS and all(not _jargon(item) for item in loc):
+    if kind not in _pydantic_kinds() and all(not _jargon(item) for item in loc):
         # A validator's own error is located at the config's keys, some perhaps absent
         # from the data (a default team's start): keep its location as it is.
         path, found = list(loc), kind != "missing"

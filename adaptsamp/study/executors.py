@@ -28,9 +28,7 @@ from contextlib import AbstractContextManager, contextmanager
 from typing import Any, TypeVar
 
 from adaptsamp.registry import Registry, UnknownNameError
-from adaptsamp.study.components import STDIN_SCRIPT, main_module_source
 from adaptsamp.study.errors import ConfigError
-from adaptsamp.study.worker import init_pool_worker
 
 T = TypeVar("T")
 
@@ -117,6 +115,9 @@ def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
     Workers re-import the calling script, as any ``multiprocessing`` pool's
     do, so a script read from standard input cannot start them: refused.
     """
+    from adaptsamp.study.components import STDIN_SCRIPT, main_module_source
+    from adaptsamp.study.worker import init_pool_worker
+
     if scheduler is not None:
         raise ConfigError("--scheduler: only the dask executor takes a scheduler address")
     if main_module_source() == STDIN_SCRIPT:

@@ -1,13 +1,13 @@
 """``adaptsamp list``: every component by kind, with its package and options."""
 
 from adaptsamp.cli import main
-from adaptsamp.cli.components import KINDS, render
+from adaptsamp.cli.components import kinds, render
 
 
 def test_lists_every_kind_with_options(capsys):
     assert main(["list"]) == 0
     out = capsys.readouterr().out
-    for kind in KINDS:
+    for kind in kinds():
         assert f"{kind}s (entry-point group adaptsamp.{kind}s):" in out
     assert "  wifi  (adaptsamp)" in out
     assert "      noise_variance: number > 0, default 0.65. Measurement noise variance" in out
