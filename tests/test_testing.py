@@ -19,6 +19,7 @@ from adaptsamp.testing import (
     VariantTestCase,
 )
 from adaptsamp.testing.cases import WORKSPACE
+from tests.optional import needs_plugin
 
 
 class TestWiFiField(FieldTestCase, unittest.TestCase):
@@ -119,6 +120,9 @@ def test_a_throwaway_environment_sees_this_one_but_the_hidden(tmp_path):
 
 def test_a_plugin_package_is_found_by_its_name_alone():
     from adaptsamp.testing import PluginPackage
+
+    needs_plugin("adaptsamp-terrain")
+    needs_plugin("adaptsamp-robots")
 
     package = PluginPackage.installed("adaptsamp-terrain")
     assert (package.folder / "pyproject.toml").is_file()

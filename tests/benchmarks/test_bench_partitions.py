@@ -4,15 +4,13 @@ import subprocess
 import sys
 from pathlib import Path
 
-import pytest
+from tests.optional import needs_plugin
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_partitions.py"
 
 
 def test_the_benchmark_runs_on_a_tiny_setting():
-    pytest.importorskip(
-        "adaptsamp_robots", reason="the weighted partition is plugin adaptsamp-robots"
-    )
+    needs_plugin("adaptsamp-robots")  # the weighted partition
     cmd = [sys.executable, str(SCRIPT), "--layouts", "5", "--repeats", "1", "--battery-s", "40"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr

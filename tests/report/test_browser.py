@@ -5,12 +5,13 @@ Playwright's Python package through ``executable_path``; Playwright's own
 browser downloads are never used.
 """
 
-import os
 import shutil
 from pathlib import Path
 
 import pytest
 from PIL import Image, ImageStat
+
+from tests.optional import needs_file, needs_module
 
 CHROMIUM = Path("/usr/bin/chromium")
 FLAGS = [
@@ -27,12 +28,8 @@ FLAGS = [
 
 @pytest.fixture(scope="module")
 def chromium():
-    if not CHROMIUM.exists():
-        if os.environ.get("CI"):
-            pytest.fail(f"{CHROMIUM} is missing: .ci/run installs Debian's chromium package")
-        pytest.skip(f"{CHROMIUM} is not installed (apt-get install chromium)")
-    playwright = pytest.importorskip("playwright.sync_api")
-    return playwright
+    needs_file(CHROMIUM, "apt-get install chromium")
+    return needs_module("playwright.sync_api", "pip install playwright")
 
 
 def render(chromium, html, screenshot, tmp_path):

@@ -4,6 +4,7 @@ import pytest
 
 from adaptsamp import load_results
 from adaptsamp.cli import main
+from tests.optional import needs_module
 from tests.study.conftest import (
     assert_same_bytes,
     assert_same_runs,
@@ -12,12 +13,11 @@ from tests.study.conftest import (
     write_yaml,
 )
 
-distributed = pytest.importorskip("distributed")
-
 
 @pytest.fixture(scope="module")
 def scheduler():
     """The address of a local cluster: two worker processes of one thread each."""
+    distributed = needs_module("distributed", "pip install adaptsamp[dask]")
     with distributed.LocalCluster(
         n_workers=2,
         threads_per_worker=1,
