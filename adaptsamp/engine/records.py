@@ -4,11 +4,13 @@ from __future__ import annotations
 
 import re
 from dataclasses import dataclass, field, fields
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
-import pandas as pd
-import pyarrow as pa
+
+if TYPE_CHECKING:  # the tables load when a run's are made: validating a config needs neither
+    import pandas as pd
+    import pyarrow as pa
 
 #: The column saying whether every source of a several-source field is found.
 ALL_FOUND = "all_found"
@@ -128,6 +130,8 @@ class RunRecord:
         order of the field's ``sources``) and ``all_found``. A run with one
         source has neither: its ``localized`` is both.
         """
+        import pandas as pd
+
         # vars(), not asdict(): asdict deep-copies every row's team lists (a third of the time).
         columns = [f.name for f in fields(SampleRow) if f.name not in _EXPANDED]
         body = pd.DataFrame([vars(r) for r in self.rows], columns=columns)
@@ -144,6 +148,8 @@ class RunRecord:
 
     def maps_table(self) -> pa.Table:
         """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""
+        import pyarrow as pa
+
         # Arrow's fixed-size lists need a size > 0; a run of no sample has no row at all.
         size = len(self.maps[0].mean) if self.maps else 1
 

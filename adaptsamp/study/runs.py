@@ -4,9 +4,8 @@ from __future__ import annotations
 
 import hashlib
 import json
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
-import pandas as pd
 import torch
 from pydantic import BaseModel, ConfigDict, ValidationError
 from threadpoolctl import threadpool_limits
@@ -28,6 +27,9 @@ from adaptsamp.study.config import (
     WorkspaceConfig,
 )
 from adaptsamp.study.errors import ConfigError, from_validation_error
+
+if TYPE_CHECKING:
+    import pandas as pd
 
 #: Changes whenever a change of the code would change a run's results: it is part of
 #: every run's id, so a study directory is never resumed with runs of older code.

@@ -61,9 +61,10 @@ def test_help_loads_no_heavy_module(command):
     assert _packages(loaded) & HEAVY == set()
 
 
-def test_validate_loads_neither_the_report_nor_the_cluster():
+def test_validate_loads_neither_the_tables_nor_the_report_nor_the_cluster():
     loaded = _loaded(["validate", str(QUICK)])
     assert loaded["code"] == 0
     assert "torch" in _packages(loaded)  # the probe sees what a command does load
-    assert {"matplotlib", "dask", "distributed"} & _packages(loaded) == set()
+    unneeded = {"pandas", "pyarrow", "matplotlib", "dask", "distributed", "rosbags"}
+    assert unneeded & _packages(loaded) == set()
     assert not [m for m in loaded["modules"] if m.startswith("adaptsamp.report")]
