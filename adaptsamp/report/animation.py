@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib.colors import LogNorm, Normalize
 from PIL import Image
 
-from adaptsamp.report import maps, style
+from adaptsamp.report import layout, maps, style
 from adaptsamp.report.data import RunData
 from adaptsamp.study import ConfigError
 from adaptsamp.study.storage import write_file_atomic
@@ -105,7 +105,10 @@ def _frames(run: RunData, samples: list[int]):
             loc="outside lower center",
             ncols=5,
         )
-        heading = fig.suptitle(run.title())
+        # The title's first lines name the run, the last one the frame's state: the
+        # layout is fixed after the first frame, so every frame's title has as many lines.
+        name = layout.wrap(run.title(), 0.95 * SIZE_IN[0], layout.title_size())
+        heading = fig.suptitle(f"{name}\n ")
         fig.canvas.draw()
         fig.set_layout_engine("none")  # keep the first layout: no jitter between frames
         palette: Image.Image | None = None
@@ -123,7 +126,7 @@ def _frames(run: RunData, samples: list[int]):
             rmse = float(np.sqrt(np.mean((run.maps.mean[index] - scene.truth) ** 2)))
             time_s = float(run.rows.loc[run.rows["sample"] == sample, "time_s"].iloc[0])
             state = f"sample {sample}, t = {time_s:.0f} s, RMSE {rmse:.2f} {unit}".strip()
-            heading.set_text(f"{run.title()}; {state}")
+            heading.set_text(f"{name}\n{state}")
             fig.canvas.draw()
             size = fig.canvas.get_width_height()
             rgba = fig.canvas.buffer_rgba()  # type: ignore[attr-defined]  # the Agg canvas

@@ -15,7 +15,7 @@ import numpy as np
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from adaptsamp.report import style
+from adaptsamp.report import layout, style
 from adaptsamp.report.data import Study
 
 #: Height of one row of panels, in inches; two panels a row at a column's width.
@@ -87,7 +87,7 @@ def localization_figure(studies: Sequence[Study], scenarios: Sequence[str]) -> F
                 Line2D([], [], color="0.45", linestyle=ls, label=s.label)
                 for ls, s in zip(style.STUDY_LINESTYLES, studies, strict=False)
             ]
-        fig.legend(handles=handles, loc="outside upper center", ncols=3)
+        layout.fit_legend(fig, handles, 3, loc="outside upper center")
     return fig
 
 

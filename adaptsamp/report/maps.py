@@ -25,7 +25,7 @@ from matplotlib.image import AxesImage
 from matplotlib.lines import Line2D
 from torch import Tensor
 
-from adaptsamp.report import style
+from adaptsamp.report import layout, style
 from adaptsamp.report.data import RunData, Study
 from adaptsamp.report.scene import Grid, Scene
 from adaptsamp.workspace import Workspace
@@ -42,6 +42,12 @@ MARGIN_HEIGHT_IN = 0.95
 VARIANCE_DECADES = 4
 #: How the cell boundaries are drawn: dark dashes with a light halo, visible on any map.
 CELL_EFFECTS = [patheffects.withStroke(linewidth=1.9, foreground="white", alpha=0.8)]
+#: How a robot's path is drawn: its light colour on a dark outline, visible on any map
+#: (see ``style.ROBOT_COLOURS``).
+PATH_EFFECTS = [patheffects.withStroke(linewidth=1.2, foreground=style.PATH_OUTLINE, alpha=0.8)]
+#: Font size of the titles of a scenario's map panels, and the height of one of their lines.
+PANEL_TITLE_PT = 6.0
+TITLE_LINE_IN = PANEL_TITLE_PT * 1.5 / 72
 
 
 @dataclass(frozen=True)
@@ -147,10 +153,35 @@ def draw_run(ax: Axes, run: RunData, sample: int, team: bool = False) -> None:
     positions = run.team_at(sample) if team else None
     for i, path in enumerate(paths(run, sample)):
         colour = style.ROBOT_COLOURS[i % len(style.ROBOT_COLOURS)]
-        ax.plot(path[:, 0], path[:, 1], color=colour, linewidth=0.5, alpha=0.6, gid=f"path{i}")
-        ax.plot(path[1:, 0], path[1:, 1], "o", color=colour, markersize=1.3, gid=f"samples{i}")
+        ax.plot(
+            path[:, 0],
+            path[:, 1],
+            color=colour,
+            linewidth=0.5,
+            alpha=0.9,
+            path_effects=PATH_EFFECTS,
+            gid=f"path{i}",
+        )
+        ax.plot(
+            path[1:, 0],
+            path[1:, 1],
+            "o",
+            color=colour,
+            markersize=1.5,
+            markeredgecolor=style.PATH_OUTLINE,
+            markeredgewidth=0.25,
+            gid=f"samples{i}",
+        )
         marker: dict[str, Any] = {"color": colour, "linestyle": "none", "clip_on": False}
-        ax.plot(*path[0], "o", markersize=4, markerfacecolor="none", gid=f"start{i}", **marker)
+        ax.plot(
+            *path[0],
+            "o",
+            markersize=4,
+            markerfacecolor="none",
+            path_effects=PATH_EFFECTS,
+            gid=f"start{i}",
+            **marker,
+        )
         end = path[-1] if positions is None else positions[i]
         if positions is not None or len(path) > 1:
             ax.plot(*end, "s", markersize=3.5, markeredgecolor="black", gid=f"end{i}", **marker)
@@ -257,11 +288,9 @@ def run_figure(run: RunData, at: int | None = None) -> Figure:
             shrink=0.8,
         )
         rmse = float(np.sqrt(np.mean((shown.mean - scene.truth) ** 2)))
-        fig.suptitle(f"{run.title()}; {shown.caption()}, RMSE {rmse:.2f} {unit}".strip())
-        fig.legend(
-            handles=legend_handles(scene.partition is not None),
-            loc="outside lower center",
-            ncols=5,
+        layout.suptitle(fig, f"{run.title()}; {shown.caption()}, RMSE {rmse:.2f} {unit}".strip())
+        layout.fit_legend(
+            fig, legend_handles(scene.partition is not None), 5, loc="outside lower center"
         )
     return fig
 
@@ -344,16 +373,23 @@ def map_figure(
                 location="bottom" if wide else "right",
             )
         if title:
-            fig.suptitle(title)
+            layout.suptitle(fig, title)
     return fig
 
 
-def scenario_size(variants: int, scene: Scene) -> tuple[float, float]:
-    """Size in inches of a scenario's map figure for ``variants`` columns of runs."""
+def scenario_size(variants: int, scene: Scene, title_lines: int = 3) -> tuple[float, float]:
+    """Size in inches of a scenario's map figure for ``variants`` columns of runs whose
+    titles take at most ``title_lines`` lines (three: a short label, ``n``, ``RMSE``)."""
     x_lo, x_hi, y_lo, y_hi = scene.extent
     panel_height = PANEL_WIDTH_IN * (y_hi - y_lo) / (x_hi - x_lo)
     width = PANEL_WIDTH_IN * (variants + 1) + MARGIN_WIDTH_IN
-    return (round(width, 2), round(2 * panel_height + MARGIN_HEIGHT_IN, 2))
+    extra = max(title_lines - 3, 0) * TITLE_LINE_IN
+    return (round(width, 2), round(2 * panel_height + MARGIN_HEIGHT_IN + extra, 2))
+
+
+def panel_title(label: str, *lines: str) -> str:
+    """A map panel's title: ``label`` wrapped to the panel's width, then ``lines``."""
+    return "\n".join([layout.wrap(label, PANEL_WIDTH_IN, PANEL_TITLE_PT), *lines])
 
 
 def scenario_figure(
@@ -368,30 +404,36 @@ def scenario_figure(
     shown = [None if r is None else Shown.of(r, at) for r in runs]
     drawn = [s for s in shown if s is not None]
     fnorm, vnorm = field_norm(scene, drawn), variance_norm(drawn)
-    with style.figure(*scenario_size(len(runs), scene)) as fig:
+    titles = []
+    for variant, s in zip(study.variants, shown, strict=True):
+        if s is None:
+            titles.append(panel_title(variant, "(no run)"))
+        else:
+            rmse = float(np.sqrt(np.mean((s.mean - scene.truth) ** 2)))
+            titles.append(panel_title(variant, f"n={s.sample}", f"RMSE {rmse:.2f}"))
+    size = scenario_size(len(runs), scene, max(layout.lines(t) for t in titles))
+    with style.figure(*size) as fig:
         axes = fig.subplots(2, len(runs) + 1, squeeze=False)
         mesh = draw_field(axes[0, 0], scene, scene.truth, style.FIELD_CMAP, fnorm)
         draw_sources(axes[0, 0], scene)
-        axes[0, 0].set_title("ground truth\n(noise-free)\n", fontsize=6)
-        _axes_labels(axes[0, 0], True, False)
+        axes[0, 0].set_title("ground truth\n(noise-free)", fontsize=PANEL_TITLE_PT)
+        _axes_labels(axes[0, 0], True, True)
         axes[1, 0].axis("off")
         axes[1, 0].legend(
             handles=legend_handles(scene.partition is not None), loc="center", fontsize=6
         )
         vmesh = None
-        for k, (variant, s) in enumerate(zip(study.variants, shown, strict=True), start=1):
+        for k, (s, title) in enumerate(zip(shown, titles, strict=True), start=1):
             top, bottom = axes[0, k], axes[1, k]
+            top.set_title(title, fontsize=PANEL_TITLE_PT)
             if s is None:
                 for ax in (top, bottom):
                     ax.axis("off")
-                top.set_title(f"{variant}\n(no run)\n", fontsize=6)
                 continue
             draw_field(top, scene, s.mean, style.FIELD_CMAP, fnorm)
             vmesh = draw_field(bottom, scene, s.variance, style.VARIANCE_CMAP, vnorm)
             for ax in (top, bottom):
                 draw_run(ax, s.run, s.sample)
-            rmse = float(np.sqrt(np.mean((s.mean - scene.truth) ** 2)))
-            top.set_title(f"{variant}\nn={s.sample}\nRMSE {rmse:.2f}", fontsize=6)
             _axes_labels(top, False, False)
             _axes_labels(bottom, k == 1, True)
         fig.colorbar(mesh, ax=axes[0, :], label=style.with_unit("mean", unit), shrink=0.9)
@@ -403,7 +445,7 @@ def scenario_figure(
                 shrink=0.9,
             )
         first = present[0]
-        fig.suptitle(f"{study.label}: {scenario}, {_cell(first)}")
+        layout.suptitle(fig, f"{study.label}: {scenario}, {_cell(first)}")
     return fig
 
 

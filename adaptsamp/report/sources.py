@@ -14,7 +14,7 @@ import pandas as pd
 from matplotlib.figure import Figure
 from matplotlib.lines import Line2D
 
-from adaptsamp.report import style
+from adaptsamp.report import layout, style
 from adaptsamp.report.data import Study
 from adaptsamp.report.timeseries import LOG_BAND_CUT, metric_label
 from adaptsamp.study.summary import GROUP, localization, summarize
@@ -29,6 +29,8 @@ PANELS: tuple[tuple[str, str], ...] = (
 )
 ROW_HEIGHT_IN = 1.55
 LEGEND_HEIGHT_IN = 0.5
+#: Width a column's title may take: its share of the page, less its axis' tick labels.
+TITLE_WIDTH_IN = style.PAGE_WIDTH_IN / len(PANELS) - 0.25
 #: Horizontal spread of a source's points (one per variant and study), in x units.
 SPREAD = 0.7
 
@@ -99,12 +101,18 @@ def sources_figure(studies: Sequence[Study], scenarios: Sequence[str]) -> Figure
                 ax.set_xticks(range(len(sources)), sources)
                 ax.tick_params(axis="x", labelrotation=45)
                 if row == 0:
-                    ax.set_title(_title(metric, studies[0].unit))
+                    ax.set_title(
+                        layout.wrap(
+                            _title(metric, studies[0].unit),
+                            TITLE_WIDTH_IN,
+                            style.RC["axes.titlesize"],
+                        )
+                    )
                 if col == 0:
                     ax.set_ylabel(scenario, fontweight="bold")
         for ax in axes[-1]:
             ax.set_xlabel("source")
-        fig.legend(handles=_handles(variants, styles, studies), loc="outside upper center", ncols=7)
+        layout.fit_legend(fig, _handles(variants, styles, studies), 7, loc="outside upper center")
     return fig
 
 

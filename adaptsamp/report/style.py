@@ -18,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 import matplotlib as mpl
+import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
 
@@ -42,8 +43,15 @@ MARKERS = ("o", "s", "^", "D", "v", "P", "X", "*")
 #: Colour maps: the field (and the GP mean) and the GP variance.
 FIELD_CMAP = "viridis"
 VARIANCE_CMAP = "magma"
-#: Colours of the robots' paths over a map (light and dark enough to read on viridis).
-ROBOT_COLOURS = ("#FFFFFF", "#FF8C00", "#00FFFF", "#FF4FD8", "#B8FF3D", "#FFD700")
+#: Every colour map a figure draws a map in.
+COLOUR_MAPS = (FIELD_CMAP, VARIANCE_CMAP)
+#: Colours of the robots' paths over a map. Each is drawn with a dark outline
+#: (:data:`PATH_OUTLINE`): the colours are light (relative luminance >= 0.4), so
+#: at every point of every colour map either the colour or its outline stands out
+#: (a contrast of at least :data:`MIN_CONTRAST`, WCAG's for graphics).
+ROBOT_COLOURS = ("#FFFFFF", "#FFA500", "#00FFFF", "#FF8CFF", "#B8FF3D", "#FFD700")
+PATH_OUTLINE = "#000000"
+MIN_CONTRAST = 3.0
 SOURCE_COLOUR = "#D55E00"
 
 RC: Any = {
@@ -64,6 +72,19 @@ RC: Any = {
     "svg.hashsalt": "adaptsamp",  # the same SVG bytes for the same figure
     "path.simplify": True,
 }
+
+
+def luminance(colour: Any) -> float:
+    """WCAG's relative luminance of a colour (0 black to 1 white)."""
+    rgb = np.asarray(mpl.colors.to_rgb(colour), dtype=float)
+    linear = np.where(rgb <= 0.04045, rgb / 12.92, ((rgb + 0.055) / 1.055) ** 2.4)
+    return float(linear @ np.array([0.2126, 0.7152, 0.0722]))
+
+
+def contrast(a: Any, b: Any) -> float:
+    """WCAG's contrast ratio of two colours (1 to 21)."""
+    high, low = sorted((luminance(a), luminance(b)), reverse=True)
+    return (high + 0.05) / (low + 0.05)
 
 
 def squared(unit: str) -> str:

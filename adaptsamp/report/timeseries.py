@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from adaptsamp.report import style
+from adaptsamp.report import layout, style
 from adaptsamp.report.data import Study
 
 #: Points of the common time grid of a scenario.
@@ -175,4 +175,4 @@ def _legend(fig: Figure, ax, variants: list[str], styles, labels: list[str]) -> 
             Line2D([], [], color="0.45", linestyle=ls, label=label)
             for ls, label in zip(style.STUDY_LINESTYLES, labels, strict=False)
         ]
-    fig.legend(handles=handles, loc="outside upper center", ncols=3, handlelength=2.2)
+    layout.fit_legend(fig, handles, 3, loc="outside upper center", handlelength=2.2)
