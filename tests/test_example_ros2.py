@@ -54,3 +54,20 @@ def test_the_node_tells_signals_at_the_pose_and_publishes_the_next_goal(tmp_path
     rebooted = node_module.SessionNode(state)  # no config needed: the state file is loaded
     assert rebooted.session.num_samples == 8
     assert rebooted.goal() == goal
+
+
+def test_the_node_without_ros_says_what_it_needs_and_exits_2():
+    import subprocess
+
+    if importlib.util.find_spec("rclpy") is not None:
+        import pytest
+
+        pytest.skip("ROS 2 is installed here: the node would start")
+    for args in (["--help"], ["--state", "robot.session"]):
+        done = subprocess.run(
+            [sys.executable, str(NODE), *args], capture_output=True, text=True, timeout=120
+        )
+        assert done.returncode == 2, done.stderr
+        assert "Traceback" not in done.stderr and done.stdout == ""
+        assert done.stderr.startswith("session_node.py: needs ROS 2's Python packages rclpy")
+        assert "No module named 'rclpy'" in done.stderr

@@ -39,10 +39,21 @@ def _load_commands() -> None:
 def _parser() -> Parser:
     _load_commands()
     p = Parser(prog="adaptsamp", description=DESCRIPTION)
+    p.add_argument("--version", action="version", version=f"adaptsamp {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS.values():
         cmd.arguments(sub.add_parser(cmd.name, help=cmd.help))
     return p
+
+
+def _version() -> str:
+    """The installed package's version (from its metadata: nothing is imported)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("adaptsamp")
+    except PackageNotFoundError:  # run from a source tree that is not installed
+        return "unknown (not installed)"
 
 
 #: Plugins that did not load, reported when the command ends (see :func:`main`).

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import difflib
 import sys
 from typing import Any
 
@@ -20,6 +21,16 @@ KINDS: dict[str, Registry[Any]] = {
     EXECUTORS.kind: EXECUTORS,
     READERS.kind: READERS,
 }
+
+
+def kind_named(name: str) -> str | None:
+    """The kind ``name`` names: a kind as listed, its plural (``variants``), in any case,
+    or with a hyphen for its underscore (``cost-models``); None for none."""
+    text = name.strip().lower().replace("-", "_")
+    for candidate in (text, text[:-1] if text.endswith("s") else text):
+        if candidate in KINDS:
+            return candidate
+    return None
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -86,12 +97,18 @@ def describe(entry: Entry[Any]) -> list[str]:
 @command("list", "list registered components, their package and options", _arguments)
 def list_components(args: argparse.Namespace) -> int:
     """Print every component of ``args.kind`` (or of every kind)."""
-    if args.kind is not None and args.kind not in KINDS:
+    wanted = None if args.kind is None else kind_named(args.kind)
+    if args.kind is not None and wanted is None:
         known = ", ".join(KINDS)
-        print(f"adaptsamp: error: unknown kind {args.kind!r}; known: {known}", file=sys.stderr)
+        close = difflib.get_close_matches(args.kind.lower(), list(KINDS), n=1, cutoff=0.6)
+        hint = f"did you mean {close[0]!r}? " if close else ""
+        print(
+            f"adaptsamp: error: unknown kind {args.kind!r}; {hint}known: {known}",
+            file=sys.stderr,
+        )
         return EXIT_USAGE
     for kind, registry in KINDS.items():
-        if args.kind not in (None, kind):
+        if wanted not in (None, kind):
             continue
         print(f"{kind}s (entry-point group {registry.group}):")
         for entry in registry.entries():

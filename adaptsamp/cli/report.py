@@ -8,7 +8,7 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from adaptsamp.cli.base import EXIT_OK, command
+from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
 from adaptsamp.study import ConfigError
 
 # adaptsamp.report (matplotlib, Pillow) is imported by these commands' handlers only:
@@ -150,6 +150,25 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _locate(args: argparse.Namespace):
+    """The study and run id ``args.run`` names; a prefix of several runs is refused with
+    them listed (stderr), as bad input."""
+    from adaptsamp.report import locate_run
+    from adaptsamp.report.data import AmbiguousRun
+
+    try:
+        return locate_run(args.run, args.study)
+    except AmbiguousRun as err:
+        print(f"adaptsamp: error: {err}:", file=sys.stderr)
+        for line in err.listing(LISTED):
+            print(f"  {line}", file=sys.stderr)
+        raise _Listed from None
+
+
+class _Listed(Exception):
+    """The error was printed with its listing: exit 2 without another line."""
+
+
 def _plot_arguments(p: argparse.ArgumentParser) -> None:
     _run_arguments(p)
     p.add_argument("--out", type=Path, help="the PNG (or .svg) to write (default: <run id>.png)")
@@ -167,13 +186,23 @@ def _check_out_file(out: Path, suffixes: tuple[str, ...]) -> None:
 @command("plot", "draw one run: truth, GP mean and variance, paths, cells", _plot_arguments)
 def plot(args: argparse.Namespace) -> int:
     """Write the map figure of one run; print its path."""
-    from adaptsamp.report import locate_run, run_figure, style
+    from adaptsamp.report import run_figure, style
     from adaptsamp.study.storage import write_bytes_atomic
 
-    study, run_id = locate_run(args.run, args.study)
+    try:
+        study, run_id = _locate(args)
+    except _Listed:
+        return EXIT_USAGE
     out = args.out if args.out is not None else Path(f"{run_id}.png")
     _check_out_file(out, (".png", ".svg"))
-    fig = run_figure(study.run(run_id), args.at)
+    run = study.run(run_id)
+    last = run.clamp(None)
+    if args.at is not None and args.at > last:
+        raise ConfigError(
+            f"--at: run {run_id} has {last} samples; give a sample from 1 to {last} "
+            "(or none for its last)"
+        )
+    fig = run_figure(run, args.at)
     data = style.render(fig, out.suffix.lower().lstrip("."))
     write_bytes_atomic(data, out)
     print(out)
@@ -196,9 +225,12 @@ def _animate_arguments(p: argparse.ArgumentParser) -> None:
 @command("animate", "animate one run sample by sample as a GIF", _animate_arguments)
 def animate(args: argparse.Namespace) -> int:
     """Write the GIF of one run; print its path and frame count."""
-    from adaptsamp.report import animate_run, locate_run
+    from adaptsamp.report import animate_run
 
-    study, run_id = locate_run(args.run, args.study)
+    try:
+        study, run_id = _locate(args)
+    except _Listed:
+        return EXIT_USAGE
     _check_out_file(args.out, (".gif",))
     frames = animate_run(study.run(run_id), args.out, args.every, args.fps)
     print(f"{args.out} ({frames} frames)")

@@ -50,12 +50,24 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--quiet", action="store_true", help="no progress bar")
 
 
+def undefined() -> str:
+    """How the tables print a value that is not defined (the std of a cell of one run, the
+    RMSE of a run of no sample): an en dash, or ``-`` where the terminal cannot show it."""
+    try:
+        "\u2013".encode(sys.stdout.encoding or "ascii")
+    except (UnicodeEncodeError, LookupError):
+        return "-"
+    return "\u2013"
+
+
 def _fmt(frame: pd.DataFrame) -> str:
-    return frame.to_string(index=False, float_format=lambda v: f"{v:.3f}")
+    return frame.to_string(index=False, float_format=lambda v: f"{v:.3f}", na_rep=undefined())
 
 
 def _percentages(frame: pd.DataFrame) -> str:
-    return frame.reset_index().to_string(index=False, float_format=lambda v: f"{v:.0f}")
+    return frame.reset_index().to_string(
+        index=False, float_format=lambda v: f"{v:.0f}", na_rep=undefined()
+    )
 
 
 def print_tables(results: StudyResults) -> None:

@@ -21,7 +21,13 @@ class Field(torch.nn.Module, ABC):
         noise_variance: Variance of the additive Gaussian measurement noise.
 
     Attributes:
-        unit: The unit of the field's values (``"dBm"``), for figures; empty if none.
+        unit: The unit of the field's values (``"dBm"``, ``"g/m³"``): every field
+            declares it, as a class attribute or, where its options change it, on
+            the instance (``""`` declares a quantity without a unit). The report
+            labels the RMSE, variances and colour bars of the field's runs with
+            it (the variance in its square) and refuses to compare studies whose
+            units differ. :class:`adaptsamp.testing.FieldTestCase` checks that it
+            is declared.
     """
 
     bounds: Tensor

@@ -25,6 +25,7 @@ from tqdm import tqdm
 from adaptsamp.acquisition import VARIANTS, Decision
 from adaptsamp.models import FieldMap, GPMap, ModelSettings
 from adaptsamp.online.records import (
+    OptionError,
     RecordingError,
     UnknownOptionError,
     VariantOptionError,
@@ -181,7 +182,15 @@ def replay(
     Raises:
         RecordingError: If the variant is unknown or not adaptive
             (:class:`VariantOptionError` for a bad option of it).
+        OptionError: If ``start`` is past the last measurement (the variant
+            would never be asked).
     """
+    if start > survey.used:
+        raise OptionError(
+            "start",
+            f"{start} is past the recording's last measurement ({survey.used} used): "
+            f"the variant would never be asked; give 1 to {survey.used}",
+        )
     choose = planner(variant)
     title = VARIANTS.component(variant).title
     ws = survey.workspace

@@ -12,7 +12,7 @@ import pandas as pd
 
 from adaptsamp.report.scene import Scene, scene_of
 from adaptsamp.study import ConfigError, RunSpec, StudyResults, expand, parse_study
-from adaptsamp.study.manifest import MANIFEST, Manifest, RunEntry, read_manifest
+from adaptsamp.study.manifest import MANIFEST, Manifest, RunEntry, read_manifest, run_lines
 from adaptsamp.study.results import collect
 from adaptsamp.study.storage import (
     MAPS_DIR,
@@ -26,6 +26,26 @@ from adaptsamp.study.storage import (
 
 #: Shortest run-id prefix accepted for a run.
 MIN_PREFIX = 4
+
+
+class AmbiguousRun(ConfigError):
+    """A run-id prefix that names no one run: too short, or matching several.
+
+    Args:
+        message: The problem, one line.
+        matches: The runs the prefix matches, in study order.
+    """
+
+    def __init__(self, message: str, matches: list[RunEntry]) -> None:
+        super().__init__(message)
+        self.matches = matches
+
+    def listing(self, most: int = 10) -> list[str]:
+        """The matching runs, one line each (at most ``most``, then a count)."""
+        lines = run_lines(self.matches[:most])
+        if len(self.matches) > most:
+            lines.append(f"... and {len(self.matches) - most} more (adaptsamp runs DIR PREFIX)")
+        return lines
 
 
 @dataclass(frozen=True)
@@ -145,10 +165,25 @@ class Study:
         return [r for r in self.manifest.runs if r.run_id not in complete]
 
     @cached_property
-    def unit(self) -> str:
-        """The unit of the study's field (from its first run's field)."""
-        first = next(iter(self.specs.values()), None)
-        return "" if first is None else scene_of(first).unit
+    def units(self) -> dict[str, str]:
+        """The unit of each scenario's field (the unit its field declares), by scenario
+        in study order; a scenario may have its own field (``scenarios.S.field``)."""
+        firsts: dict[str, RunSpec] = {}
+        for spec in self.specs.values():
+            firsts.setdefault(spec.scenario, spec)
+        return {scenario: scene_of(spec).unit for scenario, spec in firsts.items()}
+
+    def unit_of(self, scenario: str) -> str:
+        """The unit of the values of ``scenario``'s field (``""`` if it has none)."""
+        return self.units.get(scenario, "")
+
+    @property
+    def unit(self) -> str | None:
+        """The one unit of every scenario's field, or None if the scenarios' differ."""
+        found = set(self.units.values())
+        if len(found) > 1:
+            return None
+        return found.pop() if found else ""
 
     @cached_property
     def sources(self) -> list[tuple[float, float] | None]:
@@ -196,19 +231,31 @@ class Study:
     def resolve(self, ref: str) -> str:
         """The run id that ``ref`` (a run id or a unique prefix of one) names.
 
+        A prefix must have :data:`MIN_PREFIX` characters at least, so a slip of
+        the keyboard names no run by chance; a prefix that is too short or
+        matches several runs is refused with the runs it matches listed.
+
         Raises:
             ConfigError: If no run, or more than one, matches.
         """
         if ref in self.entries:
             return ref
-        matches = [r for r in self.entries if len(ref) >= MIN_PREFIX and r.startswith(ref)]
-        if len(matches) == 1:
+        matches = [r for r in self.entries if r.startswith(ref)] if ref else []
+        if len(matches) == 1 and len(ref) >= MIN_PREFIX:
             return matches[0]
         if matches:
-            raise ConfigError(f"run {ref!r}: {len(matches)} runs of {self.out} start so")
+            why = (
+                f"{len(matches)} runs of {self.out} start so"
+                if len(ref) >= MIN_PREFIX
+                else f"a prefix needs {MIN_PREFIX} characters at least; "
+                f"{len(matches)} {'run starts' if len(matches) == 1 else 'runs start'} so"
+            )
+            raise AmbiguousRun(
+                f"run {ref!r}: {why}; give more of its id", [self.entries[r] for r in matches]
+            )
         raise ConfigError(
             f"run {ref!r}: no such run in {self.out} ({len(self.entries)} runs; "
-            f"ids are the file names under {RUNS_DIR}/)"
+            f"`adaptsamp runs {self.out}` lists them)"
         )
 
     def spec_of(self, entry: RunEntry) -> RunSpec | None:

@@ -119,11 +119,11 @@ def fit_legend(
     if legend.get_window_extent(renderer).width > width:
         # One column is too wide: wrap each label to what is left beside its handle.
         extra = legend.get_window_extent(renderer).width / fig.dpi - max(
-            text_width_in(t.get_text(), t.get_fontsize()) for t in legend.get_texts()
+            text_width_in(t.get_text(), float(t.get_fontsize())) for t in legend.get_texts()
         )
         room = max(fig.get_figwidth() - extra, 0.5)
         for text in legend.get_texts():
-            text.set_text(wrap(text.get_text(), room, text.get_fontsize()))
+            text.set_text(wrap(text.get_text(), room, float(text.get_fontsize())))
     return legend
 
 

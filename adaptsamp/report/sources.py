@@ -100,10 +100,11 @@ def sources_figure(studies: Sequence[Study], scenarios: Sequence[str]) -> Figure
                     ax.set_yticks([0, 50, 100])
                 ax.set_xticks(range(len(sources)), sources)
                 ax.tick_params(axis="x", labelrotation=45)
-                if row == 0:
+                # One unit: titles over the columns; the scenarios' own: over each panel.
+                if row == 0 or studies[0].unit is None:
                     ax.set_title(
                         layout.wrap(
-                            _title(metric, studies[0].unit),
+                            _title(metric, studies[0].unit_of(scenario)),
                             TITLE_WIDTH_IN,
                             style.RC["axes.titlesize"],
                         )

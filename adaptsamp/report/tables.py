@@ -7,7 +7,7 @@ source, for the per-source table), ready for HTML or Markdown.
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import pandas as pd
 
@@ -26,21 +26,47 @@ def _header(metric: str, unit: str) -> str:
     return with_unit(names[metric], units[metric])
 
 
+#: A value that is not defined: the RMSE of a cell whose runs took no sample.
+UNDEFINED = "\u2013"
+
+
 def mean_std(mean: float, std: float, decimals: int) -> str:
-    """``mean ± std`` (just the mean when the std is undefined, for a single run)."""
+    """``mean ± std`` (just the mean when the std is undefined, for a single run; a dash
+    when the mean is too)."""
+    if math.isnan(mean):
+        return UNDEFINED
     if math.isnan(std):
         return f"{mean:.{decimals}f}"
     return f"{mean:.{decimals}f} \u00b1 {std:.{decimals}f}"
 
 
-def _metric_columns(table: pd.DataFrame, unit: str) -> dict[str, list[str]]:
-    return {
-        _header(m, unit): [
+def _cell_unit(metric: str, unit: str) -> str:
+    """The unit of ``metric`` for values in ``unit``, as a cell's suffix (`` dBm²``)."""
+    shown = {"rmse": unit, "variance": squared(unit)}.get(metric, "")
+    return f" {shown}" if shown else ""
+
+
+def _units(table: pd.DataFrame, units: Mapping[str, str]) -> tuple[str | None, list[str]]:
+    """The one unit of the table's rows (None if they differ), and each row's."""
+    rows = [units.get(str(s), "") for s in table["scenario"]]
+    found = set(rows)
+    return (found.pop() if len(found) == 1 else ("" if not found else None)), rows
+
+
+def _metric_columns(table: pd.DataFrame, units: Mapping[str, str]) -> dict[str, list[str]]:
+    """The metrics' columns, their units in the headers, or in each cell where the rows'
+    fields differ in unit (a study whose scenarios have fields of their own)."""
+    one, rows = _units(table, units)
+    columns = {}
+    for m in METRICS:
+        cells = [
             mean_std(a, b, DECIMALS[m])
             for a, b in zip(table[f"{m}_mean"], table[f"{m}_std"], strict=True)
         ]
-        for m in METRICS
-    }
+        if one is None:
+            cells = [c + _cell_unit(m, u) for c, u in zip(cells, rows, strict=True)]
+        columns[_header(m, "" if one is None else one)] = cells
+    return columns
 
 
 def summary_table(study: Study) -> pd.DataFrame:
@@ -51,7 +77,7 @@ def summary_table(study: Study) -> pd.DataFrame:
             "scenario": table["scenario"],
             "variant": table["variant"],
             "runs": table["runs"].astype(int).astype(str),
-            **_metric_columns(table, study.unit),
+            **_metric_columns(table, study.units),
         }
     )
 
@@ -89,7 +115,7 @@ def source_table(study: Study) -> pd.DataFrame:
                 for x, y in zip(table["source_x"], table["source_y"], strict=True)
             ],
             "runs": table["runs"].astype(int).astype(str),
-            **_metric_columns(table, study.unit),
+            **_metric_columns(table, study.units),
             "localised (%)": [f"{v:.0f}" for v in table["localized_last_pct"]],
         }
     )
@@ -109,13 +135,19 @@ def difference_table(studies: Sequence[Study]) -> pd.DataFrame:
         "scenario": [k[0] for k in shared],
         "variant": [k[1] for k in shared],
     }
+    # Both studies' units agree on every shared scenario (writer.check_units).
+    one, rows = _units(pd.DataFrame({"scenario": columns["scenario"]}), a.units)
     pairs = [(m, f"{m}_mean", DECIMALS[m]) for m in METRICS]
     for metric, column, decimals in pairs:
-        name = _header(metric, a.unit)
-        columns[f"{name} [{a.label}]"] = [f"{left.at[k, column]:.{decimals}f}" for k in shared]
-        columns[f"{name} [{b.label}]"] = [f"{right.at[k, column]:.{decimals}f}" for k in shared]
+        name = _header(metric, "" if one is None else one)
+        suffix = [_cell_unit(metric, u) if one is None else "" for u in rows]
+        for label, side in ((a.label, left), (b.label, right)):
+            columns[f"{name} [{label}]"] = [
+                f"{side.at[k, column]:.{decimals}f}{s}" for k, s in zip(shared, suffix, strict=True)
+            ]
         columns[f"{name} \u0394"] = [
-            f"{right.at[k, column] - left.at[k, column]:+.{decimals}f}" for k in shared
+            f"{right.at[k, column] - left.at[k, column]:+.{decimals}f}{s}"
+            for k, s in zip(shared, suffix, strict=True)
         ]
     columns[f"localised (%) [{a.label}]"] = [f"{last_a[k]:.0f}" for k in shared]
     columns[f"localised (%) [{b.label}]"] = [f"{last_b[k]:.0f}" for k in shared]

@@ -122,7 +122,7 @@ def metrics_figure(studies: Sequence[Study], scenario: str) -> Figure:
                     label = variant if len(studies) == 1 else f"{variant} [{study.label}]"
                     _draw(ax, curve, styles[variant], style.STUDY_LINESTYLES[k], label, scale)
                     lowest = min(lowest, float(np.nanmin(curve.mean)))
-            ax.set_ylabel(metric_label(metric, studies[0].unit))
+            ax.set_ylabel(metric_label(metric, studies[0].unit_of(scenario)))
             if scale == "log":
                 # A band whose lower edge is <= 0 runs down to the axis: the axis stops
                 # below the lowest mean instead of decades under it.

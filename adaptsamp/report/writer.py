@@ -107,7 +107,38 @@ def open_studies(dirs: Sequence[str | Path], labels: Sequence[str] | None = None
             f"cannot compare {a.label!r} and {b.label!r}: no scenario in common "
             f"({', '.join(a.scenarios)} vs {', '.join(b.scenarios)})"
         )
+    if len(studies) == 2:
+        check_units(studies)
     return studies
+
+
+def check_units(studies: Sequence[Study]) -> None:
+    """Refuse to compare studies whose fields' values are in different units.
+
+    A comparison draws both studies' RMSE and variances on one axis and
+    subtracts them in its table of differences: in different units (dBm
+    against g/m³) neither means anything, so it is refused rather than drawn.
+
+    Raises:
+        ConfigError: Naming each shared scenario whose units differ.
+    """
+    a, b = studies
+    differ = [
+        f"{s}: {_unit_words(a.unit_of(s))} in {a.label!r}, {_unit_words(b.unit_of(s))} in "
+        f"{b.label!r}"
+        for s in shared_scenarios(studies)
+        if a.unit_of(s) != b.unit_of(s)
+    ]
+    if differ:
+        raise ConfigError(
+            f"cannot compare {a.label!r} and {b.label!r}: their fields' values are in "
+            f"different units ({'; '.join(differ)}); an RMSE or a variance in one unit is no "
+            "measure of one in another: report each study on its own"
+        )
+
+
+def _unit_words(unit: str) -> str:
+    return unit if unit else "no unit"
 
 
 def shared_scenarios(studies: Sequence[Study]) -> list[str]:

@@ -14,7 +14,7 @@ import json
 import platform
 import time
 import warnings
-from collections.abc import Collection
+from collections.abc import Collection, Iterable
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
@@ -301,3 +301,30 @@ class ManifestWriter:
         self.manifest.updated = now()
         write_text_atomic(self.manifest.model_dump_json(indent=1) + "\n", self.path)
         self._written = time.monotonic()
+
+
+def run_lines(entries: Iterable[RunEntry]) -> list[str]:
+    """One aligned line per run: id, status, samples, scenario, variant, source, trial."""
+    rows = [
+        (
+            e.run_id,
+            e.status,
+            "" if e.samples is None else str(e.samples),
+            e.scenario,
+            e.variant,
+            "none" if e.source is None else f"({e.source[0]:g}, {e.source[1]:g})",
+            str(e.trial),
+        )
+        for e in entries
+    ]
+    if not rows:
+        return []
+    widths = [max(len(r[k]) for r in rows) for k in range(len(rows[0]))]
+    right = {2}  # numbers right-aligned
+    return [
+        "  ".join(
+            cell.rjust(w) if k in right else cell.ljust(w)
+            for k, (cell, w) in enumerate(zip(row, widths, strict=True))
+        ).rstrip()
+        for row in rows
+    ]

@@ -57,6 +57,19 @@ class FieldTestCase:
         if sources.numel():
             self.assertTrue(bool(WORKSPACE.contains(sources).all()))
 
+    def test_declares_the_unit_of_its_values(self) -> None:
+        field = self.create_field()
+        declared = "unit" in vars(field) or any(
+            "unit" in vars(c) for c in type(field).__mro__ if c not in (Field, object)
+        )
+        self.assertTrue(
+            declared,
+            f"{type(field).__name__} does not declare its unit: set the class attribute "
+            "unit = 'dBm' (or whatever its values are in; '' for a quantity without one), "
+            "so the report labels its figures",
+        )
+        self.assertTrue(isinstance(field.unit, str), f"unit must be text, got {field.unit!r}")
+
 
 class MotionModelTestCase:
     """Mix into ``unittest.TestCase``; implement :meth:`create_motion_model`."""

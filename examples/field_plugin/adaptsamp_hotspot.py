@@ -19,6 +19,8 @@ class HotSpot(Field):
         noise_variance: Of one measurement, deg C^2.
     """
 
+    unit = "°C"
+
     def __init__(
         self,
         bounds: Tensor,

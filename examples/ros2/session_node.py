@@ -15,6 +15,7 @@ the only code that imports ``rclpy``. See README.md beside this file.
 from __future__ import annotations
 
 import argparse
+import sys
 from pathlib import Path
 
 from adaptsamp import Session
@@ -89,13 +90,32 @@ class SessionNode:
         return self.goal()
 
 
-def main() -> None:  # pragma: no cover - needs ROS 2
-    """Run the node: ``python session_node.py --state robot.session --config study.yaml``."""
-    import rclpy
-    from geometry_msgs.msg import PoseStamped
-    from rclpy.node import Node
-    from std_msgs.msg import Float64
+#: What the node needs to run, said when it is missing (no traceback, exit 2).
+NEEDS_ROS = (
+    "session_node.py: needs ROS 2's Python packages rclpy, geometry_msgs and std_msgs "
+    "({error}); source a ROS 2 installation first (e.g. `source /opt/ros/jazzy/setup.bash`) "
+    "and run it again. The node's logic, SessionNode, runs without ROS (see README.md here)."
+)
 
+
+def main() -> int:
+    """Run the node: ``python session_node.py --state robot.session --config study.yaml``.
+
+    Without ROS 2 it says what it needs and returns 2.
+    """
+    try:
+        import rclpy
+        from geometry_msgs.msg import PoseStamped
+        from rclpy.node import Node
+        from std_msgs.msg import Float64
+    except ImportError as err:
+        print(NEEDS_ROS.format(error=err), file=sys.stderr)
+        return 2
+    return _spin(rclpy, Node, PoseStamped, Float64)
+
+
+def _spin(rclpy, Node, PoseStamped, Float64) -> int:  # pragma: no cover - needs ROS 2
+    """The rclpy node around :class:`SessionNode`, until it is shut down."""
     p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     p.add_argument("--state", type=Path, required=True)
     p.add_argument("--config", type=Path)
@@ -137,7 +157,8 @@ def main() -> None:  # pragma: no cover - needs ROS 2
     finally:
         node.destroy_node()
         rclpy.shutdown()
+    return 0
 
 
 if __name__ == "__main__":  # pragma: no cover
-    main()
+    sys.exit(main())

@@ -210,6 +210,10 @@ BAD = {
         "--start: Input should be greater than 0",
     ),
     "replay of an empty file": (["replay", "{empty}", "--variant", "MaxVar"], "the file is empty"),
+    "start past the end": (
+        ["replay", "{csv}", "--variant", "MaxVar", "--start", "600"],
+        "--start: 600 is past the recording's last measurement (",
+    ),
 }
 
 

@@ -84,7 +84,8 @@ def bad_cases(study_dir, n2_dir, tmp_path):
             ["plot", "ffffffffffff", "--study", s],
             "run 'ffffffffffff': no such run",
         ),
-        "too short a prefix": (["plot", run_id[:2], "--study", s], "no such run"),
+        # A prefix too short is refused with the runs it matches listed, a line each
+        # (tests/cli/test_basics.py).
         "no such run file": (["plot", str(tmp_path / "x.parquet")], "no such run file"),
         "plot into a text file": (
             ["plot", run_id, "--study", s, "--out", str(tmp_path / "x.txt")],

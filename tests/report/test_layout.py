@@ -226,3 +226,16 @@ def test_paths_are_drawn_with_the_outline(long_study):
         strokes = [e for e in line.get_path_effects() if hasattr(e, "_gc")]
         assert any(e._gc.get("foreground") == style.PATH_OUTLINE for e in strokes)
         assert style.luminance(line.get_color()) >= 0.4
+
+
+def test_a_legend_label_wider_than_the_figure_is_wrapped_in_one_column():
+    from matplotlib.lines import Line2D
+
+    label = "weighted(alpha=0.1, beta=0.9) under a label as long as a sentence in a paper"
+    handles = [Line2D([], [], label=label), Line2D([], [], label="MaxVar")]
+    with style.figure(2.0, 2.0) as fig:
+        fig.subplots()
+        legend = layout.fit_legend(fig, handles, 4, loc="outside upper center")
+    assert legend._ncols == 1
+    assert layout_problems(fig) == []
+    assert [joined(t.get_text()) for t in legend.get_texts()] == [joined(label), "MaxVar"]

@@ -49,6 +49,7 @@ class GaussianPlume(Field):
         noise_variance: Variance of the sensor's noise, (g/m^3)^2.
     """
 
+    unit = "g/m³"
     points: Tensor
     rates: Tensor
     wind: Tensor

@@ -36,6 +36,7 @@ class PointSources(Field):
         noise_variance: Variance of the measured rate, (counts/s)^2.
     """
 
+    unit = "counts/s"
     points: Tensor
     rates: Tensor
 

@@ -103,3 +103,31 @@ def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, s
     err = capsys.readouterr().err
     assert err.startswith(f"adaptsamp: error: {message}"), err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_the_report_labels_the_plume_in_its_unit_and_refuses_a_wifi_comparison(
+    plume_study, tmp_path
+):
+    import subprocess
+    import sys
+
+    from adaptsamp.report import open_study
+    from adaptsamp.report.timeseries import metrics_figure
+
+    study = open_study(plume_study.out)
+    assert study.units == {"RW": "g/m³", "DVP": "g/m³"}
+    assert metrics_figure([study], "RW").axes[0].get_ylabel() == "RMSE (g/m³)"
+    # A Wi-Fi study of the same scenarios: comparing dBm with g/m³ is refused, exit 2.
+    quick = CONFIG.parent / "quick.yaml"
+    wifi = tmp_path / "quick"
+    short = ["sweep.scenarios=[RW]", "sweep.variants=[MaxVar]", "scenarios.RW.team.battery_s=40"]
+    run_study(quick, out=wifi, jobs=1, overrides=short, progress=False)
+    cli = [sys.executable, "-m", "adaptsamp", "report", str(wifi), str(plume_study.out)]
+    done = subprocess.run([*cli, "--quiet"], capture_output=True, text=True, timeout=300)
+    assert done.returncode == 2, done.stderr
+    assert done.stderr.strip() == (
+        "adaptsamp: error: cannot compare 'quick' and 'plume': their fields' values are in "
+        "different units (RW: dBm in 'quick', g/m³ in 'plume'); an RMSE or a variance in "
+        "one unit is no measure of one in another: report each study on its own"
+    )
+    assert "Traceback" not in done.stderr and done.stdout == ""

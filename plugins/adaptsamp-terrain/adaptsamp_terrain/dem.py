@@ -51,7 +51,8 @@ class DEM(GridField):
         col: The window's westernmost column of the DEM.
         rows: Rows of the window (north-south), at least 2.
         cols: Columns of the window (east-west), at least 2.
-        vertical_scale: Factor on the elevations (1: metres).
+        vertical_scale: Factor on the elevations (1: metres; the field's unit says
+            what one unit of its values is, ``100 m`` at 0.01).
         noise_variance: Variance of the measurement noise, in the scaled units
             squared (4: a 2 m standard deviation at scale 1).
     """
@@ -78,4 +79,6 @@ class DEM(GridField):
         window = dem[row : row + rows, col : col + cols] * float(vertical_scale)
         super().__init__(bounds, window, noise_variance, origin="upper")
         self.window = (row, col, rows, cols)
+        scale = float(vertical_scale)
+        self.unit = "m" if scale == 1 else f"{1 / scale:g} m"
         self.vertical_scale = float(vertical_scale)

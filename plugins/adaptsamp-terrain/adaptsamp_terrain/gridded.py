@@ -159,6 +159,8 @@ class Gridded(GridField):
         noise_variance: Variance of the measurement noise, in the field's
             units squared.
         sources: The points to localise; by default the highest grid point.
+        unit: The unit of the values after ``scale`` and ``offset`` (``"mg/kg"``),
+            for the report's labels; empty for values without one.
     """
 
     def __init__(
@@ -171,7 +173,9 @@ class Gridded(GridField):
         offset: Finite = 0.0,
         noise_variance: Positive = 0.01,
         sources: tuple[Point, ...] | None = None,
+        unit: str = "",
     ) -> None:
         values = read_grid(path, key) * float(scale) + float(offset)
         super().__init__(bounds, values, noise_variance, origin=origin, sources=sources)
         self.path = str(path)
+        self.unit = unit

@@ -199,3 +199,9 @@ def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, s
     err = capsys.readouterr().err
     assert err.startswith(f"adaptsamp: error: {message}"), err
     assert len(err.strip().splitlines()) == 1 and not out.exists()
+
+
+def test_the_dem_is_in_metres_and_a_scaled_one_in_its_scaled_unit():
+    assert DEM(WORKSPACE.bounds).unit == "m"
+    assert DEM(WORKSPACE.bounds, vertical_scale=0.01).unit == "100 m"
+    assert DEM(WORKSPACE.bounds, vertical_scale=2.0).unit == "0.5 m"

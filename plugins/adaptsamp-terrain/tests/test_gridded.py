@@ -209,3 +209,9 @@ def test_the_cli_refuses_a_bad_file_naming_it_and_writes_nothing(tmp_path):
         f"adaptsamp: error: field (gridded): {bad}: line 2, column 2: 'x' is not a number"
     )
     assert "Traceback" not in res.stderr and not out.exists()
+
+
+def test_the_unit_is_the_users(tmp_path):
+    path = write(tmp_path / "survey.npy")
+    assert Gridded(WORKSPACE.bounds, path=str(path)).unit == ""
+    assert Gridded(WORKSPACE.bounds, path=str(path), unit="mg/kg").unit == "mg/kg"
