@@ -88,8 +88,12 @@ def contrast(a: Any, b: Any) -> float:
 
 
 def squared(unit: str) -> str:
-    """The unit of a variance of values in ``unit`` (``dBm`` -> ``dBm²``)."""
-    return f"{unit}\u00b2" if unit else ""
+    """The unit of a variance of values in ``unit``: ``dBm`` -> ``dBm²``, and a compound
+    unit in brackets, ``g/m³`` -> ``(g/m³)²``, ``100 m`` -> ``(100 m)²``."""
+    if not unit:
+        return ""
+    simple = unit.removeprefix("\u00b0").isalpha()  # letters only (and °C)
+    return f"{unit}\u00b2" if simple else f"({unit})\u00b2"
 
 
 def with_unit(label: str, unit: str) -> str:

@@ -118,3 +118,27 @@ def test_studies_of_one_unit_are_compared_with_it(studies, tmp_path):
     report = write_report([wifi, wifi], ["a", "b"], tmp_path / "same", progress=False)
     table = difference_table(report.studies)
     assert "RMSE (dBm) [a]" in table.columns and "RMSE (dBm) \u0394" in table.columns
+
+
+def test_a_compound_unit_is_squared_in_brackets():
+    from adaptsamp.report.style import squared
+
+    assert [squared(u) for u in ("dBm", "m", "°C", "")] == ["dBm²", "m²", "°C²", ""]
+    assert [squared(u) for u in ("g/m³", "counts/s", "100 m", "m³")] == [
+        "(g/m³)²",
+        "(counts/s)²",
+        "(100 m)²",
+        "(m³)²",
+    ]
+
+
+def test_the_figures_of_a_study_of_mixed_units_have_no_overlap(studies):
+    from adaptsamp.report.sources import sources_figure
+    from tests.report.test_layout import layout_problems
+
+    _, _, mixed = studies
+    study = open_study(mixed)
+    fig = sources_figure([study], ["HT", "RW"])
+    assert layout_problems(fig) == []
+    titles = [ax.get_title().replace("\n", " ") for ax in fig.axes]
+    assert "final RMSE (dBm)" in titles and "final RMSE (°C)" in titles
