@@ -57,6 +57,8 @@ class DEM(GridField):
             squared (4: a 2 m standard deviation at scale 1).
     """
 
+    unit = "m"  # at vertical_scale 1; a scaled window says its own unit
+
     def __init__(
         self,
         bounds: Tensor,
