@@ -158,6 +158,13 @@ def check_selection(studies: Sequence[Study], selection: Selection) -> None:
         raise ConfigError(f"--trial: must be >= 0, got {selection.trial}")
     if selection.source is not None and not all(math.isfinite(v) for v in selection.source):
         raise ConfigError(f"--source: must be two finite numbers, got {list(selection.source)}")
+    if selection.at is not None:
+        longest = max(int(s.final_rows()["sample"].max()) for s in studies)
+        if selection.at > longest:
+            raise ConfigError(
+                f"--at: sample {selection.at} is past the end of every run (the longest has "
+                f"{longest} samples); a run that ends before --at is drawn at its last"
+            )
     for study in studies:
         if selection.source is not None and not any(
             s is not None

@@ -145,3 +145,16 @@ def test_list_suggests_the_kind_meant(capsys):
     err = capsys.readouterr().err
     assert err.startswith("adaptsamp: error: unknown kind 'varaint'; did you mean 'variant'?")
     assert err.count("\n") == 1
+
+
+def test_report_at_past_every_runs_end_is_refused(study, capsys, tmp_path):
+    longest = max(r.samples for r in read_manifest(study).runs)
+    out = tmp_path / "report"
+    argv = ["report", str(study), "--out", str(out), "--quiet", "--at"]
+    assert main([*argv, str(longest + 1)]) == 2
+    err = capsys.readouterr().err
+    assert err == (
+        f"adaptsamp: error: --at: sample {longest + 1} is past the end of every run (the "
+        f"longest has {longest} samples); a run that ends before --at is drawn at its last\n"
+    )
+    assert not out.exists()
