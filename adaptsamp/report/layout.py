@@ -22,9 +22,12 @@ from matplotlib.figure import Figure
 from matplotlib.font_manager import FontProperties
 from matplotlib.legend import Legend
 
-#: Where a label may break: after a comma, ``=``, ``/``, a space, or a bracket that opens
-#: a component's options (``TravelCost(``; a unit's `` (dBm)`` breaks before it instead).
-_BREAK = re.compile(r"(?<=[,=/ ])|(?<=[^ ][(\[])")
+#: Where a label may break: after a comma, ``=``, ``/``, a space, a word's hyphen, or a
+#: bracket that opens a component's options (``TravelCost(``; a unit's `` (dBm)`` breaks
+#: before it instead).
+_BREAK = re.compile(r"(?<=[,=/ ])|(?<=[A-Za-z]-)|(?<=[^ ][(\[])")
+#: Where a word too wide for a line may break: between the words of a CamelCase name.
+_CAMEL = re.compile(r"(?<=[a-z0-9])(?=[A-Z])")
 #: Points per inch.
 _PT = 72.0
 
@@ -68,15 +71,12 @@ def _wrap_line(line: str, width_in: float, fontsize: float) -> str:
         else:
             lines.append(current.rstrip())
             current = part
+        # A part too wide alone: broken between the words of a CamelCase name
+        # (MaxVarMax|Mean), else between characters.
         while len(current) > 1 and text_width_in(current.rstrip(), fontsize) > width_in:
-            cut = max(
-                (
-                    k
-                    for k in range(1, len(current))
-                    if text_width_in(current[:k], fontsize) <= width_in
-                ),
-                default=1,
-            )
+            cuts = [m.start() for m in _CAMEL.finditer(current)] or range(1, len(current))
+            fitting = [k for k in cuts if text_width_in(current[:k], fontsize) <= width_in]
+            cut = fitting[-1] if fitting else min(cuts)
             lines.append(current[:cut])
             current = current[cut:]
     lines.append(current.rstrip())

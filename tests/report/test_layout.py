@@ -136,6 +136,13 @@ def test_wrap_breaks_a_label_between_its_parts_within_the_width():
     assert len(wrapped.split("\n")) >= 3
     for line in wrapped.split("\n"):
         assert layout.text_width_in(line, 6) <= 0.7
+    # A name too wide alone breaks between its CamelCase words, a hyphenated one at a hyphen.
+    for name, boundary in (("MaxVarMaxMean", str.isupper), ("switch-at-2.5-after", None)):
+        parts = layout.wrap(name, 0.5, 6).split("\n")
+        assert "".join(parts) == name and len(parts) > 1
+        for before, after in zip(parts, parts[1:], strict=False):
+            assert boundary(after[0]) if boundary else before.endswith("-"), parts
+            assert layout.text_width_in(before, 6) <= 0.5
     # A word wider than the width is broken in it; nothing is lost.
     word = "x" * 60
     assert layout.wrap(word, 0.7, 6).replace("\n", "") == word
