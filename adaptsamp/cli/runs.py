@@ -12,7 +12,9 @@ from adaptsamp.cli.base import EXIT_OK, command
 
 def _arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("out", type=Path, metavar="DIR", help="study directory")
-    p.add_argument("prefix", nargs="?", default="", help="only the run ids that start so")
+    p.add_argument(
+        "prefix", nargs="?", default="", metavar="PREFIX", help="only the run ids that start so"
+    )
     p.add_argument("--scenario", help="only this scenario's runs")
     p.add_argument("--variant", help="only this variant's runs (its label, as in the tables)")
 
