@@ -43,12 +43,23 @@ def _parser(argv: Sequence[str]) -> Parser:
     _load_commands()
     named = next((word for word in argv if not word.startswith("-")), None)
     p = Parser(prog="adaptsamp", description=DESCRIPTION)
+    p.add_argument("--version", action="version", version=f"adaptsamp {_version()}")
     sub = p.add_subparsers(dest="command", required=True, parser_class=Parser)
     for cmd in COMMANDS.values():
         parser = sub.add_parser(cmd.name, help=cmd.help)
         if cmd.name == named:
             cmd.arguments(parser)
     return p
+
+
+def _version() -> str:
+    """The installed package's version (from its metadata: nothing is imported)."""
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("adaptsamp")
+    except PackageNotFoundError:  # run from a source tree that is not installed
+        return "unknown (not installed)"
 
 
 #: Plugins that did not load, reported when the command ends (see :func:`main`).

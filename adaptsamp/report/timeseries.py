@@ -21,7 +21,7 @@ import numpy as np
 import pandas as pd
 from matplotlib.figure import Figure
 
-from adaptsamp.report import style
+from adaptsamp.report import layout, style
 from adaptsamp.report.data import Study
 
 #: Points of the common time grid of a scenario.
@@ -122,7 +122,7 @@ def metrics_figure(studies: Sequence[Study], scenario: str) -> Figure:
                     label = variant if len(studies) == 1 else f"{variant} [{study.label}]"
                     _draw(ax, curve, styles[variant], style.STUDY_LINESTYLES[k], label, scale)
                     lowest = min(lowest, float(np.nanmin(curve.mean)))
-            ax.set_ylabel(metric_label(metric, studies[0].unit))
+            ax.set_ylabel(metric_label(metric, studies[0].unit_of(scenario)))
             if scale == "log":
                 # A band whose lower edge is <= 0 runs down to the axis: the axis stops
                 # below the lowest mean instead of decades under it.
@@ -175,4 +175,4 @@ def _legend(fig: Figure, ax, variants: list[str], styles, labels: list[str]) -> 
             Line2D([], [], color="0.45", linestyle=ls, label=label)
             for ls, label in zip(style.STUDY_LINESTYLES, labels, strict=False)
         ]
-    fig.legend(handles=handles, loc="outside upper center", ncols=3, handlelength=2.2)
+    layout.fit_legend(fig, handles, 3, loc="outside upper center", handlelength=2.2)

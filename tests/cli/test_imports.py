@@ -30,6 +30,7 @@ LIGHT_HELP = [
     ["plot"],
     ["animate"],
     ["fidelity"],
+    ["runs"],
 ]
 
 PROBE = """
@@ -58,6 +59,12 @@ def test_help_loads_no_heavy_module(command):
     loaded = _loaded([*command, "--help"])
     assert loaded["code"] == 0
     assert loaded["printed"] > 0  # the help was printed
+    assert _packages(loaded) & HEAVY == set()
+
+
+def test_version_loads_no_heavy_module():
+    loaded = _loaded(["--version"])
+    assert loaded["code"] == 0
     assert _packages(loaded) & HEAVY == set()
 
 
