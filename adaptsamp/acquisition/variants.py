@@ -222,31 +222,67 @@ class AcquisitionVariant(Variant):
         return make(decision.model, decision.candidates, pending, **self.options)
 
 
+class AcquisitionVariantFactory:
+    """The variant factory of an acquisition class (what :func:`acquisition_variant` makes).
+
+    Its signature is the class's keyword-only parameters (their annotations,
+    defaults and docstring), so the registry reads the variant's typed options
+    from the class itself. It pickles by reference: as the class (its module
+    and name) given to :func:`acquisition_variant` again, so a variant
+    registered in a module the pool's workers can import reaches them.
+
+    Args:
+        acquisition_class: A BoTorch acquisition function called as
+            ``(model, candidates, pending=None, *, **options)``.
+    """
+
+    def __init__(self, acquisition_class: type[AcquisitionFunction]) -> None:
+        self.acquisition_class = acquisition_class
+        init: Any = acquisition_class.__init__
+        hints = typing.get_type_hints(init, include_extras=True)
+        params = [
+            p.replace(annotation=hints.get(p.name, Any))
+            for p in inspect.signature(acquisition_class).parameters.values()
+            if p.kind is p.KEYWORD_ONLY
+        ]
+        self.__signature__ = inspect.Signature(params)
+        self.__annotations__ = {p.name: p.annotation for p in params}
+        self.__doc__ = acquisition_class.__doc__
+        # Where the registry says it comes from: the acquisition's own module.
+        self.__module__ = acquisition_class.__module__
+        self.__qualname__ = self.__name__ = f"{acquisition_class.__name__}Variant"
+
+    def __call__(self, **options: Any) -> Variant:
+        return AcquisitionVariant(self.acquisition_class, options)
+
+    def __reduce__(self) -> tuple[Any, tuple[type[AcquisitionFunction]]]:
+        return acquisition_variant, (self.acquisition_class,)
+
+    def __eq__(self, other: object) -> bool:
+        return (
+            isinstance(other, AcquisitionVariantFactory)
+            and other.acquisition_class is self.acquisition_class
+        )
+
+    def __hash__(self) -> int:
+        return hash((AcquisitionVariantFactory, self.acquisition_class))
+
+    def __repr__(self) -> str:
+        cls = self.acquisition_class
+        return f"acquisition_variant({cls.__module__}.{cls.__qualname__})"
+
+
 def acquisition_variant(acquisition_class: type[AcquisitionFunction]) -> Callable[..., Variant]:
     """A variant factory for an acquisition class called as
     ``(model, candidates, pending=None, *, **options)``.
 
     The class's keyword-only parameters become the variant's typed options
     (their annotations, defaults and docstring), so ``adaptsamp list`` and the
-    config schema document them from the class itself.
+    config schema document them from the class itself. The factory pickles as
+    the class by reference, so ``VARIANTS.add("Mine", acquisition_variant(Mine))``
+    in a module the workers can import runs on the process pool.
     """
-    init: Any = acquisition_class.__init__
-    hints = typing.get_type_hints(init, include_extras=True)
-    params = [
-        p.replace(annotation=hints.get(p.name, Any))
-        for p in inspect.signature(acquisition_class).parameters.values()
-        if p.kind is p.KEYWORD_ONLY
-    ]
-
-    def make(**options: Any) -> Variant:
-        return AcquisitionVariant(acquisition_class, options)
-
-    make.__signature__ = inspect.Signature(params)  # type: ignore[attr-defined]
-    make.__annotations__ = {p.name: p.annotation for p in params}
-    make.__doc__ = acquisition_class.__doc__
-    make.__module__ = acquisition_class.__module__
-    make.__qualname__ = make.__name__ = f"{acquisition_class.__name__}Variant"
-    return make
+    return AcquisitionVariantFactory(acquisition_class)
 
 
 VARIANTS: Registry[Variant] = Registry("variant", base=Variant, shared=("selection", Selection))

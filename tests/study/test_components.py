@@ -3,6 +3,7 @@ study refuses to start, saying what to do (never a silent success with nothing r
 
 import dataclasses
 import json
+import os
 import pickle
 import subprocess
 import sys
@@ -112,3 +113,78 @@ def test_a_lambda_cannot_travel_and_a_study_using_it_is_refused():
     registrations([("variant", "MaxMean")])  # a study that does not use it is not concerned
     with pytest.raises(ConfigError, match="variant 'test_lambda_variant' cannot reach"):
         registrations([("variant", "test_lambda_variant")])
+
+
+#: A user's module, as the README's one-line registration has it: a BoTorch acquisition
+#: class of the variants' constructor shape, registered with ``acquisition_variant``.
+USER_MODULE = '''
+from botorch.acquisition.analytic import PosteriorMean
+
+from adaptsamp.acquisition import VARIANTS, acquisition_variant
+from adaptsamp.options import Finite
+
+
+class BestMeanPI(PosteriorMean):
+    """The posterior mean shifted by ``offset`` (a made-up acquisition of the right shape).
+
+    Args:
+        offset: Added to the mean.
+    """
+
+    def __init__(self, model, candidates, pending=None, *, offset: Finite = 0.0):
+        super().__init__(model)
+        self.offset = offset
+
+    def forward(self, X):
+        return super().forward(X) + self.offset
+
+
+VARIANTS.add("BestMeanPI", acquisition_variant(BestMeanPI))
+'''
+
+USER_SCRIPT = """
+import json, sys
+import my_acq  # registers BestMeanPI
+from adaptsamp import run_study
+from adaptsamp.study import ConfigError
+if __name__ == "__main__":
+    cfg, out = json.loads(sys.argv[1]), sys.argv[2]
+    try:
+        results = run_study(cfg, out, jobs=2, progress=False)
+    except ConfigError as err:
+        print(err, file=sys.stderr)
+        sys.exit(2)
+    print(json.dumps(dict(ok=results.ok, variants=sorted(set(results.steps["variant"])))))
+"""
+
+
+def test_the_readme_one_line_registration_runs_on_the_process_pool(tmp_path):
+    """``VARIANTS.add(name, acquisition_variant(Cls))`` in an importable module: the pool's
+    workers get the variant by reference (the class's module and name)."""
+    (tmp_path / "my_acq.py").write_text(USER_MODULE)
+    (tmp_path / "script.py").write_text(textwrap.dedent(USER_SCRIPT))
+    cfg = small_study(["RW"], [{"name": "BestMeanPI", "offset": 1.0}, "MaxMean"], battery=20.0)
+    cfg["sweep"]["sources"] = [[4, 7], [0, 14]]
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), *sys.path])}
+    res = subprocess.run(
+        [sys.executable, str(tmp_path / "script.py"), json.dumps(cfg), str(tmp_path / "out")],
+        capture_output=True,
+        text=True,
+        timeout=240,
+        env=env,
+        cwd=tmp_path,
+    )
+    assert res.returncode == 0, res.stderr
+    assert json.loads(res.stdout) == {"ok": True, "variants": ["BestMeanPI(offset=1)", "MaxMean"]}
+    assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 4
+
+
+def test_an_acquisition_variant_pickles_by_reference_and_compares_equal():
+    from adaptsamp.acquisition import UCB, acquisition_variant
+
+    factory = acquisition_variant(UCB)
+    copy = pickle.loads(pickle.dumps(factory))
+    assert copy == factory and hash(copy) == hash(factory)
+    assert b"UCB" in pickle.dumps(factory)  # the class by its module and name
+    assert copy(beta=4.0).options == {"beta": 4.0}
+    assert VARIANTS.entry("UCB").options.model_fields["beta"].default == 2.0
