@@ -16,6 +16,13 @@ class Field(torch.nn.Module, ABC):
     noise drawn from an explicit ``torch.Generator``, so a run's noise stream
     is fixed by its seed and independent of any global RNG.
 
+    A field's options are the keyword parameters of its ``__init__`` after
+    ``bounds``. A parameter ``source: Point`` is what the sweep sets: each of
+    ``sweep.sources`` is given to it in turn (a default lets the field run
+    without them). A field whose sources are options of its own declares no
+    ``source``; it runs once per trial, and ``sweep.sources`` is refused for it.
+    :attr:`sources` lists the points to localise either way.
+
     Args:
         bounds: `2 x d` Tensor of the workspace bounds.
         noise_variance: Variance of the additive Gaussian measurement noise.

@@ -15,6 +15,7 @@ default is made of copies of the default team's first robot.
 
 from __future__ import annotations
 
+import difflib
 import typing
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
@@ -230,7 +231,9 @@ def _unroutable(
             known += list(registry.entry(specs[slot]["name"]).options.model_fields)
         except KeyError:
             continue
-    errors.add((key,), f"unknown team key; known: {', '.join(known)}", changes[key])
+    close = difflib.get_close_matches(key, known, n=1)
+    hint = f"; did you mean {close[0]!r}?" if close else ""
+    errors.add((key,), f"unknown team key; known: {', '.join(known)}{hint}", changes[key])
 
 
 def _distinct_starts(robots: Sequence[RobotSpec], errors: _Errors) -> None:

@@ -20,6 +20,7 @@ from pydantic import (
     ConfigDict,
     Field,
     ValidationError,
+    ValidationInfo,
     create_model,
     field_validator,
     model_validator,
@@ -56,6 +57,21 @@ DEFAULT_FIELD = "wifi"
 #: The map backend a mapping without ``name`` means.
 DEFAULT_BACKEND = "fast"
 
+#: The validation context's key of the paths left out of a broken config (see
+#: :func:`adaptsamp.study.loading.parse_study`).
+REPAIRED = "repaired"
+
+
+def _repaired_paths(info: ValidationInfo) -> frozenset[tuple[Any, ...]]:
+    context = info.context if isinstance(info.context, Mapping) else {}
+    return frozenset(context.get(REPAIRED, ()))
+
+
+def _under(repaired: frozenset[tuple[Any, ...]], *prefix: Any) -> bool:
+    """Whether a path of ``repaired`` lies at or under ``prefix``."""
+    return any(path[: len(prefix)] == prefix for path in repaired)
+
+
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
 BackendSpec = Annotated[Component, ComponentOf(MAP_BACKENDS, default=DEFAULT_BACKEND)]
 
@@ -81,7 +97,9 @@ class WorkspaceConfig(Strict):
         return v
 
     @model_validator(mode="after")
-    def _grid(self) -> WorkspaceConfig:
+    def _grid(self, info: ValidationInfo) -> WorkspaceConfig:
+        if _under(_repaired_paths(info), "workspace"):
+            return self  # x, y or spacing was left out of a broken config: its default is not
         side = min(self.x[1] - self.x[0], self.y[1] - self.y[0])
         if self.spacing > side:
             raise _error(("spacing",), f"must be at most the workspace's shorter side ({side:g} m)")
@@ -275,7 +293,8 @@ class StudyConfig(Strict):
     record: RecordConfig = RecordConfig()
 
     @model_validator(mode="after")
-    def _consistent(self) -> StudyConfig:
+    def _consistent(self, info: ValidationInfo) -> StudyConfig:
+        repaired = _repaired_paths(info)
         errors: list[Any] = []
         for name in self.scenarios:
             if name not in SCENARIOS:
@@ -283,13 +302,11 @@ class StudyConfig(Strict):
                 errors.append(_line(("scenarios", name), str(unknown), name))
         for name in dict.fromkeys([*self.sweep.scenarios, *self.scenarios]):
             if name in SCENARIOS:
-                try:
-                    self.setup(name)
-                except ValidationError as err:
-                    errors.extend(_lines(err))
-        for i, p in enumerate(self.sweep.sources or []):
-            if not self.workspace.contains(p):
-                errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
+                errors.extend(self._setup(name, repaired)[1])
+        if not _under(repaired, "workspace"):
+            for i, p in enumerate(self.sweep.sources or []):
+                if not self.workspace.contains(p):
+                    errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
         runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
         runs *= len(self.sweep.sources or [None])
         if runs > MAX_RUNS:
@@ -306,6 +323,23 @@ class StudyConfig(Strict):
         Raises:
             pydantic.ValidationError: Located at the config key that is wrong.
         """
+        setup, errors = self._setup(name)
+        if errors:
+            raise ValidationError.from_exception_data("StudyConfig", errors)
+        assert setup is not None
+        return setup
+
+    def _setup(
+        self, name: str, repaired: frozenset[tuple[Any, ...]] = frozenset()
+    ) -> tuple[ScenarioSetup | None, list[Any]]:
+        """The resolved scenario ``name`` (None if it has errors) and every error of it.
+
+        Args:
+            name: A registered scenario.
+            repaired: Key paths whose bad values were left out, so that the checks
+                of the rest could run (see :func:`adaptsamp.study.loading.parse_study`):
+                the checks that read them are skipped, not reported against defaults.
+        """
         change = self.scenarios.get(name, ScenarioConfig())
         at = ("scenarios", name)
         errors: list[Any] = []
@@ -321,7 +355,14 @@ class StudyConfig(Strict):
         )
         where = (*at, "field") if change.field is not None else ("field",)
         field = _resolved(lambda: _patch(FIELDS, self.field, change.field, True), where, errors)
-        if team is not None:
+        # What a check reads that was left out of a broken config: skip the check.
+        geometry = not _under(repaired, "workspace")
+        builds = geometry and not _under(repaired, *at, "team")
+        patched = change.field is not None and "name" not in change.field
+        field_known = not _under(repaired, *where) and not (
+            (change.field is None or patched) and _under(repaired, "field")
+        )
+        if team is not None and builds:
             given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
                 if not self.workspace.contains(robot.start):
@@ -330,21 +371,45 @@ class StudyConfig(Strict):
                     if not given:
                         problem = f"the default team's start {problem}; set {dotted(start_at[:-1])}"
                     errors.append(_line(start_at, problem, list(robot.start)))
-        if team is not None:
+        if team is not None and builds:
             # A partition of starts outside the workspace says so again: built only if inside.
             inside = all(self.workspace.contains(r.start) for r in team)
             errors.extend(self._trial_build(at, team, opening, partition if inside else None))
         model = change.model or self.model
-        errors.extend(self._trial_map((*at, "model") if change.model else ("model",), model))
-        if field is not None and "source" in field.options:
-            source = tuple(field.options["source"])
-            if not self.workspace.contains(source):
-                errors.append(_line((*where, "source"), _outside(source), list(source)))
-        if errors:
-            raise ValidationError.from_exception_data("StudyConfig", errors)
-        assert team is not None and opening is not None and field is not None
+        model_at = (*at, "model") if change.model else ("model",)
+        if geometry and not _under(repaired, *model_at):
+            errors.extend(self._trial_map(model_at, model))
+        if field is not None and field_known:
+            if "source" in field.options and geometry:
+                source = tuple(field.options["source"])
+                if not self.workspace.contains(source):
+                    errors.append(_line((*where, "source"), _outside(source), list(source)))
+            if not _under(repaired, "sweep", "sources"):
+                errors.extend(self._field_sources(where, field))
+        if errors or team is None or opening is None or field is None:
+            return None, errors
         scenario = replace(default, team=team, opening=opening, partition=partition)
-        return ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
+        setup = ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
+        return setup, errors
+
+    def _field_sources(self, where: tuple[Any, ...], field: Component) -> list[Any]:
+        """Errors of a field and the sweep's sources together: a sweep of sources for a
+        field that takes no ``source``, or a field that needs one and has none."""
+        entry = FIELDS.entry(field.name)
+        takes_source = "source" in entry.options.model_fields
+        if self.sweep.sources and not takes_source:
+            message = (
+                f"the {field.name} field takes no source parameter, so the sweep cannot "
+                "set one: leave sweep.sources out (the field's own options say where its "
+                "sources are)"
+            )
+            return [_line(("sweep", "sources"), message, None)]
+        if not takes_source or self.sweep.sources or "source" in field.options:
+            return []
+        if entry.options.model_fields["source"].is_required():
+            message = f"the {field.name} field needs a source; set sweep.sources or field.source"
+            return [_line((*where, "source"), message, None)]
+        return []
 
     def _trial_build(
         self, at: tuple[Any, ...], team: Team, opening: Component, partition: Component | None

@@ -291,8 +291,15 @@ def _bound(ctx: dict[str, Any], msg: str) -> str:
     return show(bound)
 
 
-class _Problem:
-    """One located problem, before messages of union branches are merged."""
+class Problem:
+    """One located problem: its key path in the config, its pydantic kind, what is wrong.
+
+    Args:
+        path: The user's key path (keys and list indices).
+        kind: The error's kind (``extra_forbidden``, ``missing``, a validator's own).
+        text: What is wrong, in the user's words.
+        shape: The shape expected, for a shape mismatch (merged across union branches).
+    """
 
     def __init__(self, path: list[int | str], kind: str, text: str, shape: str | None):
         self.path, self.kind, self.text, self.shape = path, kind, text, shape
@@ -300,7 +307,7 @@ class _Problem:
 
 def _problem(
     error: dict[str, Any], data: Any, model: type[BaseModel] | None, use_data: bool
-) -> _Problem:
+) -> Problem:
     kind, loc = error["type"], tuple(error["loc"])
     plugin = _FROM_PLUGIN.search(str(error["msg"]))
     origin = ""
@@ -319,16 +326,16 @@ def _problem(
     if kind == "extra_forbidden":
         known = known_keys(model, path[:-1]) if model is not None else []
         text = _unknown_key(path[-1] if path else "?", known)
-        return _Problem(path, kind, text.replace("unknown key", f"unknown key{origin}", 1), None)
+        return Problem(path, kind, text.replace("unknown key", f"unknown key{origin}", 1), None)
     if kind == "missing" and not found:
         if path and isinstance(path[-1], int) and isinstance(value, (list, tuple)):
             items = f"{len(value)} item{'' if len(value) == 1 else 's'}"
-            return _Problem(path, kind, f"missing: the list has {items}, got {show(value)}", None)
-        return _Problem(path, kind, f"required, but missing{origin}", None)
-    return _Problem(path, kind, _phrase(error, value) + origin, _SHAPES.get(kind))
+            return Problem(path, kind, f"missing: the list has {items}, got {show(value)}", None)
+        return Problem(path, kind, f"required, but missing{origin}", None)
+    return Problem(path, kind, _phrase(error, value) + origin, _SHAPES.get(kind))
 
 
-def _merge(problems: list[_Problem]) -> list[_Problem]:
+def _merge(problems: list[Problem]) -> list[Problem]:
     """One message per key path: union branches that failed alike become one.
 
     A shape mismatch (``must be a list``) is dropped where the value matched
@@ -337,7 +344,7 @@ def _merge(problems: list[_Problem]) -> list[_Problem]:
     (``must be a number or a list``).
     """
     deeper = {tuple(p.path[:i]) for p in problems for i in range(len(p.path))}
-    merged: dict[tuple[int | str, ...], list[_Problem]] = {}
+    merged: dict[tuple[int | str, ...], list[Problem]] = {}
     for problem in problems:
         merged.setdefault(tuple(problem.path), []).append(problem)
     out = []
@@ -353,7 +360,7 @@ def _merge(problems: list[_Problem]) -> list[_Problem]:
         shapes = list(dict.fromkeys(p.shape for p in group if p.shape))
         first = group[0]
         got = first.text[first.text.rfind(", got ") :]
-        out.append(_Problem(first.path, first.kind, f"must be {' or '.join(shapes)}{got}", None))
+        out.append(Problem(first.path, first.kind, f"must be {' or '.join(shapes)}{got}", None))
     # Unknown keys first: a misspelt key often explains a missing one.
     return sorted(out, key=lambda p: p.kind != "extra_forbidden")
 
@@ -373,12 +380,25 @@ def from_validation_error(
             it, pydantic's inner names are recognised by their form).
         model: The model validated, to suggest known keys for unknown ones.
     """
+    return config_error(problems(err, data, model), prefix)
+
+
+def problems(
+    err: ValidationError, data: Any = None, model: type[BaseModel] | None = None
+) -> list[Problem]:
+    """Every problem of a pydantic error, located at the user's key path (see
+    :func:`from_validation_error`), unknown keys first."""
     use_data = data is not None
-    problems = _merge([_problem(dict(e), data, model, use_data) for e in err.errors()])
+    return _merge([_problem(dict(e), data, model, use_data) for e in err.errors()])
+
+
+def config_error(found: Sequence[Problem], prefix: str = "") -> ConfigError:
+    """The :class:`ConfigError` of located problems: ``key.path: what is wrong``, one line
+    each (at most :data:`MAX_MESSAGES`)."""
     messages = []
-    for problem in problems[:MAX_MESSAGES]:
+    for problem in found[:MAX_MESSAGES]:
         where = dotted(problem.path, prefix)
         messages.append(f"{where}: {problem.text}" if where else problem.text)
-    if len(problems) > MAX_MESSAGES:
-        messages.append(f"... and {len(problems) - MAX_MESSAGES} more problems")
+    if len(found) > MAX_MESSAGES:
+        messages.append(f"... and {len(found) - MAX_MESSAGES} more problems")
     return ConfigError(*messages)

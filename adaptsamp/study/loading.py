@@ -33,8 +33,8 @@ from yaml.parser import Parser
 from yaml.reader import Reader
 from yaml.scanner import Scanner
 
-from adaptsamp.study.config import StudyConfig
-from adaptsamp.study.errors import ConfigError, from_validation_error
+from adaptsamp.study.config import REPAIRED, StudyConfig
+from adaptsamp.study.errors import ConfigError, Problem, config_error, problems
 
 #: The largest config file read (a study config is a page of text).
 MAX_BYTES = 1 << 20
@@ -388,12 +388,114 @@ def _deepcopy(data: Any) -> Any:
     return data
 
 
+#: The most validation passes one config gets to find every problem of its stages.
+MAX_PASSES = 8
+
+
 def parse_study(data: dict[str, Any]) -> StudyConfig:
-    """Validate a mapping as a :class:`StudyConfig`; every error names its key."""
+    """Validate a mapping as a :class:`StudyConfig`; every error names its key.
+
+    A config is checked in stages: each key and value, then what holds between
+    them (a source in the workspace, a team's options routed to its models, the
+    components built on trial). A later stage runs only on values that passed
+    the earlier ones, so a broken config is validated again without the keys
+    and values already found wrong (their defaults in their place, and the
+    checks that read them skipped), until no stage finds more: every problem
+    of the file is reported in one pass.
+
+    Raises:
+        ConfigError: One line per problem, each naming its key path.
+    """
     try:
         return StudyConfig.model_validate(data)
     except ValidationError as err:
-        raise from_validation_error(err, data=data, model=StudyConfig) from None
+        raise _every_problem(data, err) from None
+
+
+def _every_problem(data: dict[str, Any], err: ValidationError) -> ConfigError:
+    """Every problem of ``data`` over the stages of its validation (see :func:`parse_study`)."""
+    current = _deepcopy(data)
+    kept: dict[tuple[Any, ...], list[int]] = {}  # a list's path -> the items left of it
+    left_out: set[tuple[Any, ...]] = set()  # paths removed (original indices)
+    values: set[tuple[Any, ...]] = set()  # of them, those that held a value (not a typo)
+    found: list[Problem] = []
+    said: set[tuple[tuple[Any, ...], str]] = set()
+    for _ in range(MAX_PASSES):
+        removals = []
+        for problem in problems(err, current, StudyConfig):
+            path = _original(problem.path, kept)
+            if any(path[: len(p)] == p for p in left_out):
+                continue  # a default in place of what was left out: not the user's problem
+            if (path, problem.text) not in said:
+                said.add((path, problem.text))
+                found.append(Problem(list(path), problem.kind, problem.text, problem.shape))
+            removals.append((problem.path, problem.kind))
+        removed = False
+        # The deepest paths and highest indices first, so that the others stay where they are.
+        for at, kind in sorted(removals, key=lambda r: [str(k) for k in r[0]], reverse=True):
+            gone = _remove(current, at, kept)
+            if gone is not None:
+                removed = True
+                left_out.add(gone)
+                if kind != "extra_forbidden":
+                    values.add(gone)
+        if not removed:
+            break
+        try:
+            StudyConfig.model_validate(current, context={REPAIRED: frozenset(values)})
+        except ValidationError as again:
+            err = again
+            continue
+        break
+    # Unknown keys first: a misspelt key often explains a missing one.
+    return config_error(sorted(found, key=lambda p: p.kind != "extra_forbidden"))
+
+
+def _original(path: list[int | str], kept: dict[tuple[Any, ...], list[int]]) -> tuple[Any, ...]:
+    """A path into the data with items removed, as a path into the data as given."""
+    out: list[Any] = []
+    for item in path:
+        items = kept.get(tuple(out))
+        out.append(items[item] if isinstance(item, int) and items is not None else item)
+    return tuple(out)
+
+
+def _remove(
+    data: dict[str, Any], path: list[int | str], kept: dict[tuple[Any, ...], list[int]]
+) -> tuple[Any, ...] | None:
+    """Remove the value at ``path`` (or, where there is none, the list item that lacks it;
+    a component's whole mapping for its ``name``; a list's last item with the list);
+    the original path removed, or None if nothing could be."""
+    nodes: list[Any] = [data]
+    for item in path:
+        node = nodes[-1]
+        if (
+            isinstance(node, dict)
+            and item in node
+            or isinstance(node, list)
+            and isinstance(item, int)
+            and 0 <= item < len(node)
+        ):
+            nodes.append(node[item])  # type: ignore[index]  # checked: a key or an index
+        else:
+            break
+    depth = len(nodes) - 1  # how much of the path exists
+    if depth < len(path) and not (depth > 0 and isinstance(path[depth - 1], int)):
+        return None  # missing, and not an item of a list: nothing to leave out
+    if depth > 1 and path[depth - 1] == "name" and isinstance(nodes[depth - 1], dict):
+        depth -= 1  # a bad name: the component goes
+    while depth > 1 and isinstance(nodes[depth - 1], list) and len(nodes[depth - 1]) == 1:
+        depth -= 1  # a list's only item: the list goes
+    if depth == 0:
+        return None
+    parent, item = nodes[depth - 1], path[depth - 1]
+    gone = _original(list(path[:depth]), kept)
+    if isinstance(parent, list):
+        assert isinstance(item, int)
+        items = kept.setdefault(gone[:-1], list(range(len(parent))))
+        del items[item]
+    del parent[item]
+    return gone
 
 
 def load_study(path: str | Path, overrides: list[str] | None = None) -> StudyConfig:

@@ -378,3 +378,40 @@ def test_nan_and_other_bad_values_from_the_command_line_exit_2(
     assert main(["run", str(path), "--out", str(out), *extra]) == 2
     (line,) = capsys.readouterr().err.strip().splitlines()
     assert expected in line and not out.exists()
+
+
+#: One file with problems of every stage of validation: key typos, a bad value, a team
+#: key misspelt and a source outside the workspace.
+EVERY_STAGE = """\
+name: broken
+feild: {name: wifi}
+scenarios:
+  DVP:
+    team: {battery_s: -5, sped: 0.5}
+sweep:
+  scenarios: [DVP]
+  variants: [MaxVar]
+  sources: [[40, 7]]
+  trails: 2
+"""
+
+
+def test_validate_reports_the_problems_of_every_stage_in_one_pass(tmp_path):
+    path = tmp_path / "broken.yaml"
+    path.write_text(EVERY_STAGE)
+    res = subprocess.run(
+        [sys.executable, "-m", "adaptsamp", "validate", str(path)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert res.returncode == 2, res.stderr
+    assert res.stderr.splitlines() == [
+        "adaptsamp: error: sweep.trails: unknown key; did you mean 'trials'?",
+        "adaptsamp: error: feild: unknown key; did you mean 'field'?",
+        "adaptsamp: error: scenarios.DVP.team.sped: unknown team key; known: starts, "
+        "sample_time_s, motion, cost, speed, battery_s; did you mean 'speed'?",
+        "adaptsamp: error: scenarios.DVP.team.battery_s: must be > 0, got -5",
+        "adaptsamp: error: sweep.sources[0]: [40.0, 7.0] is outside the workspace",
+    ]
+    assert "Traceback" not in res.stderr and res.stdout == ""

@@ -234,7 +234,9 @@ def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
     cfg["workspace"] = {"x": [0, 12], "y": [0, 8], "spacing": 2}
     cfg["sweep"].pop("sources")
     cfg["scenarios"]["DVP"] = {"field": {"source": [100, 100]}}
+    # HT's field has no source either (no sweep.sources): said in the same pass.
     assert [line.split(": ")[0] for line in messages(cfg)] == [
+        "field.source",
         "scenarios.DVP.team.starts[1]",
         "scenarios.DVP.field.source",
     ]
@@ -247,3 +249,36 @@ def test_a_spacing_too_fine_to_count_is_refused_naming_it(spacing):
     cfg["workspace"] = {"spacing": spacing}
     (line,) = messages(cfg)
     assert line.startswith("workspace.spacing: gives more than 1,000,000 candidates")
+
+
+def test_later_stages_are_checked_around_the_values_already_found_wrong():
+    cfg = small_study(["RW", "DVP"], ["MaxMean", "UCB"])
+    cfg["sweep"]["scenarios"] = ["RW", "XX", "DVP"]
+    cfg["sweep"]["variants"] = ["Nope", {"name": "UCB", "beta": -1}, "MaxVar"]
+    cfg["sweep"]["sources"] = ["ab", [4, 7], [40, 7]]
+    cfg["scenarios"]["DVP"]["model"] = {"refit_every": 0}
+    cfg["scenarios"]["DVP"]["team"]["sped"] = 1
+    lines = messages(cfg)
+    assert [line.split(": ")[0] for line in lines] == [
+        "scenarios.DVP.model.refit_every",
+        "sweep.scenarios[1]",
+        "sweep.variants[0]",
+        "sweep.variants[1].beta",
+        "sweep.sources[0]",
+        "scenarios.DVP.team.sped",
+        "sweep.sources[2]",  # its index in the file, though sources[0] was left out
+    ]
+    assert lines[-1] == "sweep.sources[2]: [40.0, 7.0] is outside the workspace"
+
+
+def test_a_check_that_reads_a_value_found_wrong_is_not_run_against_its_default():
+    # The source lies in the workspace the user meant, not in the default one.
+    cfg = small_study(["RW"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, -5], "y": [0, 30]}
+    cfg["sweep"]["sources"] = [[4, 20]]
+    cfg["scenarios"]["RW"]["team"]["sped"] = 2
+    assert messages(cfg) == [
+        "workspace.x: must be [low, high] with low < high, got [0.0, -5.0]",
+        "scenarios.RW.team.sped: unknown team key; known: starts, sample_time_s, motion, "
+        "cost, speed, battery_s; did you mean 'speed'?",
+    ]
