@@ -515,6 +515,9 @@ class Registry(Generic[T]):
             raise ValueError(f"needs a 'name' (a {self.kind} name), got {spec!r}")
         if label is not None and not isinstance(label, str):
             raise ValueError(f"label must be a string, got {label!r}")
+        if label is not None and (not label.strip() or not label.isprintable()):
+            # A label names the component's rows, lines and files: it must show.
+            raise ValueError(f"label must be a non-empty line of printable text, got {label!r}")
         entry = self.entry(name)
         options = {k: v for k, v in spec.items() if k not in RESERVED}
         try:

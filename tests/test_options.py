@@ -24,28 +24,6 @@ QUICK = Path(__file__).resolve().parents[1] / "configs" / "quick.yaml"
 REGISTRIES: list[Registry] = [
     VARIANTS, OPENINGS, PARTITIONS, FIELDS, MAP_BACKENDS, COST_MODELS, MOTION_MODELS,
 ]  # fmt: skip
-#: Whole-number options left without an upper bound, and why that is safe.
-UNBOUNDED = {
-    # Caps (a larger one changes nothing) or schedules (0 or more: never).
-    ("map_backend", "fast", "max_iterations"),
-    ("map_backend", "fast", "cold_start_every"),
-    ("map_backend", "fast", "cold_start_first"),
-    ("map_backend", "sparse", "cold_start_every"),
-    ("map_backend", "sparse", "subset"),
-    ("map_backend", "auto", "subset"),
-    ("map_backend", "auto", "threshold"),
-    # Checked against the candidates when the config is validated.
-    ("map_backend", "sparse", "inducing"),
-    ("map_backend", "auto", "inducing"),
-    # rows x cols checked against MAX_SWEEP_POINTS.
-    ("opening", "sweep", "rows"),
-    ("opening", "sweep", "cols"),
-    # A window of the DEM, checked against its size.
-    ("field", "dem", "row"),
-    ("field", "dem", "col"),
-    ("field", "dem", "rows"),
-    ("field", "dem", "cols"),
-}
 
 
 @pytest.mark.parametrize("value", [1, 128, MAX_COUNT])
@@ -67,8 +45,10 @@ def test_a_seed_is_what_torch_takes():
             seed.validate_python(bad)
 
 
-def _unbounded_whole_numbers() -> set[tuple[str, str, str]]:
-    found = set()
+def _whole_numbers() -> dict[tuple[str, str, str], bool]:
+    """Every whole-number option of a built-in or plugin component: whether it has an
+    upper bound."""
+    found = {}
     for registry in REGISTRIES:
         for entry in registry.entries():
             if not (entry.plugin or entry.source == BUILTIN):
@@ -76,16 +56,18 @@ def _unbounded_whole_numbers() -> set[tuple[str, str, str]]:
             for key, info in entry.options.model_fields.items():
                 upper = any(isinstance(m, (annotated_types.Le, annotated_types.Lt))
                             for m in info.metadata)  # fmt: skip
-                if info.annotation is int and not upper:
-                    found.add((registry.kind, entry.name, key))
+                if info.annotation is int:
+                    found[registry.kind, entry.name, key] = upper
     return found
 
 
 def test_every_count_option_is_bounded():
-    # A new whole-number option is a Count (or a Seed) unless it is one of these.
-    found = _unbounded_whole_numbers()
+    # Every whole-number option has an upper bound: a Count, a Seed or a range of its own
+    # (a cap, a schedule, a sweep's rows and a DEM's window included).
+    found = _whole_numbers()
     assert ("opening", "sweep", "rows") in found  # the walk sees the options it checks
-    assert found <= UNBOUNDED
+    assert ("field", "dem", "row") in found
+    assert [key for key, bounded in found.items() if not bounded] == []
 
 
 @pytest.mark.parametrize(

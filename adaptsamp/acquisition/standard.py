@@ -31,7 +31,7 @@ from botorch.models.model import Model
 from botorch.sampling.normal import SobolQMCNormalSampler
 from torch import Tensor
 
-from adaptsamp.options import Count, Positive, Seed, Switch
+from adaptsamp.options import Count, PositiveWeight, Seed, Switch
 
 
 def condition_on_pending(model: Model, pending: Tensor | None) -> Model:
@@ -60,8 +60,8 @@ class UCB(UpperConfidenceBound):
         model: A single-output BoTorch model.
         candidates: `c x d` Tensor of the candidate set (not needed by UCB).
         pending: `n' x d` Tensor of pending points, or None.
-        beta: Weight of exploration; its square root multiplies ``sigma`` (the
-            ``UCB`` variant's default is 2).
+        beta: Weight of exploration, in (0, 1e6]; its square root multiplies ``sigma``
+            (the ``UCB`` variant's default is 2).
     """
 
     def __init__(
@@ -70,7 +70,7 @@ class UCB(UpperConfidenceBound):
         candidates: Tensor,
         pending: Tensor | None = None,
         *,
-        beta: Positive,
+        beta: PositiveWeight,
     ) -> None:
         super().__init__(condition_on_pending(model, pending), beta=beta)
 

@@ -32,7 +32,7 @@ from adaptsamp.acquisition.standard import (
     MaxValueEntropy,
     PosteriorStdDev,
 )
-from adaptsamp.options import Finite, Positive, Switch
+from adaptsamp.options import PositiveMagnitude, Switch, Weight
 from adaptsamp.registry import Component, ComponentOf, Registry
 
 #: How the information function's terms are scaled: raw units, or min-max over the candidates.
@@ -134,8 +134,8 @@ class WeightedVariant(Variant):
     """``alpha * mean + beta * variance`` with fixed weights (the study's five variants).
 
     Args:
-        alpha: Weight of the posterior mean (exploitation).
-        beta: Weight of the posterior variance (exploration).
+        alpha: Weight of the posterior mean (exploitation), in [-1e6, 1e6].
+        beta: Weight of the posterior variance (exploration), in [-1e6, 1e6].
         scale: ``raw`` (mean in the field's units, variance in units^2, as the
             study applies the formula) or ``minmax`` (each term normalised to
             [0, 1] over the candidates).
@@ -145,7 +145,7 @@ class WeightedVariant(Variant):
     """
 
     def __init__(
-        self, alpha: Finite, beta: Finite, scale: Scale = "raw", variance: Variance = "f"
+        self, alpha: Weight, beta: Weight, scale: Scale = "raw", variance: Variance = "f"
     ) -> None:
         self.alpha, self.beta, self.scale, self.variance = alpha, beta, scale, variance
 
@@ -166,15 +166,15 @@ class SwitchingVariant(Variant):
     threshold, then MaxMean for good (the study's MaxVarMaxMean).
 
     Args:
-        threshold: Mean posterior variance (the field's units^2) that ends exploration.
-            The study gives no value; 5 dBm^2 is this project's default.
+        threshold: Mean posterior variance (the field's units^2) that ends exploration,
+            in (0, 1e12]. The study gives no value; 5 dBm^2 is this project's default.
         scale: ``raw`` or ``minmax``, as in :class:`WeightedVariant`.
         variance: ``f`` or ``y``, as in :class:`WeightedVariant`: the variance
             explored and compared with the threshold.
     """
 
     def __init__(
-        self, threshold: Positive = 5.0, scale: Scale = "raw", variance: Variance = "f"
+        self, threshold: PositiveMagnitude = 5.0, scale: Scale = "raw", variance: Variance = "f"
     ) -> None:
         self.threshold, self.scale, self.variance = threshold, scale, variance
         self.switched = False

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import re
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -87,6 +88,13 @@ class SampleRow:
 
 #: Columns of a run's table that are not :class:`SampleRow` fields one to one.
 _EXPANDED = {"found"}
+#: The float columns a row with ``valid`` false may hold NaN in: the measurement, and
+#: the map's columns before any valid measurement.
+_FLAGGED = {"value", "rmse", "variance", "lengthscale", "outputscale", "noise"}
+
+
+class NonFiniteError(ValueError):
+    """A run's record holds NaN or an infinity that no column of its row explains."""
 
 
 @dataclass(frozen=True)
@@ -141,6 +149,43 @@ class RunRecord:
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body
+
+    def check_finite(self) -> None:
+        """Refuse a record that would write NaN or an infinity it does not flag.
+
+        A row may hold NaN only where it says why: a measurement that is not a
+        number has ``valid`` false, and the map's columns are NaN before the
+        first valid one. Anything else (an overflow to infinity in the map's
+        float32 copy, a plugin's metric gone NaN) fails the run, naming where,
+        rather than landing in its files.
+
+        Raises:
+            NonFiniteError: Naming the column or map and the first sample.
+        """
+        names = [f.name for f in fields(SampleRow) if f.type in ("float", float)]
+        for row in self.rows:
+            for name in names:
+                value = getattr(row, name)
+                if not math.isfinite(value) and not (row.valid is False and name in _FLAGGED):
+                    raise NonFiniteError(
+                        f"the run's table would hold {value} in column {name!r} at sample "
+                        f"{row.sample} (robot {row.robot}); a run never writes a value "
+                        "that is not a finite number unless its row says why"
+                    )
+            if not all(map(math.isfinite, row.team_x)) or not all(map(math.isfinite, row.team_y)):
+                raise NonFiniteError(
+                    f"the run's table would hold a non-finite team position at sample {row.sample}"
+                )
+        for snapshot in self.maps:
+            for name in ("mean", "variance"):
+                values = getattr(snapshot, name)
+                if not bool(np.isfinite(values).all()):
+                    bad = values[~np.isfinite(values)][0]
+                    raise NonFiniteError(
+                        f"the run's maps would hold {bad} in the posterior {name} after sample "
+                        f"{snapshot.sample} ({int((~np.isfinite(values)).sum())} of "
+                        f"{values.size} candidates; float32 holds magnitudes up to 3.4e38)"
+                    )
 
     def maps_table(self) -> pa.Table:
         """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""

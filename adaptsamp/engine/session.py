@@ -354,10 +354,21 @@ class Session:
         return Request(
             position=robot.position,
             in_region=region,
-            region_candidates=region(self.candidates),
+            region_candidates=self._region_candidates(robot, region),
             candidates=self.candidates,
             generator=self.walks[robot.index],
         )
+
+    def _region_candidates(self, robot: RobotState, region: RegionTest) -> Tensor:
+        """`c` bool mask of the candidates in ``robot``'s region; if it holds none (a cell
+        squeezed between candidates, as a power diagram's cell of a slow robot beside a
+        fast one can be), the candidate nearest to the robot (ties: lowest index)."""
+        inside = region(self.candidates)
+        if bool(inside.any()):
+            return inside
+        nearest = int(torch.argmin((self.candidates - robot.position).norm(dim=-1)))
+        inside[nearest] = True
+        return inside
 
     def _region(self, robot: RobotState, time: float) -> RegionTest:
         """Membership test of ``robot``'s region at ``time``: its cell, or the workspace."""
@@ -370,7 +381,7 @@ class Session:
         return lambda points: workspace.contains(points) & partition.contains(sites, index, points)
 
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
-        in_cell = self._region(robot, time)(self.candidates)
+        in_cell = self._region_candidates(robot, self._region(robot, time))
         allowed = in_cell.clone()
         pending = []
         for other in self.robots:

@@ -10,12 +10,22 @@ from pydantic import BeforeValidator
 from torch import Tensor
 
 from adaptsamp.fields.base import Field
-from adaptsamp.options import Finite, NonNegative, Point, Positive
+from adaptsamp.options import Finite, Interval, NonNegative, Point, Positive
 
 SPEED_OF_LIGHT = 299_792_458.0  # m/s
 LOG_BASES = {"e": math.e, "10": 10.0}
 #: ``e`` or ``10`` (a YAML ``10`` is read as the string ``"10"``).
 LogBase = Annotated[Literal["e", "10"], BeforeValidator(lambda v: "10" if v == 10 else v)]
+#: A transmit power in dBm: [-100, 100] (a 10 fW beacon to a 10 MW transmitter).
+TxPower = Annotated[Finite, Interval(ge=-100.0, le=100.0)]
+#: A carrier frequency in Hz: [1 kHz, 1 THz].
+Frequency = Annotated[Finite, Interval(ge=1e3, le=1e12)]
+#: A path-loss exponent: [0, 10] (free space is 2, indoor clutter up to 6).
+PathLossExponent = Annotated[NonNegative, Interval(le=10.0)]
+#: A measurement's noise variance in dBm^2: (0, 1e4] (a standard deviation up to 100 dB).
+NoiseVariance = Annotated[Positive, Interval(le=1e4)]
+#: The reference distance in metres: [1 mm, 1 km].
+ReferenceDistance = Annotated[Finite, Interval(ge=1e-3, le=1e3)]
 
 
 class WiFiPathLoss(Field):
@@ -28,11 +38,11 @@ class WiFiPathLoss(Field):
     Args:
         bounds: `2 x 2` Tensor of the workspace bounds.
         source: Access point position ``(x, y)`` in metres.
-        tx_power_dbm: Transmit power ``P_tx`` in dBm (a constant shift).
-        frequency_hz: Carrier frequency ``f``.
-        path_loss_exponent: ``n`` (3 in the main study, 2 in the repeat).
-        noise_variance: Measurement noise variance in dBm^2.
-        reference_distance: ``d0`` in metres.
+        tx_power_dbm: Transmit power ``P_tx`` in dBm (a constant shift), in [-100, 100].
+        frequency_hz: Carrier frequency ``f``, in [1e3, 1e12] Hz.
+        path_loss_exponent: ``n`` (3 in the main study, 2 in the repeat), in [0, 10].
+        noise_variance: Measurement noise variance in dBm^2, in (0, 1e4].
+        reference_distance: ``d0`` in metres, in [1e-3, 1e3].
         log_base: ``"e"`` (as the study writes it) or ``"10"`` (the radio model).
     """
 
@@ -43,11 +53,11 @@ class WiFiPathLoss(Field):
         self,
         bounds: Tensor,
         source: Point,
-        tx_power_dbm: Finite = 20.0,
-        frequency_hz: Positive = 2.4e9,
-        path_loss_exponent: NonNegative = 3.0,
-        noise_variance: Positive = 0.65,
-        reference_distance: Positive = 1.0,
+        tx_power_dbm: TxPower = 20.0,
+        frequency_hz: Frequency = 2.4e9,
+        path_loss_exponent: PathLossExponent = 3.0,
+        noise_variance: NoiseVariance = 0.65,
+        reference_distance: ReferenceDistance = 1.0,
         log_base: LogBase = "e",
     ) -> None:
         if noise_variance <= 0:

@@ -16,7 +16,7 @@ from adaptsamp.models.sparse_map import (
     SparseGPMap,
     check_inducing,
 )
-from adaptsamp.options import PositiveInt
+from adaptsamp.options import Count
 
 
 class AutoMap(FieldMap):
@@ -51,10 +51,10 @@ class AutoMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        threshold: PositiveInt = 1000,
-        inducing: PositiveInt = INDUCING,
+        threshold: Count = 1000,
+        inducing: Count = INDUCING,
         learn: Learning = LEARN,
-        subset: PositiveInt = SUBSET,
+        subset: Count = SUBSET,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
         self.bounds, self.candidates, self.settings = bounds, candidates, settings

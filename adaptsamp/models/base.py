@@ -10,7 +10,7 @@ from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.options import Positive, PositiveInt, Switch
+from adaptsamp.options import Count, PositiveWeight, Switch
 
 
 @dataclass(frozen=True)
@@ -27,19 +27,20 @@ class ModelSettings:
 
     Args:
         use_priors: MAP fits with the hyperpriors (True) or pure maximum likelihood.
-        refit_every: Re-learn after the first sample and then every ``k``-th one
-            (1: after every sample, the faithful setting).
+        refit_every: Re-learn after the first sample and then every ``k``-th one, in
+            [1, 100000] (1: after every sample, the faithful setting).
         surprise_residual: Also re-learn when a new measurement's standardised
             residual ``|y - mu(x)| / sqrt(sigma^2(x) + s^2)`` under the current
-            posterior exceeds this (None: never).
+            posterior exceeds this, in (0, 1e6] (None: never).
         surprise_loss: Also re-learn when the fit's loss per datum at the current
-            hyperparameters has risen by more than this since the last fit (None: never).
+            hyperparameters has risen by more than this since the last fit, in
+            (0, 1e6] (None: never).
     """
 
     use_priors: Switch = True
-    refit_every: PositiveInt = 1
-    surprise_residual: Positive | None = None
-    surprise_loss: Positive | None = None
+    refit_every: Count = 1
+    surprise_residual: PositiveWeight | None = None
+    surprise_loss: PositiveWeight | None = None
 
     def __post_init__(self) -> None:
         if isinstance(self.refit_every, bool) or not isinstance(self.refit_every, int):

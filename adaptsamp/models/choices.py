@@ -52,7 +52,7 @@ from adaptsamp.models.gp import build_gp, normalising_cube, set_hyperparameters
 from adaptsamp.models.kernel import squared_exponential
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.options import Positive
+from adaptsamp.options import Distance, PositiveMagnitude
 
 #: The GP's prior mean: the data's mean, a learned constant, or 0 in raw units.
 PriorMean = Literal["data", "constant", "zero"]
@@ -66,15 +66,15 @@ class FixedHyperparameters(TypedDict):
     """Hyperparameters fixed at given values, in metres and the field's raw units^2.
 
     Args:
-        lengthscale: The squared-exponential lengthscale (m).
-        outputscale: The signal variance (raw units^2, dBm^2 for Wi-Fi).
-        noise: The noise variance of one measurement (raw units^2).
+        lengthscale: The squared-exponential lengthscale (m), in (0, 1e7].
+        outputscale: The signal variance (raw units^2, dBm^2 for Wi-Fi), in (0, 1e12].
+        noise: The noise variance of one measurement (raw units^2), in (0, 1e12].
     """
 
     __pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[misc]
-    lengthscale: Positive
-    outputscale: Positive
-    noise: Positive
+    lengthscale: Distance
+    outputscale: PositiveMagnitude
+    noise: PositiveMagnitude
 
 
 #: The names a ``hyperparameters`` option may give instead of values.

@@ -27,7 +27,7 @@ from adaptsamp.models.incremental import ExactPosterior, standardised_residual
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
-from adaptsamp.options import NonNegative, NonNegativeInt, Positive, PositiveInt
+from adaptsamp.options import Count, NonNegativeCount, NonNegativeWeight, PositiveWeight
 
 
 class GPMap(FieldMap):
@@ -47,16 +47,18 @@ class GPMap(FieldMap):
         candidates: `c x d` Tensor of candidate points.
         settings: What every backend shares (priors, refit schedule).
         cold_start_every: Also fit from the cold-start values every ``k``-th
-            refit and keep the better optimum (0: never on a schedule).
-        cold_start_first: Also cold-start each of the first ``k`` refits, while
-            the data are few and the optimum still moves far between samples.
+            refit and keep the better optimum, ``k`` in [0, 100000] (0: never on a
+            schedule).
+        cold_start_first: Also cold-start each of the first ``k`` refits, in
+            [0, 100000], while the data are few and the optimum still moves far
+            between samples.
         jump_tolerance: Also cold-start when the warm fit's loss per datum
-            rose by more than this since the last fit (a stuck warm start).
-        max_iterations: L-BFGS-B iteration cap per fit.
+            rose by more than this since the last fit (a stuck warm start), in (0, 1e6].
+        max_iterations: L-BFGS-B iteration cap per fit, in [1, 100000].
         rival_margin: When a cold start finds a second local optimum (another
             basin), keep warm-starting it too while its loss per datum is
             within this of the best, and switch when it becomes the better
-            one (0: track one optimum only).
+            one, in [0, 1e6] (0: track one optimum only).
         mean: The prior mean: ``data`` (the measurements' mean), ``constant``
             (learned) or ``zero`` (0 in raw units).
         units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
@@ -72,11 +74,11 @@ class GPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        cold_start_every: NonNegativeInt = COLD_START_EVERY,
-        cold_start_first: NonNegativeInt = COLD_START_FIRST,
-        jump_tolerance: Positive = JUMP_TOLERANCE,
-        max_iterations: PositiveInt = MAX_ITERATIONS,
-        rival_margin: NonNegative = RIVAL_MARGIN,
+        cold_start_every: NonNegativeCount = COLD_START_EVERY,
+        cold_start_first: NonNegativeCount = COLD_START_FIRST,
+        jump_tolerance: PositiveWeight = JUMP_TOLERANCE,
+        max_iterations: Count = MAX_ITERATIONS,
+        rival_margin: NonNegativeWeight = RIVAL_MARGIN,
         mean: PriorMean = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",

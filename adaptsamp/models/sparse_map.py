@@ -33,7 +33,7 @@ from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.sparse import SparseData, SparsePosterior, at_measured_points, log_bound
 from adaptsamp.models.sparse_gp import SparseGP
-from adaptsamp.options import NonNegativeInt, PositiveInt
+from adaptsamp.options import Count, NonNegativeCount
 
 Array = NDArray[np.float64]
 #: How the sparse map learns its hyperparameters (see :class:`SparseGPMap`).
@@ -138,10 +138,10 @@ class SparseGPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        inducing: PositiveInt = INDUCING,
+        inducing: Count = INDUCING,
         learn: Learning = LEARN,
-        subset: PositiveInt = SUBSET,
-        cold_start_every: NonNegativeInt = 0,
+        subset: Count = SUBSET,
+        cold_start_every: NonNegativeCount = 0,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
         self.learn, self.subset = learn, subset

@@ -20,7 +20,7 @@ from rosbags.typesys import Stores, get_typestore
 
 from adaptsamp.online.readers import READERS, RecordReader
 from adaptsamp.online.records import OptionError, Recording, RecordingError
-from adaptsamp.options import Positive
+from adaptsamp.options import Duration
 
 #: How to find the position ``(x, y)`` in a pose message, by message type.
 POSE_TYPES: dict[str, Callable[[Any], Any]] = {
@@ -102,7 +102,7 @@ class RosBagReader(RecordReader):
         self,
         pose_topic: str | None = None,
         value_topic: str | None = None,
-        max_dt: Positive = 0.25,
+        max_dt: Duration = 0.25,
         stamps: Stamps = "header",
     ) -> None:
         self.pose_topic, self.value_topic = pose_topic, value_topic

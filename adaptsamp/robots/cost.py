@@ -13,7 +13,7 @@ from abc import ABC, abstractmethod
 
 import torch
 
-from adaptsamp.options import NonNegative, Positive
+from adaptsamp.options import Distance, Duration, Energy, NonNegativeEnergy, NonNegativePower
 from adaptsamp.registry import Registry
 from adaptsamp.robots.motion import Leg
 
@@ -67,12 +67,12 @@ class TimeBudget(CostModel):
     """A battery that lasts a fixed time: travel time plus the sampling time (the study's).
 
     Args:
-        battery_s: Battery life in seconds.
+        battery_s: Battery life in seconds, in (0, 1e6].
     """
 
     unit = "s"
 
-    def __init__(self, battery_s: Positive = 500.0) -> None:
+    def __init__(self, battery_s: Duration = 500.0) -> None:
         _positive("battery_s", battery_s)
         self.battery_s = float(battery_s)
 
@@ -95,20 +95,20 @@ class EnergyBudget(CostModel):
     drawn all the time (a UAV's hover, a ground robot's electronics).
 
     Args:
-        capacity_j: Usable battery energy in joules.
-        j_per_m: Energy per metre travelled.
-        j_per_sample: Energy per measurement (the sensor, the radio).
-        power_w: Power drawn while travelling and while measuring, in watts.
+        capacity_j: Usable battery energy in joules, in (0, 1e10].
+        j_per_m: Energy per metre travelled, in [0, 1e10] J/m.
+        j_per_sample: Energy per measurement (the sensor, the radio), in [0, 1e10] J.
+        power_w: Power drawn while travelling and while measuring, in [0, 1e6] W.
     """
 
     unit = "J"
 
     def __init__(
         self,
-        capacity_j: Positive,
-        j_per_m: NonNegative = 0.0,
-        j_per_sample: NonNegative = 0.0,
-        power_w: NonNegative = 0.0,
+        capacity_j: Energy,
+        j_per_m: NonNegativeEnergy = 0.0,
+        j_per_sample: NonNegativeEnergy = 0.0,
+        power_w: NonNegativePower = 0.0,
     ) -> None:
         _positive("capacity_j", capacity_j)
         if min(j_per_m, j_per_sample, power_w) < 0:
@@ -140,15 +140,15 @@ class DistanceBudget(CostModel):
     equivalent per measurement.
 
     Args:
-        max_m: Distance the robot may travel, in metres.
-        m_per_sample: Budget charged per measurement, in metres: what measuring
-            costs in distance terms. It must be > 0, or a robot that keeps
+        max_m: Distance the robot may travel, in metres, in (0, 1e7].
+        m_per_sample: Budget charged per measurement, in metres, in (0, 1e7]: what
+            measuring costs in distance terms. It must be > 0, or a robot that keeps
             measuring where it stands would never spend its budget.
     """
 
     unit = "m"
 
-    def __init__(self, max_m: Positive, m_per_sample: Positive) -> None:
+    def __init__(self, max_m: Distance, m_per_sample: Distance) -> None:
         _positive("max_m", max_m)
         _positive("m_per_sample", m_per_sample)
         self.max_m = float(max_m)

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 import torch
 from torch import Tensor
 
-from adaptsamp.options import Positive
+from adaptsamp.options import Speed
 from adaptsamp.registry import Registry
 
 
@@ -56,10 +56,10 @@ class StraightLine(MotionModel):
     """Straight line at constant speed; a leg's length is the Euclidean distance.
 
     Args:
-        speed: Speed in metres per second.
+        speed: Speed in metres per second, in (0, 100].
     """
 
-    def __init__(self, speed: Positive) -> None:
+    def __init__(self, speed: Speed) -> None:
         if not speed > 0:
             raise ValueError(f"speed must be > 0, got {speed}")
         self.speed = float(speed)

@@ -24,7 +24,7 @@ from typing import Any
 from pydantic import TypeAdapter, ValidationError
 from pydantic_core import PydanticCustomError
 
-from adaptsamp.options import Point, Positive
+from adaptsamp.options import MAX_DURATION, Duration, Point
 from adaptsamp.registry import Component, Registry
 from adaptsamp.robots.cost import COST_MODELS
 from adaptsamp.robots.motion import MOTION_MODELS
@@ -35,7 +35,7 @@ Team = tuple[RobotSpec, ...]
 ROBOT_KEYS = ("starts", "sample_time_s", "motion", "cost")
 _MODELS: dict[str, Registry[Any]] = {"motion": MOTION_MODELS, "cost": COST_MODELS}
 _POINT = TypeAdapter(Point)
-_POSITIVE = TypeAdapter(Positive)
+_DURATION = TypeAdapter(Duration)
 
 
 class _Errors:
@@ -140,7 +140,7 @@ def _start(i: int, point: Any, errors: _Errors) -> tuple[float, float]:
 
 def _sample_time(i: int, value: Any, errors: _Errors) -> float:
     try:
-        return float(_POSITIVE.validate_python(value))
+        return float(_DURATION.validate_python(value))
     except ValidationError as err:
         errors.add_validation(err, ("sample_time_s",))
         return 1.0
@@ -256,11 +256,11 @@ def team_json_schema() -> dict[str, Any]:
     def each(schema: dict[str, Any]) -> dict[str, Any]:
         return {"anyOf": [schema, {"type": "array", "items": schema}]}
 
-    number = {"type": "number", "exclusiveMinimum": 0}
+    number = {"type": "number", "exclusiveMinimum": 0, "maximum": MAX_DURATION}
     point = {"type": "array", "items": {"type": "number"}, "minItems": 2, "maxItems": 2}
     props: dict[str, Any] = {
         "starts": {"type": "array", "items": point, "minItems": 1, "description": "start points"},
-        "sample_time_s": each(number | {"description": "seconds per measurement"}),
+        "sample_time_s": each(number | {"description": "seconds per measurement, in (0, 1e6]"}),
     }
     for slot, registry in _MODELS.items():
         props[slot] = each(component_json_schema(registry))

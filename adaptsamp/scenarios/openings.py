@@ -11,7 +11,7 @@ import torch
 from pydantic import Field, Strict
 from torch import Tensor
 
-from adaptsamp.options import Count, Positive
+from adaptsamp.options import Count, Distance
 from adaptsamp.registry import Registry
 
 #: Maps `n x d` points to an `n` bool mask: whether each lies in the robot's region.
@@ -101,7 +101,8 @@ class RandomWalk(Opening):
     in the robot's region (RW, and the multi-robot start, docs/method.md §6).
 
     If no move stays inside (a small cell), the robot goes to the nearest
-    candidate of its region instead (ties: lowest index).
+    candidate of its region instead (ties: lowest index); a region that holds
+    no candidate offers the candidate nearest to the robot.
 
     Args:
         steps: Number of walk samples; None walks until the battery is spent
@@ -133,17 +134,25 @@ def _nearest_candidate(request: Request) -> Tensor:
     return request.candidates[index[int(torch.argmin(dist))]]
 
 
-#: Rows or points per row of a sweep: it needs both ends of a row and both end rows.
-SweepCount = Annotated[int, Strict(), Field(ge=2)]
 #: The most points a sweep may have (checked before they are made): far more than a
 #: battery visits, far fewer than would fill memory.
 MAX_SWEEP_POINTS = 10_000
+#: Rows or points per row of a sweep: it needs both ends of a row and both end rows.
+SweepCount = Annotated[int, Strict(), Field(ge=2, le=MAX_SWEEP_POINTS // 2)]
 
 
 def sweep(
     bounds: Tensor, start: Tensor, baseline: bool, rows: SweepCount = 6, cols: SweepCount = 6
 ) -> Sweep:
-    """A boustrophedon sweep of ``rows`` x ``cols`` points; the baseline is the sweep alone."""
+    """A boustrophedon sweep of ``rows`` x ``cols`` points; the baseline is the sweep alone.
+
+    Args:
+        bounds: `2 x 2` workspace bounds.
+        start: `2` Tensor, the robot's start.
+        baseline: Whether the run is the scenario's baseline (the sweep alone).
+        rows: Rows of the sweep, at least 2 (rows x cols at most 10,000).
+        cols: Points per row, at least 2.
+    """
     if rows * cols > MAX_SWEEP_POINTS:
         raise ValueError(
             f"rows x cols must be at most {MAX_SWEEP_POINTS:,}: a sweep of more than "
@@ -153,10 +162,18 @@ def sweep(
 
 
 def random_walk(
-    bounds: Tensor, start: Tensor, baseline: bool, samples: Count = 15, step: Positive = 3.0
+    bounds: Tensor, start: Tensor, baseline: bool, samples: Count = 15, step: Distance = 3.0
 ) -> RandomWalk:
     """A random walk of ``samples`` steps of ``step`` m; the baseline walks on until the
-    budget is spent."""
+    budget is spent.
+
+    Args:
+        bounds: `2 x 2` workspace bounds.
+        start: `2` Tensor, the robot's start.
+        baseline: Whether the run is the scenario's baseline (it walks on).
+        samples: Walk samples, in [1, 100000].
+        step: Step length in metres, in (0, 1e7].
+    """
     return RandomWalk(None if baseline else samples, step)
 
 

@@ -30,7 +30,15 @@ from pydantic_core import PydanticCustomError
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
-from adaptsamp.options import Integer, Point, Positive, PositiveInt, Switch
+from adaptsamp.options import (
+    Count,
+    Distance,
+    Duration,
+    Integer,
+    Point,
+    PositiveMagnitude,
+    Switch,
+)
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import (
     Component,
@@ -50,6 +58,9 @@ from adaptsamp.workspace import Workspace
 #: Bounds on what a config may ask for, checked before anything is allocated.
 MAX_CANDIDATES = 1_000_000
 MAX_RUNS = 1_000_000
+
+#: A study's seed: a whole number in [-2**63, 2**63) (every run's seed is derived from it).
+StudySeed = Annotated[Integer, Field(ge=-(2**63), lt=2**63)]
 
 #: The field a mapping without ``name`` means.
 DEFAULT_FIELD = "wifi"
@@ -87,7 +98,7 @@ class WorkspaceConfig(Strict):
 
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
-    spacing: Positive = 1.0
+    spacing: Distance = 1.0
 
     @field_validator("x", "y")
     @classmethod
@@ -170,7 +181,7 @@ class AcquisitionConfig(Strict):
     variant takes (``ties``, ``revisit``: :class:`adaptsamp.acquisition.Selection`)."""
 
     scale: Scale | None = None
-    threshold: Positive | None = None
+    threshold: PositiveMagnitude | None = None
     variance: Variance | None = None
     ties: Ties | None = None
     revisit: Switch | None = None
@@ -186,13 +197,14 @@ class RunConfig(Strict):
     ``max_samples`` and ``max_time_s`` bound each robot of a run; unset, they
     are what its cost model can pay for (for the time budget: ``battery_s /
     sample_time_s`` measurements and ``battery_s`` seconds). A run about to go
-    past one fails, saying which. A NaN or infinite measurement fails the run
+    past one fails, saying which (``max_samples`` at most 100,000, ``max_time_s``
+    at most 1e6 s). A NaN or infinite measurement fails the run
     (``on_bad_measurement: fail``), or is recorded with ``valid`` false and
     left out of the map (``skip``).
     """
 
-    max_samples: PositiveInt | None = None
-    max_time_s: Positive | None = None
+    max_samples: Count | None = None
+    max_time_s: Duration | None = None
     on_bad_measurement: Literal["fail", "skip"] = "fail"
 
 
@@ -236,7 +248,7 @@ class SweepConfig(Strict):
         default_factory=lambda: [Component(n) for n in STUDY_VARIANTS], min_length=1
     )
     sources: list[Point] | None = Field(default=None, min_length=1)
-    trials: PositiveInt = 1
+    trials: Count = 1
 
     @field_validator("scenarios")
     @classmethod
@@ -271,18 +283,18 @@ class ScenarioSetup:
 class RecordConfig(Strict):
     """What a run keeps besides its per-sample rows: the posterior maps on the candidates.
 
-    ``maps_every``: keep the map after every so many samples (and the last one
+    ``maps_every``: keep the map after every so many samples, at most 100,000 (and the last one
     always); 1, every sample, suits runs of the reference study's size.
     """
 
-    maps_every: PositiveInt = 1
+    maps_every: Count = 1
 
 
 class StudyConfig(Strict):
     """A whole study: what every run shares, and the sweep that expands into runs."""
 
     name: str = "study"
-    seed: Integer = 0
+    seed: StudySeed = 0
     workspace: WorkspaceConfig = WorkspaceConfig()
     field: FieldSpec = Component(DEFAULT_FIELD)
     model: ModelConfig = ModelConfig()

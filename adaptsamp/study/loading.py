@@ -424,8 +424,12 @@ def _every_problem(data: dict[str, Any], err: ValidationError) -> ConfigError:
         removals = []
         for problem in problems(err, current, StudyConfig):
             path = _original(problem.path, kept)
-            if any(path[: len(p)] == p for p in left_out):
-                continue  # a default in place of what was left out: not the user's problem
+            if any(path[: len(p)] == p for p in left_out) or any(
+                p[:-1] == path and isinstance(p[-1], int) for p in left_out
+            ):
+                # A default in place of what was left out, or a list short of an item
+                # left out: not the user's problem.
+                continue
             if (path, problem.text) not in said:
                 said.add((path, problem.text))
                 found.append(Problem(list(path), problem.kind, problem.text, problem.shape))
@@ -456,7 +460,10 @@ def _original(path: list[int | str], kept: dict[tuple[Any, ...], list[int]]) -> 
     out: list[Any] = []
     for item in path:
         items = kept.get(tuple(out))
-        out.append(items[item] if isinstance(item, int) and items is not None else item)
+        if isinstance(item, int) and items:
+            # An index past the items left (a list found short) counts on from the last.
+            item = items[item] if item < len(items) else items[-1] + 1 + item - len(items)
+        out.append(item)
     return tuple(out)
 
 

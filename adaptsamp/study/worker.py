@@ -84,6 +84,7 @@ def run_one(
     try:
         install(components)
         record = simulate(spec)
+        record.check_finite()  # nothing non-finite reaches the files unflagged
         frame = record.to_frame()
         seconds = time.perf_counter() - start
         report: dict[str, Any] = {

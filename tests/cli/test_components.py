@@ -10,8 +10,8 @@ def test_lists_every_kind_with_options(capsys):
     for kind in KINDS:
         assert f"{kind}s (entry-point group adaptsamp.{kind}s):" in out
     assert "  wifi  (adaptsamp)" in out
-    assert "      noise_variance: number > 0, default 0.65. Measurement noise variance" in out
-    assert "      capacity_j: number > 0, required." in out
+    assert "      noise_variance: number > 0 <= 10000, default 0.65. Measurement noise" in out
+    assert "      capacity_j: number > 0 <= 1e+10, required." in out
 
 
 def test_one_kind_and_an_unknown_kind(capsys):

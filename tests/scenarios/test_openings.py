@@ -98,11 +98,18 @@ def test_random_walk_is_reproducible(workspace):
 
 
 @pytest.mark.parametrize(
-    "rows, cols", [(10**5, 10**5), (10**400, 2), (2, 10**12)], ids=["1e10", "1e400", "1e12"]
+    "rows, cols, said",
+    [
+        (200, 200, r"more than 10,000 points"),  # each in its range, their product not
+        (10**5, 10**5, r"less than or equal to 5000"),
+        (10**400, 2, r"less than or equal to 5000"),
+        (2, 10**12, r"less than or equal to 5000"),
+    ],
+    ids=["4e4", "1e10", "1e400", "1e12"],
 )
-def test_a_sweep_too_large_is_refused_before_its_points_are_made(workspace, rows, cols):
+def test_a_sweep_too_large_is_refused_before_its_points_are_made(workspace, rows, cols, said):
     # Found by the config fuzzer: rows x cols of 10^10 filled memory for minutes.
-    with pytest.raises(ValueError, match=r"more than 10,000 points"):
+    with pytest.raises(ValueError, match=said):
         OPENINGS.build(
             Component("sweep", {"rows": rows, "cols": cols}),
             bounds=workspace.bounds,

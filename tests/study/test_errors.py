@@ -221,12 +221,18 @@ def test_a_default_start_outside_a_small_workspace_names_its_robot_and_what_to_s
 def test_an_opening_too_large_is_listed_beside_a_start_outside():
     cfg = small_study(["HT"], ["MaxMean"])
     cfg["scenarios"]["HT"]["team"]["starts"] = [[40, 0]]
-    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 10**6}
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 200, "cols": 200}  # each in range, not both
     lines = messages(cfg)
     assert [line.split(":")[0] for line in lines] == [
         "scenarios.HT.team.starts[0]",
         "scenarios.HT.opening",
     ]
+
+
+def test_a_sweep_count_past_its_range_is_named_at_its_key():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 3}
+    assert messages(cfg) == ["scenarios.HT.opening.rows: must be <= 5000, got 1000000"]
 
 
 def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():

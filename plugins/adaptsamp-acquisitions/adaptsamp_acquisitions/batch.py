@@ -23,19 +23,19 @@ from botorch.acquisition.monte_carlo import qUpperConfidenceBound
 from botorch.sampling.normal import SobolQMCNormalSampler
 
 from adaptsamp.acquisition import Decision, Variant
-from adaptsamp.options import Count, Positive, Seed
+from adaptsamp.options import Count, PositiveWeight, Seed
 
 
 class BatchUCB(Variant):
     """BoTorch's qUCB of the candidate with the other robots' pending targets.
 
     Args:
-        beta: Exploration weight, as in UCB (``sqrt(beta)`` multiplies sigma).
+        beta: Exploration weight, as in UCB (``sqrt(beta)`` multiplies sigma), in (0, 1e6].
         samples: Quasi-Monte-Carlo samples of the joint posterior.
         seed: Seed of the samples.
     """
 
-    def __init__(self, beta: Positive = 2.0, samples: Count = 256, seed: Seed = 0) -> None:
+    def __init__(self, beta: PositiveWeight = 2.0, samples: Count = 256, seed: Seed = 0) -> None:
         self.beta, self.samples, self.seed = beta, samples, seed
 
     def acquisition(self, decision: Decision) -> qUpperConfidenceBound:

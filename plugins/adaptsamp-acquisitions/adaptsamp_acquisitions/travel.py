@@ -34,7 +34,7 @@ from botorch.utils.transforms import t_batch_mode_transform
 from torch import Tensor
 
 from adaptsamp.acquisition import VARIANTS, Decision, Variant, VariantSpec
-from adaptsamp.options import NonNegative
+from adaptsamp.options import NonNegativeWeight
 from adaptsamp.registry import Component
 
 Form = Literal["exponential", "ratio"]
@@ -121,17 +121,17 @@ class TravelCost(Variant):
     Args:
         inner: The variant whose information is discounted (a name, or a
             mapping with its name and options).
-        per_metre: Cost per metre of the leg to a candidate (1 / the distance
-            over which information loses a factor e).
-        per_second: Cost per second of the leg, by the robot's motion model.
+        per_metre: Cost per metre of the leg to a candidate, in [0, 1e6] (1 / the
+            distance over which information loses a factor e).
+        per_second: Cost per second of the leg, by the robot's motion model, in [0, 1e6].
         form: ``exponential`` (``u exp(-c)``) or ``ratio`` (``u / (1 + c)``).
     """
 
     def __init__(
         self,
         inner: VariantSpec = MAX_VAR,
-        per_metre: NonNegative = 0.1,
-        per_second: NonNegative = 0.0,
+        per_metre: NonNegativeWeight = 0.1,
+        per_second: NonNegativeWeight = 0.0,
         form: Form = "exponential",
     ) -> None:
         self.inner = VARIANTS.build(inner)

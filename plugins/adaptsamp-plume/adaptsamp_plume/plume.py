@@ -18,13 +18,34 @@ release point. Plumes of several sources add, over a uniform background.
 from __future__ import annotations
 
 import math
+from typing import Annotated
 
 import torch
 from torch import Tensor
 
 from adaptsamp.fields import Field
-from adaptsamp.options import Finite, NonNegative, Point, Positive
+from adaptsamp.options import (
+    Finite,
+    Interval,
+    NonNegative,
+    NonNegativeMagnitude,
+    Point,
+    Positive,
+    PositiveMagnitude,
+    Speed,
+)
 from adaptsamp_plume.emitters import emitters
+
+#: A release rate in g/s: (0, 1e6] (a tonne a second).
+ReleaseRate = Annotated[Positive, Interval(le=1e6)]
+#: A direction in degrees: [-360, 360].
+Angle = Annotated[Finite, Interval(ge=-360.0, le=360.0)]
+#: A height above the ground in metres: [0, 1e4].
+Height = Annotated[NonNegative, Interval(le=1e4)]
+#: ``(a, b)`` of a spread ``sigma = a (x + x0)^b``: a in (0, 100] m, b in (0, 3].
+Dispersion = tuple[Annotated[Positive, Interval(le=100.0)], Annotated[Positive, Interval(le=3.0)]]
+#: The virtual source's distance upwind in metres: (0, 1e4].
+VirtualDistance = Annotated[Positive, Interval(le=1e4)]
 
 
 class GaussianPlume(Field):
@@ -33,20 +54,20 @@ class GaussianPlume(Field):
     Args:
         bounds: `2 x 2` Tensor of the workspace bounds.
         sources: Release points ``(x, y)`` in metres, in the workspace.
-        release_rates: Release rate ``Q`` of each source, g/s.
+        release_rates: Release rate ``Q`` of each source, g/s, in (0, 1e6].
         wind_direction_deg: Where the wind blows *to*, in degrees
-            counter-clockwise from ``+x`` (90: towards ``+y``).
-        wind_speed: Wind speed ``u``, m/s.
-        release_height: Height ``H`` of the releases above the ground, m.
-        sensor_height: Height ``z`` of the robots' sensor, m.
+            counter-clockwise from ``+x`` (90: towards ``+y``), in [-360, 360].
+        wind_speed: Wind speed ``u``, m/s, in (0, 100].
+        release_height: Height ``H`` of the releases above the ground, m, in [0, 1e4].
+        sensor_height: Height ``z`` of the robots' sensor, m, in [0, 1e4].
         dispersion_y: ``(a_y, b_y)`` of the crosswind spread
-            ``sigma_y = a_y (x + x0)^b_y``, m.
+            ``sigma_y = a_y (x + x0)^b_y``, m: ``a_y`` in (0, 100], ``b_y`` in (0, 3].
         dispersion_z: ``(a_z, b_z)`` of the vertical spread
-            ``sigma_z = a_z (x + x0)^b_z``, m.
-        virtual_distance: ``x0``, m: how far upwind of the release the
+            ``sigma_z = a_z (x + x0)^b_z``, m, in the same ranges.
+        virtual_distance: ``x0``, m, in (0, 1e4]: how far upwind of the release the
             plume would start from a point.
-        background: Concentration everywhere, g/m^3.
-        noise_variance: Variance of the sensor's noise, (g/m^3)^2.
+        background: Concentration everywhere, g/m^3, in [0, 1e12].
+        noise_variance: Variance of the sensor's noise, (g/m^3)^2, in (0, 1e12].
     """
 
     points: Tensor
@@ -57,16 +78,16 @@ class GaussianPlume(Field):
         self,
         bounds: Tensor,
         sources: tuple[Point, ...] = ((2.0, 2.0), (6.0, 6.0)),
-        release_rates: tuple[Positive, ...] = (2.0, 1.5),
-        wind_direction_deg: Finite = 90.0,
-        wind_speed: Positive = 1.0,
-        release_height: NonNegative = 0.5,
-        sensor_height: NonNegative = 0.5,
-        dispersion_y: tuple[Positive, Positive] = (0.4, 0.9),
-        dispersion_z: tuple[Positive, Positive] = (0.3, 0.85),
-        virtual_distance: Positive = 1.0,
-        background: NonNegative = 0.1,
-        noise_variance: Positive = 0.01,
+        release_rates: tuple[ReleaseRate, ...] = (2.0, 1.5),
+        wind_direction_deg: Angle = 90.0,
+        wind_speed: Speed = 1.0,
+        release_height: Height = 0.5,
+        sensor_height: Height = 0.5,
+        dispersion_y: Dispersion = (0.4, 0.9),
+        dispersion_z: Dispersion = (0.3, 0.85),
+        virtual_distance: VirtualDistance = 1.0,
+        background: NonNegativeMagnitude = 0.1,
+        noise_variance: PositiveMagnitude = 0.01,
     ) -> None:
         super().__init__(bounds, noise_variance)
         points, rates = emitters(self.bounds, sources, release_rates, "release_rates")

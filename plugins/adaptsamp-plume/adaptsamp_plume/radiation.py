@@ -15,11 +15,20 @@ source.
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import torch
 from torch import Tensor
 
 from adaptsamp.fields import Field
-from adaptsamp.options import NonNegative, Point, Positive
+from adaptsamp.options import (
+    Interval,
+    NonNegative,
+    NonNegativeMagnitude,
+    Point,
+    Positive,
+    PositiveMagnitude,
+)
 from adaptsamp_plume.emitters import emitters
 
 
@@ -29,11 +38,12 @@ class PointSources(Field):
     Args:
         bounds: `2 x 2` Tensor of the workspace bounds.
         sources: Source positions ``(x, y)`` in metres, in the workspace.
-        strengths: ``S`` of each source: counts/s at 1 m without attenuation.
-        attenuation: ``mu``, the linear attenuation coefficient of air, 1/m.
-        detector_height: ``h``, the detector's height above the sources, m.
-        background: Count rate everywhere, counts/s.
-        noise_variance: Variance of the measured rate, (counts/s)^2.
+        strengths: ``S`` of each source: counts/s at 1 m without attenuation, in
+            (0, 1e12].
+        attenuation: ``mu``, the linear attenuation coefficient of air, 1/m, in [0, 10].
+        detector_height: ``h``, the detector's height above the sources, m, in (0, 1e4].
+        background: Count rate everywhere, counts/s, in [0, 1e12].
+        noise_variance: Variance of the measured rate, (counts/s)^2, in (0, 1e12].
     """
 
     points: Tensor
@@ -43,11 +53,11 @@ class PointSources(Field):
         self,
         bounds: Tensor,
         sources: tuple[Point, ...] = ((2.0, 11.0), (7.0, 3.0)),
-        strengths: tuple[Positive, ...] = (100.0, 60.0),
-        attenuation: NonNegative = 0.0093,
-        detector_height: Positive = 1.0,
-        background: NonNegative = 5.0,
-        noise_variance: Positive = 4.0,
+        strengths: tuple[PositiveMagnitude, ...] = (100.0, 60.0),
+        attenuation: Annotated[NonNegative, Interval(le=10.0)] = 0.0093,
+        detector_height: Annotated[Positive, Interval(le=1e4)] = 1.0,
+        background: NonNegativeMagnitude = 5.0,
+        noise_variance: PositiveMagnitude = 4.0,
     ) -> None:
         super().__init__(bounds, noise_variance)
         points, rates = emitters(self.bounds, sources, strengths, "strengths")

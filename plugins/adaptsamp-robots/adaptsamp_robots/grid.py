@@ -25,7 +25,7 @@ from typing import Literal
 import torch
 from torch import Tensor
 
-from adaptsamp.options import NonNegative, Positive
+from adaptsamp.options import Distance, NonNegativeDuration, Speed
 from adaptsamp.robots import Leg, MotionModel
 
 Route = Literal["staircase", "x_first", "y_first"]
@@ -76,19 +76,19 @@ class GridMotion(MotionModel):
     over ``speed``, plus ``turn_s`` per change of axis along its route.
 
     Args:
-        speed: Driving speed in metres per second.
-        cell: The lattice's spacing in metres (the ``staircase`` route's
-            longest step; match it to the workspace's candidate spacing).
+        speed: Driving speed in metres per second, in (0, 100].
+        cell: The lattice's spacing in metres, in (0, 1e7] (the ``staircase``
+            route's longest step; match it to the workspace's candidate spacing).
         route: ``staircase`` (close to the straight line), ``x_first`` or ``y_first``.
-        turn_s: Seconds each turn costs (standing still at the corner).
+        turn_s: Seconds each turn costs (standing still at the corner), in [0, 1e6].
     """
 
     def __init__(
         self,
-        speed: Positive,
-        cell: Positive = 1.0,
+        speed: Speed,
+        cell: Distance = 1.0,
         route: Route = "staircase",
-        turn_s: NonNegative = 0.0,
+        turn_s: NonNegativeDuration = 0.0,
     ) -> None:
         if not speed > 0 or not cell > 0 or not turn_s >= 0:
             raise ValueError("speed and cell must be > 0 and turn_s >= 0")

@@ -26,29 +26,43 @@ from typing import Annotated
 from pydantic import Field, Strict
 from torch import Tensor
 
-from adaptsamp.options import NonNegative, Positive
+from adaptsamp.options import (
+    Acceleration,
+    Energy,
+    Interval,
+    NonNegativeEnergy,
+    Positive,
+    Power,
+    Speed,
+)
 from adaptsamp.robots import CostModel, Leg, MotionModel
 
 #: Standard gravity, m/s^2.
 G = 9.80665
 #: An efficiency in (0, 1].
 Efficiency = Annotated[float, Strict(), Field(gt=0, le=1, allow_inf_nan=False)]
+#: A take-off mass in kg: (0, 1000].
+Mass = Annotated[Positive, Interval(le=1000.0)]
+#: The rotors' disc area in m^2: (0, 1000].
+RotorArea = Annotated[Positive, Interval(le=1000.0)]
+#: The air's density in kg/m^3: (0, 100].
+Density = Annotated[Positive, Interval(le=100.0)]
 
 
 class TrapezoidalFlight(MotionModel):
     """Straight legs from rest to rest: accelerate, cruise, decelerate.
 
     Args:
-        speed: Cruise speed ``v`` in m/s.
-        acceleration: ``a``, m/s^2.
-        deceleration: ``b``, m/s^2 (None: the same as ``acceleration``).
+        speed: Cruise speed ``v`` in m/s, in (0, 100].
+        acceleration: ``a``, m/s^2, in (0, 100].
+        deceleration: ``b``, m/s^2, in (0, 100] (None: the same as ``acceleration``).
     """
 
     def __init__(
         self,
-        speed: Positive,
-        acceleration: Positive = 2.0,
-        deceleration: Positive | None = None,
+        speed: Speed,
+        acceleration: Acceleration = 2.0,
+        deceleration: Acceleration | None = None,
     ) -> None:
         braking = acceleration if deceleration is None else deceleration
         if not min(speed, acceleration, braking) > 0:
@@ -95,31 +109,31 @@ class HoverEnergy(CostModel):
     from momentum theory (module docs) unless ``hover_w`` gives it.
 
     Args:
-        capacity_j: Usable battery energy, J (the default lasts about 500 s
-            hovering with the default airframe).
-        mass_kg: Take-off mass ``m``, kg.
-        rotor_area_m2: Total disc area ``A`` of the rotors, m^2 (four 24 cm
-            propellers: 0.18).
+        capacity_j: Usable battery energy, J, in (0, 1e10] (the default lasts about
+            500 s hovering with the default airframe).
+        mass_kg: Take-off mass ``m``, kg, in (0, 1000].
+        rotor_area_m2: Total disc area ``A`` of the rotors, m^2, in (0, 1000] (four
+            24 cm propellers: 0.18).
         figure_of_merit: ``FM``, ideal over actual hover power, in (0, 1].
-        air_density: ``rho``, kg/m^3.
-        hover_w: Measured hover power, W; replaces the estimate from the
-            airframe when given.
-        j_per_m: Extra energy per metre flown (forward-flight drag), J/m.
-        j_per_sample: Energy per measurement (the sensor, the radio), J.
+        air_density: ``rho``, kg/m^3, in (0, 100].
+        hover_w: Measured hover power, W, in (0, 1e6]; replaces the estimate from
+            the airframe when given.
+        j_per_m: Extra energy per metre flown (forward-flight drag), J/m, in [0, 1e10].
+        j_per_sample: Energy per measurement (the sensor, the radio), J, in [0, 1e10].
     """
 
     unit = "J"
 
     def __init__(
         self,
-        capacity_j: Positive = 70_000.0,
-        mass_kg: Positive = 1.5,
-        rotor_area_m2: Positive = 0.18,
+        capacity_j: Energy = 70_000.0,
+        mass_kg: Mass = 1.5,
+        rotor_area_m2: RotorArea = 0.18,
         figure_of_merit: Efficiency = 0.6,
-        air_density: Positive = 1.225,
-        hover_w: Positive | None = None,
-        j_per_m: NonNegative = 0.0,
-        j_per_sample: NonNegative = 0.0,
+        air_density: Density = 1.225,
+        hover_w: Power | None = None,
+        j_per_m: NonNegativeEnergy = 0.0,
+        j_per_sample: NonNegativeEnergy = 0.0,
     ) -> None:
         if not capacity_j > 0:
             raise ValueError(f"capacity_j must be > 0, got {capacity_j}")

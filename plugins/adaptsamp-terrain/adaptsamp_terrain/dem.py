@@ -17,7 +17,7 @@ import numpy as np
 from matplotlib import cbook
 from torch import Tensor
 
-from adaptsamp.options import NonNegativeInt, Positive, PositiveInt
+from adaptsamp.options import Count, NonNegativeCount, PositiveMagnitude
 from adaptsamp_terrain.grid import GridField
 
 DEM_FILE = "jacksboro_fault_dem.npz"
@@ -51,20 +51,20 @@ class DEM(GridField):
         col: The window's westernmost column of the DEM.
         rows: Rows of the window (north-south), at least 2.
         cols: Columns of the window (east-west), at least 2.
-        vertical_scale: Factor on the elevations (1: metres).
+        vertical_scale: Factor on the elevations (1: metres), in (0, 1e12].
         noise_variance: Variance of the measurement noise, in the scaled units
-            squared (4: a 2 m standard deviation at scale 1).
+            squared, in (0, 1e12] (4: a 2 m standard deviation at scale 1).
     """
 
     def __init__(
         self,
         bounds: Tensor,
-        row: NonNegativeInt = 276,
-        col: NonNegativeInt = 205,
-        rows: PositiveInt = 43,
-        cols: PositiveInt = 28,
-        vertical_scale: Positive = 1.0,
-        noise_variance: Positive = 4.0,
+        row: NonNegativeCount = 276,
+        col: NonNegativeCount = 205,
+        rows: Count = 43,
+        cols: Count = 28,
+        vertical_scale: PositiveMagnitude = 1.0,
+        noise_variance: PositiveMagnitude = 4.0,
     ) -> None:
         dem = elevation()
         sides = (("row", row, rows, dem.shape[0]), ("col", col, cols, dem.shape[1]))

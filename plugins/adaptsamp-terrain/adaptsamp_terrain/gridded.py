@@ -20,7 +20,7 @@ from pathlib import Path
 import numpy as np
 from torch import Tensor
 
-from adaptsamp.options import Finite, Point, Positive
+from adaptsamp.options import Magnitude, Point, PositiveMagnitude
 from adaptsamp_terrain.grid import GridField, Origin
 
 
@@ -154,10 +154,10 @@ class Gridded(GridField):
         origin: Where the grid's row 0 lies: ``"lower"`` (along ``y_lo``, the
             default) or ``"upper"`` (along ``y_hi``, as a map with north up
             or a CSV read top to bottom).
-        scale: Factor on the values.
-        offset: Added to the scaled values.
+        scale: Factor on the values, in (0, 1e12].
+        offset: Added to the scaled values, in [-1e12, 1e12].
         noise_variance: Variance of the measurement noise, in the field's
-            units squared.
+            units squared, in (0, 1e12].
         sources: The points to localise; by default the highest grid point.
     """
 
@@ -167,9 +167,9 @@ class Gridded(GridField):
         path: str,
         key: str | None = None,
         origin: Origin = "lower",
-        scale: Positive = 1.0,
-        offset: Finite = 0.0,
-        noise_variance: Positive = 0.01,
+        scale: PositiveMagnitude = 1.0,
+        offset: Magnitude = 0.0,
+        noise_variance: PositiveMagnitude = 0.01,
         sources: tuple[Point, ...] | None = None,
     ) -> None:
         values = read_grid(path, key) * float(scale) + float(offset)
