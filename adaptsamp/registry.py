@@ -301,6 +301,25 @@ def _one_line(err: BaseException) -> str:
     return " ".join(str(err).split()) or type(err).__name__
 
 
+def _with_close_keys(err: ValidationError, known: list[str]) -> ValidationError:
+    """``err`` with each unknown option that is close to a known one saying which
+    (``unknown key; did you mean 'speed'?``); its other errors as they were."""
+    lines: list[Any] = []
+    changed = False
+    for e in err.errors():
+        close = []
+        if e["type"] == "extra_forbidden" and len(e["loc"]) == 1:
+            close = difflib.get_close_matches(str(e["loc"][0]), known, n=1)
+        if close:
+            changed = True
+            hint = f"unknown key; did you mean {close[0]!r}?"
+            kind = PydanticCustomError("extra_forbidden", hint)
+            lines.append({"type": kind, "loc": e["loc"], "input": e["input"]})
+        else:
+            lines.append(_relocated(e, ()))
+    return ValidationError.from_exception_data(err.title, lines) if changed else err
+
+
 def _from_plugin(err: ValidationError, who: str) -> ValidationError:
     """``err`` with each message saying which plugin's options rejected the value
     (``who``: ``variant 'X' of plugin package 'p'``); nested plugins' errors keep theirs."""
@@ -523,8 +542,9 @@ class Registry(Generic[T]):
         try:
             resolved = entry.validate(options, partial=partial)
         except ValidationError as err:
+            err = _with_close_keys(err, list(entry.options.model_fields))
             if not entry.plugin:
-                raise
+                raise err from None
             raise _from_plugin(err, f"{self.kind} {name!r}{entry.origin}") from None
         return Component(name, entry.minimal(resolved), label)
 

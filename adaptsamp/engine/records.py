@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import re
 from dataclasses import dataclass, field, fields
 from typing import Any
@@ -163,29 +162,39 @@ class RunRecord:
             NonFiniteError: Naming the column or map and the first sample.
         """
         names = [f.name for f in fields(SampleRow) if f.type in ("float", float)]
-        for row in self.rows:
-            for name in names:
-                value = getattr(row, name)
-                if not math.isfinite(value) and not (row.valid is False and name in _FLAGGED):
-                    raise NonFiniteError(
-                        f"the run's table would hold {value} in column {name!r} at sample "
-                        f"{row.sample} (robot {row.robot}); a run never writes a value "
-                        "that is not a finite number unless its row says why"
-                    )
-            if not all(map(math.isfinite, row.team_x)) or not all(map(math.isfinite, row.team_y)):
+        if self.rows:
+            # One array of every float of every row (and the team's positions) at once.
+            values = np.array([[getattr(r, n) for n in names] for r in self.rows])
+            team = np.array([r.team_x + r.team_y for r in self.rows], dtype=float)
+            flagged = np.array([n in _FLAGGED for n in names])
+            invalid = np.array([r.valid is False for r in self.rows])
+            bad = ~np.isfinite(values) & ~(invalid[:, None] & flagged[None, :])
+            if bad.any():
+                i, j = (int(k) for k in np.argwhere(bad)[0])
+                row = self.rows[i]
+                raise NonFiniteError(
+                    f"the run's table would hold {values[i, j]} in column {names[j]!r} at "
+                    f"sample {row.sample} (robot {row.robot}); a run never writes a value "
+                    "that is not a finite number unless its row says why"
+                )
+            if not bool(np.isfinite(team).all()):
+                row = self.rows[int(np.argwhere(~np.isfinite(team))[0, 0])]
                 raise NonFiniteError(
                     f"the run's table would hold a non-finite team position at sample {row.sample}"
                 )
-        for snapshot in self.maps:
-            for name in ("mean", "variance"):
-                values = getattr(snapshot, name)
-                if not bool(np.isfinite(values).all()):
-                    bad = values[~np.isfinite(values)][0]
-                    raise NonFiniteError(
-                        f"the run's maps would hold {bad} in the posterior {name} after sample "
-                        f"{snapshot.sample} ({int((~np.isfinite(values)).sum())} of "
-                        f"{values.size} candidates; float32 holds magnitudes up to 3.4e38)"
-                    )
+        for name in ("mean", "variance"):
+            if not self.maps:
+                break
+            stacked = np.stack([getattr(m, name) for m in self.maps])
+            finite = np.isfinite(stacked)
+            if not bool(finite.all()):
+                k = int(np.argwhere(~finite)[0, 0])
+                values = stacked[k]
+                raise NonFiniteError(
+                    f"the run's maps would hold {values[~finite[k]][0]} in the posterior {name} "
+                    f"after sample {self.maps[k].sample} ({int((~finite[k]).sum())} of "
+                    f"{values.size} candidates; float32 holds magnitudes up to 3.4e38)"
+                )
 
     def maps_table(self) -> pa.Table:
         """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""

@@ -396,7 +396,7 @@ class StudyConfig(Strict):
                 source = tuple(field.options["source"])
                 if not self.workspace.contains(source):
                     errors.append(_line((*where, "source"), _outside(source), list(source)))
-            if not _under(repaired, "sweep", "sources"):
+            if name in self.sweep.scenarios and not _under(repaired, "sweep", "sources"):
                 errors.extend(self._field_sources(where, field))
         if errors or team is None or opening is None or field is None:
             return None, errors

@@ -326,6 +326,8 @@ def _problem(
     if kind == "extra_forbidden":
         known = known_keys(model, path[:-1]) if model is not None else []
         text = _unknown_key(path[-1] if path else "?", known)
+        if not known and str(error["msg"]).startswith("unknown key"):
+            text = str(error["msg"])  # a component's options: the registry knows its keys
         return Problem(path, kind, text.replace("unknown key", f"unknown key{origin}", 1), None)
     if kind == "missing" and not found:
         if path and isinstance(path[-1], int) and isinstance(value, (list, tuple)):

@@ -288,3 +288,15 @@ def test_a_check_that_reads_a_value_found_wrong_is_not_run_against_its_default()
         "scenarios.RW.team.sped: unknown team key; known: starts, sample_time_s, motion, "
         "cost, speed, battery_s; did you mean 'speed'?",
     ]
+
+
+def test_a_misspelt_option_of_a_component_gets_a_did_you_mean():
+    cfg = small_study(["RW"], [{"name": "UCB", "bta": 3}])
+    cfg["field"] = {"name": "wifi", "sources": [[4, 7]]}
+    cfg["scenarios"]["RW"]["opening"] = {"sampels": 3, "colour": 1}
+    assert messages(cfg) == [
+        "field.sources: unknown key; did you mean 'source'?",
+        "sweep.variants[0].bta: unknown key; did you mean 'beta'?",
+        "scenarios.RW.opening.sampels: unknown key; did you mean 'samples'?",
+        "scenarios.RW.opening.colour: unknown key",
+    ]
