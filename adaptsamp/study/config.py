@@ -397,18 +397,20 @@ class StudyConfig(Strict):
                 if not self.workspace.contains(source):
                     errors.append(_line((*where, "source"), _outside(source), list(source)))
             if name in self.sweep.scenarios and not _under(repaired, "sweep", "sources"):
-                errors.extend(self._field_sources(where, field))
+                errors.extend(self._field_sources(field))
         if errors or team is None or opening is None or field is None:
             return None, errors
         scenario = replace(default, team=team, opening=opening, partition=partition)
         setup = ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
         return setup, errors
 
-    def _field_sources(self, where: tuple[Any, ...], field: Component) -> list[Any]:
-        """Errors of a field and the sweep's sources together: a sweep of sources for a
-        field that takes no ``source``, or a field that needs one and has none."""
-        entry = FIELDS.entry(field.name)
-        takes_source = "source" in entry.options.model_fields
+    def _field_sources(self, field: Component) -> list[Any]:
+        """The error of a sweep of sources for a field that takes no ``source``.
+
+        (A field that needs a source and has none is refused when the runs are
+        expanded: a session's config, whose world supplies the values, needs none.)
+        """
+        takes_source = "source" in FIELDS.entry(field.name).options.model_fields
         if self.sweep.sources and not takes_source:
             message = (
                 f"the {field.name} field takes no source parameter, so the sweep cannot "
@@ -416,11 +418,6 @@ class StudyConfig(Strict):
                 "sources are)"
             )
             return [_line(("sweep", "sources"), message, None)]
-        if not takes_source or self.sweep.sources or "source" in field.options:
-            return []
-        if entry.options.model_fields["source"].is_required():
-            message = f"the {field.name} field needs a source; set sweep.sources or field.source"
-            return [_line((*where, "source"), message, None)]
         return []
 
     def _trial_build(

@@ -63,12 +63,11 @@ def test_sweep_sources_for_a_field_without_a_source_parameter_say_so_at_the_key(
     ]
 
 
-def test_a_field_that_needs_a_source_and_has_none_is_told_with_the_other_problems():
-    cfg = small_study(["RW"], ["MaxVar"], seed="x")
+def test_a_field_that_needs_a_source_and_has_none_is_told_so():
+    cfg = small_study(["RW"], ["MaxVar"])
     del cfg["sweep"]["sources"]
     with pytest.raises(ConfigError) as err:
-        parse_study(cfg)
+        expand(parse_study(cfg))  # a session's config needs none: its world has the values
     assert err.value.messages == [
-        "seed: must be a whole number, got 'x'",
-        "field.source: the wifi field needs a source; set sweep.sources or field.source",
+        "field.source: the wifi field needs a source; set sweep.sources or field.source"
     ]

@@ -240,9 +240,7 @@ def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
     cfg["workspace"] = {"x": [0, 12], "y": [0, 8], "spacing": 2}
     cfg["sweep"].pop("sources")
     cfg["scenarios"]["DVP"] = {"field": {"source": [100, 100]}}
-    # HT's field has no source either (no sweep.sources): said in the same pass.
     assert [line.split(": ")[0] for line in messages(cfg)] == [
-        "field.source",
         "scenarios.DVP.team.starts[1]",
         "scenarios.DVP.field.source",
     ]

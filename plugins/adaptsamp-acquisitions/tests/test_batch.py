@@ -88,7 +88,7 @@ def test_it_runs_on_the_botorch_reference_map_too():
 def test_validate_refuses_a_count_or_seed_out_of_bounds(options, key, tmp_path, capsys):
     config = tmp_path / "q.yaml"
     variant = json.dumps({"name": "qUCB", **options})
-    config.write_text(f"sweep: {{scenarios: [DVP], variants: [{variant}], sources: [[4, 7]]}}\n")
+    config.write_text(f"sweep: {{scenarios: [DVP], variants: [{variant}]}}\n")
     assert main(["validate", str(config)]) == 2
     err = capsys.readouterr().err
     assert f"sweep.variants[0].{key}: must be " in err, err
