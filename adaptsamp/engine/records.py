@@ -89,6 +89,13 @@ class SampleRow:
 
 #: Columns of a run's table that are not :class:`SampleRow` fields one to one.
 _EXPANDED = {"found"}
+#: The float columns a row with ``valid`` false may hold NaN in: the measurement, and
+#: the map's columns before any valid measurement.
+_FLAGGED = {"value", "rmse", "variance", "lengthscale", "outputscale", "noise"}
+
+
+class NonFiniteError(ValueError):
+    """A run's record holds NaN or an infinity that no column of its row explains."""
 
 
 @dataclass(frozen=True)
@@ -145,6 +152,53 @@ class RunRecord:
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body
+
+    def check_finite(self) -> None:
+        """Refuse a record that would write NaN or an infinity it does not flag.
+
+        A row may hold NaN only where it says why: a measurement that is not a
+        number has ``valid`` false, and the map's columns are NaN before the
+        first valid one. Anything else (an overflow to infinity in the map's
+        float32 copy, a plugin's metric gone NaN) fails the run, naming where,
+        rather than landing in its files.
+
+        Raises:
+            NonFiniteError: Naming the column or map and the first sample.
+        """
+        names = [f.name for f in fields(SampleRow) if f.type in ("float", float)]
+        if self.rows:
+            # One array of every float of every row (and the team's positions) at once.
+            values = np.array([[getattr(r, n) for n in names] for r in self.rows])
+            team = np.array([r.team_x + r.team_y for r in self.rows], dtype=float)
+            flagged = np.array([n in _FLAGGED for n in names])
+            invalid = np.array([r.valid is False for r in self.rows])
+            bad = ~np.isfinite(values) & ~(invalid[:, None] & flagged[None, :])
+            if bad.any():
+                i, j = (int(k) for k in np.argwhere(bad)[0])
+                row = self.rows[i]
+                raise NonFiniteError(
+                    f"the run's table would hold {values[i, j]} in column {names[j]!r} at "
+                    f"sample {row.sample} (robot {row.robot}); a run never writes a value "
+                    "that is not a finite number unless its row says why"
+                )
+            if not bool(np.isfinite(team).all()):
+                row = self.rows[int(np.argwhere(~np.isfinite(team))[0, 0])]
+                raise NonFiniteError(
+                    f"the run's table would hold a non-finite team position at sample {row.sample}"
+                )
+        for name in ("mean", "variance"):
+            if not self.maps:
+                break
+            stacked = np.stack([getattr(m, name) for m in self.maps])
+            finite = np.isfinite(stacked)
+            if not bool(finite.all()):
+                k = int(np.argwhere(~finite)[0, 0])
+                values = stacked[k]
+                raise NonFiniteError(
+                    f"the run's maps would hold {values[~finite[k]][0]} in the posterior {name} "
+                    f"after sample {self.maps[k].sample} ({int((~finite[k]).sum())} of "
+                    f"{values.size} candidates; float32 holds magnitudes up to 3.4e38)"
+                )
 
     def maps_table(self) -> pa.Table:
         """One row per kept map: ``sample`` and the `c` floats of ``mean`` and ``variance``."""

@@ -221,12 +221,18 @@ def test_a_default_start_outside_a_small_workspace_names_its_robot_and_what_to_s
 def test_an_opening_too_large_is_listed_beside_a_start_outside():
     cfg = small_study(["HT"], ["MaxMean"])
     cfg["scenarios"]["HT"]["team"]["starts"] = [[40, 0]]
-    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 10**6}
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 200, "cols": 200}  # each in range, not both
     lines = messages(cfg)
     assert [line.split(":")[0] for line in lines] == [
         "scenarios.HT.team.starts[0]",
         "scenarios.HT.opening",
     ]
+
+
+def test_a_sweep_count_past_its_range_is_named_at_its_key():
+    cfg = small_study(["HT"], ["MaxMean"])
+    cfg["scenarios"]["HT"]["opening"] = {"rows": 10**6, "cols": 3}
+    assert messages(cfg) == ["scenarios.HT.opening.rows: must be <= 5000, got 1000000"]
 
 
 def test_a_scenarios_source_outside_is_named_beside_its_default_start_outside():
@@ -247,3 +253,48 @@ def test_a_spacing_too_fine_to_count_is_refused_naming_it(spacing):
     cfg["workspace"] = {"spacing": spacing}
     (line,) = messages(cfg)
     assert line.startswith("workspace.spacing: gives more than 1,000,000 candidates")
+
+
+def test_later_stages_are_checked_around_the_values_already_found_wrong():
+    cfg = small_study(["RW", "DVP"], ["MaxMean", "UCB"])
+    cfg["sweep"]["scenarios"] = ["RW", "XX", "DVP"]
+    cfg["sweep"]["variants"] = ["Nope", {"name": "UCB", "beta": -1}, "MaxVar"]
+    cfg["sweep"]["sources"] = ["ab", [4, 7], [40, 7]]
+    cfg["scenarios"]["DVP"]["model"] = {"refit_every": 0}
+    cfg["scenarios"]["DVP"]["team"]["sped"] = 1
+    lines = messages(cfg)
+    assert [line.split(": ")[0] for line in lines] == [
+        "scenarios.DVP.model.refit_every",
+        "sweep.scenarios[1]",
+        "sweep.variants[0]",
+        "sweep.variants[1].beta",
+        "sweep.sources[0]",
+        "scenarios.DVP.team.sped",
+        "sweep.sources[2]",  # its index in the file, though sources[0] was left out
+    ]
+    assert lines[-1] == "sweep.sources[2]: [40.0, 7.0] is outside the workspace"
+
+
+def test_a_check_that_reads_a_value_found_wrong_is_not_run_against_its_default():
+    # The source lies in the workspace the user meant, not in the default one.
+    cfg = small_study(["RW"], ["MaxMean"])
+    cfg["workspace"] = {"x": [0, -5], "y": [0, 30]}
+    cfg["sweep"]["sources"] = [[4, 20]]
+    cfg["scenarios"]["RW"]["team"]["sped"] = 2
+    assert messages(cfg) == [
+        "workspace.x: must be [low, high] with low < high, got [0.0, -5.0]",
+        "scenarios.RW.team.sped: unknown team key; known: starts, sample_time_s, motion, "
+        "cost, speed, battery_s; did you mean 'speed'?",
+    ]
+
+
+def test_a_misspelt_option_of_a_component_gets_a_did_you_mean():
+    cfg = small_study(["RW"], [{"name": "UCB", "bta": 3}])
+    cfg["field"] = {"name": "wifi", "sources": [[4, 7]]}
+    cfg["scenarios"]["RW"]["opening"] = {"sampels": 3, "colour": 1}
+    assert messages(cfg) == [
+        "field.sources: unknown key; did you mean 'source'?",
+        "sweep.variants[0].bta: unknown key; did you mean 'beta'?",
+        "scenarios.RW.opening.sampels: unknown key; did you mean 'samples'?",
+        "scenarios.RW.opening.colour: unknown key",
+    ]
