@@ -7,7 +7,8 @@ Two parts, each against a reference measured in the same run:
   mapped by the command line, ``python -m adaptsamp map FILE --out DIR``, as a
   whole process, ``--repeats`` times; the reference is the same command on a
   survey small enough to be fit exactly without binning (``--max-points``
-  measurements) and the bare start-up of the command line (``--help``).
+  measurements) and the bare start-up of the command line (``--help``, which loads
+  no torch).
   Medians of wall and CPU seconds (children's user + system time).
 - Accuracy. On ``--exact-points`` measurements (default 3,000; the exact GP on
   all of them is still feasible), the exact map against the binned one
