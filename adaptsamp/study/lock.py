@@ -8,13 +8,19 @@ killed study is stale by construction: the next study takes it over and says
 whose it was. On a filesystem without ``flock`` the file itself is the lock
 (created exclusively, removed on release), and one left by a process no
 longer running on this host is taken over.
+
+The lock file is opened without following a symbolic link and must be a
+regular file: a link or a special file planted at ``DIR/.lock`` is refused,
+never written through (its target is left as it was).
 """
 
 from __future__ import annotations
 
+import errno
 import json
 import os
 import socket
+import stat
 import warnings
 from datetime import datetime, timezone
 from pathlib import Path
@@ -29,6 +35,8 @@ except ImportError:  # Windows
     fcntl = None  # type: ignore[assignment]
 
 LOCK = ".lock"
+# Never through a link; never blocking on a FIFO planted in the lock's place.
+_NOFOLLOW = getattr(os, "O_NOFOLLOW", 0) | getattr(os, "O_NONBLOCK", 0)
 
 
 def _why(err: OSError) -> str:
@@ -78,7 +86,12 @@ class StudyLock:
 
     def _holder(self) -> dict[str, Any]:
         try:
-            holder = json.loads(self.path.read_text(encoding="utf-8") or "{}")
+            fd = os.open(self.path, os.O_RDONLY | _NOFOLLOW)
+            try:
+                text = os.read(fd, 4096) if stat.S_ISREG(os.fstat(fd).st_mode) else b""
+            finally:
+                os.close(fd)
+            holder = json.loads(text.decode("utf-8") or "{}")
         except (OSError, ValueError):
             return {}
         return holder if isinstance(holder, dict) else {}
@@ -100,9 +113,28 @@ class StudyLock:
             }
         )
 
+    def _not_a_file(self) -> OutputError:
+        return OutputError(
+            f"--out {self.out}: {self.path} is a symbolic link or not a regular file; a study "
+            "writes its lock there itself (remove it, or use another --out)"
+        )
+
+    def _open(self, flags: int) -> int:
+        """The lock file opened with ``flags``, refused if it is a link or a special file."""
+        try:
+            fd = os.open(self.path, flags | _NOFOLLOW, 0o666)
+        except OSError as err:
+            if err.errno == errno.ELOOP or self.path.is_symlink():
+                raise self._not_a_file() from None
+            raise
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            os.close(fd)
+            raise self._not_a_file()
+        return fd
+
     def _take_flock(self) -> None:
         try:
-            fd = os.open(self.path, os.O_RDWR | os.O_CREAT, 0o666)
+            fd = self._open(os.O_RDWR | os.O_CREAT)
         except OSError as err:
             raise OutputError(f"--out {self.out}: cannot write there ({_why(err)})") from None
         try:
@@ -125,8 +157,10 @@ class StudyLock:
     def _take_file(self) -> None:
         for _ in range(2):
             try:
-                fd = os.open(self.path, os.O_WRONLY | os.O_CREAT | os.O_EXCL, 0o666)
+                fd = self._open(os.O_WRONLY | os.O_CREAT | os.O_EXCL)
             except FileExistsError:
+                if self.path.is_symlink() or not self.path.is_file():
+                    raise self._not_a_file() from None
                 holder = self._holder()
                 pid, host = holder.get("pid"), holder.get("host")
                 if host == socket.gethostname() and isinstance(pid, int) and not _alive(pid):

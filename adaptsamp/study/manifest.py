@@ -5,7 +5,8 @@ finish, so it is a faithful, at most a second old, account of a study that
 was killed. The run files stay the truth about what is done: a resumed study
 re-reads them (and each one's record), and the manifest follows; a deleted
 manifest is rebuilt from them, its runs' outcomes and its creation time taken
-from their records.
+from their records; so is an unreadable one (garbage, cut short), which is first
+set aside beside it (:func:`set_aside`) rather than lost.
 """
 
 from __future__ import annotations
@@ -153,20 +154,40 @@ def package_versions() -> dict[str, str]:
     return found
 
 
+class BadManifestError(ConfigError):
+    """A ``manifest.json`` that exists but does not read as a manifest."""
+
+
 def read_manifest(out: Path) -> Manifest | None:
     """The manifest of study directory ``out``, or None if it has none.
 
     Raises:
-        ConfigError: If the file exists but is not a manifest.
+        BadManifestError: If the file exists but is not a manifest.
     """
     path = out / MANIFEST
-    if not path.is_file():
+    if path.is_symlink() or not path.is_file():
         return None
     try:
         return Manifest.model_validate(json.loads(path.read_text(encoding="utf-8")))
-    except (OSError, ValueError, ValidationError) as err:
-        first = str(err).splitlines()[0]
-        raise ConfigError(f"{path}: not a readable manifest ({first})") from None
+    except (OSError, ValueError, ValidationError, RecursionError) as err:
+        first = str(err).splitlines()[0] if str(err) else type(err).__name__
+        raise BadManifestError(f"{path}: not a readable manifest ({first[:200]})") from None
+
+
+def set_aside(out: Path) -> Path:
+    """Rename an unreadable ``out/manifest.json`` to a name of its own beside it; that name.
+
+    Raises:
+        OSError: If it cannot be renamed.
+    """
+    stamp = datetime.now(timezone.utc).strftime("%Y%m%dT%H%M%SZ")
+    aside = out / f"{MANIFEST}.bad-{stamp}"
+    n = 1
+    while aside.exists() or aside.is_symlink():
+        n += 1
+        aside = out / f"{MANIFEST}.bad-{stamp}-{n}"
+    (out / MANIFEST).rename(aside)
+    return aside
 
 
 def warn_if_versions_changed(out: Path, previous: Manifest | None) -> None:

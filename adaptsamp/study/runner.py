@@ -35,10 +35,13 @@ from adaptsamp.study.loading import apply_overrides, load_study, parse_study
 from adaptsamp.study.lock import StudyLock
 from adaptsamp.study.manifest import (
     MANIFEST,
+    BadManifestError,
+    Manifest,
     ManifestWriter,
     check_same_study,
     new_manifest,
     read_manifest,
+    set_aside,
     warn_if_versions_changed,
 )
 from adaptsamp.study.results import StudyResults, collect, write_tables
@@ -84,7 +87,9 @@ def resolve_study(config: StudySource, overrides: Sequence[str] = ()) -> StudyCo
 
 
 def check_out(out: Path) -> None:
-    """Refuse a study directory that cannot be one (a file, or under a file).
+    """Refuse a study directory that cannot be one (a file, or under a file), or whose own
+    directories (``runs``, ``maps``) are symbolic links or not directories: a study writes,
+    cleans up and deletes in them, so they must be the study's own.
 
     Raises:
         ConfigError: Naming the path.
@@ -94,7 +99,24 @@ def check_out(out: Path) -> None:
             if not path.is_dir():
                 where = "" if path == out else f"{path} "
                 raise ConfigError(f"--out {out}: {where}is a file, not a directory")
-            return
+            break
+    problem = own_directories_problem(out)
+    if problem is not None:
+        raise ConfigError(problem)
+
+
+def own_directories_problem(out: Path) -> str | None:
+    """What is wrong with the study's own directories under ``out``, or None."""
+    for name in (RUNS_DIR, MAPS_DIR):
+        path = out / name
+        if path.is_symlink():
+            return (
+                f"--out {out}: {path} is a symbolic link; a study writes and deletes files "
+                "in its own directories only (remove the link, or use another --out)"
+            )
+        if path.exists() and not path.is_dir():
+            return f"--out {out}: {path} is not a directory (remove it, or use another --out)"
+    return None
 
 
 def _check_grace(grace_s: float) -> None:
@@ -148,7 +170,10 @@ def run_study(
     out = Path(out).expanduser().resolve()
     check_out(out)
     if out.is_dir():  # refused before anything is written; checked again under the lock
-        previous = read_manifest(out)
+        try:
+            previous = read_manifest(out)
+        except BadManifestError:  # set aside and rebuilt under the lock
+            previous = None
         check_same_study(out, previous, runs, _on_disk(out))
         warn_if_versions_changed(out, previous)
     used = used_components(runs)
@@ -176,6 +201,9 @@ def _start(
     out: Path, study: StudyConfig, runs: list[RunSpec], invocation: dict[str, Any]
 ) -> tuple[ManifestWriter, list[RunSpec]]:
     """Under the lock: clean up, (re)build the manifest, find the runs still to do."""
+    problem = own_directories_problem(out)  # again: it may have changed before the lock
+    if problem is not None:
+        raise OutputError(problem)
     try:
         for files in (RUNS_DIR, MAPS_DIR):
             (out / files).mkdir(exist_ok=True)
@@ -183,14 +211,15 @@ def _start(
         raise OutputError(f"--out {out}: cannot write there ({err.strerror or err})") from None
     for directory in (out, out / RUNS_DIR, out / MAPS_DIR):
         clean_stale(directory)
-    previous = read_manifest(out)
+    previous, why = _previous_manifest(out)
     check_same_study(out, previous, runs, _on_disk(out))
     created = None
     if previous is None:
         records = read_records(out)
-        if records:
+        if records or why:
             warnings.warn(
-                f"--out {out}: no {MANIFEST}; rebuilding it from {len(records)} run files",
+                f"--out {out}: {why or f'no {MANIFEST}'}; rebuilding it from "
+                f"{len(records)} run files",
                 StudyWarning,
                 stacklevel=3,
             )
@@ -201,6 +230,18 @@ def _start(
     todo = _not_done(out, runs, writer)
     writer.flush()
     return writer, todo
+
+
+def _previous_manifest(out: Path) -> tuple[Manifest | None, str]:
+    """The study's manifest, or None; an unreadable one is set aside (and the reason given)."""
+    try:
+        return read_manifest(out), ""
+    except BadManifestError as bad:
+        try:
+            aside = set_aside(out)
+        except OSError as err:
+            raise OutputError(f"{bad}; cannot set it aside ({err.strerror or err})") from None
+        return None, f"{MANIFEST} is unreadable, kept aside as {aside.name}"
 
 
 def _not_done(out: Path, runs: list[RunSpec], writer: ManifestWriter) -> list[RunSpec]:

@@ -28,6 +28,8 @@ import errno
 import hashlib
 import json
 import os
+import re
+import stat
 import tempfile
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -46,6 +48,8 @@ RUNS_DIR = "runs"
 MAPS_DIR = "maps"
 #: Temporary files of interrupted writes; never taken for results.
 TMP_PATTERN = ".*.tmp"
+# What write_file_atomic names them: ``.<name>.<random>.tmp``, of a file a study writes.
+_OWN_TMP = re.compile(r"^\.[^/]+\.(?:parquet|json|csv|md|html|png|svg)\.[A-Za-z0-9_]+\.tmp$")
 #: Keys of a run file's own Parquet metadata.
 RUN_ID_KEY, ROWS_KEY = b"adaptsamp.run_id", b"adaptsamp.rows"
 # mkstemp creates files readable by their owner only; results should follow the umask.
@@ -313,9 +317,23 @@ def remove_run(out: Path, run_id: str) -> None:
 
 
 def clean_stale(directory: Path) -> int:
-    """Delete temporary files left by interrupted writes in ``directory``; how many."""
+    """Delete temporary files left by interrupted writes in ``directory``; how many.
+
+    Only what :func:`write_file_atomic` names its files (``.<name>.<random>.tmp`` of a
+    file a study writes), regular files of this user's: anything else of that pattern
+    is someone else's, and kept.
+    """
     count = 0
+    uid = os.getuid() if hasattr(os, "getuid") else None
     for tmp in directory.glob(TMP_PATTERN):
+        if not _OWN_TMP.match(tmp.name):
+            continue
+        try:
+            info = tmp.lstat()
+        except OSError:
+            continue
+        if not stat.S_ISREG(info.st_mode) or (uid is not None and info.st_uid != uid):
+            continue
         tmp.unlink(missing_ok=True)
         count += 1
     return count

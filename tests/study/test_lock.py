@@ -157,3 +157,46 @@ def test_release_empties_the_file(tmp_path):
     with StudyLock(tmp_path / "out") as held:
         assert json.loads(held.path.read_text())["pid"] == os.getpid()
     assert held.path.read_text() == ""
+
+
+def test_a_symlinked_lock_is_refused_and_its_target_left_intact(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim"
+    victim.write_bytes(b"x" * 150)
+    (out / LOCK).symlink_to(victim)
+    with pytest.raises(OutputError, match="symbolic link or not a regular file"), StudyLock(out):
+        pass
+    assert victim.read_bytes() == b"x" * 150
+
+
+def test_a_symlinked_lock_is_refused_without_flock_too(tmp_path, monkeypatch):
+    monkeypatch.setattr(lock_module, "fcntl", None)
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim"
+    victim.write_text('{"pid": 1}')
+    (out / LOCK).symlink_to(victim)
+    with pytest.raises(OutputError, match="symbolic link"), StudyLock(out):
+        pass
+    assert victim.read_text() == '{"pid": 1}'
+
+
+def test_a_fifo_in_the_locks_place_is_refused_without_blocking(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    os.mkfifo(out / LOCK)
+    with pytest.raises(OutputError, match="not a regular file"), StudyLock(out):
+        pass
+
+
+def test_adaptsamp_run_through_a_symlinked_lock_exits_2_and_truncates_nothing(tmp_path):
+    out = tmp_path / "out"
+    out.mkdir()
+    victim = tmp_path / "victim"
+    victim.write_bytes(b"v" * 150)
+    (out / LOCK).symlink_to(victim)
+    res = cli("run", str(write_yaml(tmp_path / "s.yaml", small())), "--out", str(out), "--quiet")
+    assert res.returncode == 2, res.stderr
+    assert "symbolic link" in res.stderr and "Traceback" not in res.stderr
+    assert victim.read_bytes() == b"v" * 150

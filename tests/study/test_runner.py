@@ -302,3 +302,32 @@ def test_runs_of_no_samples_are_kept_in_the_tables(tmp_path):
         frame = pd.read_parquet(run_path(tmp_path, r.run_id))
         assert len(frame) == 0 and "rmse" in frame.columns
     assert pd.read_csv(tmp_path / "summary.csv")["scenario"].tolist().count("FVP") == 2
+
+
+@pytest.mark.parametrize("garbage", [b"\x00garbage{", b'{"version": 1, "runs": [', b""])
+def test_a_garbage_manifest_is_set_aside_and_rebuilt_from_the_run_files(
+    reference, tmp_path, garbage
+):
+    out = tmp_path / "study"
+    shutil.copytree(reference.out, out)
+    (out / "manifest.json").write_bytes(garbage)
+    with pytest.warns(StudyWarning, match="unreadable, kept aside as manifest.json.bad-"):
+        results = adaptsamp.run_study(reference_config(), out, executor="serial", progress=False)
+    (aside,) = out.glob("manifest.json.bad-*")
+    assert aside.read_bytes() == garbage
+    rebuilt = json.loads((out / "manifest.json").read_text())
+    assert rebuilt["created"] == reference.manifest.created
+    assert results.summary.equals(reference.summary)
+
+
+def test_a_symlinked_runs_directory_is_refused_and_its_target_untouched(tmp_path):
+    out, elsewhere = tmp_path / "study", tmp_path / "elsewhere"
+    out.mkdir()
+    elsewhere.mkdir()
+    (elsewhere / ".precious.tmp").write_text("mine")
+    (elsewhere / ".run.parquet.ab12.tmp").write_text("also mine")
+    (out / "runs").symlink_to(elsewhere)
+    code = main(["run", str(write_yaml(tmp_path / "s.yaml", subset_config())), "--out", str(out)])
+    assert code == 2
+    assert sorted(p.name for p in elsewhere.iterdir()) == [".precious.tmp", ".run.parquet.ab12.tmp"]
+    assert not (out / "manifest.json").exists()

@@ -241,3 +241,20 @@ def test_run_files_are_not_flushed_to_disk_but_the_manifest_and_tables_are(
     write_text_atomic("{}\n", tmp_path / "manifest.json")
     write_atomic(frame, tmp_path / "steps.parquet")
     assert len(flushed) == 4  # each file, then its directory's rename
+
+
+def test_clean_stale_keeps_temporary_names_a_study_never_writes(tmp_path):
+    (tmp_path / ".precious.tmp").write_text("someone else's")
+    (tmp_path / ".notes.txt.ab12.tmp").write_text("not a file a study writes")
+    target = tmp_path / "elsewhere.parquet"
+    target.write_text("the link's target")
+    (tmp_path / ".run.parquet.ab12.tmp").symlink_to(target)  # a link, not a file of ours
+    (tmp_path / ".run.parquet.k2j4.tmp").write_bytes(b"PAR1 half")
+    assert clean_stale(tmp_path) == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == [
+        ".notes.txt.ab12.tmp",
+        ".precious.tmp",
+        ".run.parquet.ab12.tmp",
+        "elsewhere.parquet",
+    ]
+    assert target.read_text() == "the link's target"
