@@ -174,7 +174,7 @@ def markdown_table(frame: pd.DataFrame) -> str:
     """A pipe table (first two columns left-aligned, the others right-aligned)."""
 
     def cell(value: object) -> str:
-        return str(value).replace("|", "\\|").replace("\n", " ")
+        return _md(value).replace("|", "\\|")
 
     align = ["---" if i < 2 else "---:" for i in range(len(frame.columns))]
     lines = [
@@ -187,34 +187,40 @@ def markdown_table(frame: pd.DataFrame) -> str:
     return "\n".join(lines)
 
 
+def _md(value: object) -> str:
+    """Text of a label or a cell for Markdown: on one line, its HTML escaped (a Markdown
+    viewer renders raw HTML, so a label's ``<script>`` would run there as in a page)."""
+    return html.escape(str(value)).replace("\n", " ")
+
+
 def render_markdown(page: Page) -> str:
     """The Markdown report: the same tables, the figures linked."""
-    parts = [f"# {page.title}", ""]
+    parts = [f"# {_md(page.title)}", ""]
     for study in page.studies:
         parts.append(
-            f"- **{study.label}**: study `{study.manifest.study}` in `{study.out}`, "
+            f"- **{_md(study.label)}**: study `{study.manifest.study}` in `{study.out}`, "
             f"{_counts(study)}"
         )
     for study in page.studies:
         if study.missing:
             parts += [
                 "",
-                f"## Runs missing from {study.label} ({len(study.missing)})",
+                f"## Runs missing from {_md(study.label)} ({len(study.missing)})",
                 "",
                 markdown_table(missing_frame(study)),
             ]
     for table in page.tables:
-        parts += ["", f"## {table.title}", ""]
+        parts += ["", f"## {_md(table.title)}", ""]
         if table.note:
-            parts += [table.note, ""]
+            parts += [_md(table.note), ""]
         parts.append(markdown_table(table.frame))
     parts += ["", "## Figures", ""]
-    parts += [f"![{image.title}]({image.name})" for image in page.images]
+    parts += [f"![{_md(image.title)}]({image.name})" for image in page.images]
     for study in page.studies:
         versions = ", ".join(f"{k} {v}" for k, v in study.manifest.versions.items())
         parts += [
             "",
-            f"## Configuration of {study.label}",
+            f"## Configuration of {_md(study.label)}",
             "",
             "```yaml",
             yaml.safe_dump(study.manifest.config, sort_keys=False).rstrip(),

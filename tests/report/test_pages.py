@@ -129,3 +129,28 @@ def test_markdown_table_escapes_pipes():
 
     table = markdown_table(pd.DataFrame({"a": ["x|y"], "b": ["1"], "c": ["2"]}))
     assert table.splitlines() == ["| a | b | c |", "| --- | --- | ---: |", "| x\\|y | 1 | 2 |"]
+
+
+HOSTILE = ["<script>alert(1)</script>", '<img src=x onerror="alert(1)">']
+
+
+def test_markdown_table_escapes_html_like_the_page():
+    import pandas as pd
+
+    table = markdown_table(pd.DataFrame({"a": HOSTILE, "b": ["1", "2"], "c": ["2", "3"]}))
+    assert "<" not in table and ">" not in table
+    assert "&lt;script&gt;alert(1)&lt;/script&gt;" in table
+    assert "&lt;img src=x onerror=&quot;alert(1)&quot;&gt;" in table
+
+
+def test_markdown_escapes_a_studys_label_and_the_variants_labels(study):
+    import dataclasses
+
+    from adaptsamp.report.pages import Page, Table, render_markdown
+
+    hostile = dataclasses.replace(study, label=HOSTILE[0])
+    frame = study.results.summary.head(2).copy()
+    frame["variant"] = HOSTILE
+    text = render_markdown(Page(HOSTILE[1], [hostile], [Table("summary", HOSTILE[0], frame)], []))
+    assert "<script" not in text and "<img" not in text
+    assert "&lt;script&gt;" in text
