@@ -14,6 +14,15 @@ from adaptsamp import run_study
 from adaptsamp.workspace import Workspace
 
 
+@pytest.fixture(autouse=True, scope="session")
+def _private_state_home(tmp_path_factory: pytest.TempPathFactory) -> None:
+    """Sessions seal their snapshots with a key under ``XDG_STATE_HOME``: the tests' own."""
+    mp = pytest.MonkeyPatch()
+    mp.setenv("XDG_STATE_HOME", str(tmp_path_factory.mktemp("state_home")))
+    yield
+    mp.undo()
+
+
 @pytest.fixture
 def workspace() -> Workspace:
     return Workspace()

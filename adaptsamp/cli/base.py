@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 import argparse
-import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
-from typing import NoReturn
+from typing import Any, NoReturn
+
+from adaptsamp.literals import NEGATIVE, NotANumberError, finite_float
 
 EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
 
@@ -52,21 +53,28 @@ def command(name: str, help: str, arguments: Arguments) -> Callable[[Handler], H
 
 
 class Parser(argparse.ArgumentParser):
-    """An argument parser whose errors are one line, like every other bad input."""
+    """An argument parser whose errors are one line, like every other bad input.
+
+    A negative number is an argument, not an option, in any notation a number has
+    (``-5.2e1``, ``-1e-9``; ``-inf``, to be refused as not finite): argparse's own
+    test knows only ``-5`` and ``-5.2``, and Wi-Fi readings are negative dBm.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE
 
     def error(self, message: str) -> NoReturn:
         self.exit(EXIT_USAGE, f"adaptsamp: error: {message}\n")
 
 
 def finite_number(text: str) -> float:
-    """An argparse type: a finite number (NaN and inf are bad input)."""
+    """An argparse type: a finite number, written as a config writes one
+    (:mod:`adaptsamp.literals`; NaN and inf are bad input)."""
     try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"not a number: {text!r}") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"not a finite number: {text!r}")
-    return value
+        return finite_float(text)
+    except NotANumberError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
 
 
 def no_arguments(p: argparse.ArgumentParser) -> None:

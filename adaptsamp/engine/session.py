@@ -43,6 +43,7 @@ from torch import Tensor
 from adaptsamp.acquisition import Decision, Variant
 from adaptsamp.engine.seeding import generator
 from adaptsamp.models import GPMap, MapFactory, MapPrediction, ModelSettings
+from adaptsamp.models.base import MAX_MEASUREMENT
 from adaptsamp.partition import PARTITIONS, Partition
 from adaptsamp.robots import RobotState, make_robot_state
 from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
@@ -162,7 +163,8 @@ class Session:
             robot: Its index in the team.
             x: Where it measured, metres (inside the workspace).
             y: Where it measured, metres.
-            value: The measurement (a finite number).
+            value: The measurement (a finite number, at most
+                :data:`~adaptsamp.models.base.MAX_MEASUREMENT` in magnitude).
             time: Seconds since the start (default: when its motion model says it
                 has arrived and measured).
 
@@ -178,6 +180,11 @@ class Session:
             raise SessionError(f"robot {robot}: the value must be a number, got {value!r}")
         if not math.isfinite(value):
             raise SessionError(f"robot {robot}: the value {value} is not a finite number")
+        if abs(value) > MAX_MEASUREMENT:
+            raise SessionError(
+                f"robot {robot}: the value {value:g} is too large for a map (at most "
+                f"{MAX_MEASUREMENT:g} in magnitude: the map's sums of squares must stay finite)"
+            )
         state, target, length, at = self._arrival(robot, x, y, time)
         self.field_map.add(target, float(value))
         fit_ok = self.field_map.refit()
@@ -283,12 +290,12 @@ class Session:
             "lost": self.tell_invalid,
         }
         for i, event in enumerate(events):
+            problem = event_problem(event)
+            if problem is not None:
+                raise SessionError(f"event {i}: {problem}")
             kind, *args = event
-            call = calls.get(kind) if isinstance(kind, str) else None
-            if call is None:
-                raise SessionError(f"event {i}: unknown kind {kind!r}")
             try:
-                call(*args)
+                calls[kind](*args)
             except TypeError as err:
                 raise SessionError(f"event {i} ({kind}): {err}") from None
 
@@ -397,6 +404,38 @@ class Session:
             travel=partial(robot.motion.legs, robot.position),
         )
         return self.candidates[self.variant.choose(decision)]
+
+
+#: The arguments of each kind of event, after its kind: ``r`` a robot, ``n`` a finite number.
+EVENT_ARGUMENTS = {"ask": "rn", "done": "rn", "retire": "r", "tell": "rnnnn", "lost": "rnnn"}
+
+
+def event_problem(event: Any) -> str | None:
+    """What is wrong with ``event`` as a recorded call (its shape and its types), or None.
+
+    A recorded call is ``[kind, robot, numbers...]`` as :data:`EVENT_ARGUMENTS` says;
+    whether the session accepts it (a robot of the team, a point of the workspace) is
+    the call's own check when it is made.
+    """
+    if not isinstance(event, list | tuple) or not event:
+        return f"not a call ([kind, robot, ...]): {_short(event)}"
+    kind = event[0]
+    if not isinstance(kind, str) or kind not in EVENT_ARGUMENTS:
+        return f"unknown kind {_short(kind)}"
+    want = EVENT_ARGUMENTS[kind]
+    if len(event) != 1 + len(want):
+        return f"{kind} takes {len(want)} arguments, not {len(event) - 1}"
+    for arg, what in zip(event[1:], want, strict=True):
+        if what == "r" and (isinstance(arg, bool) or not isinstance(arg, int)):
+            return f"{kind}: the robot must be a whole number, not {_short(arg)}"
+        if what == "n" and not (_is_number(arg) and math.isfinite(arg)):
+            return f"{kind}: {_short(arg)} is not a finite number"
+    return None
+
+
+def _short(value: Any) -> str:
+    text = repr(value)
+    return text if len(text) <= 40 else text[:37] + "..."
 
 
 def _is_number(value: Any) -> bool:

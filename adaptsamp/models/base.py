@@ -99,14 +99,22 @@ class BackendOptionError(ValueError):
         self.message = message
 
 
+#: The largest magnitude of a measurement a map takes: a map sums the squares of its
+#: values (their spread), which must stay finite in float64 over any mission.
+MAX_MEASUREMENT = 1e100
+
+
 def check_measurement(x: Tensor, y: float) -> None:
-    """Refuse a measurement that no GP can take: a non-finite value or location.
+    """Refuse a measurement that no GP can take: a non-finite value or location, or a value
+    beyond :data:`MAX_MEASUREMENT`.
 
     Raises:
         ValueError: Naming the measurement.
     """
     if not math.isfinite(y) or not all(math.isfinite(v) for v in x.tolist()):
         raise ValueError(f"measurement {y!r} at {x.tolist()} is not finite")
+    if abs(y) > MAX_MEASUREMENT:
+        raise ValueError(f"measurement {y!r} at {x.tolist()} is beyond +-{MAX_MEASUREMENT:g}")
 
 
 class FieldMap(ABC):

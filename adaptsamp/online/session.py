@@ -19,6 +19,15 @@ optimiser's warm start, the variant's own state, the openings' progress and
 random streams, the robots' positions and pending targets) whatever the map
 backend; the summary is then checked against the one saved, so a file that
 this code would not replay to the same state is refused rather than trusted.
+So that a call need not replay the whole mission, a save also writes a
+snapshot of those objects beside the file (:mod:`adaptsamp.online.resume`),
+which a load takes instead of the replay when it is sealed to this very state
+by this user.
+
+A state file is read only if it is a regular file of at most
+:data:`MAX_STATE_BYTES`, nested at most :data:`MAX_DEPTH` deep, and each of its
+calls is checked before it is made: anything else is refused with one line
+naming the file.
 :func:`editing` holds a lock on the file while a process loads, changes and
 writes it (atomically), so concurrent calls never lose a measurement.
 """
@@ -28,6 +37,8 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import re
+import stat
 import time as clock
 from collections.abc import Iterable, Iterator, Mapping, Sequence
 from contextlib import contextmanager
@@ -36,18 +47,22 @@ from importlib import metadata
 from pathlib import Path
 from typing import Any
 
+import numpy as np
 from torch import Tensor
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.engine import Session as EngineSession
 from adaptsamp.engine import SessionError
+from adaptsamp.engine.session import event_problem
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MapPrediction
+from adaptsamp.online import resume
 from adaptsamp.online.threads import OneThread
 from adaptsamp.registry import Component, UnknownNameError
 from adaptsamp.scenarios import SCENARIOS
 from adaptsamp.study.config import StudyConfig
 from adaptsamp.study.errors import ConfigError, OutputError
+from adaptsamp.study.loading import MAX_DEPTH as MAX_CONFIG_DEPTH
 from adaptsamp.study.loading import apply_overrides, parse_study, read_yaml
 from adaptsamp.study.runs import ALGORITHM_VERSION, model_setup
 from adaptsamp.study.storage import write_text_atomic
@@ -63,6 +78,12 @@ FORMAT = "adaptsamp-session"
 FORMAT_VERSION = 1
 #: How long a call waits for another process's hold on a state file.
 LOCK_TIMEOUT_S = 60.0
+#: The largest state file read (a mission of about 500,000 calls).
+MAX_STATE_BYTES = 64 << 20
+#: The deepest nesting of a state file's lists and mappings (a config's, and the state's own).
+MAX_DEPTH = MAX_CONFIG_DEPTH + 8
+# Opening a state file never follows into a FIFO's wait.
+_NONBLOCK = getattr(os, "O_NONBLOCK", 0)
 
 
 class SessionStateError(ConfigError):
@@ -102,6 +123,8 @@ class Session(EngineSession):
     """
 
     recipe: Recipe
+    #: Whether :meth:`load` took the state's snapshot (else it replayed every call).
+    resumed: bool = False
     _one_thread: OneThread
     config: StudyConfig
     scenario_name: str
@@ -205,11 +228,18 @@ class Session(EngineSession):
         Raises:
             OutputError: If it cannot be written (the old file is kept).
         """
+        state = self.state()
         try:
-            text = json.dumps(self.state(), indent=1, allow_nan=False) + "\n"
+            text = json.dumps(state, indent=1, allow_nan=False) + "\n"
         except ValueError as err:  # a config holding a non-finite number in a free key
             raise ConfigError(f"{path}: the session's config cannot be saved ({err})") from None
         write_text_atomic(text, Path(path))
+        resume.write(Path(path), state["sha256"], _stamp(), self._objects())
+
+    def _objects(self) -> dict[str, Any]:
+        """The engine session's objects, as a snapshot keeps them (the config's are rebuilt)."""
+        own = ("recipe", "config", "_one_thread", "scenario_name", "variant_title", "unit")
+        return {k: v for k, v in vars(self).items() if k not in own}
 
     @classmethod
     def load(cls, path: str | Path) -> Session:
@@ -221,7 +251,7 @@ class Session(EngineSession):
                 it recorded (one line, naming the file).
         """
         path = Path(path)
-        state = _read_state(path)
+        state, sha256 = _read_state(path)
         recipe = state["recipe"]
         try:
             session = cls._build(
@@ -234,10 +264,16 @@ class Session(EngineSession):
             )
         except ConfigError as err:
             raise SessionStateError(f"{path}: its config is refused: {err.messages[0]}") from None
-        try:
-            session.apply(state["events"])
-        except SessionError as err:
-            raise SessionStateError(f"{path}: cannot replay its calls ({err})") from None
+        objects = resume.read(path, sha256, _stamp())
+        if objects is not None and objects.get("events") == [tuple(e) for e in state["events"]]:
+            vars(session).update(objects)
+            session.resumed = True
+        else:
+            try:
+                session.apply(state["events"])
+            except SessionError as err:
+                raise SessionStateError(f"{path}: cannot replay its calls ({err})") from None
+            session.resumed = False
         if _plain(session.summary()) != state["summary"]:
             who = state.get("written_by", {})
             raise SessionStateError(
@@ -265,8 +301,8 @@ def editing(path: str | Path, timeout_s: float = LOCK_TIMEOUT_S) -> Iterator[Ses
         session = Session.load(path)
         events = len(session.events)
         yield session
-        if len(session.events) != events:
-            session.save(path)
+        if len(session.events) != events or not session.resumed:
+            session.save(path)  # also (re)writes the snapshot a replay could not take
 
 
 @contextmanager
@@ -276,9 +312,12 @@ def _locked(path: Path, timeout_s: float) -> Iterator[None]:
         return
     lock = path.with_name(path.name + ".lock")
     try:
-        fd = os.open(lock, os.O_RDWR | os.O_CREAT, 0o666)
+        fd = os.open(lock, os.O_RDWR | os.O_CREAT | _NONBLOCK | getattr(os, "O_NOFOLLOW", 0), 0o666)
     except OSError as err:
         raise OutputError(f"{lock}: cannot take the lock ({err.strerror or err})") from None
+    if not stat.S_ISREG(os.fstat(fd).st_mode):
+        os.close(fd)
+        raise OutputError(f"{lock}: not a regular file; remove it")
     try:
         deadline = clock.monotonic() + timeout_s
         while True:
@@ -297,9 +336,10 @@ def _locked(path: Path, timeout_s: float) -> Iterator[None]:
 
 
 # Reading a state file ------------------------------------------------------------
-def _read_state(path: Path) -> dict[str, Any]:
+def _read_bytes(path: Path) -> bytes:
+    """The bytes of state file ``path``: a regular file (through links) of a bounded size."""
     try:
-        raw = path.read_bytes()
+        fd = os.open(path, os.O_RDONLY | _NONBLOCK)
     except FileNotFoundError:
         raise SessionStateError(
             f"{path}: no such state file (create one with: adaptsamp session new CONFIG "
@@ -307,10 +347,54 @@ def _read_state(path: Path) -> dict[str, Any]:
         ) from None
     except OSError as err:
         raise SessionStateError(f"{path}: cannot read it ({err.strerror or err})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise SessionStateError(
+                f"{path}: not a regular file (a device, a FIFO or a directory); a state file "
+                "is one that adaptsamp session new wrote"
+            )
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            raw = fh.read(MAX_STATE_BYTES + 1)
+    except OSError as err:
+        raise SessionStateError(f"{path}: cannot read it ({err.strerror or err})") from None
+    finally:
+        os.close(fd)
+    if len(raw) > MAX_STATE_BYTES:
+        raise SessionStateError(
+            f"{path}: larger than {MAX_STATE_BYTES >> 20} MiB, more than a state file holds"
+        )
+    return raw
+
+
+def _too_deep(raw: bytes) -> bool:
+    """Whether the JSON text ``raw`` nests deeper than :data:`MAX_DEPTH` (found without
+    recursion: strings blanked, then the running count of brackets)."""
+    blanked = _STRING.sub(b'""', raw)
+    codes = np.frombuffer(blanked, dtype=np.uint8)
+    opens = (codes == ord("[")) | (codes == ord("{"))
+    closes = (codes == ord("]")) | (codes == ord("}"))
+    if not opens.any():
+        return False
+    depth = np.cumsum(opens.astype(np.int64) - closes.astype(np.int64))
+    return int(depth.max()) > MAX_DEPTH
+
+
+_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"', re.DOTALL)
+
+
+def _read_state(path: Path) -> tuple[dict[str, Any], str]:
+    """The checked state of ``path`` (its checksum removed) and that checksum."""
+    raw = _read_bytes(path)
     if not raw.strip():
         raise SessionStateError(f"{path}: the state file is empty")
+    if _too_deep(raw):
+        raise SessionStateError(
+            f"{path}: not a session state file (nested deeper than {MAX_DEPTH} levels)"
+        )
     try:
         state = json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
+    except RecursionError:  # not reached below MAX_DEPTH; kept as a last guard
+        raise SessionStateError(f"{path}: not a session state file (nested too deep)") from None
     except (UnicodeDecodeError, ValueError) as err:
         raise SessionStateError(
             f"{path}: not a session state file, or a truncated or corrupt one ({_why(err)})"
@@ -331,7 +415,11 @@ def _read_state(path: Path) -> dict[str, Any]:
     for key, kind in (("recipe", dict), ("events", list), ("summary", dict)):
         if not isinstance(state.get(key), kind):
             raise SessionStateError(f"{path}: corrupt: '{key}' is missing or malformed")
-    return state
+    for i, event in enumerate(state["events"]):
+        problem = event_problem(event)
+        if problem is not None:
+            raise SessionStateError(f"{path}: corrupt: event {i}: {problem}")
+    return state, saved
 
 
 def _no_constant(name: str) -> Any:
@@ -371,6 +459,11 @@ def _version() -> str:
 
 def _written_by() -> dict[str, Any]:
     return {"adaptsamp": _version(), "algorithm": ALGORITHM_VERSION}
+
+
+def _stamp() -> str:
+    """What a snapshot is sealed to besides its state: this adaptsamp and its algorithm."""
+    return f"adaptsamp {_version()}, algorithm {ALGORITHM_VERSION}"
 
 
 # Choosing the scenario and the variant ----------------------------------------------

@@ -33,6 +33,7 @@ from yaml.parser import Parser
 from yaml.reader import Reader
 from yaml.scanner import Scanner
 
+from adaptsamp.literals import FLOAT, INT
 from adaptsamp.study.config import StudyConfig
 from adaptsamp.study.errors import ConfigError, from_validation_error
 
@@ -46,11 +47,8 @@ MAX_NODES = 100_000
 # YAML 1.2 core schema (https://yaml.org/spec/1.2.2/#1032-tag-resolution).
 _NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
 _BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
-_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
-_FLOAT = re.compile(
-    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
-    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
-)
+# Numbers: the rule the command line shares (adaptsamp.literals).
+_INT, _FLOAT = INT, FLOAT
 # What YAML calls printable: anything else (NUL, escape, DEL, C1 controls, ...) is refused.
 _NOT_PRINTABLE = re.compile(
     "[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"

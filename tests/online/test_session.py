@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import os
+import re
 
 import numpy as np
 import pytest
@@ -11,14 +13,16 @@ import yaml
 from adaptsamp import Session
 from adaptsamp.engine import SessionError
 from adaptsamp.engine.records import RunRecord
+from adaptsamp.online import session as online_session
+from adaptsamp.online.resume import snapshot_path
 from adaptsamp.online.session import SessionStateError, _checksum, editing
 from adaptsamp.study import ConfigError, expand, parse_study
 from adaptsamp.study.runs import RunSpec, simulate
 from tests.conftest import small_study
 
 
-def run_of(scenario: str, variant: str, battery: float) -> tuple[dict, RunSpec, RunRecord]:
-    cfg = small_study([scenario], [variant], battery=battery)
+def run_of(scenario: str, variant: str, battery: float, **extra) -> tuple[dict, RunSpec, RunRecord]:
+    cfg = small_study([scenario], [variant], battery=battery, **extra)
     spec = expand(parse_study(cfg))[0]
     return cfg, spec, simulate(spec)
 
@@ -192,3 +196,138 @@ def test_a_refused_call_inside_editing_leaves_the_file_as_it_was(saved):
         x, y = session.robots[0].heading_to.tolist()
         session.tell(0, x, y, -49.0)
     assert Session.load(saved).num_samples == 4
+
+
+# Resuming from the snapshot ----------------------------------------------------------
+BACKENDS = [
+    "fast",
+    {"name": "auto", "threshold": 8, "inducing": 30},
+    {"name": "sparse", "inducing": 30},
+    "botorch",
+]
+
+
+@pytest.mark.parametrize("backend", BACKENDS, ids=["fast", "auto", "sparse", "botorch"])
+def test_a_load_takes_the_snapshot_without_a_fit_and_goes_on_as_the_engines_run(
+    tmp_path, backend, monkeypatch
+):
+    cfg, spec, record = run_of("DVP", "MaxVarMaxMean", 60.0, model={"backend": backend})
+    session = Session.from_config(cfg, seed=spec.seed)
+    half = len(record.rows) // 2
+    drive(session, record, stop=half)
+    path = tmp_path / "dvp.session"
+    session.save(path)
+    assert snapshot_path(path).is_file()
+    fits = []
+    kind = type(session.field_map)
+    refit = kind.refit
+    monkeypatch.setattr(kind, "refit", lambda self: fits.append(1) or refit(self))
+    resumed = Session.load(path)
+    assert resumed.resumed and fits == []  # no call made again, no re-fit
+    monkeypatch.undo()
+    snapshot_path(path).unlink()
+    replayed = Session.load(path)
+    assert not replayed.resumed
+    for loaded in (resumed, replayed):
+        assert loaded.summary() == session.summary() and loaded.events == session.events
+        drive(loaded, record, start=half)  # the rest of the run, exactly as the engine's
+    assert resumed.summary() == replayed.summary()
+
+
+def test_a_snapshot_not_sealed_to_the_state_by_this_user_is_replayed_instead(
+    saved, tmp_path, monkeypatch
+):
+    expected = Session.load(saved).summary()
+    snapshot = snapshot_path(saved)
+    good = snapshot.read_bytes()
+    damaged = bytearray(good)
+    damaged[-10] ^= 1
+    other = tmp_path / "other.session"
+    second = Session.load(saved)
+    second.tell(0, 1.0, 1.0, -60.0)
+    second.save(other)
+    cases = {
+        "changed": bytes(damaged),
+        "cut short": good[: len(good) // 2],
+        "another state's": snapshot_path(other).read_bytes(),
+        "not one": b"\x80\x04K\x01.",  # a bare pickle, unsealed
+    }
+    for why, data in cases.items():
+        snapshot.write_bytes(data)
+        loaded = Session.load(saved)
+        assert not loaded.resumed, why
+        assert loaded.summary() == expected, why
+    snapshot.write_bytes(good)
+    assert Session.load(saved).resumed
+    monkeypatch.setenv("XDG_STATE_HOME", str(tmp_path / "another user"))  # another key
+    assert not Session.load(saved).resumed
+
+
+def test_editing_a_replayed_state_writes_its_snapshot(saved):
+    snapshot_path(saved).unlink()
+    with editing(saved) as session:
+        assert not session.resumed
+    assert snapshot_path(saved).is_file() and Session.load(saved).resumed
+
+
+# Forged and special state files ---------------------------------------------------------
+FORGED_EVENTS = {
+    "empty event": ([], "event 3: not a call"),
+    "a number": (5, "event 3: not a call"),
+    "short tell": (["tell", 0, 1.0], "event 3: tell takes 5 arguments, not 2"),
+    "robot as text": (["ask", "0", 3.0], "event 3: ask: the robot must be a whole number"),
+    "robot as bool": (["retire", True], "event 3: retire: the robot must be a whole number"),
+    "value as text": (["tell", 0, 1.0, 1.0, "-50", 9.0], "event 3: tell: '-50' is not a finite"),
+    "no time": (["ask", 0, None], "event 3: ask: None is not a finite number"),
+    "unhashable kind": ([["ask"], 0, 1.0], "event 3: unknown kind"),
+}
+
+
+@pytest.mark.parametrize("kind", FORGED_EVENTS)
+def test_a_forged_event_with_a_valid_checksum_is_refused_in_one_line(saved, kind):
+    event, message = FORGED_EVENTS[kind]
+
+    def forge(state):
+        state["events"][3:3] = [event]
+
+    rewrite(saved, forge)
+    with pytest.raises(SessionStateError, match=re.escape(message)) as err:
+        Session.load(saved)
+    assert str(saved) in str(err.value) and "\n" not in str(err.value)
+
+
+def test_deep_nesting_is_refused_without_a_recursion_error(saved):
+    saved.write_text("[" * 100_000 + "]" * 100_000)
+    with pytest.raises(SessionStateError, match="nested deeper than"):
+        Session.load(saved)
+    saved.write_text('{"format": "adaptsamp-session", "a": ' + "[" * 5000 + "]" * 5000 + "}")
+    with pytest.raises(SessionStateError, match="nested deeper than"):
+        Session.load(saved)
+
+
+def test_a_state_that_is_not_a_regular_file_is_refused_without_reading_it(tmp_path):
+    zero = tmp_path / "zero.session"
+    zero.symlink_to("/dev/zero")
+    with pytest.raises(SessionStateError, match="not a regular file"):
+        Session.load(zero)
+    fifo = tmp_path / "fifo.session"
+    os.mkfifo(fifo)
+    with pytest.raises(SessionStateError, match="not a regular file"):  # no wait for a writer
+        Session.load(fifo)
+    with pytest.raises(SessionStateError, match="not a regular file"):
+        Session.load(tmp_path)
+
+
+def test_a_state_file_past_the_size_cap_is_refused(saved, monkeypatch):
+    monkeypatch.setattr(online_session, "MAX_STATE_BYTES", 100)
+    with pytest.raises(SessionStateError, match="larger than"):
+        Session.load(saved)
+
+
+def test_a_value_too_large_for_a_map_is_refused_and_the_session_unchanged(saved):
+    session = Session.load(saved)
+    before = session.summary()
+    with pytest.raises(SessionError, match="too large for a map"):
+        session.tell(0, 1.0, 1.0, 1e308)
+    assert session.summary() == before
+    session.tell(0, 1.0, 1.0, -1e9)  # large, and a map's still
