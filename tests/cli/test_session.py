@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import os
 import subprocess
 import sys
 
@@ -132,3 +133,88 @@ def test_concurrent_tells_on_one_state_file_all_land(state):
     told = sorted(list(e[2:5]) for e in session.events if e[0] == "tell")
     assert told == [[1.0, 2.0, -61.5], [4.0, 2.0, -55.0], [7.0, 2.0, -48.25]]
     assert session.num_samples == 3
+
+
+@pytest.mark.parametrize("value", ["-5.2e1", "-1e-9", "-52", "-.5", "-1E+2"])
+def test_a_negative_reading_is_a_value_not_an_option(state, capsys, value):
+    code, told, err = call(capsys, "tell", str(state), "4", "7", value)
+    assert code == 0, err
+    assert told["samples"] == 1
+    (event,) = [e for e in Session.load(state).events if e[0] == "tell"]
+    assert event[2:5] == (4.0, 7.0, float(value))
+
+
+NOT_VALUES = [
+    ("-inf", "argument value: not a finite number: '-inf'"),
+    ("-nan", "argument value: not a finite number: '-nan'"),
+    ("1_0", "argument value: not a number: '1_0'"),
+    ("\u0663", "argument value: not a number: '\u0663'"),  # an Arabic-Indic three
+    ("\uff15", "argument value: not a number: '\uff15'"),  # a full-width five
+    ("1e400", "argument value: too large for a number: '1e400'"),
+    ("1e308", "the value 1e+308 is too large for a map"),
+    ("-1e308", "the value -1e+308 is too large for a map"),
+]
+
+
+@pytest.mark.parametrize(("value", "message"), NOT_VALUES, ids=[v for v, _ in NOT_VALUES])
+def test_a_value_that_is_not_a_number_a_map_takes_exits_2_in_one_line(
+    state, capsys, value, message
+):
+    before = state.read_bytes()
+    code, _, err = call(capsys, "tell", str(state), "4", "7", value)
+    assert code == 2 and message in err and len(err.strip().splitlines()) == 1, err
+    assert "Traceback" not in err and state.read_bytes() == before
+
+
+def test_the_config_reader_and_the_cli_share_what_a_number_is(tmp_path, config, capsys):
+    for text in ("1_0", "\u0663"):
+        code = main(["validate", str(config), "--set", f"seed={text}"])
+        assert code == 2 and "seed: must be a whole number" in capsys.readouterr().err
+
+
+def forged(path, change):
+    from adaptsamp.online.session import _checksum
+
+    data = json.loads(path.read_text())
+    data.pop("sha256")
+    change(data)
+    data["sha256"] = _checksum(data)
+    path.write_text(json.dumps(data))
+
+
+def test_forged_states_exit_2_in_one_line_without_a_traceback(state, capsys, tmp_path):
+    assert call(capsys, "tell", str(state), "4", "7", "-50")[0] == 0
+    cases = {
+        "empty event": (lambda p: forged(p, lambda s: s["events"].append([])), "not a call"),
+        "deep": (lambda p: p.write_text("[" * 100_000 + "]" * 100_000), "nested deeper"),
+        "dev zero": (lambda p: (p.unlink(), p.symlink_to("/dev/zero")), "not a regular file"),
+    }
+    for why, (damage, message) in cases.items():
+        path = tmp_path / f"{why}.session"
+        path.write_bytes(state.read_bytes())
+        damage(path)
+        for argv in (["ask", str(path)], ["show", str(path)]):
+            code, _, err = call(capsys, *argv)
+            assert code == 2 and message in err and "Traceback" not in err, (why, err)
+            assert len(err.strip().splitlines()) == 1
+
+
+def test_a_fifo_as_state_exits_2_at_once(tmp_path):
+    fifo = tmp_path / "fifo.session"
+    os.mkfifo(fifo)
+    res = subprocess.run(
+        [sys.executable, "-m", "adaptsamp", "session", "ask", str(fifo)],
+        capture_output=True,
+        text=True,
+        timeout=120,  # it blocked forever, waiting for a writer
+    )
+    assert res.returncode == 2 and "not a regular file" in res.stderr, res.stderr
+
+
+def test_ask_resumes_from_the_snapshot_after_tells_from_the_shell(state, capsys):
+    for _ in range(3):
+        _, asked, _ = call(capsys, "ask", str(state))
+        call(capsys, "tell", str(state), str(asked["x"]), str(asked["y"]), "-61.25")
+    assert Session.load(state).resumed
+    code, asked, _ = call(capsys, "ask", str(state))
+    assert code == 0 and asked["samples"] == 3
