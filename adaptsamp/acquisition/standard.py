@@ -23,15 +23,28 @@ gives the variance exactly as it will be once those points are measured.
 
 from __future__ import annotations
 
+from typing import Annotated
+
 import torch
 from botorch.acquisition.active_learning import qNegIntegratedPosteriorVariance
 from botorch.acquisition.analytic import PosteriorStandardDeviation, UpperConfidenceBound
 from botorch.acquisition.max_value_entropy_search import qMaxValueEntropy
 from botorch.models.model import Model
 from botorch.sampling.normal import SobolQMCNormalSampler
+from pydantic import Field, Strict
 from torch import Tensor
 
-from adaptsamp.options import Count, Positive, Seed, Switch
+from adaptsamp.options import Positive, Seed, Switch
+
+#: The most Monte-Carlo draws of one kind max-value entropy makes: its cost per sample is
+#: the product of its draws over every candidate, so each is bounded where one sample
+#: still takes seconds (its defaults draw 10 maxima, 128 measurements, 16 fantasies).
+MAX_DRAWS = 1024
+#: A count of Monte-Carlo draws, in [1, MAX_DRAWS].
+Draws = Annotated[int, Strict(), Field(gt=0, le=MAX_DRAWS)]
+#: The most fantasies of the pending points (each is a copy of the model).
+MAX_FANTASIES = 64
+Fantasies = Annotated[int, Strict(), Field(gt=0, le=MAX_FANTASIES)]
 
 
 def condition_on_pending(model: Model, pending: Tensor | None) -> Model:
@@ -121,9 +134,10 @@ class MaxValueEntropy(qMaxValueEntropy):
         model: A single-output BoTorch model (``fantasize`` for pending points).
         candidates: `c x d` Tensor of the candidate set.
         pending: `n' x d` Tensor of pending points, or None.
-        num_mv_samples: Samples of the maximum.
-        num_y_samples: Samples of the measurement at ``x``.
-        num_fantasies: Fantasies of the pending points' measurements.
+        num_mv_samples: Samples of the maximum (at most :data:`MAX_DRAWS`).
+        num_y_samples: Samples of the measurement at ``x`` (at most :data:`MAX_DRAWS`).
+        num_fantasies: Fantasies of the pending points' measurements (at most
+            :data:`MAX_FANTASIES`).
         use_gumbel: Gumbel approximation of the maximum's distribution
             (otherwise joint posterior samples over the candidates).
         seed: Seed of every random draw.
@@ -135,9 +149,9 @@ class MaxValueEntropy(qMaxValueEntropy):
         candidates: Tensor,
         pending: Tensor | None = None,
         *,
-        num_mv_samples: Count = 10,
-        num_y_samples: Count = 128,
-        num_fantasies: Count = 16,
+        num_mv_samples: Draws = 10,
+        num_y_samples: Draws = 128,
+        num_fantasies: Fantasies = 16,
         use_gumbel: Switch = True,
         seed: Seed = 0,
     ) -> None:

@@ -150,7 +150,7 @@ def validate(args: argparse.Namespace) -> int:
     """Check a config and every component's options; count its runs."""
     study = load_study(args.config, args.overrides)
     runs = expand(study)
-    check(runs)
+    check(runs, study)
     sweep = study.sweep
     shape = (
         f"{len(sweep.scenarios)} scenarios x {len(sweep.variants)} variants x "

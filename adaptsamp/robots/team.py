@@ -30,6 +30,9 @@ from adaptsamp.robots.motion import MOTION_MODELS
 from adaptsamp.robots.robot import RobotSpec
 
 Team = tuple[RobotSpec, ...]
+#: The most robots a team may have: every ask partitions the area among them and every
+#: sample of a run is one robot's, so a run's cost grows with the square of the team.
+MAX_ROBOTS = 32
 #: The robot's own keys of a team override (the rest are its models' options).
 ROBOT_KEYS = ("starts", "sample_time_s", "motion", "cost")
 _MODELS: dict[str, Registry[Any]] = {"motion": MOTION_MODELS, "cost": COST_MODELS}
@@ -95,6 +98,11 @@ def _size(default: Sequence[RobotSpec], changes: Mapping[str, Any], errors: _Err
         return len(default)
     if not isinstance(starts, list) or not starts:
         errors.add(("starts",), "must be a non-empty list of [x, y] points", starts)
+        return 0
+    if len(starts) > MAX_ROBOTS:
+        errors.add(
+            ("starts",), f"has {len(starts):,} points: a team has at most {MAX_ROBOTS} robots", ""
+        )
         return 0
     return len(starts)
 
@@ -168,6 +176,13 @@ def _with_models(
         # A new model starts from its own defaults; the same one keeps its options.
         kept = dict(current.options) if given["name"] == current.name else {}
         specs[slot] = {**kept, **given}
+        for key in given:
+            if key != "name" and key in values:  # given twice: neither may silently win
+                errors.add(
+                    (key,),
+                    f"is given twice, here and as {slot}.{key}; give it once",
+                    changes[key],
+                )
     for slot, registry in _MODELS.items():
         # An unknown model (a plugin not installed) is the error, not the options routed to it.
         try:

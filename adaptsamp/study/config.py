@@ -48,7 +48,11 @@ from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
 MAX_CANDIDATES = 1_000_000
-MAX_RUNS = 1_000_000
+#: The most runs a study may have: the sweep is expanded, and each run's id hashed, when
+#: it is read, which must take seconds (the paper study has 700).
+MAX_RUNS = 20_000
+#: The most problems of one kind reported from a long list (30,000 copies of a source).
+MAX_ERRORS = 20
 
 #: The field a mapping without ``name`` means.
 DEFAULT_FIELD = "wifi"
@@ -287,9 +291,16 @@ class StudyConfig(Strict):
                     self.setup(name)
                 except ValidationError as err:
                     errors.extend(_lines(err))
+        first: dict[tuple[float, float], int] = {}
         for i, p in enumerate(self.sweep.sources or []):
             if not self.workspace.contains(p):
                 errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
+            # Found here, before the sweep is expanded: a copy's runs would be the same runs.
+            j = first.setdefault((float(p[0]), float(p[1])), i)
+            if j != i and len(errors) < MAX_ERRORS:
+                errors.append(
+                    _line(("sweep", "sources", i), f"the same point as sweep.sources[{j}]", list(p))
+                )
         runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
         runs *= len(self.sweep.sources or [None])
         if runs > MAX_RUNS:

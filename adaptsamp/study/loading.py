@@ -22,7 +22,9 @@ tokens, a ``?`` inside a plain scalar of a flow collection).
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -313,11 +315,24 @@ def parse_yaml(text: str, source: str) -> Any:
 
 
 def _read_text(path: Path) -> str:
+    """The text of config file ``path``: a regular file (through links) of at most
+    :data:`MAX_BYTES`, opened without waiting (a FIFO is refused, not waited on)."""
     try:
-        with path.open("rb") as fh:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ConfigError(
+                f"{path}: not a regular file (a directory, a device or a FIFO); a study "
+                "config is a YAML file"
+            )
+        with os.fdopen(os.dup(fd), "rb") as fh:
             data = fh.read(MAX_BYTES + 1)
     except OSError as err:
         raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
+    finally:
+        os.close(fd)
     if len(data) > MAX_BYTES:
         raise ConfigError(
             f"{path}: larger than {MAX_BYTES // 1024} KiB; a study config is a page of text"

@@ -165,7 +165,7 @@ def run_study(
     """
     study = resolve_study(config, overrides)
     runs = expand(study)
-    check(runs)
+    check(runs, study)
     _check_grace(grace_s)
     out = Path(out).expanduser().resolve()
     check_out(out)

@@ -206,13 +206,17 @@ def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
     return model.settings(), backend_factory(model.backend)
 
 
-def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
+def build(
+    spec: RunSpec, map_factory: MapFactory | None = None, model_key: str = "model"
+) -> Simulation:
     """The simulation of one run, its components taken from the registries.
 
     Args:
         spec: The run.
         map_factory: A map backend to use instead of the one ``spec.model``
             names (a benchmark's reference loop, say); it gets the same settings.
+        model_key: Where the config sets the run's model, for messages
+            (``scenarios.RW.model`` for a scenario's own).
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
@@ -242,14 +246,35 @@ def build(spec: RunSpec, map_factory: MapFactory | None = None) -> Simulation:
     try:
         return Simulation(setup, variant, map_factory or configured)
     except BackendOptionError as err:
-        raise ConfigError(f"model.backend.{err.option}: {err.message}") from None
+        raise ConfigError(f"{model_key}.backend.{err.option}: {err.message}") from None
     except (TypeError, ValueError) as err:
         raise ConfigError(f"scenarios.{spec.scenario}: cannot set up a run ({err})") from None
 
 
-def check(runs: list[RunSpec]) -> None:
+def _probe_field(spec: RunSpec, key: str) -> None:
+    """Refuse a field whose formula fails at the workspace's corners on options valid
+    alone (``reference_distance: 1e308`` overflows its free-space term).
+
+    Raises:
+        ConfigError: Naming the field's key.
+    """
+    bounds = spec.workspace.grid().bounds
+    try:
+        FIELDS.build(spec.field, bounds=bounds).evaluate_true(bounds)
+    except (ArithmeticError, ValueError) as err:
+        raise ConfigError(
+            f"{key}: the {spec.field.name} field cannot compute its values with these "
+            f"options ({err}); check their magnitudes"
+        ) from None
+
+
+def check(runs: list[RunSpec], study: StudyConfig | None = None) -> None:
     """Build one run of every (scenario, source), and every variant, so that bad options
     fail before any run starts.
+
+    Args:
+        runs: The study's runs.
+        study: Their config, to name a scenario's own keys (``scenarios.RW.model``).
 
     Raises:
         ConfigError: The first component that rejects its options.
@@ -261,7 +286,10 @@ def check(runs: list[RunSpec]) -> None:
         try:
             if key not in seen:
                 seen.add(key)
-                build(spec)
+                own = study.scenarios.get(spec.scenario) if study is not None else None
+                at = f"scenarios.{spec.scenario}"
+                _probe_field(spec, f"{at}.field" if own and own.field else "field")
+                build(spec, model_key=f"{at}.model" if own and own.model else "model")
             elif spec.variant.title not in variants:
                 VARIANTS.build(spec.variant)
         except ConfigError:
