@@ -81,9 +81,12 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 def _run(argv: Sequence[str] | None) -> int:
     try:
-        args = _parser().parse_args(argv)
+        args = _parser().parse_args(argv)  # imports every command's modules: seconds
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed
         return int(exit_.code or 0)
+    except KeyboardInterrupt:
+        print("adaptsamp: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     try:
         return COMMANDS[args.command].handler(args)
     except ConfigError as err:

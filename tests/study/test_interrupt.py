@@ -306,3 +306,28 @@ def test_ctrl_c_stops_a_study_started_with_sigint_ignored_and_blocked(tmp_path):
     time.sleep(1.0)
     os.killpg(proc.pid, signal.SIGINT)
     assert "1 abandoned" in assert_stopped_promptly(proc, within_s=2 + 15)
+
+
+CONFIGS = os.path.join(os.path.dirname(__file__), "..", "..", "configs")
+
+
+@pytest.mark.parametrize("inherited", ["default", "ignored"])
+def test_ctrl_c_during_the_imports_exits_130_in_one_line(inherited):
+    """A Ctrl-C while adaptsamp still imports (its first seconds) stops it as one later
+    does: exit 130, one line, no traceback; also when SIGINT was inherited ignored."""
+
+    def ignore() -> None:
+        signal.signal(signal.SIGINT, signal.SIG_IGN)
+
+    proc = subprocess.Popen(
+        [sys.executable, "-m", "adaptsamp", "validate", os.path.join(CONFIGS, "quick.yaml")],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=ignore if inherited == "ignored" else None,
+    )
+    time.sleep(0.5)  # the interpreter is up; the imports take seconds more
+    proc.send_signal(signal.SIGINT)
+    out, err = proc.communicate(timeout=120)
+    assert proc.returncode == 130, (proc.returncode, err)
+    assert err == "adaptsamp: interrupted\n" and out == ""
