@@ -10,6 +10,7 @@ import numpy as np
 import torch
 from torch import Tensor
 
+from adaptsamp.models.base import MAX_MEASUREMENT
 from adaptsamp.online.records import OptionError, Recording, RecordingError, validated
 from adaptsamp.options import Point, Positive
 from adaptsamp.workspace import DTYPE, Workspace
@@ -20,6 +21,7 @@ MAX_CANDIDATES = 50_000
 # Why a record is left out, in the order they are tested (a record counts once).
 NON_FINITE_POSITION = "non-finite position"
 NON_FINITE_VALUE = "non-finite value"
+HUGE_VALUE = f"value beyond +-{MAX_MEASUREMENT:g}"
 NON_FINITE_TIME = "non-finite time"
 OUTSIDE = "outside the workspace"
 
@@ -98,6 +100,10 @@ def _limits(name: str, given: Point | None, data: np.ndarray) -> tuple[float, fl
     return lo, hi
 
 
+def _count(n: int) -> str:
+    return f"{n:,}" if n < 10**15 else f"{float(n):.3g}"
+
+
 def _check_grid(workspace: Workspace) -> None:
     nx = int(round((workspace.x[1] - workspace.x[0]) / workspace.spacing)) + 1
     ny = int(round((workspace.y[1] - workspace.y[0]) / workspace.spacing)) + 1
@@ -106,7 +112,8 @@ def _check_grid(workspace: Workspace) -> None:
         finest /= math.sqrt(MAX_CANDIDATES)
         raise OptionError(
             "spacing",
-            f"{workspace.spacing:g} m gives {nx} x {ny} = {nx * ny:,} candidates over "
+            f"{workspace.spacing:g} m gives {_count(nx)} x {_count(ny)} = {_count(nx * ny)} "
+            "candidates over "
             f"{workspace.x[1] - workspace.x[0]:g} x {workspace.y[1] - workspace.y[0]:g} m; "
             f"at most {MAX_CANDIDATES:,} (a spacing of about {finest:.3g} m or more)",
         )
@@ -123,8 +130,9 @@ def survey(
     """Screen ``recording``: count and leave out what cannot be used, fix the workspace.
 
     A record is left out, and counted under the first reason that applies,
-    for a non-finite position, value or time, or a position outside the
-    workspace. The measurements kept are ordered by time (stable: file order
+    for a non-finite position, value or time, a value too large for a map
+    (beyond :data:`~adaptsamp.models.base.MAX_MEASUREMENT`), or a position
+    outside the workspace. The measurements kept are ordered by time (stable: file order
     among equal times, and throughout when there are no times).
 
     Args:
@@ -142,6 +150,8 @@ def survey(
     reasons = [
         (NON_FINITE_POSITION, ~np.isfinite(pts).all(axis=1)),
         (NON_FINITE_VALUE, ~np.isfinite(vals)),
+        # A map sums the squares of its values: a value it cannot take is left out too.
+        (HUGE_VALUE, np.isfinite(vals) & (np.abs(vals) > MAX_MEASUREMENT)),
     ]
     if times is not None:
         reasons.append((NON_FINITE_TIME, ~np.isfinite(times)))
@@ -164,6 +174,14 @@ def survey(
             f"{recording.source}: every usable measurement is at ({x_lim[0]:g}, {y_lim[0]:g}); "
             "a map needs an area: give --x and --y"
         )
+    for name, (lo, hi) in (("x", x_lim), ("y", y_lim)):
+        if lo == hi:
+            raise RecordingError(
+                f"{recording.source}: every usable measurement has {name} = {lo:g} (they lie "
+                f"on a line); a map needs an area: give --{name}"
+            )
+        if not math.isfinite(hi - lo):
+            raise OptionError(name, f"{lo:g} to {hi:g} is wider than a float spans")
     workspace = Workspace(x_lim, y_lim, spacing)
     _check_grid(workspace)
     inside = workspace.contains(torch.from_numpy(pts).nan_to_num()).numpy()

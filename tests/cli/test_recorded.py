@@ -120,6 +120,8 @@ def files(tmp_path, walk):
     made["corrupt"].write_bytes(b"PAR1 this is not really parquet PAR1")
     made["dir"] = tmp_path / "a-file"
     made["dir"].write_text("not a directory")
+    made["line"] = tmp_path / "line.csv"
+    made["line"].write_text("x,y,value\n2,1,-50\n2,2,-55\n2,3,-52\n2,4,-60\n")
     return made
 
 
@@ -210,7 +212,23 @@ BAD = {
         "--start: Input should be greater than 0",
     ),
     "replay of an empty file": (["replay", "{empty}", "--variant", "MaxVar"], "the file is empty"),
+    "collinear data": (["map", "{line}"], "line.csv: every usable measurement has x = 2 (they"),
+    "an x range no float spans": (
+        ["map", "{csv}", "--x", "-1e308", "1e308"],
+        "--x: -1e+308 to 1e+308 is wider than a float spans",
+    ),
+    "a huge x range": (["map", "{csv}", "--x", "-1e300", "1e300"], "--spacing: 1 m gives 2e+300 x"),
 }
+
+
+def test_a_value_too_large_for_a_map_is_left_out_and_counted(tmp_path, capsys, recwarn):
+    data = tmp_path / "big.csv"
+    data.write_text("x,y,value\n1,1,-50\n2,3,-55\n5,2,1e308\n4,4,-60\n")
+    assert main(["map", str(data), "--out", str(tmp_path / "o")]) == 0
+    assert not [w for w in recwarn if "matplotlib" in str(w.filename)]
+    out = capsys.readouterr().out
+    assert "4 records, 3 used, 1 left out (1 value beyond +-1e+100)" in out
+    assert "1e+308" not in (tmp_path / "o" / "map.json").read_text()
 
 
 @pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
