@@ -116,6 +116,17 @@ def _survey(args: argparse.Namespace) -> Survey:
     return survey(recording, **given)
 
 
+def _has_area(data: Survey) -> None:
+    """Refuse to draw the map of measurements on a line (the figure needs an area)."""
+    ws = data.workspace
+    for name, (lo, hi) in (("x", ws.x), ("y", ws.y)):
+        if lo == hi:
+            raise ConfigError(
+                f"{data.recording.source}: every usable measurement has {name} = {lo:g} (they "
+                f"lie on a line); a map's figure needs an area: give --{name} LOW HIGH"
+            )
+
+
 def _json(data: dict[str, Any]) -> str:
     return json.dumps(data, indent=2) + "\n"
 
@@ -142,6 +153,7 @@ def map_command(args: argparse.Namespace) -> int:
     _out_dir(args.out)
     with _bad_input():
         data = _survey(args)
+        _has_area(data)
         given = {} if args.max_points is None else {"max_points": args.max_points}
         result = map_survey(data, **given)
     figure = map_figure(

@@ -175,11 +175,6 @@ def survey(
             "a map needs an area: give --x and --y"
         )
     for name, (lo, hi) in (("x", x_lim), ("y", y_lim)):
-        if lo == hi:
-            raise RecordingError(
-                f"{recording.source}: every usable measurement has {name} = {lo:g} (they lie "
-                f"on a line); a map needs an area: give --{name}"
-            )
         if not math.isfinite(hi - lo):
             raise OptionError(name, f"{lo:g} to {hi:g} is wider than a float spans")
     workspace = Workspace(x_lim, y_lim, spacing)
