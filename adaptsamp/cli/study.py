@@ -17,6 +17,7 @@ import pandas as pd
 from adaptsamp.cli.base import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
 from adaptsamp.study import StudyConfig, check, expand, load_study
 from adaptsamp.study.executors import EXECUTORS
+from adaptsamp.study.manifest import MANIFEST
 from adaptsamp.study.results import (
     LOCALIZATION_CSV,
     SUMMARY_CSV,
@@ -83,6 +84,19 @@ def print_tables(results: StudyResults) -> None:
     print(f"\nwrote {results.out / SUMMARY_CSV} and {results.out / LOCALIZATION_CSV}")
 
 
+#: The longest a failed run's error is printed (its whole text is in the manifest).
+ERROR_CHARS = 200
+
+
+def _one_line(error: str, manifest: str) -> str:
+    """A run's error on one line of at most :data:`ERROR_CHARS` (a tensor's values in a
+    message run to hundreds of lines), saying where its whole text is."""
+    line = " ".join(error.split())
+    if len(line) <= ERROR_CHARS and "\n" not in error.strip():
+        return line
+    return f"{line[:ERROR_CHARS].rstrip()}... (its whole text and traceback: {manifest})"
+
+
 def _report_unfinished(results: StudyResults) -> int:
     """One stderr line per run that raised, one per reason runs did not finish; the exit code.
 
@@ -90,7 +104,8 @@ def _report_unfinished(results: StudyResults) -> int:
     """
     for run in results.failed:
         where = f"{run.scenario} {run.variant} source {run.source} trial {run.trial}"
-        print(f"adaptsamp: run {run.run_id} ({where}) failed: {run.error}", file=sys.stderr)
+        error = _one_line(run.error or "", f"{results.out / MANIFEST}")
+        print(f"adaptsamp: run {run.run_id} ({where}) failed: {error}", file=sys.stderr)
     for error, count in Counter(r.error or "not run" for r in results.pending).items():
         print(f"adaptsamp: {count} runs pending, {error}", file=sys.stderr)
     empty = sum(1 for r in results.manifest.with_status("done") if r.samples == 0)

@@ -66,15 +66,17 @@ from adaptsamp.fields import WiFiPathLoss
 class FailingWiFi(WiFiPathLoss):
     """Wi-Fi whose sensor raises at measurement ``fail_at`` of a run."""
 
-    def __init__(self, bounds, source, fail_at: int = 3):
+    def __init__(self, bounds, source, fail_at: int = 3, lines: int = 1):
         super().__init__(bounds, source)
         self.fail_at = fail_at
+        self.lines = lines
         self.measured = 0
 
     def forward(self, X, generator=None):
         self.measured += 1
         if self.measured >= self.fail_at:
-            raise RuntimeError(f"sensor failure at measurement {self.measured}")
+            dump = "".join(f"\\n  [{i}, nan, nan]" for i in range(self.lines - 1))
+            raise RuntimeError(f"sensor failure at measurement {self.measured}{dump}")
         return super().forward(X, generator)
 
 

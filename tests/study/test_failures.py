@@ -44,3 +44,20 @@ def test_a_run_that_raises_is_recorded_failed_and_the_others_finish(tmp_path, pl
     rerun = json.loads((out / "manifest.json").read_text())
     done = [r for r in rerun["runs"] if r["status"] == "done"]
     assert done == [r for r in manifest["runs"] if r["status"] == "done"]
+
+
+def test_a_failure_of_hundreds_of_lines_is_one_line_with_its_whole_text_kept(tmp_path, plugin_env):
+    cfg = reference_config()
+    cfg["sweep"].update(scenarios=["RW"], variants=["MaxVar"], sources=[[4, 7]])
+    # A message that holds a tensor's values: 312 lines.
+    cfg["scenarios"]["RW"]["field"] = {"name": "failing_wifi", "fail_at": 3, "lines": 312}
+    path = write_yaml(tmp_path / "study.yaml", cfg)
+    out = tmp_path / "out"
+    res = cli("run", str(path), "--out", str(out), "--quiet", env=plugin_env)
+    assert res.returncode == 1, res.stderr
+    (line,) = res.stderr.strip().splitlines()
+    assert "failed: RuntimeError: sensor failure at measurement 3 [0, nan, nan]" in line
+    assert line.endswith(f"... (its whole text and traceback: {out / 'manifest.json'})")
+    assert len(line) < 400
+    (run,) = json.loads((out / "manifest.json").read_text())["runs"]
+    assert run["error"].count("\n") == 311 and "in forward" in run["traceback"]
