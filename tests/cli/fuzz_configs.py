@@ -20,10 +20,13 @@ import yaml
 from hypothesis import strategies as st
 
 from adaptsamp.acquisition import VARIANTS
+from adaptsamp.acquisition.standard import MAX_DRAWS, MAX_FANTASIES
 from adaptsamp.fields import FIELDS
 from adaptsamp.options import MAX_COUNT
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.robots import MOTION_MODELS
+from adaptsamp.robots.team import MAX_ROBOTS
+from adaptsamp.study.config import MAX_RUNS
 
 SCENARIOS = ["HT", "RW", "FVP", "DVP"]
 #: Robots of each scenario's default team (a team of another size is made of copies).
@@ -707,6 +710,76 @@ def bad_text(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken
     return Broken(out, None, f"bad text: {kind}")
 
 
+@st.composite
+def duplicated(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
+    """A list entry given again, up to tens of thousands of times: found before the sweep
+    is expanded, named at the list."""
+    cfg = copy.deepcopy(draw(base))
+    copies = draw(st.sampled_from([2, 3, 100, 5_000, 30_000]))
+    kind = draw(st.sampled_from(["sources", "variants", "scenarios", "starts"]))
+    if kind == "sources":
+        cfg["field"] = {"name": "wifi"}
+        cfg["sweep"]["sources"] = [[1, 1]] * copies
+        key = "sweep.sources"
+    elif kind == "variants":
+        cfg["sweep"]["variants"] = ["MaxVar"] * min(copies, 5_000)
+        key = "sweep.variants"
+    elif kind == "scenarios":
+        cfg["sweep"]["scenarios"] = ["HT"] * min(copies, 5_000)
+        key = "sweep.scenarios"
+    else:
+        s = draw(st.sampled_from(["FVP", "DVP"]))
+        cfg["scenarios"].setdefault(s, {})["team"] = {"starts": [[1, 1]] * min(copies, 5_000)}
+        key = f"scenarios.{s}.team"
+    return Broken(dump(cfg), key, f"{copies} copies in {kind}")
+
+
+@st.composite
+def expensive(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> Broken:
+    """Options each valid in type that would make one sample (or the study) cost hours:
+    refused at validation, named at their key."""
+    cfg = copy.deepcopy(draw(base))
+    kind = draw(st.sampled_from(["draws", "fantasies", "robots", "runs"]))
+    if kind in ("draws", "fantasies"):
+        if kind == "draws":
+            option = draw(st.sampled_from(["num_y_samples", "num_mv_samples"]))
+            n = draw(st.sampled_from([MAX_DRAWS + 1, 10 * MAX_DRAWS, MAX_COUNT]))
+        else:
+            option, n = "num_fantasies", draw(st.sampled_from([MAX_FANTASIES + 1, 10_000]))
+        cfg["sweep"]["variants"] = [{"name": "MaxValueEntropy", option: n}]
+        key = f"sweep.variants[0].{option}"
+    elif kind == "robots":
+        n = draw(st.sampled_from([MAX_ROBOTS + 1, 100, 1_000]))
+        s = draw(st.sampled_from(["FVP", "DVP"]))
+        starts = [[(i % 40) / 4, (i // 40) / 4] for i in range(n)]
+        cfg["workspace"] = {"x": [0, 12], "y": [0, 14], "spacing": 1}  # holds every base
+        cfg["scenarios"].setdefault(s, {})["team"] = {"starts": starts}
+        key = f"scenarios.{s}.team.starts"
+    else:
+        cfg["sweep"]["trials"] = MAX_RUNS + draw(st.sampled_from([1, 7, 10**6]))
+        key = "sweep"
+    return Broken(dump(cfg), key, f"expensive {kind}")
+
+
+#: Finite numbers at the ends of what a float holds.
+HUGE_FINITE = [1e308, -1e308, 1.7976931348623157e308, 1e300, -1e300, 1e200, 5e-324, -5e-324]
+
+
+@st.composite
+def huge_finite(draw: st.DrawFn, base: st.SearchStrategy[dict[str, Any]]) -> tuple[bytes, str]:
+    """A valid config with one numeric key at a finite extreme: valid or not, ``validate``
+    must answer without a traceback (naming the key if it refuses)."""
+    cfg = copy.deepcopy(draw(base))
+    leaves = [(p, k) for p, k in _leaves(cfg) if k in ("positive", "nonnegative", "finite")]
+    path, _ = draw(st.sampled_from(leaves))
+    try:
+        _ensure(cfg, path)
+    except LookupError:
+        path = path[:-1]
+    _set(cfg, path, draw(st.sampled_from(HUGE_FINITE)))
+    return dump(cfg), _dotted(path)
+
+
 def invalid_configs(base: st.SearchStrategy[dict[str, Any]] | None = None) -> Any:
     """Configs broken in one way each, of every kind above."""
     base = base or valid_configs()
@@ -720,4 +793,6 @@ def invalid_configs(base: st.SearchStrategy[dict[str, Any]] | None = None) -> An
         outside(base),
         bad_text(base),
         bad_text(base),
+        duplicated(base),
+        expensive(base),
     )

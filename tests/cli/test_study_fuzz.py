@@ -25,6 +25,7 @@ from typing import Any
 import pandas as pd
 import pytest
 from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from adaptsamp import load_results
 from adaptsamp.cli import main
@@ -33,6 +34,9 @@ from tests.cli.fuzz_configs import (
     Broken,
     alias_bomb,
     dump,
+    duplicated,
+    expensive,
+    huge_finite,
     invalid_configs,
     nested,
     valid_configs,
@@ -156,6 +160,29 @@ def test_invalid_configs_exit_2_naming_the_key_and_write_nothing(case):
 @given(invalid_configs())
 def test_thousands_of_invalid_configs_exit_2_naming_the_key(case):
     check_invalid(case)
+
+
+@settings(FUZZ, max_examples=30)
+@given(st.one_of(duplicated(valid_configs()), expensive(valid_configs())))
+def test_duplicates_at_scale_and_expensive_options_are_refused_at_validation(case):
+    check_invalid(case)
+
+
+@settings(FUZZ, max_examples=40)
+@given(huge_finite(valid_configs()))
+def test_huge_but_finite_values_validate_or_name_their_key(case):
+    text, key = case
+    with tempfile.TemporaryDirectory() as tmp:
+        config = Path(tmp) / "study.yaml"
+        config.write_bytes(text)
+        code, out, err, _ = call("validate", str(config))
+        assert code in (0, 2) and "Traceback" not in err, err
+        if code == 2:
+            named = [message_key(line, config, set(TOP_KEYS)) for line in err.splitlines()]
+            assert names(key, named) or names(key.rsplit(".", 1)[0], named), err
+        else:
+            assert "valid;" in out
+    COUNTS["huge finite validate"] += 1
 
 
 def check_valid(cfg: dict[str, Any]) -> None:
