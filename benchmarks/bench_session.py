@@ -9,7 +9,8 @@ candidates). The reference is the engine running the same run (same seed, the
 field, the records) through ``adaptsamp.study.execute``: its wall time over its
 samples. The tell + ask median must stay well under 20 ms at 200 samples.
 
-Also timed: saving the state file, and loading it (which replays every call).
+Also timed: saving the state file, and loading it, from its snapshot and by
+replaying every call (the snapshot removed).
 
 Run as ``python benchmarks/bench_session.py`` (``--help`` for options).
 """
@@ -27,6 +28,7 @@ import torch
 
 from adaptsamp import Session
 from adaptsamp.fields import FIELDS
+from adaptsamp.online.resume import snapshot_path
 from adaptsamp.study import execute, expand, parse_study
 
 
@@ -84,8 +86,12 @@ def main() -> None:
         session.save(path)
         save_ms = (time.perf_counter() - t0) * 1e3
         t0 = time.perf_counter()
-        Session.load(path)
+        resumed = Session.load(path).resumed
         load_ms = (time.perf_counter() - t0) * 1e3
+        snapshot_path(path).unlink(missing_ok=True)
+        t0 = time.perf_counter()
+        Session.load(path)
+        replay_ms = (time.perf_counter() - t0) * 1e3
 
     figures = {
         "samples": args.samples,
@@ -97,6 +103,8 @@ def main() -> None:
         "ratio_to_engine": statistics.median(pairs) / engine_ms,
         "save_ms": save_ms,
         "load_ms": load_ms,
+        "load_snapshot": resumed,
+        "load_replay_ms": replay_ms,
     }
     print(f"== Session at {args.samples} samples ({args.variant}, {args.repeats} timed pairs)")
     print(
@@ -108,8 +116,9 @@ def main() -> None:
         f"{figures['ratio_to_engine']:.2f}x"
     )
     print(
-        f"state file: save {save_ms:.1f} ms, load (replays "
-        f"{len(session.events)} calls) {load_ms:.0f} ms"
+        f"state file: save {save_ms:.1f} ms, load {load_ms:.0f} ms "
+        f"({'from its snapshot' if resumed else 'no snapshot: replayed'}), "
+        f"replaying its {len(session.events)} calls {replay_ms:.0f} ms"
     )
     if args.json is not None:
         args.json.write_text(json.dumps(figures, indent=2) + "\n")

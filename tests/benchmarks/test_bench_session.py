@@ -17,3 +17,4 @@ def test_the_session_benchmark_prints_its_figures(tmp_path):
     figures = json.loads(out.read_text())
     assert figures["samples"] == 20
     assert figures["tell_ask_ms_median"] > 0 and figures["engine_ms_per_sample"] > 0
+    assert figures["load_snapshot"] and figures["load_replay_ms"] > 0
