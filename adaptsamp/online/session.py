@@ -238,7 +238,15 @@ class Session(EngineSession):
 
     def _objects(self) -> dict[str, Any]:
         """The engine session's objects, as a snapshot keeps them (the config's are rebuilt)."""
-        own = ("recipe", "config", "_one_thread", "scenario_name", "variant_title", "unit")
+        own = (
+            "recipe",
+            "config",
+            "_one_thread",
+            "scenario_name",
+            "variant_title",
+            "unit",
+            "resumed",
+        )
         return {k: v for k, v in vars(self).items() if k not in own}
 
     @classmethod
