@@ -105,6 +105,9 @@ def _run(argv: Sequence[str] | None) -> int:
         args = _parser(argv).parse_args(argv)
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed
         return int(exit_.code or 0)
+    except KeyboardInterrupt:
+        print("adaptsamp: interrupted", file=sys.stderr)
+        return EXIT_INTERRUPTED
     from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted
 
     try:

@@ -17,7 +17,7 @@ LOG_BASES = {"e": math.e, "10": 10.0}
 #: ``e`` or ``10`` (a YAML ``10`` is read as the string ``"10"``).
 LogBase = Annotated[Literal["e", "10"], BeforeValidator(lambda v: "10" if v == 10 else v)]
 #: A transmit power in dBm: [-100, 100] (a 10 fW beacon to a 10 MW transmitter).
-TxPower = Annotated[Finite, Interval(ge=-100.0, le=100.0)]
+TxPower = Annotated[Finite, Interval(ge=-300.0, le=300.0)]
 #: A carrier frequency in Hz: [1 kHz, 1 THz].
 Frequency = Annotated[Finite, Interval(ge=1e3, le=1e12)]
 #: A path-loss exponent: [0, 10] (free space is 2, indoor clutter up to 6).
@@ -38,7 +38,8 @@ class WiFiPathLoss(Field):
     Args:
         bounds: `2 x 2` Tensor of the workspace bounds.
         source: Access point position ``(x, y)`` in metres.
-        tx_power_dbm: Transmit power ``P_tx`` in dBm (a constant shift), in [-100, 100].
+        tx_power_dbm: Transmit power ``P_tx`` in dBm (a constant shift), in [-300, 300]
+            (wide enough for a shift that puts the whole field above 0 dBm).
         frequency_hz: Carrier frequency ``f``, in [1e3, 1e12] Hz.
         path_loss_exponent: ``n`` (3 in the main study, 2 in the repeat), in [0, 10].
         noise_variance: Measurement noise variance in dBm^2, in (0, 1e4].

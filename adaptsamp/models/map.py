@@ -27,7 +27,12 @@ from adaptsamp.models.incremental import ExactPosterior, standardised_residual
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.replicated import ReplicatedData
 from adaptsamp.models.replicated_gp import ReplicatedGP, Replicates
-from adaptsamp.options import Count, NonNegativeCount, NonNegativeWeight, PositiveWeight
+from adaptsamp.options import (
+    Count,
+    NonNegativeCount,
+    NonNegativeWeight,
+    PositiveMagnitude,
+)
 
 
 class GPMap(FieldMap):
@@ -76,7 +81,7 @@ class GPMap(FieldMap):
         *,
         cold_start_every: NonNegativeCount = COLD_START_EVERY,
         cold_start_first: NonNegativeCount = COLD_START_FIRST,
-        jump_tolerance: PositiveWeight = JUMP_TOLERANCE,
+        jump_tolerance: PositiveMagnitude = JUMP_TOLERANCE,
         max_iterations: Count = MAX_ITERATIONS,
         rival_margin: NonNegativeWeight = RIVAL_MARGIN,
         mean: PriorMean = "data",

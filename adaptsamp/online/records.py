@@ -52,7 +52,9 @@ def option_error(err: ValidationError) -> OptionError:
         return UnknownOptionError(option, "not an option here")
     if first["type"] == "missing":
         return OptionError(option, "required")
-    return OptionError(option, f"{first['msg']}, got {first.get('input')!r}")
+    from adaptsamp.study.errors import phrase
+
+    return OptionError(option, phrase(first))
 
 
 def validated(func: F) -> F:

@@ -57,7 +57,11 @@ from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
 MAX_CANDIDATES = 1_000_000
-MAX_RUNS = 1_000_000
+#: The most runs a study may have: the sweep is expanded, and each run's id hashed, when
+#: it is read, which must take seconds (the paper study has 700).
+MAX_RUNS = 20_000
+#: The most problems of one kind reported from a long list (30,000 copies of a source).
+MAX_ERRORS = 20
 
 #: A study's seed: a whole number in [-2**63, 2**63) (every run's seed is derived from it).
 StudySeed = Annotated[Integer, Field(ge=-(2**63), lt=2**63)]
@@ -315,10 +319,17 @@ class StudyConfig(Strict):
         for name in dict.fromkeys([*self.sweep.scenarios, *self.scenarios]):
             if name in SCENARIOS:
                 errors.extend(self._setup(name, repaired)[1])
-        if not _under(repaired, "workspace"):
-            for i, p in enumerate(self.sweep.sources or []):
-                if not self.workspace.contains(p):
-                    errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
+        inside = not _under(repaired, "workspace")  # a workspace found wrong checks nothing
+        first: dict[tuple[float, float], int] = {}
+        for i, p in enumerate(self.sweep.sources or []):
+            if inside and not self.workspace.contains(p):
+                errors.append(_line(("sweep", "sources", i), _outside(p), list(p)))
+            # Found here, before the sweep is expanded: a copy's runs would be the same runs.
+            j = first.setdefault((float(p[0]), float(p[1])), i)
+            if j != i and len(errors) < MAX_ERRORS:
+                errors.append(
+                    _line(("sweep", "sources", i), f"the same point as sweep.sources[{j}]", list(p))
+                )
         runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
         runs *= len(self.sweep.sources or [None])
         if runs > MAX_RUNS:

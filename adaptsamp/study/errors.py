@@ -248,6 +248,12 @@ def _strip_value_error(msg: str) -> str:
     return msg
 
 
+def phrase(error: dict[str, Any]) -> str:
+    """What is wrong with one value, in the user's words, from one pydantic error
+    (``must be >= 0, got -1``): for messages that name their option themselves."""
+    return _phrase(error, error.get("input"))
+
+
 def _phrase(error: dict[str, Any], value: Any) -> str:
     """What is wrong, in the user's words, from one pydantic error."""
     kind, ctx = error["type"], error.get("ctx") or {}

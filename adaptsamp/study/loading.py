@@ -22,7 +22,9 @@ tokens, a ``?`` inside a plain scalar of a flow collection).
 
 from __future__ import annotations
 
+import os
 import re
+import stat
 from pathlib import Path
 from typing import Any
 
@@ -33,6 +35,7 @@ from yaml.parser import Parser
 from yaml.reader import Reader
 from yaml.scanner import Scanner
 
+from adaptsamp.literals import FLOAT, INT
 from adaptsamp.study.config import REPAIRED, StudyConfig
 from adaptsamp.study.errors import ConfigError, Problem, config_error, problems
 
@@ -46,11 +49,8 @@ MAX_NODES = 100_000
 # YAML 1.2 core schema (https://yaml.org/spec/1.2.2/#1032-tag-resolution).
 _NULL = re.compile(r"^(?:~|null|Null|NULL|)$")
 _BOOL = re.compile(r"^(?:true|True|TRUE|false|False|FALSE)$")
-_INT = re.compile(r"^(?:[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+)$")
-_FLOAT = re.compile(
-    r"^(?:[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?"
-    r"|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN))$"
-)
+# Numbers: the rule the command line shares (adaptsamp.literals).
+_INT, _FLOAT = INT, FLOAT
 # What YAML calls printable: anything else (NUL, escape, DEL, C1 controls, ...) is refused.
 _NOT_PRINTABLE = re.compile(
     "[^\x09\x0a\x0d\x20-\x7e\x85\xa0-\ud7ff\ue000-\ufffd\U00010000-\U0010ffff]"
@@ -315,11 +315,24 @@ def parse_yaml(text: str, source: str) -> Any:
 
 
 def _read_text(path: Path) -> str:
+    """The text of config file ``path``: a regular file (through links) of at most
+    :data:`MAX_BYTES`, opened without waiting (a FIFO is refused, not waited on)."""
     try:
-        with path.open("rb") as fh:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ConfigError(
+                f"{path}: not a regular file (a directory, a device or a FIFO); a study "
+                "config is a YAML file"
+            )
+        with os.fdopen(os.dup(fd), "rb") as fh:
             data = fh.read(MAX_BYTES + 1)
     except OSError as err:
         raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
+    finally:
+        os.close(fd)
     if len(data) > MAX_BYTES:
         raise ConfigError(
             f"{path}: larger than {MAX_BYTES // 1024} KiB; a study config is a page of text"

@@ -120,6 +120,8 @@ def files(tmp_path, walk):
     made["corrupt"].write_bytes(b"PAR1 this is not really parquet PAR1")
     made["dir"] = tmp_path / "a-file"
     made["dir"].write_text("not a directory")
+    made["line"] = tmp_path / "line.csv"
+    made["line"].write_text("x,y,value\n2,1,-50\n2,2,-55\n2,3,-52\n2,4,-60\n")
     return made
 
 
@@ -152,9 +154,9 @@ BAD = {
     "missing file": (["map", "{tmp}/nope.parquet"], "nope.parquet: no such file or directory"),
     "zero spacing": (
         ["map", "{csv}", "--spacing", "0"],
-        "--spacing: Input should be greater than 0",
+        "--spacing: must be > 0",
     ),
-    "negative spacing": (["map", "{csv}", "--spacing", "-1"], "--spacing: Input should be greater"),
+    "negative spacing": (["map", "{csv}", "--spacing", "-1"], "--spacing: must be > 0"),
     "nan spacing": (["map", "{csv}", "--spacing", "nan"], "--spacing: not a finite number: 'nan'"),
     "inf spacing": (["map", "{csv}", "--spacing", "inf"], "--spacing: not a finite number: 'inf'"),
     "text spacing": (["map", "{csv}", "--spacing", "1m"], "--spacing: not a number: '1m'"),
@@ -164,14 +166,14 @@ BAD = {
     "nan max-dt": (["map", "{bag}", "--max-dt", "nan"], "--max-dt: not a finite number"),
     "zero max-dt": (
         ["map", "{bag}", "--max-dt", "0", "--pose-topic", "/robot/pose"],
-        "--max-dt: Input should be greater than 0",
+        "--max-dt: must be > 0",
     ),
-    "bad stamps": (["map", "{bag}", "--stamps", "gps"], "--stamps: Input should be 'header'"),
+    "bad stamps": (["map", "{bag}", "--stamps", "gps"], "--stamps: must be 'header'"),
     "bag option on a csv": (
         ["map", "{csv}", "--pose-topic", "/pose"],
         "--pose-topic: not an option of csv files",
     ),
-    "zero max-points": (["map", "{csv}", "--max-points", "0"], "--max-points: Input should be"),
+    "zero max-points": (["map", "{csv}", "--max-points", "0"], "--max-points: must be"),
     "out is a file": (["map", "{csv}", "--out", "{dir}"], "--out: "),
     "unknown variant": (
         ["replay", "{csv}", "--variant", "MaxVariance"],
@@ -183,19 +185,19 @@ BAD = {
     ),
     "bad scale": (
         ["replay", "{csv}", "--variant", "MaxVar", "--option", "scale=log"],
-        "--option scale: Input should be 'raw' or 'minmax'",
+        "--option scale: must be 'raw' or 'minmax'",
     ),
     "inf threshold": (
         ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=.inf"],
-        "--option threshold: Input should be a finite number",
+        "--option threshold: must be a finite number",
     ),
     "nan threshold": (
         ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=.nan"],
-        "--option threshold: Input should be a finite number",
+        "--option threshold: must be a finite number",
     ),
     "negative threshold": (
         ["replay", "{csv}", "--variant", "MaxVarMaxMean", "--option", "threshold=-1"],
-        "--option threshold: Input should be greater than 0",
+        "--option threshold: must be > 0",
     ),
     "unknown variant option": (
         ["replay", "{csv}", "--variant", "UCB", "--option", "alpha=1"],
@@ -207,14 +209,33 @@ BAD = {
     ),
     "zero start": (
         ["replay", "{csv}", "--variant", "MaxVar", "--start", "0"],
-        "--start: Input should be greater than 0",
+        "--start: must be > 0",
     ),
     "replay of an empty file": (["replay", "{empty}", "--variant", "MaxVar"], "the file is empty"),
     "start past the end": (
         ["replay", "{csv}", "--variant", "MaxVar", "--start", "600"],
         "--start: 600 is past the recording's last measurement (",
     ),
+    "collinear data": (["map", "{line}"], "line.csv: every usable measurement has x = 2 (they"),
+    "an x range no float spans": (
+        ["map", "{csv}", "--x", "-1e308", "1e308"],
+        "--x: must be >= -10000000, got -1e+308",
+    ),
+    "a huge x range": (
+        ["map", "{csv}", "--x", "-1e300", "1e300"],
+        "--x: must be >= -10000000, got -1e+300",
+    ),
 }
+
+
+def test_a_value_too_large_for_a_map_is_left_out_and_counted(tmp_path, capsys, recwarn):
+    data = tmp_path / "big.csv"
+    data.write_text("x,y,value\n1,1,-50\n2,3,-55\n5,2,1e308\n4,4,-60\n")
+    assert main(["map", str(data), "--out", str(tmp_path / "o")]) == 0
+    assert not [w for w in recwarn if "matplotlib" in str(w.filename)]
+    out = capsys.readouterr().out
+    assert "4 records, 3 used, 1 left out (1 value beyond +-1e+100)" in out
+    assert "1e+308" not in (tmp_path / "o" / "map.json").read_text()
 
 
 @pytest.mark.parametrize("case", list(BAD), ids=list(BAD))

@@ -163,7 +163,7 @@ def test_foreign_empty_and_corrupt_bags(tmp_path, walk):
     [
         ({"max_dt": float("nan")}, "max_dt", "finite number"),
         ({"max_dt": float("inf")}, "max_dt", "finite number"),
-        ({"max_dt": 0.0}, "max_dt", "greater than 0"),
+        ({"max_dt": 0.0}, "max_dt", "must be > 0"),
         ({"stamps": "gps"}, "stamps", "'header' or 'receive'"),
     ],
 )

@@ -54,8 +54,8 @@ def test_binning_costs_little_against_the_exact_map(tmp_path):
 
 
 def test_max_points_is_checked(walk_survey):
-    with pytest.raises(OptionError, match="greater than 0") as err:
+    with pytest.raises(OptionError, match="must be > 0") as err:
         map_survey(walk_survey, max_points=0)
     assert err.value.option == "max_points"
-    with pytest.raises(OptionError, match="valid integer"):
+    with pytest.raises(OptionError, match="must be a whole number"):
         map_survey(walk_survey, max_points=10.5)

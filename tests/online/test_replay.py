@@ -88,7 +88,7 @@ def test_the_baseline_unknown_variants_and_bad_options_are_refused():
         planner("baseline")
     with pytest.raises(RecordingError, match="unknown variant 'MaxVariance'.*did you mean"):
         planner("MaxVariance")
-    with pytest.raises(VariantOptionError, match="greater than 0") as err:
+    with pytest.raises(VariantOptionError, match="must be > 0") as err:
         planner({"name": "MaxVarMaxMean", "threshold": -1.0})
     assert err.value.option == "threshold"
     with pytest.raises(VariantOptionError, match="not an option of this variant"):

@@ -87,11 +87,11 @@ def test_unusable_recordings_say_why():
 @pytest.mark.parametrize(
     ("options", "option", "message"),
     [
-        ({"spacing": 0.0}, "spacing", "greater than 0"),
-        ({"spacing": -1.0}, "spacing", "greater than 0"),
+        ({"spacing": 0.0}, "spacing", "must be > 0"),
+        ({"spacing": -1.0}, "spacing", "must be > 0"),
         ({"spacing": NAN}, "spacing", "finite number"),
         ({"spacing": INF}, "spacing", "finite number"),
-        ({"spacing": "1"}, "spacing", "valid number"),
+        ({"spacing": "1"}, "spacing", "must be a number"),
         ({"x": (0.0, NAN)}, "x", "finite number"),
         ({"x": (3.0, 1.0)}, "x", "LOW < HIGH, got 3 1"),
         ({"y": (2.0, 2.0)}, "y", "LOW < HIGH"),

@@ -257,7 +257,7 @@ def test_the_top_level_must_be_a_mapping(text, kind, tmp_path):
 
 
 def test_a_directory_is_not_a_config(tmp_path):
-    with pytest.raises(ConfigError, match="cannot read"):
+    with pytest.raises(ConfigError, match="not a regular file"):
         read_yaml(tmp_path)
 
 

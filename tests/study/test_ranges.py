@@ -16,6 +16,7 @@ from adaptsamp import run_study
 from adaptsamp.cli import main
 from adaptsamp.fields import FIELDS, WiFiPathLoss
 from adaptsamp.online.readers import READERS
+from adaptsamp.registry import BUILTIN
 from adaptsamp.study import execute, expand, load_study
 from adaptsamp.study.components import COMPONENT_REGISTRIES
 from adaptsamp.study.storage import run_path
@@ -27,7 +28,7 @@ CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 @pytest.mark.parametrize(
     "config,override,line",
     [
-        ("quick", "field.tx_power_dbm=1e308", "field.tx_power_dbm: must be <= 100, got 1e+308"),
+        ("quick", "field.tx_power_dbm=1e308", "field.tx_power_dbm: must be <= 300, got 1e+308"),
         (
             "quick",
             "field.path_loss_exponent=1e30",
@@ -104,10 +105,12 @@ def _numbers_without_both_bounds(schema: dict[str, Any], defs: dict[str, Any], a
             yield from _numbers_without_both_bounds(item, defs, f"{at}.{key}")
 
 
+#: Built-in and installed plugins' components (not those other test modules register).
 ENTRIES = [
     (registry.kind, entry)
     for registry in [*COMPONENT_REGISTRIES.values(), READERS]
     for entry in registry.entries()
+    if entry.plugin or entry.source == BUILTIN
 ]
 
 
