@@ -54,7 +54,7 @@ def option_error(err: ValidationError) -> OptionError:
         return OptionError(option, "required")
     from adaptsamp.study.errors import phrase
 
-    return OptionError(option, phrase(first))
+    return OptionError(option, phrase(dict(first)))
 
 
 def validated(func: F) -> F:
