@@ -251,6 +251,10 @@ def _strip_value_error(msg: str) -> str:
 def phrase(error: dict[str, Any]) -> str:
     """What is wrong with one value, in the user's words, from one pydantic error
     (``must be >= 0, got -1``): for messages that name their option themselves."""
+    plugin = _FROM_PLUGIN.search(str(error["msg"]))
+    if plugin is not None:  # the plugin's origin said once, after the user's words
+        error = {**error, "msg": str(error["msg"])[: plugin.start()]}
+        return f"{_phrase(error, error.get('input'))} ({plugin.group(1)})"
     return _phrase(error, error.get("input"))
 
 

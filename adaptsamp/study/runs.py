@@ -262,7 +262,11 @@ def _probe_field(spec: RunSpec, key: str) -> None:
     """
     bounds = spec.workspace.grid().bounds
     try:
-        FIELDS.build(spec.field, bounds=bounds).evaluate_true(bounds)
+        field = FIELDS.build(spec.field, bounds=bounds)
+    except Exception:  # options the field itself refuses: said in its words by build()
+        return
+    try:
+        field.evaluate_true(bounds)
     except (ArithmeticError, ValueError) as err:
         raise ConfigError(
             f"{key}: the {spec.field.name} field cannot compute its values with these "

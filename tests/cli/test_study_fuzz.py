@@ -88,6 +88,9 @@ def call(*argv: str, limit: float = CASE_TIMEOUT_S) -> tuple[int, str, str, floa
     return code, out.getvalue(), err.getvalue(), time.perf_counter() - start
 
 
+MORE_PROBLEMS = re.compile(r"adaptsamp: error: \.\.\. and \d+ more problems$")
+
+
 def message_key(line: str, config: Path, roots: set[str]) -> str:
     """What an error line names: a key path, or ``FILE`` (with its place, if any).
 
@@ -118,7 +121,8 @@ def assert_refused(case: Broken, root: Path) -> None:
     code, out, err, seconds = call("validate", str(config))
     assert code == 2, f"exit {code} for {case!r}:\n{out}{err}"
     assert "Traceback" not in err and out == "", err
-    lines = err.splitlines()
+    # The count of problems past the listed ones names no key of its own.
+    lines = [line for line in err.splitlines() if not MORE_PROBLEMS.match(line)]
     assert lines, "no message"
     roots = {*TOP_KEYS, *(re.split(r"[.\[]", k)[0] for k in case.places if k)}
     named = [message_key(line, config, roots) for line in lines]
@@ -162,9 +166,16 @@ def test_thousands_of_invalid_configs_exit_2_naming_the_key(case):
     check_invalid(case)
 
 
-@settings(FUZZ, max_examples=30)
+@settings(FUZZ, max_examples=10)
 @given(st.one_of(duplicated(valid_configs()), expensive(valid_configs())))
 def test_duplicates_at_scale_and_expensive_options_are_refused_at_validation(case):
+    check_invalid(case)
+
+
+@pytest.mark.slow
+@settings(FUZZ, max_examples=100)
+@given(st.one_of(duplicated(valid_configs()), expensive(valid_configs())))
+def test_many_duplicates_at_scale_and_expensive_options_are_refused(case):
     check_invalid(case)
 
 

@@ -58,6 +58,7 @@ def test_a_failure_of_hundreds_of_lines_is_one_line_with_its_whole_text_kept(tmp
     (line,) = res.stderr.strip().splitlines()
     assert "failed: RuntimeError: sensor failure at measurement 3 [0, nan, nan]" in line
     assert line.endswith(f"... (its whole text and traceback: {out / 'manifest.json'})")
-    assert len(line) < 400
+    # The error at most 200 characters; the run's name and the manifest's path around it.
+    assert len(line) < 200 + len(str(out / "manifest.json")) + 150
     (run,) = json.loads((out / "manifest.json").read_text())["runs"]
     assert run["error"].count("\n") == 311 and "in forward" in run["traceback"]

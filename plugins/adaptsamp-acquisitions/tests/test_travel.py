@@ -237,7 +237,7 @@ def test_a_replay_discounts_by_straight_distance(tmp_path, capsys):
     ("option", "message"),
     [
         ("per_second=1", "variant TravelCost(per_second=1): per_second needs the robot's motion"),
-        ("inner={name: UCB, beta: -1}", "--option inner.beta: Input should be greater than 0"),
+        ("inner={name: UCB, beta: -1}", "--option inner.beta: must be > 0, got -1"),
         ("inner=baseline", "variant TravelCost(inner=baseline): inner: 'baseline' is not adaptive"),
     ],
 )
