@@ -63,7 +63,14 @@ from adaptsamp.scenarios import SCENARIOS
 from adaptsamp.study.config import StudyConfig
 from adaptsamp.study.errors import ConfigError, OutputError
 from adaptsamp.study.loading import MAX_DEPTH as MAX_CONFIG_DEPTH
-from adaptsamp.study.loading import apply_overrides, parse_study, read_yaml
+from adaptsamp.study.loading import (
+    FileTooLargeError,
+    NotRegularFileError,
+    apply_overrides,
+    parse_study,
+    read_regular_file,
+    read_yaml,
+)
 from adaptsamp.study.runs import ALGORITHM_VERSION, model_setup
 from adaptsamp.study.storage import write_text_atomic
 
@@ -347,31 +354,23 @@ def _locked(path: Path, timeout_s: float) -> Iterator[None]:
 def _read_bytes(path: Path) -> bytes:
     """The bytes of state file ``path``: a regular file (through links) of a bounded size."""
     try:
-        fd = os.open(path, os.O_RDONLY | _NONBLOCK)
+        return read_regular_file(path, MAX_STATE_BYTES)
     except FileNotFoundError:
         raise SessionStateError(
             f"{path}: no such state file (create one with: adaptsamp session new CONFIG "
             f"--state {path})"
         ) from None
-    except OSError as err:
-        raise SessionStateError(f"{path}: cannot read it ({err.strerror or err})") from None
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise SessionStateError(
-                f"{path}: not a regular file (a device, a FIFO or a directory); a state file "
-                "is one that adaptsamp session new wrote"
-            )
-        with os.fdopen(os.dup(fd), "rb") as fh:
-            raw = fh.read(MAX_STATE_BYTES + 1)
-    except OSError as err:
-        raise SessionStateError(f"{path}: cannot read it ({err.strerror or err})") from None
-    finally:
-        os.close(fd)
-    if len(raw) > MAX_STATE_BYTES:
+    except NotRegularFileError:
+        raise SessionStateError(
+            f"{path}: not a regular file (a device, a FIFO or a directory); a state file "
+            "is one that adaptsamp session new wrote"
+        ) from None
+    except FileTooLargeError:
         raise SessionStateError(
             f"{path}: larger than {MAX_STATE_BYTES >> 20} MiB, more than a state file holds"
-        )
-    return raw
+        ) from None
+    except OSError as err:
+        raise SessionStateError(f"{path}: cannot read it ({err.strerror or err})") from None
 
 
 def _too_deep(raw: bytes) -> bool:

@@ -314,29 +314,54 @@ def parse_yaml(text: str, source: str) -> Any:
         raise ConfigError(f"{source}: {_problem(err)}") from None
 
 
+class NotRegularFileError(OSError):
+    """A path that is a directory, a device or a FIFO where a file is read."""
+
+
+class FileTooLargeError(OSError):
+    """A file larger than its reader takes."""
+
+
+def read_regular_file(path: Path, max_bytes: int) -> bytes:
+    """The bytes of ``path``, a regular file (through links) of at most ``max_bytes``.
+
+    Opened without waiting, so a FIFO is refused rather than waited on, and never read
+    past ``max_bytes`` (a link to ``/dev/zero`` is refused before a byte is read).
+
+    Raises:
+        NotRegularFileError: ``path`` is a directory, a device or a FIFO.
+        FileTooLargeError: It holds more than ``max_bytes``.
+        OSError: It cannot be opened or read (``FileNotFoundError`` among them).
+    """
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise NotRegularFileError(f"{path}: not a regular file")
+        with os.fdopen(os.dup(fd), "rb") as fh:
+            data = fh.read(max_bytes + 1)
+    finally:
+        os.close(fd)
+    if len(data) > max_bytes:
+        raise FileTooLargeError(f"{path}: larger than {max_bytes} bytes")
+    return data
+
+
 def _read_text(path: Path) -> str:
     """The text of config file ``path``: a regular file (through links) of at most
     :data:`MAX_BYTES`, opened without waiting (a FIFO is refused, not waited on)."""
     try:
-        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
-    try:
-        if not stat.S_ISREG(os.fstat(fd).st_mode):
-            raise ConfigError(
-                f"{path}: not a regular file (a directory, a device or a FIFO); a study "
-                "config is a YAML file"
-            )
-        with os.fdopen(os.dup(fd), "rb") as fh:
-            data = fh.read(MAX_BYTES + 1)
-    except OSError as err:
-        raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
-    finally:
-        os.close(fd)
-    if len(data) > MAX_BYTES:
+        data = read_regular_file(path, MAX_BYTES)
+    except NotRegularFileError:
+        raise ConfigError(
+            f"{path}: not a regular file (a directory, a device or a FIFO); a study "
+            "config is a YAML file"
+        ) from None
+    except FileTooLargeError:
         raise ConfigError(
             f"{path}: larger than {MAX_BYTES // 1024} KiB; a study config is a page of text"
-        )
+        ) from None
+    except OSError as err:
+        raise ConfigError(f"{path}: cannot read ({err.strerror or err})") from None
     try:
         return data.decode("utf-8-sig")
     except UnicodeDecodeError as err:
