@@ -4,8 +4,12 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
+from adaptsamp import deprecation
+
+deprecation.install()  # old module paths keep working, with a warning, for one release
+
 if TYPE_CHECKING:
-    from adaptsamp.online.session import Session
+    from adaptsamp.session.session import Session
     from adaptsamp.study import StudyResults, load_results, run_study
 
 __all__ = ["Session", "StudyResults", "load_results", "run_study"]
@@ -14,7 +18,7 @@ __all__ = ["Session", "StudyResults", "load_results", "run_study"]
 def __getattr__(name: str) -> Any:
     # Lazy, so that importing a light submodule (the registry) does not load torch.
     if name == "Session":
-        from adaptsamp.online.session import Session
+        from adaptsamp.session.session import Session
 
         return Session
     if name in __all__:

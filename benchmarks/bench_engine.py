@@ -5,9 +5,9 @@ with its own ``map_factory``, so field, candidates, cost model, random walk and
 measurement noise are shared by construction; only the GP differs:
 
 - ``adaptsamp``: the engine's :class:`~adaptsamp.models.GPMap` (fast path);
-- ``sklearn``: :class:`~adaptsamp.models.reference.SklearnLoopMap`
+- ``sklearn``: :class:`SklearnLoopMap` (``benchmarks/sklearn_map.py``)
   (``GaussianProcessRegressor`` refitted on every sample);
-- ``botorch``: :class:`~adaptsamp.models.reference.BoTorchLoopMap` (a new
+- ``botorch``: :class:`~adaptsamp.models.botorch_loop.BoTorchLoopMap` (a new
   ``SingleTaskGP`` and ``fit_gpytorch_mll`` on every sample).
 
 Time per sample is the wall time (and the process CPU time, which other load
@@ -61,10 +61,13 @@ from adaptsamp.models import (
     build_gp,
     set_hyperparameters,
 )
-from adaptsamp.models.exact import log_posterior_density
-from adaptsamp.models.gp import set_mean_constant
-from adaptsamp.models.reference import BoTorchLoopMap, SklearnLoopMap
+from adaptsamp.models.botorch_loop import BoTorchLoopMap
+from adaptsamp.models.exact.likelihood import log_posterior_density
+from adaptsamp.models.single_task import set_mean_constant
 from adaptsamp.study import RunSpec, build, execute, expand, load_study, parse_study
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from sklearn_map import SklearnLoopMap  # noqa: E402
 
 ROOT = Path(__file__).resolve().parent.parent
 

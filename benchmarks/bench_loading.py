@@ -30,7 +30,9 @@ from typing import Any
 
 import yaml
 
-from adaptsamp.study import load_study, loading
+from adaptsamp.config import yaml12
+from adaptsamp.config.loading import read_yaml
+from adaptsamp.study import load_study
 
 
 def config_text(variants: int) -> str:
@@ -58,7 +60,7 @@ def median_s(read: Callable[[], Any], repeats: int) -> tuple[float, Any]:
 
 def before(text: str) -> Any:
     """The two pure-Python passes of the loader before libyaml (PyYAML's classes)."""
-    parser = loading._PureParser(text)
+    parser = yaml12._PureParser(text)
     while parser.check_event():
         parser.get_event()
     return yaml.load(text, Loader=yaml.SafeLoader)
@@ -70,7 +72,7 @@ def main() -> None:
     p.add_argument("--repeats", type=int, default=5, help="reads timed per way (5)")
     p.add_argument("--json", type=Path, help="also write the figures here")
     args = p.parse_args()
-    if loading._CParser is None:
+    if yaml12._CParser is None:
         raise SystemExit("bench_loading: this PyYAML has no libyaml; nothing to compare")
 
     text = config_text(args.variants)
@@ -79,9 +81,9 @@ def main() -> None:
         path.write_text(text)
         ways: dict[str, Callable[[], Any]] = {
             "before": lambda: before(text),
-            "pure": lambda: loading._build(loading._PureParser(text)),
-            "libyaml": lambda: loading._load(text),
-            "read": lambda: loading.read_yaml(path),
+            "pure": lambda: yaml12._build(yaml12._PureParser(text)),
+            "libyaml": lambda: yaml12._load(text),
+            "read": lambda: read_yaml(path),
             "load": lambda: load_study(path).model_dump(mode="json")["sweep"]["variants"],
         }
         timed = {name: median_s(read, args.repeats) for name, read in ways.items()}

@@ -37,7 +37,7 @@ import pandas as pd
 import pyarrow as pa
 
 from adaptsamp.study import expand, parse_study
-from adaptsamp.study.runs import simulate
+from adaptsamp.study.run_specs import simulate
 from adaptsamp.study.storage import (
     inspect_run,
     maps_path,

@@ -40,11 +40,11 @@ import numpy as np
 import pandas as pd
 import torch
 
+from adaptsamp.engine.threads import one_thread
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import GPMap
-from adaptsamp.online import map_survey, read_recording, survey
-from adaptsamp.online.mapping import feed
-from adaptsamp.online.threads import one_thread
+from adaptsamp.recorded import map_survey, read_recording, survey
+from adaptsamp.recorded.survey_map import feed
 from adaptsamp.workspace import Workspace
 
 AREA = Workspace()

@@ -31,7 +31,7 @@ import pyarrow.parquet as pq
 from adaptsamp.engine import Simulation
 from adaptsamp.report import write_report
 from adaptsamp.study import expand, load_results, load_study
-from adaptsamp.study.runs import simulate
+from adaptsamp.study.run_specs import simulate
 
 
 def _median_ms(values: list[float]) -> float:

@@ -28,7 +28,7 @@ import torch
 
 from adaptsamp import Session
 from adaptsamp.fields import FIELDS
-from adaptsamp.online.resume import snapshot_path
+from adaptsamp.session.resume import snapshot_path
 from adaptsamp.study import execute, expand, parse_study
 
 

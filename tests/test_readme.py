@@ -5,8 +5,8 @@ from pathlib import Path
 
 import pytest
 
+from adaptsamp.config.yaml12 import parse_yaml
 from adaptsamp.study import check, expand, parse_study
-from adaptsamp.study.loading import parse_yaml
 
 README = Path(__file__).resolve().parent.parent / "README.md"
 BLOCKS = [b for b in re.findall(r"```yaml\n(.*?)```", README.read_text(), re.S) if "sweep:" in b]
@@ -30,16 +30,17 @@ def hard_edges() -> str:
 
 
 def test_the_readmes_exit_codes_are_the_commands():
-    from adaptsamp.cli.base import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
+    from adaptsamp.cli.command import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, EXIT_USAGE
 
     codes = [int(c) for c in re.findall(r"^\| (\d+) \|", hard_edges(), re.M)]
     assert codes == [EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED]
 
 
 def test_the_readmes_bounds_are_the_codes():
+    from adaptsamp.config.loading import MAX_BYTES
+    from adaptsamp.config.schema import MAX_CANDIDATES, MAX_RUNS
+    from adaptsamp.config.yaml12 import MAX_DEPTH, MAX_NODES
     from adaptsamp.scenarios.openings import MAX_SWEEP_POINTS
-    from adaptsamp.study.config import MAX_CANDIDATES, MAX_RUNS
-    from adaptsamp.study.loading import MAX_BYTES, MAX_DEPTH, MAX_NODES
 
     text = " ".join(hard_edges().split())
     for quoted in (

@@ -18,7 +18,7 @@ import warnings
 from collections.abc import Sequence
 from typing import Any
 
-from adaptsamp.cli.base import (
+from adaptsamp.cli.command import (
     COMMANDS,
     EXIT_FAILED,
     EXIT_INTERRUPTED,
@@ -68,8 +68,8 @@ _plugin_warnings: list[str] = []
 
 def _show_warning(message: Any, category: type[Warning], *args: Any, **kwargs: Any) -> None:
     """adaptsamp's own warnings as one ``adaptsamp: warning:`` line; others as Python shows them."""
+    from adaptsamp.config.errors import StudyWarning
     from adaptsamp.registry import PluginWarning
-    from adaptsamp.study.errors import StudyWarning
 
     if issubclass(category, PluginWarning):
         _plugin_warnings.append(f"adaptsamp: warning: {message}")
@@ -108,7 +108,7 @@ def _run(argv: Sequence[str] | None) -> int:
     except KeyboardInterrupt:
         print("adaptsamp: interrupted", file=sys.stderr)
         return EXIT_INTERRUPTED
-    from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted
+    from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted
 
     try:
         return COMMANDS[args.command].handler(args)

@@ -8,7 +8,7 @@ import sys
 from collections.abc import Mapping
 from typing import TYPE_CHECKING, Any
 
-from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
+from adaptsamp.cli.command import EXIT_OK, EXIT_USAGE, command
 
 if TYPE_CHECKING:
     from pydantic.fields import FieldInfo
@@ -18,9 +18,9 @@ if TYPE_CHECKING:
 
 def kinds() -> dict[str, Registry[Any]]:
     """Every kind of component, by the name ``adaptsamp list`` takes (loads them all)."""
-    from adaptsamp.online import READERS
-    from adaptsamp.study.components import COMPONENT_REGISTRIES
+    from adaptsamp.recorded import READERS
     from adaptsamp.study.executors import EXECUTORS
+    from adaptsamp.study.registrations import COMPONENT_REGISTRIES
 
     return {**COMPONENT_REGISTRIES, EXECUTORS.kind: EXECUTORS, READERS.kind: READERS}
 

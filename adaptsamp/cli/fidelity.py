@@ -5,8 +5,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from adaptsamp.cli.base import EXIT_OK, command
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.cli.command import EXIT_OK, command
+from adaptsamp.config.errors import ConfigError
 
 
 def _arguments(p: argparse.ArgumentParser) -> None:
@@ -69,7 +69,7 @@ def _labels(args: argparse.Namespace) -> list[str]:
 )
 def fidelity(args: argparse.Namespace) -> int:
     """Print the findings table (one row per finding) and optionally write it."""
-    from adaptsamp.study.findings import evaluate, matrix, matrix_markdown, to_markdown
+    from adaptsamp.fidelity.findings import evaluate, matrix, matrix_markdown, to_markdown
     from adaptsamp.study.results import load_results
     from adaptsamp.study.storage import write_text_atomic
 

@@ -14,13 +14,13 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from adaptsamp.cli.base import EXIT_OK, command
-from adaptsamp.cli.base import finite_number as _number
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.cli.command import EXIT_OK, command
+from adaptsamp.cli.command import finite_number as _number
+from adaptsamp.config.errors import ConfigError
 
 # The recorded-data tools (torch, pandas, matplotlib) load in these commands alone.
 if TYPE_CHECKING:
-    from adaptsamp.online import Survey
+    from adaptsamp.recorded import Survey
 
 
 def _default(func: Callable[..., Any], name: str) -> Any:
@@ -33,8 +33,8 @@ def _flag(option: str) -> str:
 
 
 def _data_arguments(p: argparse.ArgumentParser) -> None:
-    from adaptsamp.online import survey
-    from adaptsamp.online.bags import RosBagReader
+    from adaptsamp.recorded import survey
+    from adaptsamp.recorded.ros_bags import RosBagReader
 
     p.add_argument(
         "file",
@@ -83,7 +83,7 @@ def _out_dir(out: Path | None) -> None:
 @contextmanager
 def _bad_input() -> Iterator[None]:
     """A recording's errors as the CLI's bad input: one line naming the option or file."""
-    from adaptsamp.online import OptionError, RecordingError, VariantOptionError
+    from adaptsamp.recorded import OptionError, RecordingError, VariantOptionError
 
     try:
         yield
@@ -96,7 +96,7 @@ def _bad_input() -> Iterator[None]:
 
 
 def _survey(args: argparse.Namespace) -> Survey:
-    from adaptsamp.online import read_recording, survey
+    from adaptsamp.recorded import read_recording, survey
 
     recording = read_recording(
         args.file,
@@ -128,7 +128,7 @@ def _json(data: dict[str, Any]) -> str:
 
 
 def _map_arguments(p: argparse.ArgumentParser) -> None:
-    from adaptsamp.online import map_survey
+    from adaptsamp.recorded import map_survey
     from adaptsamp.report import map_figure
 
     _data_arguments(p)
@@ -149,7 +149,7 @@ def _map_arguments(p: argparse.ArgumentParser) -> None:
 @command("map", "map recorded measurements (CSV, Parquet, ROS 1/2 bag)", _map_arguments)
 def map_command(args: argparse.Namespace) -> int:
     """Write the GP map of a recording: map.parquet, map.json, map.png."""
-    from adaptsamp.online import map_survey
+    from adaptsamp.recorded import map_survey
     from adaptsamp.report import map_figure, style
     from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
 
@@ -191,7 +191,7 @@ def map_command(args: argparse.Namespace) -> int:
 
 
 def _replay_arguments(p: argparse.ArgumentParser) -> None:
-    from adaptsamp.online import replay
+    from adaptsamp.recorded import replay
 
     _data_arguments(p)
     p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
@@ -236,7 +236,7 @@ def _variant(args: argparse.Namespace) -> dict[str, Any]:
 )
 def replay_command(args: argparse.Namespace) -> int:
     """Replay a recording with a variant; print the summary, write the table with --out."""
-    from adaptsamp.online import replay
+    from adaptsamp.recorded import replay
     from adaptsamp.study.storage import write_atomic, write_text_atomic
 
     _out_dir(args.out)

@@ -8,8 +8,8 @@ import sys
 from collections.abc import Callable
 from pathlib import Path
 
-from adaptsamp.cli.base import EXIT_OK, EXIT_USAGE, command
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.cli.command import EXIT_OK, EXIT_USAGE, command
+from adaptsamp.config.errors import ConfigError
 
 # adaptsamp.report (matplotlib, Pillow) is imported by these commands' handlers only:
 # every command of the CLI loads this module, and `adaptsamp run` needs none of it.
@@ -100,9 +100,9 @@ def _report_arguments(p: argparse.ArgumentParser) -> None:
 @command("report", "write a study's figures, tables, report.html and report.md", _report_arguments)
 def report(args: argparse.Namespace) -> int:
     """Write the report of one study, or compare two; print the path of report.html."""
-    from adaptsamp.report import Selection, write_report
+    from adaptsamp.report import MapSelection, write_report
 
-    selection = Selection(
+    selection = MapSelection(
         source=None if args.source is None else (args.source[0], args.source[1]),
         trial=args.trial,
         at=args.at,

@@ -5,7 +5,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from adaptsamp.cli.base import EXIT_OK, command
+from adaptsamp.cli.command import EXIT_OK, command
 
 # The manifest is read by the handler only: every command of the CLI loads this module.
 

@@ -1,6 +1,6 @@
 """A robot's planning session from the shell: ``adaptsamp session new | ask | tell | map | show``.
 
-One process per call, the state in a file (:mod:`adaptsamp.online.session`):
+One process per call, the state in a file (:mod:`adaptsamp.session.session`):
 each call that changes it loads it under a lock and writes it back atomically,
 so concurrent calls never lose a measurement, and a call refused (bad input,
 a bad state file) leaves the file as it was. ``ask`` and ``tell`` print one
@@ -16,8 +16,8 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from adaptsamp.cli.base import EXIT_OK, command, config_arguments, finite_number
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.cli.command import EXIT_OK, command, config_arguments, finite_number
+from adaptsamp.config.errors import ConfigError
 
 # The session (torch, the map) loads in the actions that use it: `session --help` needs none.
 
@@ -85,7 +85,7 @@ def session_command(args: argparse.Namespace) -> int:
 
 
 def _new(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import Session
+    from adaptsamp.session.session import Session
 
     state: Path = args.state
     if state.exists() and not args.force:
@@ -110,7 +110,7 @@ def _new(args: argparse.Namespace) -> int:
 
 
 def _ask(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import editing
+    from adaptsamp.session.session import editing
 
     with editing(args.state) as session:
         target = session.ask(args.robot)
@@ -129,7 +129,7 @@ def _ask(args: argparse.Namespace) -> int:
 
 
 def _tell(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import editing
+    from adaptsamp.session.session import editing
 
     with editing(args.state) as session:
         fit_ok = session.tell(args.robot, args.x, args.y, args.value, args.time)
@@ -144,8 +144,8 @@ def _tell(args: argparse.Namespace) -> int:
 
 
 def _map(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import Session
     from adaptsamp.report import map_figure, style
+    from adaptsamp.session.session import Session
     from adaptsamp.study.storage import write_bytes_atomic
 
     out: Path = args.out
@@ -168,7 +168,7 @@ def _map(args: argparse.Namespace) -> int:
 
 
 def _show(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import Session
+    from adaptsamp.session.session import Session
 
     session = Session.load(args.state)
     _print(

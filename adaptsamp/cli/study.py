@@ -13,7 +13,7 @@ from pathlib import Path
 from types import FrameType
 from typing import TYPE_CHECKING
 
-from adaptsamp.cli.base import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
+from adaptsamp.cli.command import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
 
 if TYPE_CHECKING:  # the study's code (torch, pandas) loads in the commands that use it
     import pandas as pd
@@ -221,7 +221,7 @@ def summarize(args: argparse.Namespace) -> int:
 @command("schema", "print the JSON schema of a study config", no_arguments)
 def schema(args: argparse.Namespace) -> int:
     """Print the JSON schema of a study config."""
-    from adaptsamp.study.config import StudyConfig
+    from adaptsamp.config.schema import StudyConfig
 
     print(json.dumps(StudyConfig.model_json_schema(), indent=2))
     return EXIT_OK

@@ -1,19 +1,22 @@
 """Engine: the ask/tell session of a team, the simulated run loop that drives it, and its
 per-sample records."""
 
-from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
+from adaptsamp.deprecation import renamed
+from adaptsamp.engine.run_record import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import derive_seed, generator
-from adaptsamp.engine.session import Session, SessionError
 from adaptsamp.engine.simulation import RunSetup, Simulation
+from adaptsamp.engine.team_session import SessionError, TeamSession
 
 __all__ = [
     "MapSnapshot",
     "RunRecord",
     "RunSetup",
     "SampleRow",
-    "Session",
     "SessionError",
     "Simulation",
+    "TeamSession",
     "derive_seed",
     "generator",
 ]
+
+__getattr__ = renamed(__name__, {"Session": "adaptsamp.engine.team_session.TeamSession"})

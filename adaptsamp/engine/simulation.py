@@ -1,7 +1,7 @@
 """The run loop: robots ask for waypoints, travel, measure and update one shared map.
 
 The map, the decisions and the robots' state are the run's ask/tell
-:class:`~adaptsamp.engine.session.Session`; the loop drives it, supplying the
+:class:`~adaptsamp.engine.team_session.TeamSession`; the loop drives it, supplying the
 times (travel and sampling, in simulated time) and the field's measurements.
 
 Robots act asynchronously in simulated time. Events are measurement
@@ -30,9 +30,9 @@ from torch import Tensor
 
 from adaptsamp.acquisition import Variant
 from adaptsamp.engine.limits import RobotLimit, RunLimits
-from adaptsamp.engine.records import MapSnapshot, RunRecord, SampleRow
+from adaptsamp.engine.run_record import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
-from adaptsamp.engine.session import BadMeasurementError, Session
+from adaptsamp.engine.team_session import BadMeasurementError, TeamSession
 from adaptsamp.fields import Field
 from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
 from adaptsamp.models import FieldMap, GPMap, MapFactory, ModelSettings
@@ -79,7 +79,7 @@ class RunSetup:
 class Simulation:
     """One run of a scenario with one variant; :meth:`run` returns its trace.
 
-    The run's :class:`~adaptsamp.engine.session.Session` holds the map, the
+    The run's :class:`~adaptsamp.engine.team_session.TeamSession` holds the map, the
     decisions and the robots' state; the simulation is the world around it:
     the clock, the field's measurements, the budgets and the records.
 
@@ -94,7 +94,7 @@ class Simulation:
 
     def __init__(self, setup: RunSetup, variant: Variant, map_factory: MapFactory = GPMap) -> None:
         self.setup = setup
-        self.session = Session(
+        self.session = TeamSession(
             setup.workspace, setup.scenario, variant, map_factory, setup.model, setup.seed
         )
         self.candidates = self.session.candidates

@@ -1,6 +1,6 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
-from adaptsamp.fields.base import Field, source_points
+from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 

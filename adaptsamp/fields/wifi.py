@@ -9,7 +9,7 @@ import torch
 from pydantic import BeforeValidator
 from torch import Tensor
 
-from adaptsamp.fields.base import Field
+from adaptsamp.fields.field import Field
 from adaptsamp.options import Finite, Interval, NonNegative, Point, Positive
 
 SPEED_OF_LIGHT = 299_792_458.0  # m/s

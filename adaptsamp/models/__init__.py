@@ -1,22 +1,22 @@
 """Models: the Gaussian-process map of the field, its backends and its BoTorch models."""
 
-from adaptsamp.models.auto import AutoMap
+from adaptsamp.models.auto_map import AutoMap
 from adaptsamp.models.backends import (
     DEFAULT_BACKEND,
     MAP_BACKENDS,
     MapFactory,
     backend_factory,
 )
-from adaptsamp.models.base import BackendOptionError, FieldMap, MapPrediction, ModelSettings
-from adaptsamp.models.gp import build_gp, get_hyperparameters, set_hyperparameters
-from adaptsamp.models.kernel import KERNELS
-from adaptsamp.models.map import GPMap
+from adaptsamp.models.botorch_loop import BoTorchLoopMap
+from adaptsamp.models.exact.exact_map import GPMap
+from adaptsamp.models.exact.replicated_data import ReplicatedData
+from adaptsamp.models.exact.replicated_model import ReplicatedGP
+from adaptsamp.models.interface import BackendOptionError, FieldMap, MapPrediction, ModelSettings
+from adaptsamp.models.kernels import KERNELS
 from adaptsamp.models.priors import Hyperparameters
-from adaptsamp.models.reference import BoTorchLoopMap
-from adaptsamp.models.replicated import ReplicatedData
-from adaptsamp.models.replicated_gp import ReplicatedGP
-from adaptsamp.models.sparse_gp import SparseGP
-from adaptsamp.models.sparse_map import SparseGPMap
+from adaptsamp.models.single_task import build_gp, get_hyperparameters, set_hyperparameters
+from adaptsamp.models.sparse.sparse_map import SparseGPMap
+from adaptsamp.models.sparse.sparse_model import SparseGP
 
 __all__ = [
     "DEFAULT_BACKEND",

@@ -15,11 +15,11 @@ import functools
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from adaptsamp.models.auto import AutoMap
-from adaptsamp.models.base import FieldMap
-from adaptsamp.models.map import GPMap
-from adaptsamp.models.reference import BoTorchLoopMap
-from adaptsamp.models.sparse_map import SparseGPMap
+from adaptsamp.models.auto_map import AutoMap
+from adaptsamp.models.botorch_loop import BoTorchLoopMap
+from adaptsamp.models.exact.exact_map import GPMap
+from adaptsamp.models.interface import FieldMap
+from adaptsamp.models.sparse.sparse_map import SparseGPMap
 from adaptsamp.registry import Component, Registry
 
 #: Builds a run's map; called with the keywords ``bounds``, ``candidates`` and ``settings``.

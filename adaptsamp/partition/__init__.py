@@ -1,6 +1,6 @@
 """Workspace partitions that assign each robot the region it may sample in."""
 
-from adaptsamp.partition.base import Generator, Generators, Partition, validate_bounds
+from adaptsamp.partition.partition import Generator, Generators, Partition, validate_bounds
 from adaptsamp.partition.voronoi import (
     PARTITIONS,
     DynamicVoronoi,

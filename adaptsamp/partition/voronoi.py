@@ -13,7 +13,7 @@ from shapely.errors import ShapelyError
 from torch import Tensor
 
 from adaptsamp.options import Switch
-from adaptsamp.partition.base import Generators, Partition, validate_bounds
+from adaptsamp.partition.partition import Generators, Partition, validate_bounds
 from adaptsamp.registry import Registry
 
 
@@ -479,7 +479,7 @@ def voronoi(bounds: Tensor, team: Sequence[Any], fixed: Switch = False) -> Parti
 
 
 #: Partitions: factories called with the workspace ``bounds`` and the ``team`` (robot specs);
-#: every one also takes the options of :class:`~adaptsamp.partition.base.Generators`.
+#: every one also takes the options of :class:`~adaptsamp.partition.partition.Generators`.
 PARTITIONS: Registry[Partition] = Registry(
     "partition", context=("bounds", "team"), base=Partition, shared=("generators", Generators)
 )

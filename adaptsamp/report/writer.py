@@ -22,7 +22,7 @@ from pathlib import Path
 from matplotlib.figure import Figure
 from tqdm import tqdm
 
-from adaptsamp.report import localization, maps, sources, style, tables, timeseries
+from adaptsamp.report import formatted_tables, localization_figure, maps, sources, style, timeseries
 from adaptsamp.report.data import Study, open_study
 from adaptsamp.report.pages import Image, Page, Table, render_html, render_markdown
 from adaptsamp.study import ConfigError
@@ -38,7 +38,7 @@ LOCALIZATION_NOTE = (
 
 
 @dataclass(frozen=True)
-class Selection:
+class MapSelection:
     """Which run of each (scenario, variant) the map figures show, and at which sample.
 
     Args:
@@ -146,7 +146,7 @@ def shared_scenarios(studies: Sequence[Study]) -> list[str]:
     return [s for s in studies[0].scenarios if all(s in t.scenarios for t in studies[1:])]
 
 
-def check_selection(studies: Sequence[Study], selection: Selection) -> None:
+def check_selection(studies: Sequence[Study], selection: MapSelection) -> None:
     """Refuse a selection that names no run.
 
     Raises:
@@ -183,7 +183,7 @@ def check_selection(studies: Sequence[Study], selection: Selection) -> None:
             )
 
 
-def _map_runs(study: Study, scenario: str, selection: Selection) -> list:
+def _map_runs(study: Study, scenario: str, selection: MapSelection) -> list:
     ids = [
         study.representative(scenario, v, selection.source, selection.trial) for v in study.variants
     ]
@@ -191,7 +191,7 @@ def _map_runs(study: Study, scenario: str, selection: Selection) -> list:
 
 
 def _tasks(
-    studies: Sequence[Study], selection: Selection
+    studies: Sequence[Study], selection: MapSelection
 ) -> list[tuple[str, str, tuple[str, ...], Callable[[], Figure | None]]]:
     """(file stem, caption, formats, figure) of every figure of the report, in order."""
     scenarios = shared_scenarios(studies)
@@ -233,7 +233,7 @@ def _tasks(
             "localization",
             f"Localisation accuracy against the checkpoints ({labels})",
             ("png",),
-            lambda: localization.localization_figure(studies, scenarios),
+            lambda: localization_figure.localization_figure(studies, scenarios),
         )
     )
     tasks.append(
@@ -256,20 +256,20 @@ def _tables(studies: Sequence[Study]) -> list[Table]:
             Table(
                 f"summary{key}",
                 f"Summary{name}",
-                tables.summary_table(study),
+                formatted_tables.summary_table(study),
                 "Final values of each run, mean \u00b1 std (ddof 1) over the runs of a "
                 "(scenario, variant).",
             ),
             Table(
                 f"localization{key}",
                 f"Localisation accuracy (%){name}",
-                tables.localization_table(study),
+                formatted_tables.localization_table(study),
                 LOCALIZATION_NOTE,
             ),
             Table(
                 f"sources{key}",
                 f"By source position{name}",
-                tables.source_table(study),
+                formatted_tables.source_table(study),
                 "Final values per source, mean \u00b1 std over its runs; localised: % of runs "
                 "localised at their last sample.",
             ),
@@ -281,7 +281,7 @@ def _tables(studies: Sequence[Study]) -> list[Table]:
             Table(
                 "differences",
                 f"Differences: {b.label} - {a.label}",
-                tables.difference_table(studies),
+                formatted_tables.difference_table(studies),
                 "Means of the final values in each study and their difference, per "
                 "(scenario, variant) both studies have.",
             ),
@@ -319,7 +319,7 @@ def write_report(
     dirs: Sequence[str | Path],
     labels: Sequence[str] | None = None,
     out: str | Path | None = None,
-    selection: Selection = Selection(),
+    selection: MapSelection = MapSelection(),
     progress: bool = True,
 ) -> Report:
     """Write the report of one study, or the comparison of two, and return where.

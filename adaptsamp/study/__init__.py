@@ -1,9 +1,9 @@
-"""Study: YAML config -> the list of runs -> executed runs -> their tables.
+"""Study: a config's runs, executed where the study says, into a directory of tables.
 
-config (schema) -> loading (YAML, --set) -> errors (messages) -> runs (expand,
-build, execute one) -> components (what the workers need) -> executors (where)
--> worker (one run -> its file) -> runner (the study, resumable, interruptible)
--> lock + manifest + storage (the directory) -> summary + results (tables).
+run_specs (expand a config into runs, execute one) -> registrations (what the
+workers need) -> executors (where) -> worker (one run -> its file) -> runner (the
+study, resumable, interruptible) -> lock + manifest + storage (the directory) ->
+summary + results (tables). Reading and checking the config is :mod:`adaptsamp.config`'s.
 
 The names below load on first use, so that importing a light module of the study
 (its errors, its storage) does not load torch.
@@ -15,32 +15,32 @@ import importlib
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from adaptsamp.study.config import StudyConfig
-    from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
+    from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
+    from adaptsamp.config.loading import load_study, parse_study
+    from adaptsamp.config.schema import StudyConfig
     from adaptsamp.study.executors import EXECUTORS
-    from adaptsamp.study.loading import load_study, parse_study
     from adaptsamp.study.results import StudyResults, load_results
+    from adaptsamp.study.run_specs import RunSpec, build, check, execute, expand
     from adaptsamp.study.runner import run_study
-    from adaptsamp.study.runs import RunSpec, build, check, execute, expand
 
-#: Each public name -> the module of the study that defines it.
+#: Each public name -> the module that defines it.
 _HOMES = {
-    "EXECUTORS": "executors",
-    "ConfigError": "errors",
-    "OutputError": "errors",
-    "RunSpec": "runs",
-    "StudyConfig": "config",
-    "StudyInterrupted": "errors",
-    "StudyResults": "results",
-    "StudyWarning": "errors",
-    "build": "runs",
-    "check": "runs",
-    "execute": "runs",
-    "expand": "runs",
-    "load_results": "results",
-    "load_study": "loading",
-    "parse_study": "loading",
-    "run_study": "runner",
+    "EXECUTORS": "adaptsamp.study.executors",
+    "ConfigError": "adaptsamp.config.errors",
+    "OutputError": "adaptsamp.config.errors",
+    "RunSpec": "adaptsamp.study.run_specs",
+    "StudyConfig": "adaptsamp.config.schema",
+    "StudyInterrupted": "adaptsamp.config.errors",
+    "StudyResults": "adaptsamp.study.results",
+    "StudyWarning": "adaptsamp.config.errors",
+    "build": "adaptsamp.study.run_specs",
+    "check": "adaptsamp.study.run_specs",
+    "execute": "adaptsamp.study.run_specs",
+    "expand": "adaptsamp.study.run_specs",
+    "load_results": "adaptsamp.study.results",
+    "load_study": "adaptsamp.config.loading",
+    "parse_study": "adaptsamp.config.loading",
+    "run_study": "adaptsamp.study.runner",
 }
 
 __all__ = [
@@ -67,7 +67,7 @@ def __getattr__(name: str) -> Any:
     home = _HOMES.get(name)
     if home is None:
         raise AttributeError(f"module 'adaptsamp.study' has no attribute {name!r}")
-    return getattr(importlib.import_module(f"{__name__}.{home}"), name)
+    return getattr(importlib.import_module(home), name)
 
 
 def __dir__() -> list[str]:

@@ -27,8 +27,8 @@ from concurrent.futures import Executor, Future, ProcessPoolExecutor
 from contextlib import AbstractContextManager, contextmanager
 from typing import Any, TypeVar
 
+from adaptsamp.config.errors import ConfigError
 from adaptsamp.registry import Registry, UnknownNameError
-from adaptsamp.study.errors import ConfigError
 
 T = TypeVar("T")
 
@@ -115,7 +115,7 @@ def process_pool(jobs: int | None, scheduler: str | None) -> Iterator[Executor]:
     Workers re-import the calling script, as any ``multiprocessing`` pool's
     do, so a script read from standard input cannot start them: refused.
     """
-    from adaptsamp.study.components import STDIN_SCRIPT, main_module_source
+    from adaptsamp.study.registrations import STDIN_SCRIPT, main_module_source
     from adaptsamp.study.worker import init_pool_worker
 
     if scheduler is not None:

@@ -27,7 +27,7 @@ from pathlib import Path
 from types import TracebackType
 from typing import Any
 
-from adaptsamp.study.errors import OutputError, StudyWarning
+from adaptsamp.config.errors import OutputError, StudyWarning
 
 try:
     import fcntl

@@ -23,9 +23,9 @@ from typing import Any
 
 from pydantic import BaseModel, ConfigDict, ValidationError, computed_field
 
-from adaptsamp.study.config import Point, StudyConfig
-from adaptsamp.study.errors import ConfigError, StudyWarning
-from adaptsamp.study.runs import RunSpec
+from adaptsamp.config.errors import ConfigError, StudyWarning
+from adaptsamp.config.schema import Point, StudyConfig
+from adaptsamp.study.run_specs import RunSpec
 from adaptsamp.study.storage import RunFile, write_text_atomic
 from adaptsamp.study.worker import RunOutcome, Status
 

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import pandas as pd
 
-from adaptsamp.study.errors import ConfigError, StudyWarning
+from adaptsamp.config.errors import ConfigError, StudyWarning
 from adaptsamp.study.manifest import MANIFEST, Manifest, RunEntry, read_manifest
 from adaptsamp.study.storage import (
     BadRunFile,

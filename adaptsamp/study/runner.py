@@ -27,11 +27,10 @@ from typing import Any
 
 from tqdm import tqdm
 
-from adaptsamp.study.components import registrations, used_components
-from adaptsamp.study.config import StudyConfig
-from adaptsamp.study.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
+from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
+from adaptsamp.config.loading import apply_overrides, load_study, parse_study
+from adaptsamp.config.schema import StudyConfig
 from adaptsamp.study.executors import open_executor
-from adaptsamp.study.loading import apply_overrides, load_study, parse_study
 from adaptsamp.study.lock import StudyLock
 from adaptsamp.study.manifest import (
     MANIFEST,
@@ -44,8 +43,9 @@ from adaptsamp.study.manifest import (
     set_aside,
     warn_if_versions_changed,
 )
+from adaptsamp.study.registrations import registrations, used_components
 from adaptsamp.study.results import StudyResults, collect, write_tables
-from adaptsamp.study.runs import RunSpec, check, expand
+from adaptsamp.study.run_specs import RunSpec, check, expand
 from adaptsamp.study.storage import (
     MAPS_DIR,
     RUNS_DIR,

@@ -4,7 +4,7 @@ Every write goes to a temporary ``.<name>.<random>.tmp`` file in the target's
 directory and is renamed into place once it is complete and flushed, so a
 reader, or a study resumed after a crash, sees either no file or a whole one.
 A write that fails (a read-only or full disk) leaves nothing behind and raises
-an :class:`~adaptsamp.study.errors.OutputError` naming the file.
+an :class:`~adaptsamp.config.errors.OutputError` naming the file.
 
 A run's table ``runs/<run_id>.parquet`` carries its run id and row count in
 its Parquet metadata and a checksum on every page; its posterior maps are
@@ -41,7 +41,7 @@ import pandas as pd
 import pyarrow as pa
 import pyarrow.parquet as pq
 
-from adaptsamp.study.errors import OutputError
+from adaptsamp.config.errors import OutputError
 
 RUNS_DIR = "runs"
 #: The posterior maps of each run, one file per run beside its table.

@@ -11,7 +11,7 @@ import math
 
 import pandas as pd
 
-from adaptsamp.engine.records import ALL_FOUND, found_column, found_source
+from adaptsamp.engine.run_record import ALL_FOUND, found_column, found_source
 
 METRICS = ["samples", "rmse", "variance", "distance"]
 GROUP = ["scenario", "variant"]

@@ -23,8 +23,14 @@ from pathlib import Path
 
 import pandas as pd
 
+from adaptsamp.fidelity.findings import (
+    StudyTables,
+    evaluate,
+    evaluate_tables,
+    matrix,
+    matrix_markdown,
+)
 from adaptsamp.study import load_results
-from adaptsamp.study.findings import StudyTables, evaluate, evaluate_tables, matrix, matrix_markdown
 
 KEY = ["scenario", "variant", "source_x", "source_y", "trial"]
 CHANGED = "MaxVarMaxMean"

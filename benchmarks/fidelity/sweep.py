@@ -31,8 +31,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 from choices import CHOICES  # noqa: E402
 
 from adaptsamp import run_study  # noqa: E402
+from adaptsamp.fidelity.findings import evaluate, matrix, matrix_markdown  # noqa: E402
 from adaptsamp.study import StudyResults  # noqa: E402
-from adaptsamp.study.findings import evaluate, matrix, matrix_markdown  # noqa: E402
 
 ROOT = Path(__file__).resolve().parents[2]
 CONFIG = ROOT / "configs" / "sensitivity.yaml"

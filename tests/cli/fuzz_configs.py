@@ -21,12 +21,12 @@ from hypothesis import strategies as st
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.acquisition.standard import MAX_DRAWS, MAX_FANTASIES
+from adaptsamp.config.schema import MAX_RUNS
 from adaptsamp.fields import FIELDS
 from adaptsamp.options import MAX_COUNT
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.robots import MOTION_MODELS
 from adaptsamp.robots.team import MAX_ROBOTS
-from adaptsamp.study.config import MAX_RUNS
 
 SCENARIOS = ["HT", "RW", "FVP", "DVP"]
 #: Robots of each scenario's default team (a team of another size is made of copies).

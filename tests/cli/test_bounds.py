@@ -13,9 +13,9 @@ import yaml
 
 from adaptsamp.acquisition.standard import MAX_DRAWS, MAX_FANTASIES
 from adaptsamp.cli import main
+from adaptsamp.config.schema import MAX_RUNS
 from adaptsamp.robots.team import MAX_ROBOTS
 from adaptsamp.study import load_study
-from adaptsamp.study.config import MAX_RUNS
 
 QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
 

@@ -15,8 +15,8 @@ import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from adaptsamp.models.base import MAX_MEASUREMENT
-from adaptsamp.online.session import _checksum
+from adaptsamp.models.interface import MAX_MEASUREMENT
+from adaptsamp.session.session import _checksum
 from tests.cli.test_study_fuzz import COUNTS, FUZZ, call
 from tests.conftest import small_study
 

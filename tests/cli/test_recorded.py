@@ -13,7 +13,7 @@ from matplotlib.image import imread
 from adaptsamp.cli import main
 from adaptsamp.study import execute, expand, parse_study
 from tests.conftest import small_study
-from tests.online.recordings import Walk, walk_bag, wifi_walk
+from tests.recorded.recordings import Walk, walk_bag, wifi_walk
 
 
 @pytest.fixture

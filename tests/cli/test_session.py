@@ -173,7 +173,7 @@ def test_the_config_reader_and_the_cli_share_what_a_number_is(tmp_path, config, 
 
 
 def forged(path, change):
-    from adaptsamp.online.session import _checksum
+    from adaptsamp.session.session import _checksum
 
     data = json.loads(path.read_text())
     data.pop("sha256")

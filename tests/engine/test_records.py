@@ -9,7 +9,7 @@ import pytest
 
 from adaptsamp.engine import RunRecord, SampleRow
 from adaptsamp.study import build, expand, parse_study
-from adaptsamp.study.runs import simulate
+from adaptsamp.study.run_specs import simulate
 from tests.conftest import small_study
 
 ROW = SampleRow(

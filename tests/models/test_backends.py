@@ -11,6 +11,7 @@ import torch
 from pydantic import ValidationError
 
 from adaptsamp.acquisition import MeanVariance
+from adaptsamp.config.schema import ModelConfig
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.metrics import rmse
 from adaptsamp.models import (
@@ -23,13 +24,12 @@ from adaptsamp.models import (
     ModelSettings,
     backend_factory,
 )
-from adaptsamp.models.reference import SklearnLoopMap
 from adaptsamp.registry import UnknownNameError
 from adaptsamp.study import execute, expand, parse_study
-from adaptsamp.study.config import ModelConfig
-from adaptsamp.study.runs import model_setup
+from adaptsamp.study.run_specs import model_setup
 from adaptsamp.testing import MapBackendTestCase
 from adaptsamp.workspace import Workspace
+from benchmarks.sklearn_map import SklearnLoopMap
 from tests.conftest import small_study
 
 D = torch.float64

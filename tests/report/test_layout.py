@@ -20,11 +20,11 @@ from matplotlib.transforms import Bbox
 
 from adaptsamp import run_study
 from adaptsamp.report import layout, open_study, run_figure, style, write_report
-from adaptsamp.report.localization import localization_figure
+from adaptsamp.report.localization_figure import localization_figure
 from adaptsamp.report.maps import draw_run, scenario_figure
 from adaptsamp.report.sources import sources_figure
 from adaptsamp.report.timeseries import metrics_figure
-from adaptsamp.report.writer import Selection, _map_runs
+from adaptsamp.report.writer import MapSelection, _map_runs
 from tests.conftest import small_study
 
 #: Labels as long as users write them.
@@ -152,7 +152,7 @@ def test_wrap_breaks_a_label_between_its_parts_within_the_width():
 def test_maps_figure_of_long_labels_has_no_overlap_and_shows_the_truths_ticks(long_study):
     study = open_study(long_study)
     for scenario in ("RW", "DVP"):
-        fig = scenario_figure(study, scenario, _map_runs(study, scenario, Selection()))
+        fig = scenario_figure(study, scenario, _map_runs(study, scenario, MapSelection()))
         assert layout_problems(fig) == []
         truth = fig.axes[0]
         assert truth.get_title().startswith("ground truth")

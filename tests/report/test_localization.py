@@ -4,7 +4,7 @@ import pandas as pd
 from PIL import Image
 
 from adaptsamp.report import style
-from adaptsamp.report.localization import figure_size, localization_figure
+from adaptsamp.report.localization_figure import figure_size, localization_figure
 
 
 def test_points_are_the_localization_csv(study, study_dir):

@@ -9,10 +9,10 @@ import numpy as np
 import torch
 from matplotlib.image import imread
 
-from adaptsamp.online import map_survey, read_recording, survey
+from adaptsamp.recorded import map_survey, read_recording, survey
 from adaptsamp.report import map_figure, style
 from adaptsamp.workspace import Workspace
-from tests.online.recordings import wifi_walk
+from tests.recorded.recordings import wifi_walk
 
 
 def test_the_map_figure_has_two_panels_with_colour_bars_and_units(tmp_path):

@@ -15,10 +15,10 @@ from adaptsamp.cli import main
 from adaptsamp.fields import FIELDS, Field
 from adaptsamp.options import Point, Positive
 from adaptsamp.report import open_study, write_report
+from adaptsamp.report.formatted_tables import difference_table, summary_table
 from adaptsamp.report.maps import scenario_figure
-from adaptsamp.report.tables import difference_table, summary_table
 from adaptsamp.report.timeseries import metrics_figure
-from adaptsamp.report.writer import Selection, _map_runs
+from adaptsamp.report.writer import MapSelection, _map_runs
 from adaptsamp.study import ConfigError
 from tests.conftest import small_study
 
@@ -80,7 +80,7 @@ def test_a_study_is_labelled_in_its_fields_unit(studies):
     assert labels[:2] == ["RMSE (°C)", "mean variance (°C²)"]
     table = summary_table(study)
     assert "RMSE (°C)" in table.columns and "variance (°C²)" in table.columns
-    fig = scenario_figure(study, "RW", _map_runs(study, "RW", Selection()))
+    fig = scenario_figure(study, "RW", _map_runs(study, "RW", MapSelection()))
     bars = [ax.get_ylabel() for ax in fig.axes if ax.get_ylabel().startswith(("mean", "var"))]
     assert bars == ["mean (°C)", "variance (°C²)"]
 

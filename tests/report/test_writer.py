@@ -7,7 +7,7 @@ import pytest
 
 from adaptsamp import run_study
 from adaptsamp.fields import FIELDS, WiFiPathLoss
-from adaptsamp.report import Selection, write_report
+from adaptsamp.report import MapSelection, write_report
 from adaptsamp.report.writer import HTML
 from adaptsamp.study import ConfigError
 from tests.conftest import small_study
@@ -57,7 +57,7 @@ def test_a_new_report_replaces_the_old_one_whole(study_dir, tmp_path):
     write_report([study_dir], out=out, progress=False)
     (out / "stale.txt").write_text("from before")
     first = (out / HTML).stat().st_mtime_ns
-    again = write_report([study_dir], out=out, selection=Selection(trial=1), progress=False)
+    again = write_report([study_dir], out=out, selection=MapSelection(trial=1), progress=False)
     assert {p.name for p in again.out.iterdir()} == FILES  # the old directory is gone whole
     assert (out / HTML).stat().st_mtime_ns >= first
     assert [p.name for p in tmp_path.iterdir()] == ["rep"]  # no temporary directory left
@@ -126,12 +126,16 @@ def test_bad_input_is_refused_before_anything_is_written(study_dir, n2_dir, tmp_
         "three studies": ([study_dir] * 3, {}, "give one study directory, or two"),
         "labels count": ([study_dir, n2_dir], {"labels": ["a"]}, "--labels: 1 labels for 2"),
         "same labels": ([study_dir, n2_dir], {"labels": ["a", "a"]}, "both studies are labelled"),
-        "unknown source": ([study_dir], {"selection": Selection(source=(1.0, 1.0))}, "--source"),
-        "unknown trial": ([study_dir], {"selection": Selection(trial=7)}, "--trial: small has no"),
-        "at zero": ([study_dir], {"selection": Selection(at=0)}, "--at: must be a sample >= 1"),
+        "unknown source": ([study_dir], {"selection": MapSelection(source=(1.0, 1.0))}, "--source"),
+        "unknown trial": (
+            [study_dir],
+            {"selection": MapSelection(trial=7)},
+            "--trial: small has no",
+        ),
+        "at zero": ([study_dir], {"selection": MapSelection(at=0)}, "--at: must be a sample >= 1"),
         "nan source": (
             [study_dir],
-            {"selection": Selection(source=(float("nan"), 1.0))},
+            {"selection": MapSelection(source=(float("nan"), 1.0))},
             "--source: must be two finite numbers",
         ),
     }

@@ -20,7 +20,7 @@ import pandas as pd
 import pytest
 
 from adaptsamp.study import expand, load_study
-from adaptsamp.study.runs import execute
+from adaptsamp.study.run_specs import execute
 from adaptsamp.testing.reproducibility import compare_tables, split_runs, stack_differences
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"

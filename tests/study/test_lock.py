@@ -10,8 +10,8 @@ import sys
 import pytest
 
 import adaptsamp
+from adaptsamp.config.errors import OutputError, StudyWarning
 from adaptsamp.study import lock as lock_module
-from adaptsamp.study.errors import OutputError, StudyWarning
 from adaptsamp.study.lock import LOCK, StudyLock
 from tests.study.conftest import (
     cli,

@@ -9,8 +9,8 @@ import pytest
 
 import adaptsamp
 from adaptsamp.cli import main
+from adaptsamp.config.errors import StudyWarning
 from adaptsamp.study import ConfigError, StudyConfig, expand, load_results, parse_study
-from adaptsamp.study.errors import StudyWarning
 from adaptsamp.study.manifest import ManifestWriter, new_manifest
 from adaptsamp.study.runner import _reconcile
 from adaptsamp.study.storage import is_complete, record_path, run_path

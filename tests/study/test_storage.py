@@ -12,8 +12,8 @@ import pandas as pd
 import pyarrow.parquet as pq
 import pytest
 
+from adaptsamp.config.errors import OutputError
 from adaptsamp.engine import MapSnapshot, RunRecord
-from adaptsamp.study.errors import OutputError
 from adaptsamp.study.storage import (
     BadRunFile,
     clean_stale,

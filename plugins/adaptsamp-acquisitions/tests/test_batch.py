@@ -13,7 +13,7 @@ from botorch.acquisition.monte_carlo import qUpperConfidenceBound
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.cli import main
 from adaptsamp.models import ModelSettings
-from adaptsamp.models.reference import BoTorchLoopMap
+from adaptsamp.models.botorch_loop import BoTorchLoopMap
 from adaptsamp.testing import VariantTestCase
 from adaptsamp.testing.decisions import SAMPLES, WORKSPACE, sample_decision
 

@@ -1,0 +1,94 @@
+"""What every command of the command line shares: the command registry, exit codes, parser."""
+
+from __future__ import annotations
+
+import argparse
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, NoReturn
+
+from adaptsamp.config.literals import NEGATIVE, NotANumberError, finite_float
+
+EXIT_OK, EXIT_FAILED, EXIT_USAGE, EXIT_INTERRUPTED = 0, 1, 2, 130
+
+#: Adds a command's arguments to its sub-parser.
+Arguments = Callable[[argparse.ArgumentParser], None]
+#: Runs a command on its parsed arguments; returns the exit code.
+Handler = Callable[[argparse.Namespace], int]
+
+
+@dataclass(frozen=True)
+class Command:
+    """One ``adaptsamp`` sub-command.
+
+    Args:
+        name: What the user types (``run``).
+        help: One line for ``adaptsamp --help``.
+        arguments: Adds its arguments to its sub-parser.
+        handler: Runs it; returns the exit code.
+    """
+
+    name: str
+    help: str
+    arguments: Arguments
+    handler: Handler
+
+
+#: Every sub-command, in the order ``--help`` lists them. Each module of
+#: :mod:`adaptsamp.cli` adds its own with :func:`command`.
+COMMANDS: dict[str, Command] = {}
+
+
+def command(name: str, help: str, arguments: Arguments) -> Callable[[Handler], Handler]:
+    """Decorator: register ``handler`` as sub-command ``name``."""
+
+    def register(handler: Handler) -> Handler:
+        if name in COMMANDS:
+            raise ValueError(f"command {name!r} is already registered")
+        COMMANDS[name] = Command(name, help, arguments, handler)
+        return handler
+
+    return register
+
+
+class Parser(argparse.ArgumentParser):
+    """An argument parser whose errors are one line, like every other bad input.
+
+    A negative number is an argument, not an option, in any notation a number has
+    (``-5.2e1``, ``-1e-9``; ``-inf``, to be refused as not finite): argparse's own
+    test knows only ``-5`` and ``-5.2``, and Wi-Fi readings are negative dBm.
+    """
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
+        self._negative_number_matcher = NEGATIVE
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(EXIT_USAGE, f"adaptsamp: error: {message}\n")
+
+
+def finite_number(text: str) -> float:
+    """An argparse type: a finite number, written as a config writes one
+    (:mod:`adaptsamp.config.literals`; NaN and inf are bad input)."""
+    try:
+        return finite_float(text)
+    except NotANumberError as err:
+        raise argparse.ArgumentTypeError(str(err)) from None
+
+
+def no_arguments(p: argparse.ArgumentParser) -> None:
+    """For commands that take none."""
+
+
+def config_arguments(p: argparse.ArgumentParser) -> None:
+    """A study config and its ``--set`` overrides."""
+    p.add_argument("config", type=Path, help="study config (YAML)")
+    p.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config key, e.g. --set sweep.trials=2 (repeatable; YAML values)",
+    )

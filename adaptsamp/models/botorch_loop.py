@@ -1,0 +1,196 @@
+"""The plain BoTorch refit loop behind the engine's FieldMap interface: backend ``botorch``.
+
+It keeps every raw measurement and refits a whole ``SingleTaskGP`` after every
+sample, as a researcher would write it without the fast path: the reference the
+fast path is checked and timed against, and the backend for kernels the fast path
+lacks. :class:`LoopMap` is what any such loop shares (``benchmarks/sklearn_map.py``
+builds scikit-learn's on it). Passed as ``map_factory`` to
+:func:`adaptsamp.study.execute`, a loop shares the field, candidates, cost model and
+seeds of a run with the engine by construction.
+"""
+
+from __future__ import annotations
+
+import torch
+from botorch.exceptions.errors import ModelFittingError
+from botorch.fit import fit_gpytorch_mll
+from botorch.models import SingleTaskGP
+from gpytorch.mlls import ExactMarginalLogLikelihood
+from linear_operator.utils.errors import NotPSDError
+from torch import Tensor
+
+from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.kernels import KERNELS
+from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.single_task import (
+    get_hyperparameters,
+    mean_constant,
+    normalising_cube,
+    set_hyperparameters,
+    set_mean_constant,
+)
+
+DTYPE = torch.float64
+
+
+class RawSamples:
+    """Every measurement as taken, in order (no replicate compression)."""
+
+    def __init__(self, d: int) -> None:
+        self.X: list[Tensor] = []
+        self.y: list[float] = []
+        self.d = d
+
+    def __len__(self) -> int:
+        return len(self.y)
+
+    def add(self, x: Tensor, y: float) -> None:
+        self.X.append(x.detach().to(DTYPE).reshape(self.d))
+        self.y.append(float(y))
+
+    def tensors(self) -> tuple[Tensor, Tensor]:
+        """`n x d` locations and `n x 1` measurements."""
+        return torch.stack(self.X), torch.tensor(self.y, dtype=DTYPE).unsqueeze(-1)
+
+
+class LoopMap(FieldMap):
+    """What both reference loops share: every raw measurement and the workspace cube.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: What every backend shares (priors, refit schedule).
+    """
+
+    def __init__(self, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> None:
+        self.bounds = bounds.to(DTYPE)
+        self.lower, self.extent = normalising_cube(self.bounds)
+        self.candidates = candidates.to(DTYPE)
+        self.settings = settings
+        self.samples = RawSamples(bounds.shape[-1])
+        self.failed_fits = 0
+
+    @property
+    def num_samples(self) -> int:
+        """All measurements taken so far."""
+        return len(self.samples)
+
+    def add(self, x: Tensor, y: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``."""
+        check_measurement(x, y)
+        self.samples.add(x, y)
+        self._data_changed()
+
+    def _data_changed(self) -> None:
+        """Mark the fitted model as behind the data."""
+
+
+class BoTorchLoopMap(LoopMap):
+    """The plain BoTorch loop, backend ``botorch``: a new ``SingleTaskGP`` fit at every refit.
+
+    Each scheduled refit builds :func:`~adaptsamp.models.build_gp` on all raw
+    measurements and runs ``fit_gpytorch_mll`` with its defaults (L-BFGS-B
+    from the start values, BoTorch's own retries). The prior mean, the units,
+    fixed hyperparameters and the start are the open modelling choices of
+    :mod:`adaptsamp.models.map_choices`, as for the fast path; a learned constant
+    mean's value is kept in :attr:`mean_constant` (the model's units). A
+    failed fit keeps the previous hyperparameters on the new data, as
+    :class:`~adaptsamp.models.GPMap` does. Its BoTorch model is the fitted
+    ``SingleTaskGP`` itself.
+
+    Args:
+        bounds: `2 x d` Tensor of workspace bounds.
+        candidates: `c x d` Tensor of candidate points.
+        settings: What every backend shares (priors, refit schedule).
+        kernel: A name of :data:`~adaptsamp.models.kernels.KERNELS`: ``"se"``
+            (the fast path's), ``"matern52"``, ``"matern32"`` or a plugin's.
+        mean: The prior mean: ``data`` (the measurements' mean), ``constant``
+            (BoTorch's learned ``ConstantMean``) or ``zero`` (0 in raw units).
+        units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
+        hyperparameters: ``learned``, ``libgp`` (fixed at the reference code
+            base's values) or fixed ``{lengthscale, outputscale, noise}`` (m, raw units^2).
+        start: Where each fit starts: ``botorch`` (a fresh model's values) or
+            ``libgp`` (the reference code base's).
+    """
+
+    def __init__(
+        self,
+        bounds: Tensor,
+        candidates: Tensor,
+        settings: ModelSettings = ModelSettings(),
+        *,
+        kernel: str = "se",
+        mean: PriorMean = "data",
+        units: Units = "standardised",
+        hyperparameters: HyperparameterChoice = "learned",
+        start: Start = "botorch",
+    ) -> None:
+        super().__init__(bounds, candidates, settings)
+        KERNELS.entry(kernel)  # an unknown name fails here, not at the first fit
+        self.kernel = kernel
+        self.choices = MapChoices(mean, units, hyperparameters, start)
+        fixed = self.choices.fixed(self.extent)
+        self.hp = Hyperparameters.initial() if fixed is None else fixed
+        self.mean_constant = 0.0
+        self.gp: SingleTaskGP | None = None
+
+    def _data_changed(self) -> None:
+        self.gp = None
+
+    def _build(self) -> SingleTaskGP:
+        X, Y = self.samples.tensors()
+        return self.choices.botorch_model(
+            X, Y, self.bounds, use_priors=self.settings.use_priors, kernel=self.kernel
+        )
+
+    def refit(self) -> bool:
+        """Build a new model on all measurements and fit it if the schedule says so."""
+        if not self.choices.fits or not self.settings.refit_due(self.num_samples):
+            return True
+        gp = self._build()
+        mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
+        try:
+            fit_gpytorch_mll(mll)
+        except (ModelFittingError, NotPSDError):
+            self.failed_fits += 1
+            self.gp = None
+            return False
+        gp.eval()
+        self.gp, self.hp = gp, get_hyperparameters(gp)
+        self.mean_constant = mean_constant(gp) if self.choices.mean == "constant" else 0.0
+        return True
+
+    def model(self) -> SingleTaskGP:
+        """The fitted ``SingleTaskGP`` on every measurement, in eval mode."""
+        if self.gp is None:
+            # Off-schedule, fixed or after a failed fit: the current hyperparameters, new data.
+            gp = self._build()
+            set_hyperparameters(gp, self.hp)
+            if self.choices.mean == "constant":
+                set_mean_constant(gp, self.mean_constant)
+            gp.eval()
+            self.gp = gp
+        return self.gp
+
+    def set_hyperparameters(self, hp: Hyperparameters, mean_constant: float = 0.0) -> None:
+        """Load normalised/standardised ``hp`` (as :class:`GPMap` holds them) into the model.
+
+        Args:
+            hp: Kernel and noise hyperparameters.
+            mean_constant: The ``ConstantMean`` in standardised units (0: :class:`GPMap`'s).
+        """
+        self.hp, self.mean_constant = hp, mean_constant
+        self.gp = None
+
+    def predict(self) -> MapPrediction:
+        """Posterior mean and latent variance of ``f`` over the candidates."""
+        with torch.no_grad():
+            post = self.model().posterior(self.candidates)
+        return MapPrediction(post.mean.squeeze(-1), post.variance.squeeze(-1))
+
+    def hyperparameters(self) -> Hyperparameters:
+        """The current hyperparameters in metres and raw units."""
+        # Standardize's std (n - 1 convention, 1 for a single measurement), or 1 raw.
+        y_std = self.choices.y_std(self.model())
+        return self.hp.to_field_units(self.extent, y_std**2)

@@ -1,0 +1,272 @@
+"""The map's modelling choices the study leaves open: prior mean, units, hyperparameters, start.
+
+Every backend that offers them declares them in its signature with the types
+below and builds one :class:`MapChoices`, which does what each choice means
+for the data the GP sees (:meth:`MapChoices.standardize`), the
+hyperparameters it holds (:meth:`MapChoices.fixed`, :meth:`MapChoices.initial`)
+and, for BoTorch models, the outcome transform and prior mean
+(:meth:`MapChoices.botorch_model`):
+
+- ``mean``: the GP's prior mean. ``data``: the mean of the measurements
+  (BoTorch's ``Standardize``); ``constant``: a constant learned with the
+  hyperparameters (its likelihood optimum, profiled out of the fit);
+  ``zero``: 0 in the field's raw units (dBm), where the reference code base
+  puts it -- which makes the field's arbitrary offset (the transmit power)
+  matter.
+- ``units``: where the hyperparameters live. ``standardised``: outcomes over
+  their standard deviation (the hyperpriors are written for these);
+  ``raw``: the field's own units.
+- ``hyperparameters``: ``learned`` (by maximum likelihood, with the hyperpriors
+  if ``model.priors``), ``libgp`` (fixed at the reference code base's values,
+  :data:`LIBGP`), or fixed at given values ``{lengthscale, outputscale,
+  noise}`` in metres and raw units^2. Fixed hyperparameters are never
+  refitted; the units then make no difference to the map.
+- ``start``: where the optimiser starts a cold fit: ``botorch`` (a freshly built
+  BoTorch model's values, :meth:`Hyperparameters.initial`) or ``libgp``
+  (:data:`LIBGP`, in the GP's units).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING, Annotated, Any, Literal
+
+import numpy as np
+from botorch.models import SingleTaskGP
+from pydantic import (
+    ConfigDict,
+    TypeAdapter,
+    ValidatorFunctionWrapHandler,
+    WithJsonSchema,
+    WrapValidator,
+)
+from pydantic_core import PydanticCustomError
+from scipy.linalg import cho_factor, cho_solve
+from torch import Tensor
+from typing_extensions import TypedDict
+
+from adaptsamp.models.exact.likelihood import Standardized
+from adaptsamp.models.exact.replicated_data import ReplicatedData
+from adaptsamp.models.kernels import squared_exponential
+from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.single_task import build_gp, normalising_cube, set_hyperparameters
+from adaptsamp.options import Distance, PositiveMagnitude
+
+#: The GP's prior mean: the data's mean, a learned constant, or 0 in raw units.
+PriorMean = Literal["data", "constant", "zero"]
+#: The units the hyperparameters are learned in.
+Units = Literal["standardised", "raw"]
+#: Where a cold fit starts: BoTorch's fresh model, or the reference code base's values.
+Start = Literal["botorch", "libgp"]
+
+
+class FixedHyperparameters(TypedDict):
+    """Hyperparameters fixed at given values, in metres and the field's raw units^2.
+
+    Args:
+        lengthscale: The squared-exponential lengthscale (m), in (0, 1e7].
+        outputscale: The signal variance (raw units^2, dBm^2 for Wi-Fi), in (0, 1e12].
+        noise: The noise variance of one measurement (raw units^2), in (0, 1e12].
+    """
+
+    __pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[misc]
+    lengthscale: Distance
+    outputscale: PositiveMagnitude
+    noise: PositiveMagnitude
+
+
+#: The names a ``hyperparameters`` option may give instead of values.
+HYPERPARAMETER_NAMES = ("learned", "libgp")
+
+
+def _named_or_fixed(value: Any, handler: ValidatorFunctionWrapHandler) -> Any:
+    """A name of :data:`HYPERPARAMETER_NAMES` as it is, or a mapping of fixed values."""
+    if isinstance(value, str) and value in HYPERPARAMETER_NAMES:
+        return value
+    if not isinstance(value, Mapping):
+        raise PydanticCustomError(
+            "hyperparameters",
+            f"must be 'learned', 'libgp' or fixed values (a mapping of lengthscale, "
+            f"outputscale and noise), got {value!r}".replace("{", "{{").replace("}", "}}"),
+        )
+    return handler(value)
+
+
+#: ``learned``, the ``libgp`` preset, or fixed values (one error per bad key of a mapping).
+if TYPE_CHECKING:  # a name or fixed values, to readers and mypy
+    HyperparameterChoice = FixedHyperparameters | str
+else:  # validated as the mapping alone, so a bad mapping's errors name its own keys
+    HyperparameterChoice = Annotated[
+        FixedHyperparameters,
+        WrapValidator(_named_or_fixed),
+        WithJsonSchema(
+            {
+                "anyOf": [
+                    {"enum": list(HYPERPARAMETER_NAMES)},
+                    TypeAdapter(FixedHyperparameters).json_schema(),
+                ]
+            }
+        ),
+    ]
+
+#: The reference code base's (libgp's) starting values: log-hyperparameters (0.5, 0.5, 0.1)
+#: for log lengthscale, log signal std and log noise std, on raw measurements.
+LIBGP = Hyperparameters(
+    lengthscale=math.exp(0.5), outputscale=math.exp(2 * 0.5), noise=math.exp(2 * 0.1)
+)
+
+
+class ChoiceError(ValueError):
+    """Options a backend cannot combine.
+
+    Args:
+        option: The option to change, as the backend's signature names it.
+        message: What is wrong with it.
+    """
+
+    def __init__(self, option: str, message: str) -> None:
+        super().__init__(f"{option}: {message}")
+        self.option, self.message = option, message
+
+
+@dataclass(frozen=True)
+class MapChoices:
+    """The open modelling choices of one map (see the module's docs for each).
+
+    Args:
+        mean: ``data``, ``constant`` or ``zero``.
+        units: ``standardised`` or ``raw``.
+        hyperparameters: ``learned``, ``libgp`` or fixed values (metres, raw units^2).
+        start: ``botorch`` or ``libgp``.
+
+    Raises:
+        ChoiceError: For a ``start`` with fixed hyperparameters (nothing is fitted).
+    """
+
+    mean: PriorMean = "data"
+    units: Units = "standardised"
+    hyperparameters: HyperparameterChoice = "learned"
+    start: Start = "botorch"
+
+    def __post_init__(self) -> None:
+        if self.is_fixed and self.start != "botorch":
+            raise ChoiceError("start", "has no effect with fixed hyperparameters (none is fitted)")
+
+    @property
+    def is_fixed(self) -> bool:
+        """Whether the hyperparameters are fixed (never refitted)."""
+        return self.hyperparameters != "learned"
+
+    @property
+    def standardises(self) -> bool:
+        """Whether outcomes are divided by their standard deviation (fixed ones never are:
+        the map is the same in either units, and its hyperparameters stay put)."""
+        return self.units == "standardised" and not self.is_fixed
+
+    # The data the GP sees ------------------------------------------------------------
+    def standardize(self, data: ReplicatedData) -> Standardized:
+        """``data`` in the GP's units: centred on the prior mean's base (the data mean,
+        or 0 for ``zero``) and divided by the std if :attr:`standardises`."""
+        centre = 0.0 if self.mean == "zero" else None
+        return Standardized.from_data(data, centre, None if self.standardises else 1.0)
+
+    def with_mean(self, hp: Hyperparameters, data: Standardized) -> Standardized:
+        """``data`` with the prior mean at ``hp`` taken out: for ``constant``, shifted by
+        the constant that maximises the likelihood (generalised least squares); else as is.
+
+        Raises:
+            numpy.linalg.LinAlgError: If the kernel matrix is not positive definite.
+        """
+        if self.mean != "constant" or len(data.means) == 0:
+            return data
+        A = squared_exponential(hp, data.sqdist)
+        A[np.diag_indices_from(A)] += hp.noise * data.inverse_counts
+        factor = cho_factor(A, lower=True, check_finite=False)
+        ones = np.ones_like(data.means)
+        weights = cho_solve(factor, ones, check_finite=False)
+        constant = float(weights @ data.means / (weights @ ones))
+        y_mean = data.y_mean + data.y_std * constant
+        return replace(data, means=data.means - constant, y_mean=y_mean)
+
+    # Hyperparameters -------------------------------------------------------------------
+    def fixed(self, extent: float) -> Hyperparameters | None:
+        """The fixed hyperparameters in the GP's units (inputs over ``extent``, raw
+        outcomes), or None if they are learned."""
+        if not self.is_fixed:
+            return None
+        if isinstance(self.hyperparameters, str):
+            raw = LIBGP
+        else:
+            values = self.hyperparameters
+            raw = Hyperparameters(
+                lengthscale=values["lengthscale"],
+                outputscale=values["outputscale"],
+                noise=values["noise"],
+            )
+        return raw.to_model_units(extent, 1.0)
+
+    def initial(self, extent: float, y_std: float) -> Hyperparameters:
+        """Where a cold fit starts, in the GP's units (outcomes over ``y_std``)."""
+        if self.start == "libgp":
+            return LIBGP.to_model_units(extent, y_std**2)
+        return Hyperparameters.initial()
+
+    # BoTorch models ----------------------------------------------------------------------
+    def botorch_model(
+        self, train_X: Tensor, train_Y: Tensor, bounds: Tensor, use_priors: bool, kernel: str
+    ) -> SingleTaskGP:
+        """A fresh :func:`~adaptsamp.models.single_task.build_gp` model with these choices: its
+        outcome transform (``Standardize`` or none) and prior mean (zero, a learned
+        ``ConstantMean``, or a constant fixed at the data mean or at 0 raw), at the
+        fixed hyperparameters or where a fit starts."""
+        gp = build_gp(
+            train_X,
+            train_Y,
+            bounds,
+            use_priors=use_priors,
+            mean="zero" if self._botorch_zero_mean() else "constant",
+            kernel=kernel,
+            standardize=self.standardises,
+        )
+        fixed_mean = self._botorch_fixed_mean(gp, train_Y)
+        if fixed_mean is not None:
+            gp.mean_module.constant.data.fill_(fixed_mean)
+            gp.mean_module.raw_constant.requires_grad_(False)
+        _, extent = normalising_cube(bounds)
+        fixed = self.fixed(extent)
+        if fixed is not None:  # a fit learns the constant mean alone, if it is learned
+            gp.covar_module.requires_grad_(False)
+            gp.likelihood.requires_grad_(False)
+        set_hyperparameters(
+            gp, fixed if fixed is not None else self.initial(extent, self.y_std(gp))
+        )
+        return gp
+
+    @property
+    def fits(self) -> bool:
+        """Whether a refit learns anything: the hyperparameters, or a constant mean."""
+        return not self.is_fixed or self.mean == "constant"
+
+    def _botorch_zero_mean(self) -> bool:
+        """Whether the model's prior mean is exactly zero in its own units."""
+        if self.mean == "data":
+            return self.standardises
+        return self.mean == "zero" and not self.standardises
+
+    def _botorch_fixed_mean(self, gp: SingleTaskGP, train_Y: Tensor) -> float | None:
+        """The constant a ``ConstantMean`` is frozen at, in the model's units, or None."""
+        if self.mean == "data" and not self.standardises:
+            return float(train_Y.mean())
+        if self.mean == "zero" and self.standardises:
+            tf: Any = gp.outcome_transform
+            return float(-tf.means.squeeze() / tf.stdvs.squeeze())
+        return None
+
+    def y_std(self, gp: SingleTaskGP) -> float:
+        """The std a BoTorch model's outcomes are divided by (1 without a transform)."""
+        if not self.standardises:
+            return 1.0
+        stdvs: Tensor = gp.outcome_transform.stdvs  # type: ignore[union-attr,assignment]
+        return float(stdvs.squeeze())
