@@ -60,7 +60,7 @@ MOVED_MODULES: dict[str, str] = {
     "adaptsamp.study.errors": "adaptsamp.config.errors",
     "adaptsamp.study.findings": "adaptsamp.fidelity.findings",
     "adaptsamp.study.loading": "adaptsamp.config.loading",
-    "adaptsamp.study.runs": "adaptsamp.study.run_specs",
+    "adaptsamp.study.runs": "adaptsamp.runs",
 }
 
 

@@ -36,8 +36,8 @@ from pathlib import Path
 import pandas as pd
 import pyarrow as pa
 
+from adaptsamp.runs import simulate
 from adaptsamp.study import expand, parse_study
-from adaptsamp.study.run_specs import simulate
 from adaptsamp.study.storage import (
     inspect_run,
     maps_path,

@@ -30,8 +30,8 @@ import pyarrow.parquet as pq
 
 from adaptsamp.engine import Simulation
 from adaptsamp.report import write_report
+from adaptsamp.runs import simulate
 from adaptsamp.study import expand, load_results, load_study
-from adaptsamp.study.run_specs import simulate
 
 
 def _median_ms(values: list[float]) -> float:

@@ -56,8 +56,8 @@ from torch import Tensor
 from adaptsamp.metrics import rmse
 from adaptsamp.models import FieldMap, GPMap, ModelSettings, SparseGPMap
 from adaptsamp.models.sparse.sparse_map import Learning
+from adaptsamp.runs import model_setup
 from adaptsamp.study import build, execute, expand, load_study, parse_study
-from adaptsamp.study.run_specs import model_setup
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 from bench_engine import PeakRSS, TimedMap  # noqa: E402

@@ -50,7 +50,6 @@ from typing import Any
 import numpy as np
 from torch import Tensor
 
-from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError, OutputError
 from adaptsamp.config.loading import (
     FileTooLargeError,
@@ -67,10 +66,9 @@ from adaptsamp.engine.team_session import TeamSession, event_problem
 from adaptsamp.engine.threads import OneThread
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import MapPrediction
-from adaptsamp.registry import Component, UnknownNameError
-from adaptsamp.scenarios import SCENARIOS
+from adaptsamp.registry import Component
+from adaptsamp.runs import ALGORITHM_VERSION, RunSpec, assemble, resolve
 from adaptsamp.session import resume
-from adaptsamp.study.run_specs import ALGORITHM_VERSION, model_setup
 from adaptsamp.study.storage import write_text_atomic
 
 try:
@@ -163,26 +161,37 @@ class Session(TeamSession):
         data = apply_overrides(data, overrides or [])
         return cls._build(Recipe(data, scenario, variant, seed))
 
+    def __init__(self, spec: RunSpec, recipe: Recipe, config: StudyConfig) -> None:
+        """The session of the resolved run ``spec``; build one with :meth:`from_config`.
+
+        Args:
+            spec: The run, resolved from ``config`` (:func:`adaptsamp.runs.resolve`).
+            recipe: What :meth:`from_config` was given, kept in the state file.
+            config: The study config ``spec`` was resolved from.
+
+        Raises:
+            ConfigError: If a component rejects its options (the message names it).
+        """
+        parts = assemble(spec, simulated=False, variant_key="variant {title}")
+        super().__init__(
+            parts.workspace,
+            parts.scenario,
+            parts.variant,
+            parts.map_factory,
+            parts.settings,
+            spec.seed,
+        )
+        self.recipe, self.config = recipe, config
+        self.scenario_name, self.variant_title = spec.scenario, spec.variant.title
+        self.unit = _unit(spec.field)
+        self._one_thread = OneThread()
+
     @classmethod
     def _build(cls, recipe: Recipe) -> Session:
         study = parse_study(recipe.config)
-        scenario = _scenario(study, recipe.scenario)
-        setup = study.setup(scenario)
-        spec = study.variant(_variant(study, recipe.variant), setup.acquisition)
-        try:
-            variant = VARIANTS.build(spec)
-        except (TypeError, ValueError) as err:
-            raise ConfigError(f"variant {spec.title}: {err}") from None
-        settings, factory = model_setup(setup.model)
         seed = study.seed if recipe.seed is None else recipe.seed
-        if isinstance(seed, bool) or not isinstance(seed, int):
-            raise ConfigError(f"seed: must be a whole number, got {seed!r}")
-        session = cls(study.workspace.grid(), setup.scenario, variant, factory, settings, seed)
-        session.recipe, session.config = recipe, study
-        session.scenario_name, session.variant_title = scenario, spec.title
-        session.unit = _unit(setup.field)
-        session._one_thread = OneThread()
-        return session
+        spec = resolve(study, recipe.scenario, recipe.variant, seed=seed, simulated=False)
+        return cls(spec, recipe, study)
 
     # On one thread, as a study's runs: the same bits whatever the machine's cores.
     def ask(self, robot: int = 0, time: float | None = None) -> Tensor | None:
@@ -470,43 +479,6 @@ def _written_by() -> dict[str, Any]:
 def _stamp() -> str:
     """What a snapshot is sealed to besides its state: this adaptsamp and its algorithm."""
     return f"adaptsamp {_version()}, algorithm {ALGORITHM_VERSION}"
-
-
-# Choosing the scenario and the variant ----------------------------------------------
-def _scenario(study: StudyConfig, given: str | None) -> str:
-    names = study.sweep.scenarios
-    if given is None:
-        if len(names) != 1:
-            raise ConfigError(
-                f"scenario: the config sweeps {len(names)} scenarios ({', '.join(names)}); "
-                "name one (--scenario)"
-            )
-        return names[0]
-    if not isinstance(given, str) or given not in SCENARIOS:
-        raise ConfigError(
-            f"scenario: {UnknownNameError('scenario', str(given), SCENARIOS.names())}"
-        )
-    return given
-
-
-def _variant(study: StudyConfig, given: str | None) -> Component:
-    specs = study.sweep.variants
-    titles = [v.title for v in specs]
-    if given is None:
-        if len(specs) != 1:
-            raise ConfigError(
-                f"variant: the config sweeps {len(specs)} variants ({', '.join(titles)}); "
-                "name one (--variant)"
-            )
-        return specs[0]
-    if given in titles:
-        return specs[titles.index(given)]
-    if isinstance(given, str) and given in VARIANTS:
-        return VARIANTS.component(given)
-    raise ConfigError(
-        f"variant: {given!r} is neither a variant of the sweep ({', '.join(titles)}) nor a "
-        f"variant name ({', '.join(VARIANTS.names())})"
-    )
 
 
 def _unit(field: Component) -> str:

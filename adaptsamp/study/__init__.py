@@ -1,9 +1,10 @@
 """Study: a config's runs, executed where the study says, into a directory of tables.
 
-run_specs (expand a config into runs, execute one) -> registrations (what the
-workers need) -> executors (where) -> worker (one run -> its file) -> runner (the
-study, resumable, interruptible) -> lock + manifest + storage (the directory) ->
-summary + results (tables). Reading and checking the config is :mod:`adaptsamp.config`'s.
+registrations (what the workers need) -> executors (where) -> worker (one run ->
+its file) -> runner (the study, resumable, interruptible) -> lock + manifest +
+storage (the directory) -> summary + results (tables). Reading and checking the
+config is :mod:`adaptsamp.config`'s; expanding it into runs and building one,
+:mod:`adaptsamp.runs`'.
 
 The names below load on first use, so that importing a light module of the study
 (its errors, its storage) does not load torch.
@@ -18,9 +19,9 @@ if TYPE_CHECKING:
     from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
     from adaptsamp.config.loading import load_study, parse_study
     from adaptsamp.config.schema import StudyConfig
+    from adaptsamp.runs import RunSpec, build, check, execute, expand
     from adaptsamp.study.executors import EXECUTORS
     from adaptsamp.study.results import StudyResults, load_results
-    from adaptsamp.study.run_specs import RunSpec, build, check, execute, expand
     from adaptsamp.study.runner import run_study
 
 #: Each public name -> the module that defines it.
@@ -28,15 +29,15 @@ _HOMES = {
     "EXECUTORS": "adaptsamp.study.executors",
     "ConfigError": "adaptsamp.config.errors",
     "OutputError": "adaptsamp.config.errors",
-    "RunSpec": "adaptsamp.study.run_specs",
+    "RunSpec": "adaptsamp.runs",
     "StudyConfig": "adaptsamp.config.schema",
     "StudyInterrupted": "adaptsamp.config.errors",
     "StudyResults": "adaptsamp.study.results",
     "StudyWarning": "adaptsamp.config.errors",
-    "build": "adaptsamp.study.run_specs",
-    "check": "adaptsamp.study.run_specs",
-    "execute": "adaptsamp.study.run_specs",
-    "expand": "adaptsamp.study.run_specs",
+    "build": "adaptsamp.runs",
+    "check": "adaptsamp.runs",
+    "execute": "adaptsamp.runs",
+    "expand": "adaptsamp.runs",
     "load_results": "adaptsamp.study.results",
     "load_study": "adaptsamp.config.loading",
     "parse_study": "adaptsamp.config.loading",

@@ -25,7 +25,7 @@ from pydantic import BaseModel, ConfigDict, ValidationError, computed_field
 
 from adaptsamp.config.errors import ConfigError, StudyWarning
 from adaptsamp.config.schema import Point, StudyConfig
-from adaptsamp.study.run_specs import RunSpec
+from adaptsamp.runs import RunSpec
 from adaptsamp.study.storage import RunFile, write_text_atomic
 from adaptsamp.study.worker import RunOutcome, Status
 

@@ -159,7 +159,7 @@ def used_components(specs: Iterable[Any]) -> set[tuple[str, str]]:
     """``(kind, name)`` of the components runs use.
 
     Args:
-        specs: The runs (:class:`~adaptsamp.study.run_specs.RunSpec`).
+        specs: The runs (:class:`~adaptsamp.runs.RunSpec`).
     """
     used: set[tuple[str, str]] = set()
     for spec in specs:

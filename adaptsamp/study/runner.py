@@ -30,6 +30,7 @@ from tqdm import tqdm
 from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted, StudyWarning
 from adaptsamp.config.loading import apply_overrides, load_study, parse_study
 from adaptsamp.config.schema import StudyConfig
+from adaptsamp.runs import RunSpec, check, expand
 from adaptsamp.study.executors import open_executor
 from adaptsamp.study.lock import StudyLock
 from adaptsamp.study.manifest import (
@@ -45,7 +46,6 @@ from adaptsamp.study.manifest import (
 )
 from adaptsamp.study.registrations import registrations, used_components
 from adaptsamp.study.results import StudyResults, collect, write_tables
-from adaptsamp.study.run_specs import RunSpec, check, expand
 from adaptsamp.study.storage import (
     MAPS_DIR,
     RUNS_DIR,

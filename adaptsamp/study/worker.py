@@ -26,8 +26,8 @@ from typing import Any, Literal
 import torch
 
 from adaptsamp.registry import PluginWarning
+from adaptsamp.runs import RunSpec, simulate
 from adaptsamp.study.registrations import Registration, install
-from adaptsamp.study.run_specs import RunSpec, simulate
 from adaptsamp.study.storage import write_run
 
 Status = Literal["pending", "done", "failed"]

@@ -237,7 +237,7 @@ def test_a_bad_measurement_skipped_is_flagged_and_written():
         cfg = small_study(["RW"], ["MaxVar"], battery=40.0, run={"on_bad_measurement": "skip"})
         cfg["field"] = {"name": "test_holey_field"}
         (spec,) = expand(load_study_dict(cfg))
-        from adaptsamp.study.run_specs import simulate
+        from adaptsamp.runs import simulate
 
         record = simulate(spec)
         record.check_finite()

@@ -8,8 +8,8 @@ import pyarrow as pa
 import pytest
 
 from adaptsamp.engine import RunRecord, SampleRow
+from adaptsamp.runs import simulate
 from adaptsamp.study import build, expand, parse_study
-from adaptsamp.study.run_specs import simulate
 from tests.conftest import small_study
 
 ROW = SampleRow(

@@ -25,8 +25,8 @@ from adaptsamp.models import (
     backend_factory,
 )
 from adaptsamp.registry import UnknownNameError
+from adaptsamp.runs import model_setup
 from adaptsamp.study import execute, expand, parse_study
-from adaptsamp.study.run_specs import model_setup
 from adaptsamp.testing import MapBackendTestCase
 from adaptsamp.workspace import Workspace
 from benchmarks.sklearn_map import SklearnLoopMap

@@ -13,11 +13,11 @@ import yaml
 from adaptsamp import Session
 from adaptsamp.engine import SessionError
 from adaptsamp.engine.run_record import RunRecord
+from adaptsamp.runs import RunSpec, simulate
 from adaptsamp.session import session as online_session
 from adaptsamp.session.resume import snapshot_path
 from adaptsamp.session.session import SessionStateError, _checksum, editing
 from adaptsamp.study import ConfigError, expand, parse_study
-from adaptsamp.study.run_specs import RunSpec, simulate
 from tests.conftest import small_study
 
 

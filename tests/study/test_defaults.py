@@ -19,8 +19,8 @@ import numpy as np
 import pandas as pd
 import pytest
 
+from adaptsamp.runs import execute
 from adaptsamp.study import expand, load_study
-from adaptsamp.study.run_specs import execute
 from adaptsamp.testing.reproducibility import compare_tables, split_runs, stack_differences
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"

@@ -11,8 +11,8 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS
 from adaptsamp.fields import FIELDS
 from adaptsamp.metrics import rmse
 from adaptsamp.models import AutoMap, GPMap, ModelSettings, SparseGPMap
+from adaptsamp.runs import model_setup
 from adaptsamp.study import build, execute, expand, load_study
-from adaptsamp.study.run_specs import model_setup
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 SOURCES = [(4.0, 7.0), (0.0, 0.0), (9.0, 0.0), (0.0, 14.0), (9.0, 14.0)]

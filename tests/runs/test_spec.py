@@ -4,8 +4,8 @@ import pytest
 
 from adaptsamp.acquisition import VARIANTS, WeightedVariant
 from adaptsamp.options import Finite
+from adaptsamp.runs import spec as spec_module
 from adaptsamp.study import expand, parse_study
-from adaptsamp.study import runs as runs_module
 from tests.conftest import small_study
 
 
@@ -53,7 +53,7 @@ def test_settings_that_change_results_change_the_id():
 def test_the_algorithm_version_is_part_of_the_id(monkeypatch):
     cfg = small_study(["RW"], ["MaxVar"])
     before = ids(cfg)
-    monkeypatch.setattr(runs_module, "ALGORITHM_VERSION", runs_module.ALGORITHM_VERSION + 1)
+    monkeypatch.setattr(spec_module, "ALGORITHM_VERSION", spec_module.ALGORITHM_VERSION + 1)
     assert ids(cfg) != before
 
 
