@@ -42,7 +42,6 @@ MOVED_MODULES: dict[str, str] = {
     "adaptsamp.models.sparse_map": "adaptsamp.models.sparse.sparse_map",
     "adaptsamp.online": "adaptsamp.recorded",
     "adaptsamp.online.bags": "adaptsamp.recorded.ros_bags",
-    "adaptsamp.online.binning": "adaptsamp.recorded.binning",
     "adaptsamp.online.mapping": "adaptsamp.recorded.survey_map",
     "adaptsamp.online.readers": "adaptsamp.recorded.readers",
     "adaptsamp.online.records": "adaptsamp.recorded.recording",

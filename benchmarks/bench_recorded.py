@@ -1,4 +1,4 @@
-"""Benchmark: ``adaptsamp map`` on a large recorded survey, and what binning costs.
+"""Benchmark: ``adaptsamp map`` on a large recorded survey, and what its sparse map costs.
 
 Two parts, each against a reference measured in the same run:
 
@@ -6,14 +6,15 @@ Two parts, each against a reference measured in the same run:
   Wi-Fi field at uniform random positions over the study's 9 x 14 m area is
   mapped by the command line, ``python -m adaptsamp map FILE --out DIR``, as a
   whole process, ``--repeats`` times; the reference is the same command on a
-  survey small enough to be fit exactly without binning (``--max-points``
-  measurements) and the bare start-up of the command line (``--help``, which loads
+  survey small enough to stay on the exact map (``--threshold`` measurements) and
+  the bare start-up of the command line (``--help``, which loads
   no torch).
   Medians of wall and CPU seconds (children's user + system time).
 - Accuracy. On ``--exact-points`` measurements (default 3,000; the exact GP on
-  all of them is still feasible), the exact map against the binned one
-  (``--max-points`` cells, the default route of ``map``) and, for comparison,
-  a fit on a random subsample of ``--max-points`` measurements: fit seconds,
+  all of them is still feasible), the exact map against the default map of
+  ``map`` (the ``auto`` backend, exact up to ``--threshold`` distinct positions,
+  then sparse, learning by the bound), the same sparse map learning on a subset,
+  and a fit on a random subsample of ``--threshold`` measurements: fit seconds,
   RMSE and max |difference| of the posterior mean against the exact map, RMSE
   against the noise-free field, mean posterior variance over the exact one's,
   and the learned hyperparameters. Every fit runs on one BLAS thread.
@@ -44,7 +45,7 @@ from adaptsamp.engine.threads import one_thread
 from adaptsamp.fields import FIELDS
 from adaptsamp.models import GPMap
 from adaptsamp.recorded import map_survey, read_recording, survey
-from adaptsamp.recorded.survey_map import feed
+from adaptsamp.recorded.survey_map import feed, recorded_model
 from adaptsamp.workspace import Workspace
 
 AREA = Workspace()
@@ -55,7 +56,9 @@ def parse_args(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--points", type=int, default=10_000, help="measurements of the speed survey")
     p.add_argument("--repeats", type=int, default=5, help="timed runs of each command")
     p.add_argument("--exact-points", type=int, default=3_000, help="size of the accuracy check")
-    p.add_argument("--max-points", type=int, default=1_000, help="binning budget (map's default)")
+    p.add_argument(
+        "--threshold", type=int, default=1_000, help="distinct positions the map keeps exact"
+    )
     p.add_argument(
         "--sources", default="4,7;0,0", help="access points of the accuracy check, 'x,y;x,y'"
     )
@@ -93,12 +96,14 @@ def timed(cmd: list[str]) -> tuple[float, float]:
 def speed(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
     big, small = tmp / "survey_big.csv", tmp / "survey_small.csv"
     wifi_survey(args.points, (4.0, 7.0), 1)[0].to_csv(big, index=False)
-    wifi_survey(args.max_points, (4.0, 7.0), 1)[0].to_csv(small, index=False)
+    wifi_survey(args.threshold, (4.0, 7.0), 1)[0].to_csv(small, index=False)
     cli = [sys.executable, "-m", "adaptsamp"]
-    budget = ["--max-points", str(args.max_points)]
+    backend = {**recorded_model(AREA).backend.to_config(), "threshold": args.threshold}
+    area = ["--x", *map(str, AREA.x), "--y", *map(str, AREA.y)]  # the inducing points fit
+    budget = [*area, "--set", f"model.backend={json.dumps(backend)}"]
     commands = {
         "start-up (--help)": [*cli, "--help"],
-        f"map, {args.max_points:,} points (exact)": [
+        f"map, {args.threshold:,} points (exact)": [
             *cli,
             "map",
             str(small),
@@ -134,8 +139,8 @@ def speed(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
     ratio = rows[names[2]]["wall_s"] / rows[names[1]]["wall_s"]
     print(f"ratio {names[2]} / {names[1]}: {ratio:.2f} (wall)")
     print(
-        f"{names[2]}: {summary['positions']['distinct']:,} distinct positions binned into "
-        f"{summary['positions']['fitted']:,} cells of {summary['positions']['binned_cell_m']:.3f} m"
+        f"{names[2]}: {summary['positions']['distinct']:,} distinct positions, "
+        f"mapped by the {summary['backend']} backend"
     )
     return {"commands": rows, "ratio_big_over_exact": ratio, "big_summary": summary}
 
@@ -151,8 +156,9 @@ def _fit(points: np.ndarray, values: np.ndarray) -> tuple[GPMap, float]:
 
 def accuracy(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
     print(
-        f"\n== Accuracy: {args.exact_points:,} measurements; the exact map against binning "
-        f"into {args.max_points:,} cells and a fit on {args.max_points:,} of the measurements"
+        f"\n== Accuracy: {args.exact_points:,} measurements; the exact map against the "
+        f"default map (sparse beyond {args.threshold:,} positions), its sparse map learning "
+        f"on a subset, and a fit on {args.threshold:,} of the measurements"
     )
     print(
         f"{'source':8s} {'route':22s} {'fit cpu s':>9s} {'RMSE vs exact':>13s} {'max |diff|':>10s} "
@@ -167,16 +173,27 @@ def accuracy(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
         walked = survey(read_recording(path), x=AREA.x, y=AREA.y, spacing=AREA.spacing)
         truth = field.evaluate_true(AREA.candidates())
         exact, exact_s = _fit(walked.points.numpy(), walked.values.numpy())
+        default = recorded_model(walked.workspace).backend.to_config()
+        backend = {**default, "threshold": args.threshold}
         start = time.process_time()
-        binned = map_survey(walked, max_points=args.max_points)
-        binned_s = time.process_time() - start
+        mapped = map_survey(walked, {"backend": backend})
+        mapped_s = time.process_time() - start
+        start = time.process_time()
+        subset = map_survey(walked, {"backend": {**backend, "learn": "subset"}})
+        subset_s = time.process_time() - start
         rng = np.random.default_rng(0)
-        pick = rng.choice(args.exact_points, size=args.max_points, replace=False)
+        pick = rng.choice(args.exact_points, size=args.threshold, replace=False)
         sub, sub_s = _fit(walked.points.numpy()[pick], walked.values.numpy()[pick])
         reference = exact.predict()
         routes = {
             "exact": (reference.mean, reference.variance, exact.hyperparameters(), exact_s),
-            "binned (map)": (binned.mean, binned.variance, binned.hyperparameters, binned_s),
+            "map (default)": (mapped.mean, mapped.variance, mapped.hyperparameters, mapped_s),
+            "sparse, learn: subset": (
+                subset.mean,
+                subset.variance,
+                subset.hyperparameters,
+                subset_s,
+            ),
             "subsample": (*_pred(sub), sub.hyperparameters(), sub_s),
         }
         out[text] = {}
@@ -197,9 +214,9 @@ def accuracy(args: argparse.Namespace, tmp: Path) -> dict[str, Any]:
                 f"{row['max_abs_diff']:10.3f} {row['rmse_vs_truth']:13.4f} "
                 f"{row['variance_ratio']:11.3f} {hp.lengthscale:6.3f} {hp.noise:6.3f}"
             )
-        cost = out[text]["binned (map)"]["rmse_vs_truth"] / out[text]["exact"]["rmse_vs_truth"]
-        speedup = exact_s / max(binned_s, 1e-9)
-        print(f"{text:8s} binned / exact: RMSE vs truth x{cost:.3f}, fit {speedup:.0f}x faster")
+        cost = out[text]["map (default)"]["rmse_vs_truth"] / out[text]["exact"]["rmse_vs_truth"]
+        speedup = exact_s / max(mapped_s, 1e-9)
+        print(f"{text:8s} map / exact: RMSE vs truth x{cost:.3f}, fit {speedup:.0f}x faster")
     return out
 
 
@@ -211,7 +228,7 @@ def _pred(fmap: GPMap) -> tuple[torch.Tensor, torch.Tensor]:
 
 def main(argv: list[str] | None = None) -> int:
     args = parse_args(argv)
-    print("adaptsamp recorded-data benchmark (issue 12: map on a 10,000-point CSV within 10 s)")
+    print("adaptsamp recorded-data benchmark (map on a 10,000-point CSV within 10 s)")
     print(
         f"python {platform.python_version()}, torch {torch.__version__}, {os.cpu_count()} cores, "
         f"load average {os.getloadavg()[0]:.2f}"

@@ -20,6 +20,7 @@ from adaptsamp.config.errors import ConfigError
 
 # The recorded-data tools (torch, pandas, matplotlib) load in these commands alone.
 if TYPE_CHECKING:
+    from adaptsamp.config.schema import ModelConfig
     from adaptsamp.recorded import Survey
 
 
@@ -75,6 +76,43 @@ def _data_arguments(p: argparse.ArgumentParser) -> None:
     )
 
 
+def _model_arguments(p: argparse.ArgumentParser, default: str) -> None:
+    model = p.add_argument_group("map")
+    model.add_argument(
+        "--config",
+        type=Path,
+        metavar="STUDY.yaml",
+        help=f"map with this study config's model: section (default: {default})",
+    )
+    model.add_argument(
+        "--set",
+        dest="overrides",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="change a key of the config, e.g. --set model.backend.name=sparse (repeatable; "
+        "without --config only model.* keys)",
+    )
+
+
+def _model(args: argparse.Namespace) -> ModelConfig | None:
+    """The ``model:`` section ``--config`` and ``--set`` give, or None for the default."""
+    from adaptsamp.config.loading import apply_overrides, parse_study, read_yaml
+    from adaptsamp.recorded.survey_map import model_config
+
+    if args.config is None and not args.overrides:
+        return None
+    if args.config is not None:
+        return parse_study(apply_overrides(read_yaml(args.config), args.overrides)).model
+    data = apply_overrides({}, args.overrides)
+    others = sorted(set(data) - {"model"})
+    if others:
+        raise ConfigError(
+            f"--set {others[0]}: without --config only the model's keys can be set (model.*)"
+        )
+    return model_config(data["model"])
+
+
 def _out_dir(out: Path | None) -> None:
     if out is not None and out.exists() and not out.is_dir():
         raise ConfigError(f"--out: {out} exists and is not a directory")
@@ -128,18 +166,11 @@ def _json(data: dict[str, Any]) -> str:
 
 
 def _map_arguments(p: argparse.ArgumentParser) -> None:
-    from adaptsamp.recorded import map_survey
     from adaptsamp.report import map_figure
 
     _data_arguments(p)
+    _model_arguments(p, "exact up to 1,000 distinct positions, then sparse")
     p.add_argument("--out", type=Path, required=True, help="output directory")
-    p.add_argument(
-        "--max-points",
-        type=int,
-        metavar="N",
-        help="most distinct positions the GP is fit on exactly; more are binned "
-        f"(default {_default(map_survey, 'max_points')})",
-    )
     p.add_argument(
         "--unit",
         help=f"unit of the values, for the figure (default {_default(map_figure, 'unit')})",
@@ -154,11 +185,11 @@ def map_command(args: argparse.Namespace) -> int:
     from adaptsamp.study.storage import write_atomic, write_bytes_atomic, write_text_atomic
 
     _out_dir(args.out)
+    model = _model(args)
     with _bad_input():
         data = _survey(args)
         _has_area(data)
-        given = {} if args.max_points is None else {"max_points": args.max_points}
-        result = map_survey(data, **given)
+        result = map_survey(data, model)
     figure = map_figure(
         data.workspace,
         result.mean,
@@ -174,13 +205,9 @@ def map_command(args: argparse.Namespace) -> int:
     write_atomic(result.frame(), out / "map.parquet")
     write_text_atomic(summary, out / "map.json")
     write_bytes_atomic(png, out / "map.png")
-    hp, binned = result.hyperparameters, result.binned
+    hp = result.hyperparameters
     print(f"{args.file}: {data.describe()}")
-    if binned.cell is not None:
-        print(
-            f"{binned.distinct} distinct positions binned into {binned.locations} cells of "
-            f"{binned.cell:.3g} m"
-        )
+    print(f"{result.distinct} distinct positions, mapped by the {result.backend} backend")
     fit = "" if result.fit_ok else " (the fit failed: initial values kept)"
     print(
         f"lengthscale {hp.lengthscale:.3g} m, outputscale {hp.outputscale:.3g}, "
@@ -194,6 +221,7 @@ def _replay_arguments(p: argparse.ArgumentParser) -> None:
     from adaptsamp.recorded import replay
 
     _data_arguments(p)
+    _model_arguments(p, "the study's default map")
     p.add_argument("--variant", required=True, help="the variant to replay (e.g. MaxVar)")
     p.add_argument("--out", type=Path, help="write replay.parquet and replay.json here")
     p.add_argument(
@@ -241,10 +269,11 @@ def replay_command(args: argparse.Namespace) -> int:
 
     _out_dir(args.out)
     variant = _variant(args)
+    model = _model(args)
     with _bad_input():
         data = _survey(args)
         given = {} if args.start is None else {"start": args.start}
-        result = replay(data, variant=variant, progress=not args.quiet, **given)
+        result = replay(data, variant=variant, model=model, progress=not args.quiet, **given)
     print(result.describe())
     if args.out is not None:
         summary = _json(result.summary())

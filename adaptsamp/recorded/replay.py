@@ -23,8 +23,9 @@ from torch import Tensor
 from tqdm import tqdm
 
 from adaptsamp.acquisition import VARIANTS, Decision
+from adaptsamp.config.schema import ModelConfig
 from adaptsamp.engine.threads import one_thread
-from adaptsamp.models import FieldMap, GPMap, ModelSettings
+from adaptsamp.models import FieldMap
 from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.recorded.recording import (
     OptionError,
@@ -35,7 +36,9 @@ from adaptsamp.recorded.recording import (
     validated,
 )
 from adaptsamp.recorded.survey import Survey
+from adaptsamp.recorded.survey_map import model_config
 from adaptsamp.registry import UnknownNameError
+from adaptsamp.runs import map_for
 
 #: The next candidate (an index) on a map, after a measurement of ``robot`` at ``position``.
 Planner = Callable[[FieldMap, Tensor, Tensor, int, float], int]
@@ -161,7 +164,7 @@ def replay(
     survey: Survey,
     /,
     variant: VariantSpec,
-    fit: ModelSettings | None = None,
+    model: ModelConfig | Mapping[str, Any] | None = None,
     start: PositiveInt = 1,
     progress: Switch = False,
 ) -> Replay:
@@ -172,7 +175,9 @@ def replay(
         variant: A variant of :data:`~adaptsamp.acquisition.VARIANTS` (not the
             baseline): its name, or a mapping of its name and options
             (``{"name": "MaxVarMaxMean", "threshold": 3.0}``), as a config names it.
-        fit: How the map re-learns: priors and refit schedule (the engine's defaults if None).
+        model: The map, as a config's ``model:`` section (a
+            :class:`~adaptsamp.config.schema.ModelConfig` or its mapping): its backend
+            and how it re-learns; default: a study's default map.
         start: The first step after which the variant is asked; earlier
             measurements only feed the map. A variant with memory (MaxVarMaxMean
             switches once for good) depends on when it is first asked: to
@@ -184,6 +189,7 @@ def replay(
             (:class:`VariantOptionError` for a bad option of it).
         OptionError: If ``start`` is past the last measurement (the variant
             would never be asked).
+        ConfigError: If ``model`` is not a valid ``model:`` section (its key named).
     """
     if start > survey.used:
         raise OptionError(
@@ -195,7 +201,7 @@ def replay(
     title = VARIANTS.component(variant).title
     ws = survey.workspace
     candidates = ws.candidates()
-    fmap = GPMap(ws.bounds, candidates, fit or ModelSettings())
+    fmap = map_for(ModelConfig() if model is None else model_config(model), ws)
     choices = np.full(survey.used, -1, dtype=np.int64)
     robots = survey.robots.tolist()
     steps = tqdm(range(survey.used), desc="replay", unit="step", disable=not progress)

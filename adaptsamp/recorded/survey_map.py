@@ -1,20 +1,30 @@
-"""The GP map of a survey: every measurement into the project's map, hyperparameters learned."""
+"""The GP map of a survey: every measurement into the map a ``model:`` section describes.
+
+Recorded data go the road a run's map goes (:func:`adaptsamp.runs.map_for`): whatever
+``model:`` says, or by default :func:`recorded_model`, the ``auto`` backend learning by
+the sparse bound, which is the exact map while the distinct positions are few and a
+sparse map on a lattice of inducing points beyond (``benchmarks/bench_recorded.py``
+measures it against the exact map on every measurement).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import Any
 
 import pandas as pd
-import torch
+from pydantic import ValidationError
 from torch import Tensor
 
+from adaptsamp.config.errors import from_validation_error
+from adaptsamp.config.schema import ModelConfig
 from adaptsamp.engine.threads import one_thread
-from adaptsamp.models import FieldMap, GPMap, Hyperparameters, ModelSettings
-from adaptsamp.options import PositiveInt
-from adaptsamp.recorded.binning import Binned, bin_positions
-from adaptsamp.recorded.recording import validated
+from adaptsamp.models import FieldMap, Hyperparameters
+from adaptsamp.models.sparse.sparse_map import INDUCING
 from adaptsamp.recorded.survey import Survey
+from adaptsamp.runs import map_for
+from adaptsamp.workspace import Workspace
 
 
 @dataclass(frozen=True)
@@ -28,7 +38,8 @@ class RecordedMap:
         variance: `c` Tensor, posterior variance of the field (no noise).
         hyperparameters: Learned, in metres and the values' units.
         fit_ok: False if the fit failed (the initial hyperparameters were kept).
-        binned: How the positions were fit on (see :mod:`adaptsamp.recorded.binning`).
+        backend: The map backend that fit it (``auto``'s: the one it ended as).
+        distinct: The distinct measured positions.
     """
 
     survey: Survey
@@ -37,7 +48,8 @@ class RecordedMap:
     variance: Tensor
     hyperparameters: Hyperparameters
     fit_ok: bool
-    binned: Binned
+    backend: str
+    distinct: int
 
     def frame(self) -> pd.DataFrame:
         """One row per candidate: ``x, y, mean, variance``."""
@@ -55,11 +67,8 @@ class RecordedMap:
         hp = self.hyperparameters
         return {
             **self.survey.summary(),
-            "positions": {
-                "distinct": self.binned.distinct,
-                "fitted": self.binned.locations,
-                "binned_cell_m": self.binned.cell,
-            },
+            "positions": {"distinct": self.distinct},
+            "backend": self.backend,
             "hyperparameters": {
                 "lengthscale_m": hp.lengthscale,
                 "outputscale": hp.outputscale,
@@ -75,36 +84,75 @@ def feed(fmap: FieldMap, points: Tensor, values: Tensor) -> None:
         fmap.add(point, value)
 
 
-@validated
-def map_survey(
-    survey: Survey, /, max_points: PositiveInt = 1000, fit: ModelSettings | None = None
-) -> RecordedMap:
-    """Map ``survey`` with :class:`~adaptsamp.models.GPMap`, learning its hyperparameters.
+def recorded_model(workspace: Workspace) -> ModelConfig:
+    """The map recorded data get when no ``model:`` is given.
 
-    Replicated positions collapse exactly; beyond ``max_points`` distinct
-    positions they are binned (:func:`~adaptsamp.recorded.binning.bin_positions`)
-    so that the exact fit stays within seconds.
+    The ``auto`` backend: exact up to 1,000 distinct positions (the fast backend, as a
+    run's map), then sparse, learning by its collapsed bound (``learn: bound``), with
+    at most as many inducing points as the workspace has candidates less one. On 3,000
+    noisy Wi-Fi measurements its error against the field is within 0.1% of the exact
+    map's on every measurement, or 2.5% below it; learning on a subset of the points
+    instead was up to 19% above it, and binning the positions into 1,000 cells 0.9% to
+    2.5% above (``benchmarks/bench_recorded.py``).
+    """
+    candidates = workspace.candidates().shape[0]
+    inducing = max(1, min(INDUCING, candidates - 1))
+    return ModelConfig(backend={"name": "auto", "learn": "bound", "inducing": inducing})
+
+
+def model_config(model: ModelConfig | Mapping[str, Any]) -> ModelConfig:
+    """``model`` as a :class:`ModelConfig` (a mapping is read as a config's ``model:``).
+
+    Raises:
+        ConfigError: One line per problem, each at its key under ``model``.
+    """
+    if isinstance(model, ModelConfig):
+        return model
+    try:
+        return ModelConfig.model_validate(dict(model))
+    except ValidationError as err:
+        raise from_validation_error(err, prefix="model", data=dict(model)) from None
+
+
+def map_survey(
+    survey: Survey, /, model: ModelConfig | Mapping[str, Any] | None = None
+) -> RecordedMap:
+    """Map ``survey`` with the map ``model`` describes, learning its hyperparameters.
 
     Args:
         survey: The measurements.
-        max_points: Most distinct positions the GP is fit on exactly.
-        fit: How hyperparameters are learned: priors and refit schedule (the
-            engine's defaults if None).
+        model: A config's ``model:`` section (a :class:`ModelConfig` or its mapping);
+            default: :func:`recorded_model`.
+
+    Raises:
+        ConfigError: If ``model`` is not a valid ``model:`` section, or its backend
+            refuses its options for this workspace (the key named).
     """
     ws = survey.workspace
-    candidates = ws.candidates()
-    binned = bin_positions(survey.points.numpy(), ws.bounds[0].numpy(), max_points)
+    config = recorded_model(ws) if model is None else model_config(model)
     with one_thread():
-        fmap = GPMap(ws.bounds, candidates, fit or ModelSettings())
-        feed(fmap, torch.from_numpy(binned.points), survey.values)
+        fmap = map_for(config, ws)
+        feed(fmap, survey.points, survey.values)
         fit_ok = fmap.refit()
         prediction = fmap.predict()
     return RecordedMap(
         survey=survey,
-        candidates=candidates,
+        candidates=ws.candidates(),
         mean=prediction.mean,
         variance=prediction.variance,
         hyperparameters=fmap.hyperparameters(),
         fit_ok=fit_ok,
-        binned=binned,
+        backend=_backend_name(fmap),
+        distinct=int(survey.points.unique(dim=0).shape[0]),
     )
+
+
+def _backend_name(fmap: FieldMap) -> str:
+    """The registered name of the backend that holds the map now (``auto``'s current one)."""
+    from adaptsamp.models import MAP_BACKENDS
+
+    current = getattr(fmap, "current", fmap)
+    for name in MAP_BACKENDS.names():
+        if type(current) is MAP_BACKENDS.entry(name).factory:
+            return name
+    return type(current).__name__

@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_recorded.py"
-TINY = ["--points", "400", "--exact-points", "200", "--max-points", "80", "--sources", "4,7"]
+TINY = ["--points", "400", "--exact-points", "200", "--threshold", "80", "--sources", "4,7"]
 
 
 def run(tmp_path, *extra):
@@ -16,10 +16,10 @@ def run(tmp_path, *extra):
     cmd = [sys.executable, str(SCRIPT), *TINY, *extra, "--json", str(out_json)]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)
     assert proc.returncode == 0, proc.stderr
-    assert "== Accuracy:" in proc.stdout and "binned / exact" in proc.stdout, proc.stdout
+    assert "== Accuracy:" in proc.stdout and "map / exact" in proc.stdout, proc.stdout
     figures = json.loads(out_json.read_text())
     routes = figures["accuracy"]["4,7"]
-    assert set(routes) == {"exact", "binned (map)", "subsample"}
+    assert set(routes) == {"exact", "map (default)", "sparse, learn: subset", "subsample"}
     assert routes["exact"]["rmse_vs_exact"] == 0.0
     return proc.stdout, figures
 
@@ -32,6 +32,6 @@ def test_the_accuracy_part_runs_on_a_tiny_setting(tmp_path):
 @pytest.mark.slow
 def test_the_whole_benchmark_runs_on_a_tiny_setting(tmp_path):
     out, figures = run(tmp_path, "--repeats", "1", "--warmup", "0")
-    for header in ["== Speed:", "start-up (--help)", "ratio map", "binned into"]:
+    for header in ["== Speed:", "start-up (--help)", "ratio map", "mapped by the"]:
         assert header in out, out
-    assert figures["speed"]["big_summary"]["positions"]["fitted"] <= 80
+    assert figures["speed"]["big_summary"]["backend"] == "sparse"

@@ -8,6 +8,7 @@ import sys
 
 import pandas as pd
 import pytest
+import yaml
 from matplotlib.image import imread
 
 from adaptsamp.cli import main
@@ -49,6 +50,26 @@ def test_map_writes_the_map_its_summary_and_its_figure(tmp_path, walk, capsys):
         printed
     )
     assert "lengthscale" in printed
+
+
+def test_map_takes_a_study_configs_model_section(tmp_path, walk, capsys):
+    data = tmp_path / "walk.csv"
+    walk.frame().to_csv(data, index=False)
+    config = tmp_path / "study.yaml"
+    study = small_study(["RW"], ["MaxVar"])
+    study["model"] = {"backend": {"name": "sparse", "inducing": 100, "learn": "bound"}}
+    config.write_text(yaml.safe_dump(study))
+    by_config, summary = _map(tmp_path, "config", data, "--config", str(config))
+    assert summary["backend"] == "sparse"
+    assert "40 distinct positions, mapped by the sparse backend" in capsys.readouterr().out
+    by_set, again = _map(
+        tmp_path, "set", data, "--set", "model.backend={name: sparse, inducing: 100, learn: bound}"
+    )
+    pd.testing.assert_frame_equal(by_set, by_config, check_exact=True)
+    fast, exact = _map(
+        tmp_path, "fast", data, "--config", str(config), "--set", "model.backend=fast"
+    )
+    assert exact["backend"] == "fast" and not fast.equals(by_config)
 
 
 def _map(tmp_path, name, data, *extra):
@@ -173,7 +194,20 @@ BAD = {
         ["map", "{csv}", "--pose-topic", "/pose"],
         "--pose-topic: not an option of csv files",
     ),
-    "zero max-points": (["map", "{csv}", "--max-points", "0"], "--max-points: must be"),
+    "zero refit": (["map", "{csv}", "--set", "model.refit_every=0"], "model.refit_every: must be"),
+    "unknown backend": (
+        ["map", "{csv}", "--set", "model.backend=nope"],
+        "model.backend: unknown map_backend 'nope'",
+    ),
+    "not a model key": (
+        ["map", "{csv}", "--set", "sweep.trials=2"],
+        "--set sweep: without --config only the model's keys can be set (model.*)",
+    ),
+    "missing config": (["map", "{csv}", "--config", "{tmp}/nope.yaml"], "nope.yaml: "),
+    "bad backend option": (
+        ["replay", "{csv}", "--variant", "MaxVar", "--set", "model.backend.name=sparse"],
+        "model.backend.inducing: 400 inducing points for 140 candidates",
+    ),
     "out is a file": (["map", "{csv}", "--out", "{dir}"], "--out: "),
     "unknown variant": (
         ["replay", "{csv}", "--variant", "MaxVariance"],

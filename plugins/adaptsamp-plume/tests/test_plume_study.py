@@ -8,8 +8,8 @@ import torch
 
 from adaptsamp import run_study
 from adaptsamp.metrics import sources_found
+from adaptsamp.runs import build
 from adaptsamp.study import expand, load_study
-from adaptsamp.study.run_specs import build
 
 CONFIG = Path(__file__).resolve().parents[3] / "configs" / "plume.yaml"
 #: Short batteries, so the test runs in seconds: one UAV, and the three UGVs of DVP.
