@@ -8,6 +8,7 @@ from functools import cached_property
 import torch
 from torch import Tensor
 
+#: The dtype of every tensor of positions, values and maps, in every module.
 DTYPE = torch.float64
 
 

@@ -30,8 +30,7 @@ from adaptsamp.models.single_task import (
     set_hyperparameters,
     set_mean_constant,
 )
-
-DTYPE = torch.float64
+from adaptsamp.workspace import DTYPE
 
 
 class RawSamples:

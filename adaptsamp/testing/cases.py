@@ -15,9 +15,9 @@ from torch import Tensor
 from adaptsamp.fields import Field, WiFiPathLoss
 from adaptsamp.models import FieldMap, GPMap, ModelSettings
 from adaptsamp.robots import Battery, CostModel, Leg, MotionModel
-from adaptsamp.workspace import Workspace
+from adaptsamp.workspace import DTYPE, Workspace
 
-D = torch.float64
+D = DTYPE
 WORKSPACE = Workspace()
 
 

@@ -15,9 +15,9 @@ from adaptsamp.models import GPMap
 from adaptsamp.partition import Partition
 from adaptsamp.robots import UGVS, RobotSpec, StraightLine
 from adaptsamp.scenarios import Opening, Request
-from adaptsamp.workspace import Workspace
+from adaptsamp.workspace import DTYPE, Workspace
 
-D = torch.float64
+D = DTYPE
 WORKSPACE = Workspace()
 #: Measurements of a Wi-Fi-like field, for a map that is neither flat nor certain.
 SAMPLES = [((1.0, 1.0), -50.0), ((8.0, 12.0), -60.0), ((4.0, 7.0), -30.0), ((6.0, 3.0), -42.0)]

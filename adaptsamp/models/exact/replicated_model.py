@@ -17,8 +17,7 @@ from adaptsamp.models.kernels import squared_exponential
 from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import ReplicatedSingleTaskGP, replicated_gp
-
-DTYPE = torch.float64
+from adaptsamp.workspace import DTYPE
 
 
 @dataclass(frozen=True)

@@ -33,8 +33,10 @@ import torch
 from numpy.typing import NDArray
 from torch import Tensor
 
+from adaptsamp.workspace import DTYPE
+
 Array = NDArray[np.float64]
-DTYPE = torch.float64
+
 #: Added to each axis' correlation matrix's diagonal.
 JITTER = 1e-6
 #: The most points whose ``a^T C a`` are computed in one block (memory `ny^2 x` this).

@@ -14,8 +14,7 @@ from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.sparse.collapsed_bound import SparsePosterior
 from adaptsamp.models.sparse.lattice import AxisIndex
-
-DTYPE = torch.float64
+from adaptsamp.workspace import DTYPE
 
 
 class SparseGP(MapModel):
