@@ -1,4 +1,4 @@
-"""The figures the README quotes for the plugins' studies, read from their run files.
+"""The figures docs/plugins.md quotes for the plugins' studies, read from their run files.
 
 Run the study, then this on its directory::
 
@@ -9,7 +9,7 @@ Run the study, then this on its directory::
     python benchmarks/plugin_figures.py robots results/robots
 
 Each figure is printed as ``name: value`` (the same names as the JSON of ``--json``);
-``tests/test_readme_figures.py`` checks the README's numbers against them.
+``tests/test_readme_figures.py`` checks the docs' numbers against them.
 """
 
 from __future__ import annotations

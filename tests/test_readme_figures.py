@@ -1,11 +1,12 @@
-"""The numbers the README quotes are what the commands it names produce.
+"""The numbers the README and docs/ quote are what the commands they name produce.
 
-Run counts are checked by expanding the configs (fast). The plugin studies'
-figures (``benchmarks/plugin_figures.py`` on ``configs/acquisitions.yaml`` and
-``configs/robots.yaml``) run the two studies, 22 runs, and are marked slow.
-Whole numbers (runs, samples) must be the README's exactly. A float must lie
-within half a unit of the README's last digit, plus :data:`REL_TOL` of its value:
-float bits differ across CPUs and BLAS kernels, and a quoted figure is rounded.
+Run counts, quoted on any page, are checked by expanding the configs (fast). The
+plugin studies' figures (``benchmarks/plugin_figures.py`` on
+``configs/acquisitions.yaml`` and ``configs/robots.yaml``, quoted in
+docs/plugins.md) run the two studies, 22 runs, and are marked slow. Whole numbers
+(runs, samples) must be the page's exactly. A float must lie within half a unit of
+the page's last digit, plus :data:`REL_TOL` of its value: float bits differ across
+CPUs and BLAS kernels, and a quoted figure is rounded.
 """
 
 from __future__ import annotations
@@ -21,7 +22,10 @@ from adaptsamp import run_study
 from adaptsamp.study import expand, load_study
 
 ROOT = Path(__file__).resolve().parent.parent
-README = ROOT / "README.md"
+#: Every page that may quote a config's run count.
+PAGES = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
+#: The page that quotes the plugin studies' figures.
+PLUGINS_PAGE = ROOT / "docs" / "plugins.md"
 CONFIGS = ROOT / "configs"
 #: Relative tolerance of a quoted float, beyond its rounding.
 REL_TOL = 0.01
@@ -34,18 +38,19 @@ PLUGIN = {
 }
 
 
-def text() -> str:
-    """The README with its line breaks and runs of spaces as one space."""
-    return " ".join(README.read_text().split())
+def text(page: Path = PLUGINS_PAGE) -> str:
+    """``page`` with its line breaks and runs of spaces as one space."""
+    return " ".join(page.read_text().split())
 
 
 def quoted_run_counts() -> list[tuple[str, int]]:
-    """Every ``NAME.yaml (... N runs`` of the README: the config and the count it quotes."""
-    found = re.findall(r"`?(?:configs/)?(\w+)\.yaml`? \(([^()]{0,200}?)(\d[\d,]*) runs", text())
+    """Every ``NAME.yaml (... N runs`` of every page: the config and the count it quotes."""
+    pattern = r"`?(?:configs/)?(\w+)\.yaml`? \(([^()]{0,200}?)(\d[\d,]*) runs"
+    found = [match for page in PAGES for match in re.findall(pattern, text(page))]
     return list(dict.fromkeys((name, int(n.replace(",", ""))) for name, _, n in found))
 
 
-def test_the_readme_quotes_the_run_counts_of_its_configs():
+def test_the_docs_quote_the_run_counts_of_their_configs():
     counts = quoted_run_counts()
     assert {name for name, _ in counts} >= {"quick", "paper", "terrain", "plume", "acquisitions"}
 
@@ -60,7 +65,7 @@ def test_each_quoted_run_count_is_the_configs(name, runs):
 
 def _numbers(pattern: str) -> list[str]:
     match = re.search(pattern, text())
-    assert match is not None, f"the README no longer says {pattern!r}"
+    assert match is not None, f"{PLUGINS_PAGE.name} no longer says {pattern!r}"
     return list(match.groups())
 
 

@@ -110,8 +110,8 @@ class SparseGPMap(FieldMap):
     biased towards long lengthscales and large noise when the
     inducing points are coarser than the field's features (Bauer et al.
     2016), while the posterior through the same inducing points at the exact
-    GP's hyperparameters is close to the exact one (the README's scale
-    section has the figures); with a fine enough lattice (two points per
+    GP's hyperparameters is close to the exact one (docs/benchmarks.md, "Scale",
+    has the figures); with a fine enough lattice (two points per
     lengthscale) the bound's optimum is the exact one's. Its BoTorch model is a
     :class:`~adaptsamp.models.sparse.sparse_model.SparseGP`, answering queries at the
     candidates from the posterior the map keeps. Memory: a few `M x M`
