@@ -19,6 +19,12 @@ README = ROOT / "README.md"
 DOCS = ROOT / "docs"
 #: Every page of the user documentation.
 PAGES = [README, ROOT / "CHANGELOG.md", *sorted(DOCS.glob("*.md"))]
+#: Every page whose links are checked: the documentation, the plugins' and examples' READMEs.
+LINKED = [
+    *PAGES,
+    *sorted(ROOT.glob("plugins/*/README.md")),
+    *sorted(ROOT.glob("examples/*/README.md")),
+]
 #: The page that holds the hard edges of a study, between these two markers.
 HARD_EDGES = DOCS / "running.md"
 HARD_EDGES_FROM, HARD_EDGES_TO = "**Hard edges, in short.**", "## From Python"
@@ -73,10 +79,13 @@ def test_the_readme_links_every_page_of_docs():
     assert set(DOCS.glob("*.md")) - linked == set()
 
 
-@pytest.mark.parametrize("page", PAGES, ids=name)
+@pytest.mark.parametrize("page", LINKED, ids=name)
 def test_every_relative_link_leads_to_a_file(page):
-    assert LINK.findall(page.read_text())  # each page links somewhere: the pattern sees them
     assert broken_links(page, page.read_text()) == []
+
+
+def test_every_page_of_the_documentation_links_to_another():
+    assert [name(page) for page in PAGES if not LINK.findall(page.read_text())] == []
 
 
 def test_a_broken_link_is_reported():
