@@ -3,15 +3,12 @@
 from __future__ import annotations
 
 import warnings
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import replace
 from importlib import metadata
-from typing import TYPE_CHECKING, Any
+from typing import Any, Protocol
 
-from adaptsamp.registry.entry import one_line
-
-if TYPE_CHECKING:
-    from adaptsamp.registry.registry import Registry
+from adaptsamp.registry.entry import Entry, one_line
 
 ENTRY_POINT_PREFIX = "adaptsamp."
 
@@ -20,7 +17,29 @@ class PluginWarning(UserWarning):
     """A plugin could not be loaded; the components it does not provide keep working."""
 
 
-def load_plugins(registry: Registry[Any], wanted: str | None = None) -> None:
+class PluginHost(Protocol):
+    """What loading plugins needs of a :class:`~adaptsamp.registry.registry.Registry`:
+    its kind and group, its entries, the plugins that failed, and its entry builder."""
+
+    kind: str
+    _entries: dict[str, Entry[Any]]
+    _broken: dict[str, str]
+    _plugins_loaded: bool
+
+    @property
+    def group(self) -> str: ...
+
+    def _entry(
+        self,
+        name: str,
+        factory: Callable[..., Any],
+        description: str,
+        source: str | None,
+        defaults: Mapping[str, Any],
+    ) -> Entry[Any]: ...
+
+
+def load_plugins(registry: PluginHost, wanted: str | None = None) -> None:
     """Register every entry point of :attr:`group`, once; warn of those that fail.
 
     Args:
@@ -47,7 +66,7 @@ def load_plugins(registry: Registry[Any], wanted: str | None = None) -> None:
 
 
 def _load_plugin(
-    registry: Registry[Any], ep: metadata.EntryPoint, package: str, claimed: Mapping[str, str]
+    registry: PluginHost, ep: metadata.EntryPoint, package: str, claimed: Mapping[str, str]
 ) -> str | None:
     """Register one entry point; a description of what is wrong, if anything."""
     if ep.name in claimed:
