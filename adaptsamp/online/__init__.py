@@ -7,6 +7,7 @@ counted, never used), then mapped (:func:`map_survey`; its figure is the report'
 or replayed against a variant (:func:`replay`).
 """
 
+from adaptsamp.mcap_log import reader as _mcap  # noqa: F401  (registers mcap)
 from adaptsamp.online import bags, tables  # noqa: F401  (each registers its readers)
 from adaptsamp.online.mapping import RecordedMap, map_survey
 from adaptsamp.online.readers import READERS, RecordReader, read_recording, reader_for

@@ -214,9 +214,13 @@ class Ros1BagReader(RosBagReader):
 
 @READERS.register("ros2", "a ROS 2 bag")
 class Ros2BagReader(RosBagReader):
-    """A ROS 2 bag: its directory, or its ``.db3`` (SQLite) or ``.mcap`` storage file."""
+    """A ROS 2 bag: its directory, or its ``.db3`` (SQLite) or ``.mcap`` storage file.
 
-    suffixes = (".db3", ".mcap")
+    A ``.mcap`` file is named to :class:`adaptsamp.mcap_log.McapReader`, which
+    sends a ROS 2 bag here and reads an adaptsamp log itself.
+    """
+
+    suffixes = (".db3",)
     reads_directories = True
     name = "ros2"
     kind = "ROS 2 bag"

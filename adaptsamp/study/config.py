@@ -19,6 +19,7 @@ from pydantic import (
     BaseModel,
     ConfigDict,
     Field,
+    StrictBool,
     ValidationError,
     ValidationInfo,
     create_model,
@@ -288,10 +289,12 @@ class RecordConfig(Strict):
     """What a run keeps besides its per-sample rows: the posterior maps on the candidates.
 
     ``maps_every``: keep the map after every so many samples, at most 100,000 (and the last one
-    always); 1, every sample, suits runs of the reference study's size.
+    always); 1, every sample, suits runs of the reference study's size. ``mcap``: also write
+    each run's MCAP log, ``logs/<run_id>.mcap`` (:mod:`adaptsamp.mcap_log`).
     """
 
     maps_every: Count = 1
+    mcap: StrictBool = False
 
 
 class StudyConfig(Strict):

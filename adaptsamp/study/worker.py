@@ -93,6 +93,11 @@ def run_one(
             "max_rss_mb": peak_rss_mb(),
         }
         extra = {"created": created} if created else {}
+        if spec.record.mcap:  # before the table: a run's table under its name has its log
+            from adaptsamp.mcap_log.run_log import write_run_log
+
+            log = Path(out) / "logs" / f"{spec.run_id}.mcap"
+            write_run_log(record, spec.workspace.grid().candidates().numpy(), log)
         written = write_run(
             frame, Path(out), spec.run_id, {**report, **extra}, maps=record.maps_table()
         )
