@@ -1,4 +1,5 @@
-"""A robot's planning session from the shell: ``adaptsamp session new | ask | tell | map | show``.
+"""A robot's planning session from the shell: ``adaptsamp session new | ask | tell | map | show |
+serve``.
 
 One process per call, the state in a file (:mod:`adaptsamp.online.session`):
 each call that changes it loads it under a lock and writes it back atomically,
@@ -17,6 +18,7 @@ from pathlib import Path
 from typing import Any
 
 from adaptsamp.cli.base import EXIT_OK, command, config_arguments, finite_number
+from adaptsamp.cli.live import serve, serve_arguments
 from adaptsamp.study.errors import ConfigError
 
 # The session (torch, the map) loads in the actions that use it: `session --help` needs none.
@@ -60,6 +62,7 @@ def _arguments(p: argparse.ArgumentParser) -> None:
     draw.add_argument("--out", type=Path, required=True, help="the PNG file to write")
     show = sub.add_parser("show", help="the session's state (JSON on stdout)")
     _state(show)
+    serve_arguments(sub.add_parser("serve", help="a live map of the session on localhost"))
 
 
 @contextmanager
@@ -181,4 +184,4 @@ def _show(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
-HANDLERS = {"new": _new, "ask": _ask, "tell": _tell, "map": _map, "show": _show}
+HANDLERS = {"new": _new, "ask": _ask, "tell": _tell, "map": _map, "show": _show, "serve": serve}

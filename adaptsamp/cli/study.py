@@ -14,6 +14,7 @@ from types import FrameType
 from typing import TYPE_CHECKING
 
 from adaptsamp.cli.base import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
+from adaptsamp.cli.live import live_arguments, live_runs
 
 if TYPE_CHECKING:  # the study's code (torch, pandas) loads in the commands that use it
     import pandas as pd
@@ -45,6 +46,7 @@ def _run_arguments(p: argparse.ArgumentParser) -> None:
         f"they are abandoned (default: {GRACE_S:g})",
     )
     p.add_argument("--quiet", action="store_true", help="no progress bar")
+    live_arguments(p)
 
 
 def undefined() -> str:
@@ -159,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
     """Run a study and print its tables; non-zero unless every run is done."""
     from adaptsamp.study.runner import run_study
 
-    with sigterm_as_interrupt():
+    with sigterm_as_interrupt(), live_runs(args):
         results = run_study(
             args.config,
             args.out,

@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import heapq
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Literal
 
@@ -42,6 +43,10 @@ from adaptsamp.scenarios import Scenario
 from adaptsamp.workspace import Workspace
 
 __all__ = ["BadMeasurementError", "BadMeasurementPolicy", "RunSetup", "Simulation"]
+
+#: Called with the simulation after each sample of every run in this process (a live view
+#: of a run); empty, as it is unless someone watches, the loop does nothing more.
+SAMPLE_HOOKS: list[Callable[[Simulation], object]] = []
 
 #: What a run does with a NaN or infinite measurement: fail, or record it and map without it.
 BadMeasurementPolicy = Literal["fail", "skip"]
@@ -175,6 +180,8 @@ class Simulation:
             self.session.tell_invalid(robot.index, x, y, time)
         self._record(robot, time, target, value, valid, fit_ok)
         self._dispatch(robot, time)
+        for hook in SAMPLE_HOOKS:  # after the next ask: a live view shows the next target
+            hook(self)
 
     def _bad_values(self, values: Tensor, what: str) -> None:
         """Fail on NaN or infinite ``values`` of the field, unless the run skips them."""
