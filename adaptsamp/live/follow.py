@@ -45,7 +45,7 @@ class StateFollower:
         on_session: Callable[[Session], object] | None = None,
     ) -> None:
         self.path, self.feed, self._load, self._on_session = path, feed, load, on_session
-        self._seen: tuple[int, int, int] | None = None
+        self._seen: tuple[int, int, int] | None | bool = False  # False: never looked
         self.session: Session | None = None
 
     def poll(self) -> bool:
