@@ -7,9 +7,12 @@ signal is told to the session at the latest pose, the state file is written
 published as the goal (``geometry_msgs/PoseStamped`` on ``goal_pose``, which
 Nav2's ``bt_navigator`` takes).
 
-All the logic is :class:`SessionNode`, plain Python with no ROS in it (the
-tests drive it without ROS); :func:`main` wraps it in an ``rclpy`` node and is
-the only code that imports ``rclpy``. See README.md beside this file.
+The session's side is :class:`SessionNode`, plain Python; the ROS side is
+:func:`attach` (subscriptions, the publisher, message conversion), written
+against rclpy's ``Node`` interface and message classes passed in, so the tests
+drive it with ROS's real message definitions (``rosbags``) over a stand-in for
+rclpy's transport. Only :func:`main` imports ``rclpy``. See README.md beside
+this file.
 """
 
 from __future__ import annotations
@@ -17,6 +20,7 @@ from __future__ import annotations
 import argparse
 import sys
 from pathlib import Path
+from typing import Any, NamedTuple
 
 from adaptsamp import Session
 from adaptsamp.engine import SessionError
@@ -90,12 +94,104 @@ class SessionNode:
         return self.goal()
 
 
+# Messages -------------------------------------------------------------------------------
+class MessageTypes(NamedTuple):
+    """The ROS message classes the node uses: rclpy's generated ones on a robot, or any
+    classes of the same definitions (``rosbags``' typestore, in the tests and offline).
+
+    Each is built with keyword arguments, as both kinds allow.
+    """
+
+    PoseStamped: Any
+    Header: Any
+    Time: Any
+    Pose: Any
+    Point: Any
+    Quaternion: Any
+    Float64: Any
+
+
+def pose_xy(message: Any) -> tuple[float, float]:
+    """``(x, y)`` of a ``geometry_msgs/PoseStamped`` (metres, its frame)."""
+    position = message.pose.position
+    return float(position.x), float(position.y)
+
+
+def signal_value(message: Any) -> float:
+    """The measurement of a ``std_msgs/Float64``."""
+    return float(message.data)
+
+
+def goal_message(types: MessageTypes, goal: tuple[float, float], frame: str, stamp_ns: int) -> Any:
+    """The ``geometry_msgs/PoseStamped`` of ``goal`` in ``frame`` at ``stamp_ns``, unrotated."""
+    sec, nanosec = divmod(int(stamp_ns), 1_000_000_000)
+    return types.PoseStamped(
+        header=types.Header(stamp=types.Time(sec=sec, nanosec=nanosec), frame_id=frame),
+        pose=types.Pose(
+            position=types.Point(x=float(goal[0]), y=float(goal[1]), z=0.0),
+            orientation=types.Quaternion(x=0.0, y=0.0, z=0.0, w=1.0),
+        ),
+    )
+
+
+# The node ---------------------------------------------------------------------------------
+def attach(node: Any, logic: SessionNode, types: MessageTypes, frame: str = "map") -> Any:
+    """Wire ``logic`` into ``node``: subscriptions to ``pose`` and ``signal``, goals on
+    ``goal_pose``; the first goal (the opening's first waypoint) is published at once.
+
+    Args:
+        node: An ``rclpy.node.Node`` (or anything with its ``create_publisher``,
+            ``create_subscription``, ``get_clock`` and ``get_logger``).
+        logic: The session's side.
+        types: The message classes.
+        frame: The frame of the goals.
+
+    Returns:
+        The goal publisher.
+    """
+    goals = node.create_publisher(types.PoseStamped, "goal_pose", 10)
+
+    def now_ns() -> int:
+        return int(node.get_clock().now().nanoseconds)
+
+    def publish(goal: tuple[float, float] | None) -> None:
+        if goal is not None:
+            goals.publish(goal_message(types, goal, frame, now_ns()))
+
+    def on_pose(message: Any) -> None:
+        logic.on_pose(*pose_xy(message))
+
+    def on_signal(message: Any) -> None:
+        value = signal_value(message)
+        publish(logic.on_signal(value, now_ns() * 1e-9))
+        if logic.refused is not None:
+            node.get_logger().warning(f"signal {value} not told: {logic.refused}")
+
+    node.create_subscription(types.PoseStamped, "pose", on_pose, 10)
+    node.create_subscription(types.Float64, "signal", on_signal, 10)
+    publish(logic.goal())
+    return goals
+
+
 #: What the node needs to run, said when it is missing (no traceback, exit 2).
 NEEDS_ROS = (
-    "session_node.py: needs ROS 2's Python packages rclpy, geometry_msgs and std_msgs "
-    "({error}); source a ROS 2 installation first (e.g. `source /opt/ros/jazzy/setup.bash`) "
-    "and run it again. The node's logic, SessionNode, runs without ROS (see README.md here)."
+    "session_node.py: needs ROS 2's Python packages rclpy, geometry_msgs, std_msgs and "
+    "builtin_interfaces ({error}); source a ROS 2 installation first (e.g. `source "
+    "/opt/ros/jazzy/setup.bash`) and run it again. Without ROS, replay_mcap.py here runs "
+    "the same node on a recorded MCAP bag (see README.md here)."
 )
+
+
+def arguments() -> argparse.ArgumentParser:
+    """The node's command line (ROS's own arguments, ``--ros-args ...``, pass through)."""
+    p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    p.add_argument("--state", type=Path, required=True, help="the session's state file")
+    p.add_argument("--config", type=Path, help="the study config that starts a session")
+    p.add_argument("--robot", type=int, default=0, help="this robot's index in the team")
+    p.add_argument("--scenario", help="the config's scenario, if its sweep has several")
+    p.add_argument("--variant", help="the config's variant, if its sweep has several")
+    p.add_argument("--frame", default="map", help="frame of the goals (map)")
+    return p
 
 
 def main() -> int:
@@ -105,53 +201,19 @@ def main() -> int:
     """
     try:
         import rclpy
-        from geometry_msgs.msg import PoseStamped
+        from builtin_interfaces.msg import Time
+        from geometry_msgs.msg import Point, Pose, PoseStamped, Quaternion
         from rclpy.node import Node
-        from std_msgs.msg import Float64
+        from std_msgs.msg import Float64, Header
     except ImportError as err:
         print(NEEDS_ROS.format(error=err), file=sys.stderr)
         return 2
-    return _spin(rclpy, Node, PoseStamped, Float64)
-
-
-def _spin(rclpy, Node, PoseStamped, Float64) -> int:  # pragma: no cover - needs ROS 2
-    """The rclpy node around :class:`SessionNode`, until it is shut down."""
-    p = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    p.add_argument("--state", type=Path, required=True)
-    p.add_argument("--config", type=Path)
-    p.add_argument("--robot", type=int, default=0)
-    p.add_argument("--scenario")
-    p.add_argument("--variant")
-    p.add_argument("--frame", default="map", help="frame of the goals")
-    args, ros_args = p.parse_known_args()
+    args, ros_args = arguments().parse_known_args()
     logic = SessionNode(args.state, args.config, args.robot, args.scenario, args.variant)
-
-    rclpy.init(args=ros_args)
+    types = MessageTypes(PoseStamped, Header, Time, Pose, Point, Quaternion, Float64)
+    rclpy.init(args=ros_args)  # pragma: no cover - needs ROS 2 from here on
     node = Node("adaptsamp_session")
-    goals = node.create_publisher(PoseStamped, "goal_pose", 10)
-
-    def publish(goal: tuple[float, float] | None) -> None:
-        if goal is None:
-            return
-        msg = PoseStamped()
-        msg.header.frame_id = args.frame
-        msg.header.stamp = node.get_clock().now().to_msg()
-        msg.pose.position.x, msg.pose.position.y = goal
-        msg.pose.orientation.w = 1.0
-        goals.publish(msg)
-
-    def on_pose(msg: PoseStamped) -> None:
-        logic.on_pose(msg.pose.position.x, msg.pose.position.y)
-
-    def on_signal(msg: Float64) -> None:
-        stamp = node.get_clock().now().nanoseconds * 1e-9
-        publish(logic.on_signal(float(msg.data), stamp))
-        if logic.refused is not None:
-            node.get_logger().warning(f"signal {msg.data} not told: {logic.refused}")
-
-    node.create_subscription(PoseStamped, "pose", on_pose, 10)
-    node.create_subscription(Float64, "signal", on_signal, 10)
-    publish(logic.goal())  # the first waypoint (the opening's)
+    attach(node, logic, types, args.frame)
     try:
         rclpy.spin(node)
     finally:
