@@ -130,27 +130,37 @@ def _read(path: Path, reader: Any) -> LogContents:
     candidates = np.asarray(layout["candidates"], dtype=np.float64).reshape(-1, 2)
     lattice = Lattice.of(candidates)
     rows: list[dict[str, Any]] = []
-    maps: list[tuple[int, np.ndarray]] = []
+    layers: dict[str, list[tuple[int, np.ndarray]]] = {
+        schemas.MAP_MEAN: [],
+        schemas.MAP_VARIANCE: [],
+    }
     topics: dict[str, int] = {}
     for _, channel, message in reader.iter_messages(log_time_order=False):
         topics[channel.topic] = topics.get(channel.topic, 0) + 1
         if channel.topic == schemas.SAMPLES:
             rows.append(json.loads(message.data))
-        elif channel.topic == schemas.MAP:
+        elif channel.topic in layers:
             grid = json.loads(message.data)
-            maps.append((int(grid["sample"]), lattice.values(base64.b64decode(grid["data"]), 2)))
+            values = lattice.values(base64.b64decode(grid["data"]), 1)[0]
+            layers[channel.topic].append((int(grid["sample"]), values))
     columns: dict[str, str] = layout.get("columns", {})
     samples = _table(rows, columns)
+    means, variances = layers[schemas.MAP_MEAN], layers[schemas.MAP_VARIANCE]
+    if [s for s, _ in means] != [s for s, _ in variances]:
+        raise LogReadError(f"{path}: its mean and variance grids are not of the same samples")
     c = len(candidates)
-    stacked = np.stack([m for _, m in maps]) if maps else np.empty((0, 2, c), np.float32)
+
+    def stack(grids: list[tuple[int, np.ndarray]]) -> np.ndarray:
+        return np.stack([g for _, g in grids]) if grids else np.empty((0, c), np.float32)
+
     return LogContents(
         kind=str(layout["kind"]),
         info=dict(layout.get("info", {})),
         samples=samples,
         candidates=candidates,
-        map_samples=np.asarray([s for s, _ in maps], dtype=np.int64),
-        mean=stacked[:, 0],
-        variance=stacked[:, 1],
+        map_samples=np.asarray([s for s, _ in means], dtype=np.int64),
+        mean=stack(means),
+        variance=stack(variances),
         topics=topics,
     )
 

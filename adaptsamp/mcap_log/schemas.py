@@ -15,8 +15,11 @@ from typing import Any
 FRAME = "map"
 #: One message per measurement: every column of the run's row (or the session's call).
 SAMPLES = "/adaptsamp/samples"
-#: The posterior after a measurement: mean and variance as two float32 fields of a grid.
-MAP = "/adaptsamp/map"
+#: The posterior after a measurement: its mean and its variance, each a grid of one float32
+#: field (two grids rather than one of two fields: each layer's floats lie together, which
+#: compresses a sixth better).
+MAP_MEAN = "/adaptsamp/map/mean"
+MAP_VARIANCE = "/adaptsamp/map/variance"
 
 
 def pose_topic(robot: int) -> str:

@@ -18,13 +18,17 @@ from typing import IO, Any
 
 import numpy as np
 from mcap.well_known import MessageEncoding, SchemaEncoding
-from mcap.writer import CompressionType, Writer
+from mcap.writer import CompressionType, IndexType, Writer
 
 from adaptsamp.mcap_log import schemas
 from adaptsamp.mcap_log.grid import Lattice
 
 #: The library field of every log's header: a reader knows a log of ours by it.
 LIBRARY = "adaptsamp"
+#: The indexes a log has: of its chunks (a reader seeks by time through them), its
+#: metadata and attachments, not of every message (16 bytes each, uncompressed: an eighth
+#: of a run's log; a reader finds a chunk's messages by reading the chunk).
+INDEXES = IndexType.CHUNK | IndexType.METADATA | IndexType.ATTACHMENT
 #: Metadata record holding what a reader needs to rebuild the tables: the columns'
 #: types, the candidates, the log's kind.
 LAYOUT = "adaptsamp.layout"
@@ -84,7 +88,12 @@ class McapLog:
         except OSError as err:
             raise LogWriteError(f"{self.file}: cannot write ({err.strerror or err})") from None
         self._stream: IO[bytes] = os.fdopen(fd, "wb")
-        self._writer = Writer(self._stream, chunk_size=chunk_size, compression=CompressionType.ZSTD)
+        self._writer = Writer(
+            self._stream,
+            chunk_size=chunk_size,
+            compression=CompressionType.ZSTD,
+            index_types=INDEXES,
+        )
         self._writer.start(profile="", library=LIBRARY)
         self._schemas: dict[str, int] = {}
         self._channels: dict[str, int] = {}
@@ -138,27 +147,31 @@ class McapLog:
         self._write(schemas.path_topic(robot), "foxglove.PosesInFrame", ns, message)
 
     def grid(self, ns: int, sample: int, mean: np.ndarray, variance: np.ndarray) -> None:
-        """The posterior after sample ``sample``: `c` mean and `c` variance on the candidates."""
+        """The posterior after sample ``sample``: `c` mean and `c` variance on the candidates,
+        a grid message each."""
+        for topic, name, layer in (
+            (schemas.MAP_MEAN, "mean", mean),
+            (schemas.MAP_VARIANCE, "variance", variance),
+        ):
+            self._write(topic, "foxglove.Grid", ns, self._grid_message(ns, sample, name, layer))
+
+    def _grid_message(self, ns: int, sample: int, name: str, layer: np.ndarray) -> dict[str, Any]:
         lattice = self.lattice
         dx, dy = lattice.cell
         # A grid's pose is its corner; the candidates are cell centres.
         corner = (lattice.origin[0] - dx / 2, lattice.origin[1] - dy / 2)
-        message = {
+        return {
             "timestamp": schemas.stamp(ns),
             "frame_id": schemas.FRAME,
             "pose": schemas.pose(*corner),
             "column_count": lattice.columns,
             "cell_size": {"x": dx, "y": dy},
-            "row_stride": lattice.columns * 8,
-            "cell_stride": 8,
-            "fields": [
-                {"name": "mean", "offset": 0, "type": schemas.FLOAT32},
-                {"name": "variance", "offset": 4, "type": schemas.FLOAT32},
-            ],
-            "data": base64.b64encode(lattice.cell_data(mean, variance)).decode(),
+            "row_stride": lattice.columns * 4,
+            "cell_stride": 4,
+            "fields": [{"name": name, "offset": 0, "type": schemas.FLOAT32}],
+            "data": base64.b64encode(lattice.cell_data(layer)).decode(),
             "sample": int(sample),
         }
-        self._write(schemas.MAP, "foxglove.Grid", ns, message)
 
     # Closing -------------------------------------------------------------------
     def close(self, columns: dict[str, str] | None = None) -> Path:

@@ -61,13 +61,18 @@ def test_the_log_has_foxglove_channels_for_the_team(study):
         names = {s.name for s in summary.schemas.values()}
         assert {"foxglove.PoseInFrame", "foxglove.PosesInFrame", "foxglove.Grid"} <= names
         assert {c.message_encoding for c in summary.channels.values()} == {"json"}
-        grid = next(m for _, c, m in reader.iter_messages(topics=["/adaptsamp/map"]))
-    message = json.loads(grid.data)
-    assert message["column_count"] == 10 and message["cell_size"] == {"x": 1.0, "y": 1.0}
-    assert message["row_stride"] == 80 and [f["name"] for f in message["fields"]] == [
-        "mean",
-        "variance",
-    ]
+        grids = {
+            c.topic: json.loads(m.data)
+            for _, c, m in reader.iter_messages(
+                topics=["/adaptsamp/map/mean", "/adaptsamp/map/variance"]
+            )
+        }
+    for layer in ("mean", "variance"):
+        message = grids[f"/adaptsamp/map/{layer}"]
+        assert message["column_count"] == 10 and message["cell_size"] == {"x": 1.0, "y": 1.0}
+        assert message["row_stride"] == 40 and message["cell_stride"] == 4
+        assert message["fields"] == [{"name": layer, "offset": 0, "type": 7}]  # FLOAT32
+        assert message["pose"]["position"] == {"x": -0.5, "y": -0.5, "z": 0.0}  # its corner
 
 
 def test_a_run_log_maps_as_a_recording(study):
