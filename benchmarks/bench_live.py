@@ -113,12 +113,21 @@ def main() -> None:
             tells.append(time.time())
             tell()
             view.update()
-        page.wait_for_function(
-            f"Number(document.getElementById('samples').textContent) >= {count + 1}",
-            timeout=60_000,
-        )
+        try:
+            page.wait_for_function(
+                f"Number(document.getElementById('samples').textContent) >= {count + 1}",
+                timeout=60_000,
+            )
+        except Exception:
+            shown = {k: page.text_content(f"#{k}") for k in ("samples", "status", "mapstate")}
+            shown["reconnects"] = page.evaluate("document.body.dataset.reconnects || '0'")
+            raise SystemExit(
+                f"the page did not show all {count + 1} samples within 60 s of the last tell: "
+                f"it shows {shown}; the feed is at version {view.feed.version}"
+            ) from None
         elapsed = time.monotonic() - start
         seen = page.evaluate("window.seen")
+        reconnects = int(page.evaluate("document.body.dataset.reconnects || '0'"))
         rss_end, heap_end = rss_mb(), page.evaluate(heap)
         browser.close()
     latencies = []
@@ -137,6 +146,7 @@ def main() -> None:
         "latency_ms_max": 1e3 * max(latencies),
         "later_than_1s": sum(t > 1.0 for t in latencies),
         "tells_behind_schedule": behind,
+        "page_reconnects": reconnects,
         "rss_mb_start": rss_start,
         "rss_mb_end": rss_end,
         "page_heap_mb_start": heap_start,
@@ -145,7 +155,7 @@ def main() -> None:
     }
     print(
         f"{count:,} tells at {args.rate:g}/s over {elapsed:.1f} s "
-        f"({behind} behind schedule); the page showed each new sample after "
+        f"({behind} behind schedule, {reconnects} reconnects of the page); the page showed each new sample after "
         f"{figures['latency_ms_median']:.0f} ms median, {figures['latency_ms_p95']:.0f} ms p95, "
         f"{figures['latency_ms_max']:.0f} ms at most; {figures['later_than_1s']} later than 1 s"
     )

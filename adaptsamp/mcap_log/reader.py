@@ -229,5 +229,5 @@ class McapReader(RecordReader):
             times=samples["time_s"].to_numpy(dtype=np.float64),
             robots=samples["robot"].to_numpy(dtype=np.int64),
             dropped={},
-            settings={"log": log.kind, **{k: v for k, v in log.info.items() if k != "run_id"}},
+            settings={"log": log.kind, **log.info},
         )

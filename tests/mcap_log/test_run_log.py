@@ -8,7 +8,7 @@ import pytest
 from mcap.reader import make_reader
 
 from adaptsamp.mcap_log import LogReadError, read_log
-from adaptsamp.online import read_recording
+from adaptsamp.online import RecordingError, read_recording
 from adaptsamp.study import run_study
 from adaptsamp.study.errors import ConfigError
 from adaptsamp.study.storage import read_maps, read_run
@@ -83,6 +83,9 @@ def test_a_run_log_maps_as_a_recording(study):
     np.testing.assert_array_equal(recording.points, table[["x", "y"]].to_numpy())
     np.testing.assert_array_equal(recording.values, table["value"].to_numpy())
     np.testing.assert_array_equal(recording.times, table["time_s"].to_numpy())
+    assert recording.settings["log"] == "run" and recording.settings["run_id"] == rw.run_id
+    with pytest.raises(RecordingError, match="an adaptsamp log .* takes no --pose-topic"):
+        read_recording(study.out / "logs" / f"{rw.run_id}.mcap", pose_topic="/pose")
 
 
 def test_no_log_without_the_option_and_the_run_ids_unchanged(tmp_path, study):
