@@ -155,7 +155,8 @@ def main() -> None:
     }
     print(
         f"{count:,} tells at {args.rate:g}/s over {elapsed:.1f} s "
-        f"({behind} behind schedule, {reconnects} reconnects of the page); the page showed each new sample after "
+        f"({behind} behind schedule, {reconnects} reconnects of the page); the page showed "
+        f"each new sample after "
         f"{figures['latency_ms_median']:.0f} ms median, {figures['latency_ms_p95']:.0f} ms p95, "
         f"{figures['latency_ms_max']:.0f} ms at most; {figures['later_than_1s']} later than 1 s"
     )
