@@ -130,3 +130,17 @@ def test_run_live_shows_the_run_as_it_goes(chromium, command, tmp_path):
         assert colours(page, "variance") > 20
     assert errors == [] and out == []
     assert run.interrupt() == 130
+
+
+def test_a_burst_of_tells_ends_on_the_last_one(chromium, session, tmp_path):
+    # Messages faster than the page draws merge; the drawing shows the latest state.
+    with LiveView(session) as view, opened(chromium, view.url, tmp_path) as (page, errors, out):
+        wait_text(page, "samples", "1")
+        for _ in range(40):
+            step(session)
+            view.update()
+        wait_text(page, "samples", "41")
+        assert text(page, "mapstate") == "after 41 measurements"
+        drawn = int(page.evaluate("document.body.dataset.version"))
+        assert drawn == view.feed.version
+    assert errors == [] and out == []
