@@ -13,7 +13,9 @@ wall clock, so each sample's latency is the time from the start of its
 Printed, not asserted: the latency's median, 95th percentile and largest, the
 samples shown later than 1 s, the tells that fell behind the schedule, and the
 resident memory of this process (session and server) and the page's JS heap
-at the start and at the end. Run as ``python benchmarks/bench_live.py``.
+at the start and at the end (``--baseline``: first the same tells without the page,
+so that the session's own growth is told apart from the server's). Run as
+``python benchmarks/bench_live.py``.
 """
 
 from __future__ import annotations
@@ -23,6 +25,7 @@ import json
 import statistics
 import tempfile
 import time
+from collections.abc import Callable
 from pathlib import Path
 
 import torch
@@ -64,19 +67,9 @@ def percentile(values: list[float], q: float) -> float:
     return ordered[min(len(ordered) - 1, round(q * (len(ordered) - 1)))]
 
 
-def main() -> None:
-    p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
-    p.add_argument("--seconds", type=float, default=30.0, help="how long to tell (30)")
-    p.add_argument("--minutes", type=float, help="how long to tell, in minutes (10: the target)")
-    p.add_argument("--rate", type=float, default=10.0, help="tells a second (10)")
-    p.add_argument("--json", type=Path, help="also write the figures here")
-    args = p.parse_args()
-    from playwright.sync_api import sync_playwright
-
-    seconds = args.minutes * 60 if args.minutes else args.seconds
-    count = int(seconds * args.rate)
-    cfg = config(count)
-    session = Session.from_config(cfg)
+def driver(count: int) -> tuple[Session, Callable[[], None]]:
+    """A fresh session, and one ask and tell of it (the field's noisy value at the target)."""
+    session = Session.from_config(config(count))
     field = FIELDS.build({"name": "wifi", "source": [4.0, 7.0]}, bounds=session.workspace.bounds)
     noise = torch.Generator().manual_seed(11)
 
@@ -86,6 +79,38 @@ def main() -> None:
         x, y = target.tolist()
         session.tell(0, x, y, float(field(target, generator=noise)))
 
+    return session, tell
+
+
+def main() -> None:
+    p = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
+    p.add_argument("--seconds", type=float, default=30.0, help="how long to tell (30)")
+    p.add_argument("--minutes", type=float, help="how long to tell, in minutes (10: the target)")
+    p.add_argument("--rate", type=float, default=10.0, help="tells a second (10)")
+    p.add_argument(
+        "--baseline",
+        action="store_true",
+        help="first drive a session the same way without the page, for its memory alone",
+    )
+    p.add_argument("--json", type=Path, help="also write the figures here")
+    args = p.parse_args()
+    from playwright.sync_api import sync_playwright
+
+    seconds = args.minutes * 60 if args.minutes else args.seconds
+    count = int(seconds * args.rate)
+    period = 1.0 / args.rate
+    baseline = None
+    if args.baseline:
+        session, tell = driver(count)
+        tell()
+        start_mb = rss_mb()
+        start = time.monotonic()
+        for k in range(count):
+            time.sleep(max(0.0, start + k * period - time.monotonic()))
+            tell()
+        baseline = (start_mb, rss_mb())
+        del session, tell
+    session, tell = driver(count)
     tell()  # the page's first map
     tells: list[float] = []
     behind = 0
@@ -101,7 +126,6 @@ def main() -> None:
         page.evaluate(OBSERVE)
         heap = "performance.memory ? performance.memory.usedJSHeapSize / 1048576 : null"
         rss_start, heap_start = rss_mb(), page.evaluate(heap)
-        period = 1.0 / args.rate
         start = time.monotonic()
         for k in range(count):
             due = start + k * period
@@ -152,6 +176,8 @@ def main() -> None:
         "page_heap_mb_start": heap_start,
         "page_heap_mb_end": heap_end,
         "samples_at_end": session.num_samples,
+        "baseline_rss_mb_start": None if baseline is None else baseline[0],
+        "baseline_rss_mb_end": None if baseline is None else baseline[1],
     }
     print(
         f"{count:,} tells at {args.rate:g}/s over {elapsed:.1f} s "
@@ -164,6 +190,11 @@ def main() -> None:
         f"memory: this process (session + server) {rss_start:.0f} -> {rss_end:.0f} MiB RSS; "
         f"the page's JS heap {heap_start or float('nan'):.1f} -> {heap_end or float('nan'):.1f} MiB"
     )
+    if baseline is not None:
+        print(
+            f"the same tells without the page (before it, in this process): "
+            f"{baseline[0]:.0f} -> {baseline[1]:.0f} MiB RSS"
+        )
     if args.json:
         args.json.write_text(json.dumps(figures, indent=1) + "\n")
 
