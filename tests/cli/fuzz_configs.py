@@ -299,6 +299,7 @@ def _leaves(cfg: dict[str, Any]) -> list[tuple[list[Any], str]]:
         (["run", "max_time_s"], "positive"),
         (["run", "on_bad_measurement"], "choice"),
         (["record", "maps_every"], "positive_int"),
+        (["record", "mcap"], "switch"),
         (["acquisition", "scale"], "choice"),
         (["acquisition", "threshold"], "positive"),
         (["field", "name"], "name"),
