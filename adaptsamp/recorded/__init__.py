@@ -7,7 +7,7 @@ counted, never used), then mapped (:func:`map_survey`; its figure is the report'
 or replayed against a variant (:func:`replay`).
 """
 
-from adaptsamp.recorded import ros_bags, table_files  # noqa: F401  (each registers its readers)
+from adaptsamp.recorded import mcap_files, ros_bags, table_files  # noqa: F401  (each registers its readers)
 from adaptsamp.recorded.readers import READERS, RecordReader, read_recording, reader_for
 from adaptsamp.recorded.recording import OptionError, Recording, RecordingError, VariantOptionError
 from adaptsamp.recorded.replay import Replay, replay
