@@ -200,7 +200,7 @@ def test_replay_mcap_runs_a_recorded_bag_through_the_node(tmp_path):
 
     from adaptsamp import Session
     from adaptsamp.recorded.mcap_files import read_log
-    from tests.online.recordings import walk_bag, wifi_walk
+    from tests.recorded.recordings import walk_bag, wifi_walk
 
     walk = wifi_walk(12)
     bag = walk_bag(tmp_path / "flight", walk, storage=StoragePlugin.MCAP)
@@ -224,7 +224,7 @@ def test_replay_mcap_runs_a_recorded_bag_through_the_node(tmp_path):
 def test_replay_mcap_refuses_a_bag_without_its_topics(tmp_path):
     from rosbags.rosbag2 import StoragePlugin
 
-    from tests.online.recordings import walk_bag, wifi_walk
+    from tests.recorded.recordings import walk_bag, wifi_walk
 
     bag = walk_bag(tmp_path / "flight", wifi_walk(3), storage=StoragePlugin.MCAP)
     config = tmp_path / "robot.yaml"

@@ -7,7 +7,7 @@ import pytest
 from rosbags.rosbag2 import StoragePlugin
 
 from adaptsamp.cli import main
-from tests.online.recordings import walk_bag, wifi_walk
+from tests.recorded.recordings import walk_bag, wifi_walk
 
 TOPICS = ["--pose-topic", "/robot/pose", "--value-topic", "/wifi/rssi"]
 AREA = ["--x", "0", "9", "--y", "0", "14"]
