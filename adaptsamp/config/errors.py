@@ -18,6 +18,9 @@ from collections.abc import Iterable, Sequence
 from functools import cache
 from typing import Any
 
+from adaptsamp.deprecation import renamed
+from adaptsamp.located import MISSING, ORIGIN, LocatedError, Origin, dotted
+
 if typing.TYPE_CHECKING:  # pydantic loads with the first message: the CLI's --help needs none
     from pydantic import BaseModel, ValidationError
 
@@ -31,8 +34,6 @@ def _pydantic_kinds() -> frozenset[str]:
 
 
 _BOUND_IN_MESSAGE = re.compile(r"(?:than|to) (-?[0-9.eE+-]+|inf|-inf)$")
-#: What the registry adds to a message of a plugin's options: which plugin rejected the value.
-_FROM_PLUGIN = re.compile(r" \((\w+ '[^']*' of plugin package '[^']*')\)$")
 
 #: The longest value a message quotes before cutting it.
 MAX_VALUE_CHARS = 60
@@ -40,16 +41,62 @@ MAX_VALUE_CHARS = 60
 MAX_MESSAGES = 100
 
 
+__all__ = [
+    "MAX_MESSAGES",
+    "MAX_VALUE_CHARS",
+    "ConfigError",
+    "LocatedError",
+    "OutputError",
+    "StudyInterrupted",
+    "StudyWarning",
+    "config_error",
+    "dotted",
+    "from_validation_error",
+    "key_path",
+    "known_keys",
+    "origin_of",
+    "phrase",
+    "problems",
+    "show",
+]
+
+#: Names replaced, kept for one release: the config's located problem is a LocatedError.
+__getattr__ = renamed(__name__, {"Problem": "adaptsamp.located.LocatedError"})
+
+
 class ConfigError(ValueError):
     """Bad input: ``str(err)`` is one line per problem, each naming its key.
 
     Args:
-        *messages: One problem each (line breaks inside one are flattened).
+        *problems: One problem each: a :class:`~adaptsamp.located.LocatedError`, or
+            a line that names its own place (a file, a flag); line breaks inside
+            one are flattened.
+        more: How many problems were found past these (said as a last line).
+
+    Attributes:
+        errors: Every problem, located (a plain line is one at the empty path).
+        messages: The lines a user reads, one per problem.
     """
 
-    def __init__(self, *messages: str) -> None:
-        self.messages = [" ".join(str(m).split()) for m in messages] or ["invalid input"]
+    def __init__(self, *problems: str | LocatedError, more: int = 0) -> None:
+        self.errors = [p if isinstance(p, LocatedError) else LocatedError((), p) for p in problems]
+        self.more = more
+        lines = [" ".join(str(p).split()) for p in problems]
+        if more:
+            lines.append(f"... and {more} more problems")
+        self.messages = lines or ["invalid input"]
         super().__init__("\n".join(self.messages))
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        # Rebuilt from its state, whatever a subclass's constructor takes.
+        return (_restore, (type(self), self.args, self.__dict__.copy()))
+
+
+def _restore(cls: type[ConfigError], args: tuple[Any, ...], state: dict[str, Any]) -> ConfigError:
+    err = cls.__new__(cls)
+    err.args = args
+    err.__dict__.update(state)
+    return err
 
 
 class StudyWarning(UserWarning):
@@ -181,14 +228,6 @@ def _jargon(item: int | str) -> bool:
     return "[" in item or "-" in item or item in {"int", "float", "str", "bool", "none"}
 
 
-def dotted(path: Sequence[int | str], prefix: str = "") -> str:
-    """``scenarios.RW.team.starts[0]`` from its parts (after ``prefix``, if any)."""
-    text = prefix
-    for item in path:
-        text += f"[{item}]" if isinstance(item, int) else ("." if text else "") + str(item)
-    return text
-
-
 # Known keys, for "did you mean" -----------------------------------------------
 def _members(annotation: Any) -> list[Any]:
     origin = typing.get_origin(annotation)
@@ -248,13 +287,25 @@ def _strip_value_error(msg: str) -> str:
     return msg
 
 
+def origin_of(error: dict[str, Any]) -> Origin | None:
+    """The plugin's component that rejected the value of one pydantic error, if any."""
+    origin = (error.get("ctx") or {}).get(ORIGIN)
+    return origin if isinstance(origin, Origin) else None
+
+
+def _without_origin(error: dict[str, Any]) -> dict[str, Any]:
+    """``error`` without its origin in the context (what is left is pydantic's own)."""
+    ctx = error.get("ctx")
+    if not ctx or ORIGIN not in ctx:
+        return error
+    return {**error, "ctx": {k: v for k, v in ctx.items() if k != ORIGIN}}
+
+
 def phrase(error: dict[str, Any]) -> str:
     """What is wrong with one value, in the user's words, from one pydantic error
-    (``must be >= 0, got -1``): for messages that name their option themselves."""
-    plugin = _FROM_PLUGIN.search(str(error["msg"]))
-    if plugin is not None:  # the plugin's origin said once, after the user's words
-        error = {**error, "msg": str(error["msg"])[: plugin.start()]}
-        return f"{_phrase(error, error.get('input'))} ({plugin.group(1)})"
+    (``must be >= 0, got -1``): for messages that name their option themselves.
+    A plugin's origin is not in it: :func:`origin_of` gives it."""
+    error = _without_origin(error)
     return _phrase(error, error.get("input"))
 
 
@@ -313,29 +364,12 @@ def _bound(ctx: dict[str, Any], msg: str) -> str:
     return show(bound)
 
 
-class Problem:
-    """One located problem: its key path in the config, its pydantic kind, what is wrong.
-
-    Args:
-        path: The user's key path (keys and list indices).
-        kind: The error's kind (``extra_forbidden``, ``missing``, a validator's own).
-        text: What is wrong, in the user's words.
-        shape: The shape expected, for a shape mismatch (merged across union branches).
-    """
-
-    def __init__(self, path: list[int | str], kind: str, text: str, shape: str | None):
-        self.path, self.kind, self.text, self.shape = path, kind, text, shape
-
-
 def _problem(
     error: dict[str, Any], data: Any, model: type[BaseModel] | None, use_data: bool
-) -> Problem:
+) -> LocatedError:
+    origin = origin_of(error)
+    error = _without_origin(error)
     kind, loc = error["type"], tuple(error["loc"])
-    plugin = _FROM_PLUGIN.search(str(error["msg"]))
-    origin = ""
-    if plugin is not None:  # said once, after the user's words
-        origin = f" ({plugin.group(1)})"
-        error = {**error, "msg": str(error["msg"])[: plugin.start()]}
     if kind not in _pydantic_kinds() and all(not _jargon(item) for item in loc):
         # A validator's own error is located at the config's keys, some perhaps absent
         # from the data (a default team's start): keep its location as it is.
@@ -350,16 +384,17 @@ def _problem(
         text = _unknown_key(path[-1] if path else "?", known)
         if not known and str(error["msg"]).startswith("unknown key"):
             text = str(error["msg"])  # a component's options: the registry knows its keys
-        return Problem(path, kind, text.replace("unknown key", f"unknown key{origin}", 1), None)
+        return LocatedError(path, text, value, origin, kind=kind)
     if kind == "missing" and not found:
         if path and isinstance(path[-1], int) and isinstance(value, (list, tuple)):
             items = f"{len(value)} item{'' if len(value) == 1 else 's'}"
-            return Problem(path, kind, f"missing: the list has {items}, got {show(value)}", None)
-        return Problem(path, kind, f"required, but missing{origin}", None)
-    return Problem(path, kind, _phrase(error, value) + origin, _SHAPES.get(kind))
+            text = f"missing: the list has {items}, got {show(value)}"
+            return LocatedError(path, text, MISSING, origin, kind=kind)
+        return LocatedError(path, "required, but missing", MISSING, origin, kind=kind)
+    return LocatedError(path, _phrase(error, value), value, origin, kind=kind)
 
 
-def _merge(problems: list[Problem]) -> list[Problem]:
+def _merge(problems: list[LocatedError]) -> list[LocatedError]:
     """One message per key path: union branches that failed alike become one.
 
     A shape mismatch (``must be a list``) is dropped where the value matched
@@ -367,13 +402,13 @@ def _merge(problems: list[Problem]) -> list[Problem]:
     at the same path; the shapes of branches that all mismatched are joined
     (``must be a number or a list``).
     """
-    deeper = {tuple(p.path[:i]) for p in problems for i in range(len(p.path))}
-    merged: dict[tuple[int | str, ...], list[Problem]] = {}
+    deeper = {p.path[:i] for p in problems for i in range(len(p.path))}
+    merged: dict[tuple[int | str, ...], list[LocatedError]] = {}
     for problem in problems:
-        merged.setdefault(tuple(problem.path), []).append(problem)
+        merged.setdefault(problem.path, []).append(problem)
     out = []
     for key, group in merged.items():
-        constraints = [p for p in group if p.shape is None]
+        constraints = [p for p in group if p.kind not in _SHAPES]
         if constraints or key in deeper:
             seen: set[str] = set()
             for p in constraints:
@@ -381,17 +416,25 @@ def _merge(problems: list[Problem]) -> list[Problem]:
                     seen.add(p.text)
                     out.append(p)
             continue
-        shapes = list(dict.fromkeys(p.shape for p in group if p.shape))
+        shapes = list(dict.fromkeys(_SHAPES[p.kind] for p in group))
         first = group[0]
-        got = first.text[first.text.rfind(", got ") :]
-        out.append(Problem(first.path, first.kind, f"must be {' or '.join(shapes)}{got}", None))
+        got = first.message[first.message.rfind(", got ") :]
+        message = f"must be {' or '.join(shapes)}{got}"
+        out.append(LocatedError(key, message, first.value, first.origin, kind=first.kind))
     # Unknown keys first: a misspelt key often explains a missing one.
     return sorted(out, key=lambda p: p.kind != "extra_forbidden")
 
 
+def key_path(prefix: str | Sequence[int | str]) -> tuple[int | str, ...]:
+    """A key path given as its parts, or as dotted text (``scenarios.RW.field``)."""
+    if isinstance(prefix, str):
+        return tuple(prefix.split(".")) if prefix else ()
+    return tuple(prefix)
+
+
 def from_validation_error(
     err: ValidationError,
-    prefix: str = "",
+    prefix: str | Sequence[int | str] = (),
     data: Any = None,
     model: type[BaseModel] | None = None,
 ) -> ConfigError:
@@ -399,7 +442,8 @@ def from_validation_error(
 
     Args:
         err: The validation error.
-        prefix: Key path of the validated value inside the config, if not the root.
+        prefix: Key path of the validated value inside the config, if not the root
+            (its parts, or dotted text).
         data: The validated input; with it, locations are read exactly (without
             it, pydantic's inner names are recognised by their form).
         model: The model validated, to suggest known keys for unknown ones.
@@ -409,20 +453,18 @@ def from_validation_error(
 
 def problems(
     err: ValidationError, data: Any = None, model: type[BaseModel] | None = None
-) -> list[Problem]:
+) -> list[LocatedError]:
     """Every problem of a pydantic error, located at the user's key path (see
     :func:`from_validation_error`), unknown keys first."""
     use_data = data is not None
     return _merge([_problem(dict(e), data, model, use_data) for e in err.errors()])
 
 
-def config_error(found: Sequence[Problem], prefix: str = "") -> ConfigError:
+def config_error(
+    found: Sequence[LocatedError], prefix: str | Sequence[int | str] = ()
+) -> ConfigError:
     """The :class:`ConfigError` of located problems: ``key.path: what is wrong``, one line
-    each (at most :data:`MAX_MESSAGES`)."""
-    messages = []
-    for problem in found[:MAX_MESSAGES]:
-        where = dotted(problem.path, prefix)
-        messages.append(f"{where}: {problem.text}" if where else problem.text)
-    if len(found) > MAX_MESSAGES:
-        messages.append(f"... and {len(found) - MAX_MESSAGES} more problems")
-    return ConfigError(*messages)
+    each (at most :data:`MAX_MESSAGES`), each under ``prefix`` (its parts, or dotted text)."""
+    at = key_path(prefix)
+    listed = [problem.under(*at) if at else problem for problem in found[:MAX_MESSAGES]]
+    return ConfigError(*listed, more=max(len(found) - MAX_MESSAGES, 0))

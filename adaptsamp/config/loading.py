@@ -8,12 +8,13 @@ from __future__ import annotations
 
 import os
 import stat
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 from pydantic import ValidationError
 
-from adaptsamp.config.errors import ConfigError, Problem, config_error, problems
+from adaptsamp.config.errors import ConfigError, LocatedError, config_error, problems
 from adaptsamp.config.schema import REPAIRED, StudyConfig
 from adaptsamp.config.yaml12 import YAMLTextError, load_text, parse_yaml, printable
 
@@ -163,7 +164,7 @@ def _every_problem(data: dict[str, Any], err: ValidationError) -> ConfigError:
     kept: dict[tuple[Any, ...], list[int]] = {}  # a list's path -> the items left of it
     left_out: set[tuple[Any, ...]] = set()  # paths removed (original indices)
     values: set[tuple[Any, ...]] = set()  # of them, those that held a value (not a typo)
-    found: list[Problem] = []
+    found: list[LocatedError] = []
     said: set[tuple[tuple[Any, ...], str]] = set()
     for _ in range(MAX_PASSES):
         removals = []
@@ -177,7 +178,7 @@ def _every_problem(data: dict[str, Any], err: ValidationError) -> ConfigError:
                 continue
             if (path, problem.text) not in said:
                 said.add((path, problem.text))
-                found.append(Problem(list(path), problem.kind, problem.text, problem.shape))
+                found.append(problem.at(path))
             removals.append((problem.path, problem.kind))
         removed = False
         # The deepest paths and highest indices first, so that the others stay where they are.
@@ -200,7 +201,7 @@ def _every_problem(data: dict[str, Any], err: ValidationError) -> ConfigError:
     return config_error(sorted(found, key=lambda p: p.kind != "extra_forbidden"))
 
 
-def _original(path: list[int | str], kept: dict[tuple[Any, ...], list[int]]) -> tuple[Any, ...]:
+def _original(path: Sequence[int | str], kept: dict[tuple[Any, ...], list[int]]) -> tuple[Any, ...]:
     """A path into the data with items removed, as a path into the data as given."""
     out: list[Any] = []
     for item in path:
@@ -213,7 +214,7 @@ def _original(path: list[int | str], kept: dict[tuple[Any, ...], list[int]]) -> 
 
 
 def _remove(
-    data: dict[str, Any], path: list[int | str], kept: dict[tuple[Any, ...], list[int]]
+    data: dict[str, Any], path: Sequence[int | str], kept: dict[tuple[Any, ...], list[int]]
 ) -> tuple[Any, ...] | None:
     """Remove the value at ``path`` (or, where there is none, the list item that lacks it;
     a component's whole mapping for its ``name``; a list's last item with the list);

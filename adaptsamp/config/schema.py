@@ -30,6 +30,7 @@ from pydantic_core import PydanticCustomError
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
+from adaptsamp.located import MISSING, ORIGIN, LocatedError
 from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
 from adaptsamp.options import (
     Count,
@@ -467,12 +468,17 @@ class StudyConfig(Strict):
             # Checked against the candidates, which these two corners are not: the run's
             # build makes that check on the real ones, at the same key, before any run.
             return []
-        except (TypeError, ValueError, KeyError) as err:  # KeyError: an unknown name inside
-            option = getattr(err, "option", None)
-            loc = (*at, "backend", *([option] if option else []))
-            message = getattr(err, "message", None) or f"{model.backend.name}: {err}"
-            value = model.backend.options.get(option) if option else model.backend.to_config()
-            return [_line(loc, message, value)]
+        except LocatedError as err:  # options the backend cannot combine, at the one it names
+            value = err.value
+            if value is MISSING:
+                value = model.backend.options.get(str(err.path[0])) if err.path else None
+            ctx = {ORIGIN: err.origin} if err.origin is not None else None
+            return [_line((*at, "backend", *err.path), err.message, value, ctx=ctx)]
+        except UnknownNameError as err:  # a name among its options (a kernel's) is unknown
+            return [_line((*at, "backend"), err.message, model.backend.to_config())]
+        except (TypeError, ValueError, KeyError) as err:
+            message = f"{model.backend.name}: {err}"
+            return [_line((*at, "backend"), message, model.backend.to_config())]
         return []
 
     def variant(self, spec: Component, acquisition: AcquisitionConfig) -> Component:
@@ -529,13 +535,24 @@ def _resolved(make: Any, at: tuple[Any, ...], errors: list[Any]) -> Any:
     return None
 
 
-def _line(loc: tuple[Any, ...], message: str, value: Any, kind: str = "config") -> Any:
+def _line(
+    loc: tuple[Any, ...],
+    message: str,
+    value: Any,
+    kind: str = "config",
+    ctx: Mapping[str, Any] | None = None,
+) -> Any:
+    """One line error of pydantic's; of ``ctx``, the plugin's origin is kept (as data)."""
     text = message.replace("{", "{{").replace("}", "}}")
-    return {"type": PydanticCustomError(kind, text), "loc": loc, "input": value}
+    origin = (ctx or {}).get(ORIGIN)
+    context = {ORIGIN: origin} if origin is not None else None
+    return {"type": PydanticCustomError(kind, text, context), "loc": loc, "input": value}
 
 
 def _lines(err: ValidationError, at: tuple[Any, ...] = ()) -> list[Any]:
-    return [_line((*at, *e["loc"]), e["msg"], e["input"], e["type"]) for e in err.errors()]
+    return [
+        _line((*at, *e["loc"]), e["msg"], e["input"], e["type"], e.get("ctx")) for e in err.errors()
+    ]
 
 
 def _error(loc: tuple[Any, ...], message: str) -> ValidationError:

@@ -5,10 +5,12 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Any
 
 from botorch.models.model import Model
 from torch import Tensor
 
+from adaptsamp.located import MISSING, LocatedError
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.options import Count, PositiveWeight, Switch
 
@@ -86,18 +88,21 @@ class MapPrediction:
     variance: Tensor
 
 
-class BackendOptionError(ValueError):
+class BackendOptionError(LocatedError):
     """A backend option that makes no sense for a run's workspace, refused before any sample.
+
+    Located at the option's key under ``model.backend`` (``str(err)`` is
+    ``inducing: what is wrong``); a config checks it on the run's own candidates.
 
     Args:
         option: The option's name (its key under ``model.backend``).
         message: What is wrong, in the user's terms.
+        value: The option's value.
     """
 
-    def __init__(self, option: str, message: str) -> None:
-        super().__init__(f"{option}: {message}")
+    def __init__(self, option: str, message: str, value: Any = MISSING) -> None:
+        super().__init__((option,), message, value)
         self.option = option
-        self.message = message
 
 
 #: The largest magnitude of a measurement a map takes: a map sums the squares of its

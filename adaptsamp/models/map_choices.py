@@ -47,6 +47,7 @@ from scipy.linalg import cho_factor, cho_solve
 from torch import Tensor
 from typing_extensions import TypedDict
 
+from adaptsamp.located import MISSING, LocatedError
 from adaptsamp.models.exact.likelihood import Standardized
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.kernels import squared_exponential
@@ -118,17 +119,19 @@ LIBGP = Hyperparameters(
 )
 
 
-class ChoiceError(ValueError):
-    """Options a backend cannot combine.
+class ChoiceError(LocatedError):
+    """Options a backend cannot combine, located at the one to change (``str(err)`` is
+    ``start: what is wrong``).
 
     Args:
         option: The option to change, as the backend's signature names it.
         message: What is wrong with it.
+        value: The option's value.
     """
 
-    def __init__(self, option: str, message: str) -> None:
-        super().__init__(f"{option}: {message}")
-        self.option, self.message = option, message
+    def __init__(self, option: str, message: str, value: Any = MISSING) -> None:
+        super().__init__((option,), message, value)
+        self.option = option
 
 
 @dataclass(frozen=True)
@@ -152,7 +155,9 @@ class MapChoices:
 
     def __post_init__(self) -> None:
         if self.is_fixed and self.start != "botorch":
-            raise ChoiceError("start", "has no effect with fixed hyperparameters (none is fitted)")
+            raise ChoiceError(
+                "start", "has no effect with fixed hyperparameters (none is fitted)", self.start
+            )
 
     @property
     def is_fixed(self) -> bool:

@@ -93,6 +93,7 @@ def read_recording(path: Path | str, **options: Any) -> Recording:
     except ValidationError as err:
         error = option_error(err)
         if isinstance(error, UnknownOptionError):
-            raise OptionError(error.option, f"not an option of {name} files") from None
+            message = f"not an option of {name} files"
+            raise OptionError(error.path, message, error.value, error.origin) from None
         raise error from None
     return reader.read(path)

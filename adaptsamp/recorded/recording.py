@@ -12,6 +12,7 @@ import numpy as np
 from numpy.typing import NDArray
 from pydantic import ValidationError
 
+from adaptsamp.located import MISSING, LocatedError, Origin
 from adaptsamp.registry import options_model
 
 F = TypeVar("F", bound=Callable[..., Any])
@@ -21,17 +22,37 @@ class RecordingError(ValueError):
     """A recording cannot be used; ``str(err)`` names the file and where in it."""
 
 
-class OptionError(RecordingError):
-    """An option of a reader, a survey or a map is bad.
+class OptionError(RecordingError, LocatedError):
+    """An option of a reader, a survey or a map is bad, located at its key.
+
+    ``str(err)`` is what is wrong, without the option's name: a command line names
+    the option by its flag (``--max-dt``), a config by its key (``path``).
 
     Args:
-        option: The option's name as its signature spells it (``max_dt``).
+        option: The option's name as its signature spells it (``max_dt``), or its key
+            path (``("inner", "beta")`` for an option of a component it names).
         message: What is wrong with its value.
+        value: The value given.
+        origin: The plugin's component that refused it, if any.
     """
 
-    def __init__(self, option: str, message: str) -> None:
-        super().__init__(message)
-        self.option = option
+    def __init__(
+        self,
+        option: str | tuple[str | int, ...],
+        message: str,
+        value: Any = MISSING,
+        origin: Origin | None = None,
+    ) -> None:
+        path = tuple(option.split(".")) if isinstance(option, str) else option
+        LocatedError.__init__(self, path, message, value, origin)
+
+    @property
+    def option(self) -> str:
+        """The option's dotted name (``inner.beta``); an index into its value is left out."""
+        return ".".join(str(part) for part in self.path if not isinstance(part, int)) or "?"
+
+    def __str__(self) -> str:
+        return self.text
 
 
 class UnknownOptionError(OptionError):
@@ -43,18 +64,20 @@ class VariantOptionError(OptionError):
 
 
 def option_error(err: ValidationError) -> OptionError:
-    """The first error of an options model's validation, naming its option."""
-    first = err.errors()[0]
-    # The option's name, and an inner option's for one that names a component (inner.beta);
-    # an index into a value (x[1]) belongs to the option.
-    option = ".".join(str(part) for part in first["loc"] if not isinstance(part, int)) or "?"
-    if first["type"] == "extra_forbidden":
-        return UnknownOptionError(option, "not an option here")
-    if first["type"] == "missing":
-        return OptionError(option, "required")
-    from adaptsamp.config.errors import phrase
+    """The first error of an options model's validation, located at its option."""
+    from adaptsamp.config.errors import origin_of, phrase
 
-    return OptionError(option, phrase(dict(first)))
+    line = err.errors()[0]
+    # The option's key path: an inner option's for one that names a component (inner.beta),
+    # an index into a value (x[1]) with it.
+    path: tuple[str | int, ...] = tuple(line["loc"]) or ("?",)
+    first = dict(line)
+    origin = origin_of(first)
+    if first["type"] == "extra_forbidden":
+        return UnknownOptionError(path, "not an option here", first.get("input"), origin)
+    if first["type"] == "missing":
+        return OptionError(path, "required", MISSING, origin)
+    return OptionError(path, phrase(first), first.get("input"), origin)
 
 
 def validated(func: F) -> F:
@@ -77,7 +100,7 @@ def validated(func: F) -> F:
     def call(*args: Any, **kwargs: Any) -> Any:
         unknown = [k for k in kwargs if k not in signature.parameters or k in subjects]
         if unknown:
-            raise UnknownOptionError(unknown[0], "not an option here")
+            raise UnknownOptionError(unknown[0], "not an option here", kwargs[unknown[0]])
         bound = signature.bind(*args, **kwargs)
         given = {k: v for k, v in bound.arguments.items() if k not in subjects}
         try:

@@ -96,7 +96,7 @@ def _limits(name: str, given: Point | None, data: np.ndarray) -> tuple[float, fl
         return float(data.min()), float(data.max())
     lo, hi = float(given[0]), float(given[1])
     if not lo < hi:
-        raise OptionError(name, f"must be LOW HIGH with LOW < HIGH, got {lo:g} {hi:g}")
+        raise OptionError(name, f"must be LOW HIGH with LOW < HIGH, got {lo:g} {hi:g}", given)
     return lo, hi
 
 
@@ -116,6 +116,7 @@ def _check_grid(workspace: Workspace) -> None:
             "candidates over "
             f"{workspace.x[1] - workspace.x[0]:g} x {workspace.y[1] - workspace.y[0]:g} m; "
             f"at most {MAX_CANDIDATES:,} (a spacing of about {finest:.3g} m or more)",
+            workspace.spacing,
         )
 
 
@@ -176,7 +177,7 @@ def survey(
         )
     for name, (lo, hi) in (("x", x_lim), ("y", y_lim)):
         if not math.isfinite(hi - lo):
-            raise OptionError(name, f"{lo:g} to {hi:g} is wider than a float spans")
+            raise OptionError(name, f"{lo:g} to {hi:g} is wider than a float spans", (lo, hi))
     workspace = Workspace(x_lim, y_lim, spacing)
     _check_grid(workspace)
     inside = workspace.contains(torch.from_numpy(pts).nan_to_num()).numpy()

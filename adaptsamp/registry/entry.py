@@ -10,6 +10,7 @@ from typing import Annotated, Any, Generic
 from pydantic import BaseModel, TypeAdapter, ValidationError
 from pydantic_core import PydanticCustomError
 
+from adaptsamp.located import ORIGIN, Origin
 from adaptsamp.registry.component import BUILTIN, T, plain
 from adaptsamp.registry.signatures import OPTIONS_CONFIG
 
@@ -96,10 +97,23 @@ def _adapter(model: type[BaseModel], key: str) -> TypeAdapter[Any]:
     return _ADAPTERS[model, key]
 
 
+def _custom(kind: str, message: str, origin: Origin | None) -> PydanticCustomError:
+    """A custom error of pydantic's ``kind`` with an already formatted message, carrying the
+    plugin's :class:`~adaptsamp.located.Origin` (if any) in its context, as data."""
+    text = message.replace("{", "{{").replace("}", "}}")
+    return PydanticCustomError(kind, text, {ORIGIN: origin} if origin is not None else None)
+
+
+def _origin(error: Any) -> Origin | None:
+    """The origin a pydantic line error carries, if any."""
+    origin = (error.get("ctx") or {}).get(ORIGIN)
+    return origin if isinstance(origin, Origin) else None
+
+
 def _relocated(error: Any, prefix: tuple[Any, ...]) -> Any:
     """A pydantic error as line-error details, its location under ``prefix``."""
-    # A custom error keeps the type's name and the already formatted message.
-    kind = PydanticCustomError(error["type"], error["msg"].replace("{", "{{").replace("}", "}}"))
+    # A custom error keeps the type's name, the already formatted message and the origin.
+    kind = _custom(error["type"], error["msg"], _origin(error))
     return {"type": kind, "loc": (*prefix, *error["loc"]), "input": error["input"]}
 
 
@@ -120,19 +134,18 @@ def with_close_keys(err: ValidationError, known: list[str]) -> ValidationError:
         if close:
             changed = True
             hint = f"unknown key; did you mean {close[0]!r}?"
-            kind = PydanticCustomError("extra_forbidden", hint)
+            kind = _custom("extra_forbidden", hint, _origin(e))
             lines.append({"type": kind, "loc": e["loc"], "input": e["input"]})
         else:
             lines.append(_relocated(e, ()))
     return ValidationError.from_exception_data(err.title, lines) if changed else err
 
 
-def from_plugin(err: ValidationError, who: str) -> ValidationError:
-    """``err`` with each message saying which plugin's options rejected the value
-    (``who``: ``variant 'X' of plugin package 'p'``); nested plugins' errors keep theirs."""
+def from_plugin(err: ValidationError, origin: Origin) -> ValidationError:
+    """``err`` with each error carrying which plugin's options rejected the value
+    (``origin``, in its context); nested plugins' errors keep theirs."""
     lines: list[Any] = []
     for e in err.errors():
-        message = e["msg"] if "of plugin package" in e["msg"] else f"{e['msg']} ({who})"
-        kind = PydanticCustomError(e["type"], message.replace("{", "{{").replace("}", "}}"))
+        kind = _custom(e["type"], e["msg"], _origin(e) or origin)
         lines.append({"type": kind, "loc": e["loc"], "input": e["input"]})
     return ValidationError.from_exception_data(err.title, lines)

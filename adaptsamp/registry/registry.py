@@ -8,6 +8,7 @@ from typing import Any, Generic
 
 from pydantic import ValidationError
 
+from adaptsamp.located import Origin
 from adaptsamp.registry.component import RESERVED, Component, T, UnknownNameError
 from adaptsamp.registry.entry import Entry, from_plugin, with_close_keys
 from adaptsamp.registry.plugins import ENTRY_POINT_PREFIX, load_plugins
@@ -172,7 +173,7 @@ class Registry(Generic[T]):
             err = with_close_keys(err, list(entry.options.model_fields))
             if not entry.plugin:
                 raise err from None
-            raise from_plugin(err, f"{self.kind} {name!r}{entry.origin}") from None
+            raise from_plugin(err, Origin(self.kind, name, entry.source)) from None
         return Component(name, entry.minimal(resolved), label)
 
     def resolve(self, spec: Component | str | Mapping[str, Any]) -> dict[str, Any]:

@@ -17,11 +17,12 @@ import torch
 from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS
-from adaptsamp.config.errors import ConfigError
+from adaptsamp.config.errors import ConfigError, key_path
 from adaptsamp.config.schema import ModelConfig, Point, StudyConfig
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
 from adaptsamp.engine.limits import RunLimits
 from adaptsamp.fields import FIELDS, Field
+from adaptsamp.located import LocatedError
 from adaptsamp.models import (
     BackendOptionError,
     FieldMap,
@@ -87,8 +88,11 @@ def assemble(
     if simulated:
         try:
             field = FIELDS.build(spec.field, bounds=ws.bounds)
-        except (TypeError, ValueError) as err:
-            raise ConfigError(f"field ({spec.field.name}): {err}") from None
+        except (TypeError, ValueError) as err:  # the field's own check of its options
+            own = LocatedError(
+                ("field",), str(err), spec.field.to_config(), component=spec.field.name
+            )
+            raise ConfigError(own) from None
     settings, configured = model_setup(spec.model)
     try:
         variant = VARIANTS.build(spec.variant)
@@ -99,7 +103,9 @@ def assemble(
 
 
 def build(
-    spec: RunSpec, map_factory: MapFactory | None = None, model_key: str = "model"
+    spec: RunSpec,
+    map_factory: MapFactory | None = None,
+    model_key: str | tuple[str | int, ...] = ("model",),
 ) -> Simulation:
     """The simulation of one run, its components taken from the registries.
 
@@ -107,8 +113,8 @@ def build(
         spec: The run.
         map_factory: A map backend to use instead of the one ``spec.model``
             names (a benchmark's reference loop, say); it gets the same settings.
-        model_key: Where the config sets the run's model, for messages
-            (``scenarios.RW.model`` for a scenario's own).
+        model_key: The key path where the config sets the run's model, for messages
+            (``("scenarios", "RW", "model")`` for a scenario's own; or dotted text).
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
@@ -129,10 +135,11 @@ def build(
     )
     try:
         return Simulation(setup, parts.variant, parts.map_factory)
-    except BackendOptionError as err:
-        raise ConfigError(f"{model_key}.backend.{err.option}: {err.message}") from None
+    except BackendOptionError as err:  # located at its option under the model's backend
+        raise ConfigError(err.under(*key_path(model_key), "backend")) from None
     except (TypeError, ValueError) as err:
-        raise ConfigError(f"scenarios.{spec.scenario}: cannot set up a run ({err})") from None
+        where = ("scenarios", spec.scenario)
+        raise ConfigError(LocatedError(where, f"cannot set up a run ({err})")) from None
 
 
 def map_for(model: ModelConfig, workspace: Workspace, model_key: str = "model") -> FieldMap:
@@ -155,7 +162,7 @@ def map_for(model: ModelConfig, workspace: Workspace, model_key: str = "model") 
         raise ConfigError(f"{model_key}.backend.{err.option}: {err.message}") from None
 
 
-def _probe_field(spec: RunSpec, key: str) -> None:
+def _probe_field(spec: RunSpec, key: tuple[str, ...]) -> None:
     """Refuse a field whose formula fails at the workspace's corners on options valid
     alone (``reference_distance: 1e308`` overflows its free-space term).
 
@@ -170,10 +177,11 @@ def _probe_field(spec: RunSpec, key: str) -> None:
     try:
         field.evaluate_true(bounds)
     except (ArithmeticError, ValueError) as err:
-        raise ConfigError(
-            f"{key}: the {spec.field.name} field cannot compute its values with these "
+        message = (
+            f"the {spec.field.name} field cannot compute its values with these "
             f"options ({err}); check their magnitudes"
-        ) from None
+        )
+        raise ConfigError(LocatedError(key, message, spec.field.to_config())) from None
 
 
 def check(runs: list[RunSpec], study: StudyConfig | None = None) -> None:
@@ -195,17 +203,16 @@ def check(runs: list[RunSpec], study: StudyConfig | None = None) -> None:
             if key not in seen:
                 seen.add(key)
                 own = study.scenarios.get(spec.scenario) if study is not None else None
-                at = f"scenarios.{spec.scenario}"
-                _probe_field(spec, f"{at}.field" if own and own.field else "field")
-                build(spec, model_key=f"{at}.model" if own and own.model else "model")
+                at = ("scenarios", spec.scenario)
+                _probe_field(spec, (*at, "field") if own and own.field else ("field",))
+                build(spec, model_key=(*at, "model") if own and own.model else ("model",))
             elif spec.variant.title not in variants:
                 VARIANTS.build(spec.variant)
         except ConfigError:
             raise
         except Exception as err:  # a component's own check that no type expresses
-            raise ConfigError(
-                f"scenarios.{spec.scenario}: cannot build a run ({type(err).__name__}: {err})"
-            ) from None
+            message = f"cannot build a run ({type(err).__name__}: {err})"
+            raise ConfigError(LocatedError(("scenarios", spec.scenario), message)) from None
         variants.add(spec.variant.title)
 
 

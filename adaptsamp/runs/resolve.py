@@ -16,6 +16,7 @@ from adaptsamp.config.errors import ConfigError, from_validation_error
 from adaptsamp.config.schema import Point, ScenarioSetup, StudyConfig
 from adaptsamp.engine import derive_seed
 from adaptsamp.fields import FIELDS
+from adaptsamp.located import LocatedError
 from adaptsamp.registry import Component, UnknownNameError
 from adaptsamp.runs.spec import RunSpec
 from adaptsamp.scenarios import SCENARIOS
@@ -171,12 +172,14 @@ def _distinct(runs: list[RunSpec], places: list[tuple[int, int]]) -> None:
     for run, (v, s) in zip(runs, places, strict=True):
         v0, s0 = first.setdefault(run.run_id, (v, s))
         if v0 != v:
-            raise ConfigError(
-                f"sweep.variants[{v}]: the same variant as sweep.variants[{v0}] (labels "
-                "aside): its runs would be the same runs"
+            message = (
+                f"the same variant as sweep.variants[{v0}] (labels aside): its runs would be "
+                "the same runs"
             )
+            raise ConfigError(LocatedError(("sweep", "variants", v), message))
         if s0 != s:
-            raise ConfigError(f"sweep.sources[{s}]: the same point as sweep.sources[{s0}]")
+            message = f"the same point as sweep.sources[{s0}]"
+            raise ConfigError(LocatedError(("sweep", "sources", s), message, run.source))
 
 
 def field_for(
@@ -186,18 +189,16 @@ def field_for(
     options = dict(field.options)
     if source is not None:
         options["source"] = list(source)
-    where = (
-        f"scenarios.{scenario}.field"
+    where: tuple[str, ...] = (
+        ("scenarios", scenario, "field")
         if scenario in study.scenarios and (study.scenarios[scenario].field is not None)
-        else "field"
+        else ("field",)
     )
     try:
         return FIELDS.component({"name": field.name, **options})
     except ValidationError as err:
         missing = [e for e in err.errors() if e["type"] == "missing"]
         if any(e["loc"] == ("source",) for e in missing) and source is None:
-            raise ConfigError(
-                f"{where}.source: the {field.name} field needs a source; "
-                "set sweep.sources or field.source"
-            ) from None
+            message = f"the {field.name} field needs a source; set sweep.sources or field.source"
+            raise ConfigError(LocatedError((*where, "source"), message)) from None
         raise from_validation_error(err, prefix=where) from None

@@ -68,6 +68,7 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
             "inducing",
             f"{inducing:,} inducing points for {num_candidates:,} candidates: a sparse map "
             "needs fewer inducing points than candidates (the fast backend is exact)",
+            inducing,
         )
     need = MATRICES * 8 * inducing**2
     if need > MEMORY_LIMIT:
@@ -76,6 +77,7 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
             f"{inducing:,} inducing points need {need / 2**30:.1f} GiB for their "
             f"{inducing:,} x {inducing:,} matrices, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
             "fewer inducing points",
+            inducing,
         )
 
 
