@@ -41,6 +41,7 @@ def test_every_new_path_exists():
         ("adaptsamp.engine", "Session", "adaptsamp.engine.team_session.TeamSession"),
         ("adaptsamp.engine.team_session", "Session", "adaptsamp.engine.team_session.TeamSession"),
         ("adaptsamp.report", "Selection", "adaptsamp.report.writer.MapSelection"),
+        ("adaptsamp.config.errors", "Problem", "adaptsamp.located.LocatedError"),
         ("adaptsamp.models.exact", "log_prior", "adaptsamp.models.exact.likelihood.log_prior"),
         (
             "adaptsamp.models.sparse",
