@@ -207,6 +207,7 @@ def test_a_bad_recorded_data_option_is_located_with_its_value():
     # A command line names the option by its flag: the message leaves its name out.
     assert str(err.value) == "must be > 0, got -1.0"
     assert err.value.line() == "spacing: must be > 0, got -1.0"
+    assert ConfigError(err.value).messages == [err.value.line()]  # a config names its key
     with pytest.raises(OptionError) as unknown:
         survey(recording(), spaceing=1.0)
     assert (unknown.value.path, unknown.value.value) == (("spaceing",), 1.0)

@@ -5,6 +5,8 @@ says what is wrong as the user would (``must be > 0``) and shows the value
 found, cut if long. pydantic's vocabulary never reaches the user: its
 locations (``constrained-float``, ``function-after[...]``, ``tagged-union[...]``)
 are dropped and its messages (``Input should be greater than 0``) rephrased.
+Each problem is a :class:`~adaptsamp.located.LocatedError` (its key path, value and,
+for a plugin's options, the plugin's origin, as data); a :class:`ConfigError` lists them.
 """
 
 from __future__ import annotations
@@ -81,7 +83,8 @@ class ConfigError(ValueError):
     def __init__(self, *problems: str | LocatedError, more: int = 0) -> None:
         self.errors = [p if isinstance(p, LocatedError) else LocatedError((), p) for p in problems]
         self.more = more
-        lines = [" ".join(str(p).split()) for p in problems]
+        # A located problem's whole line (an option's own str() may leave its name to a flag).
+        lines = [" ".join(p.line().split()) for p in self.errors]
         if more:
             lines.append(f"... and {more} more problems")
         self.messages = lines or ["invalid input"]
