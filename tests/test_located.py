@@ -145,6 +145,25 @@ def test_a_built_in_component_inside_a_plugins_keeps_the_plugin_as_origin():
     assert typo.origin == TRAVEL and typo.message == "unknown key; did you mean 'per_metre'?"
 
 
+def test_an_option_of_a_plugins_motion_model_is_located_in_its_mapping_with_its_origin():
+    # Was located at the team alone (scenarios.RW.team), and its origin lost on the way.
+    needs_plugin("adaptsamp-robots")
+    cfg = small_study(["RW"], ["MaxMean"])
+    team = cfg["scenarios"]["RW"]["team"]
+    team.pop("speed")
+    team["motion"] = {"name": "grid", "speed": 1.0, "cell": -1}
+    located = only(config_error(cfg))
+    assert located.path == ("scenarios", "RW", "team", "motion", "cell")
+    assert (located.value, located.origin) == (
+        -1,
+        Origin("motion_model", "grid", "adaptsamp-robots"),
+    )
+    assert str(located) == (
+        "scenarios.RW.team.motion.cell: must be > 0, got -1 "
+        "(motion_model 'grid' of plugin package 'adaptsamp-robots')"
+    )
+
+
 def test_a_recorded_data_option_of_a_plugins_component_carries_its_origin():
     needs_plugin("adaptsamp-acquisitions")
     with pytest.raises(ValidationError) as invalid:

@@ -25,7 +25,6 @@ from pydantic import (
     field_validator,
     model_validator,
 )
-from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.config.errors import dotted
@@ -48,6 +47,7 @@ from adaptsamp.registry import (
     DynamicSchema,
     Registry,
     UnknownNameError,
+    line_error,
     options_model,
     patch_json_schema,
 )
@@ -472,7 +472,7 @@ class StudyConfig(Strict):
             value = err.value
             if value is MISSING:
                 value = model.backend.options.get(str(err.path[0])) if err.path else None
-            ctx = {ORIGIN: err.origin} if err.origin is not None else None
+            ctx = {ORIGIN: err.origin}
             return [_line((*at, "backend", *err.path), err.message, value, ctx=ctx)]
         except UnknownNameError as err:  # a name among its options (a kernel's) is unknown
             return [_line((*at, "backend"), err.message, model.backend.to_config())]
@@ -542,11 +542,7 @@ def _line(
     kind: str = "config",
     ctx: Mapping[str, Any] | None = None,
 ) -> Any:
-    """One line error of pydantic's; of ``ctx``, the plugin's origin is kept (as data)."""
-    text = message.replace("{", "{{").replace("}", "}}")
-    origin = (ctx or {}).get(ORIGIN)
-    context = {ORIGIN: origin} if origin is not None else None
-    return {"type": PydanticCustomError(kind, text, context), "loc": loc, "input": value}
+    return line_error(loc, message, value, kind, ctx)
 
 
 def _lines(err: ValidationError, at: tuple[Any, ...] = ()) -> list[Any]:

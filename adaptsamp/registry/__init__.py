@@ -22,7 +22,7 @@ model) -> entry (one registered factory) -> plugins (entry points) -> registry
 
 from adaptsamp.registry.component import BUILTIN, RESERVED, Component, UnknownNameError
 from adaptsamp.registry.docstrings import argument_docs
-from adaptsamp.registry.entry import Entry
+from adaptsamp.registry.entry import Entry, line_error
 from adaptsamp.registry.json_schema import (
     ComponentOf,
     DynamicSchema,
@@ -47,6 +47,7 @@ __all__ = [
     "UnknownNameError",
     "argument_docs",
     "component_json_schema",
+    "line_error",
     "options_model",
     "patch_json_schema",
 ]

@@ -104,6 +104,18 @@ def _custom(kind: str, message: str, origin: Origin | None) -> PydanticCustomErr
     return PydanticCustomError(kind, text, {ORIGIN: origin} if origin is not None else None)
 
 
+def line_error(
+    loc: tuple[Any, ...],
+    message: str,
+    value: Any,
+    kind: str,
+    ctx: Mapping[str, Any] | None = None,
+) -> dict[str, Any]:
+    """One line of a pydantic ``ValidationError`` (for ``from_exception_data``) with an
+    already formatted message; of ``ctx``, the plugin's origin is kept (as data)."""
+    return {"type": _custom(kind, message, _origin({"ctx": ctx})), "loc": loc, "input": value}
+
+
 def _origin(error: Any) -> Origin | None:
     """The origin a pydantic line error carries, if any."""
     origin = (error.get("ctx") or {}).get(ORIGIN)
@@ -113,8 +125,8 @@ def _origin(error: Any) -> Origin | None:
 def _relocated(error: Any, prefix: tuple[Any, ...]) -> Any:
     """A pydantic error as line-error details, its location under ``prefix``."""
     # A custom error keeps the type's name, the already formatted message and the origin.
-    kind = _custom(error["type"], error["msg"], _origin(error))
-    return {"type": kind, "loc": (*prefix, *error["loc"]), "input": error["input"]}
+    loc = (*prefix, *error["loc"])
+    return line_error(loc, error["msg"], error["input"], error["type"], error.get("ctx"))
 
 
 def one_line(err: BaseException) -> str:

@@ -22,10 +22,9 @@ from dataclasses import replace
 from typing import Any
 
 from pydantic import TypeAdapter, ValidationError
-from pydantic_core import PydanticCustomError
 
 from adaptsamp.options import MAX_DURATION, Duration, Point
-from adaptsamp.registry import Component, Registry
+from adaptsamp.registry import Component, Registry, line_error
 from adaptsamp.robots.cost import COST_MODELS
 from adaptsamp.robots.motion import MOTION_MODELS
 from adaptsamp.robots.robot import RobotSpec
@@ -48,16 +47,22 @@ class _Errors:
         self.lines: list[Any] = []
         self._seen: set[tuple[Any, ...]] = set()
 
-    def add(self, loc: tuple[Any, ...], message: str, value: Any, kind: str = "team") -> None:
+    def add(
+        self,
+        loc: tuple[Any, ...],
+        message: str,
+        value: Any,
+        kind: str = "team",
+        ctx: Mapping[str, Any] | None = None,
+    ) -> None:
         if (loc, message) in self._seen:
             return
         self._seen.add((loc, message))
-        error = PydanticCustomError(kind, message.replace("{", "{{").replace("}", "}}"))
-        self.lines.append({"type": error, "loc": loc, "input": value})
+        self.lines.append(line_error(loc, message, value, kind, ctx))
 
     def add_validation(self, err: ValidationError, prefix: tuple[Any, ...]) -> None:
-        for e in err.errors():
-            self.add((*prefix, *e["loc"]), e["msg"], e["input"], e["type"])
+        for e in err.errors():  # a plugin's origin kept, in the context
+            self.add((*prefix, *e["loc"]), e["msg"], e["input"], e["type"], e.get("ctx"))
 
     def raise_any(self) -> None:
         if self.lines:
@@ -208,9 +213,11 @@ def _with_models(
                 key = str(e["loc"][0]) if e["loc"] else slot
                 listed = key in changes and isinstance(changes[key], list)
                 loc = (key, i, *e["loc"][1:]) if listed else (key, *e["loc"][1:])
-                if key not in changes and slot not in changes:
+                given = changes.get(slot)
+                inside = isinstance(given, Mapping) and key in given  # the model's own mapping
+                if key not in changes and (slot not in changes or inside):
                     loc = (slot, *e["loc"])
-                errors.add(loc, e["msg"], e["input"], e["type"])
+                errors.add(loc, e["msg"], e["input"], e["type"], e.get("ctx"))
             return robot
         except (KeyError, ValueError) as err:
             errors.add((slot,), str(err).strip("'\""), specs[slot].get("name"))
