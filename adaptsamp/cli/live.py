@@ -90,10 +90,10 @@ def serve(args: argparse.Namespace) -> int:
     """Serve the live page of a state file until Ctrl-C; exit 130 then."""
     import threading
 
-    from adaptsamp.session.session import Session
     from adaptsamp.cli.study import sigterm_as_interrupt
     from adaptsamp.live import LiveFeed
     from adaptsamp.live.follow import StateFollower
+    from adaptsamp.session.session import Session
 
     if not args.poll > 0:
         raise ConfigError(f"--poll: must be > 0 seconds, got {args.poll:g}")

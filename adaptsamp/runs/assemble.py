@@ -158,8 +158,8 @@ def map_for(model: ModelConfig, workspace: Workspace, model_key: str = "model") 
         return factory(
             bounds=workspace.bounds, candidates=workspace.candidates(), settings=settings
         )
-    except BackendOptionError as err:
-        raise ConfigError(f"{model_key}.backend.{err.option}: {err.message}") from None
+    except BackendOptionError as err:  # located at its option under the model's backend
+        raise ConfigError(err.under(*key_path(model_key), "backend")) from None
 
 
 def _probe_field(spec: RunSpec, key: tuple[str, ...]) -> None:
