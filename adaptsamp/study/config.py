@@ -29,6 +29,7 @@ from pydantic_core import PydanticCustomError
 
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.fields import FIELDS
+from adaptsamp.geo.config import BoxOption, SiteOption, site_workspace, with_site
 from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
 from adaptsamp.options import (
     Count,
@@ -103,6 +104,13 @@ class WorkspaceConfig(Strict):
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
     spacing: Distance = 1.0
+    site: SiteOption
+    bbox: BoxOption
+
+    @model_validator(mode="before")
+    @classmethod
+    def _site(cls, data: Any) -> Any:
+        return with_site(data)  # a site (adaptsamp.geo.config) sets x and y to its extent
 
     @field_validator("x", "y")
     @classmethod
@@ -138,10 +146,14 @@ class WorkspaceConfig(Strict):
 
     def grid(self) -> Workspace:
         """The workspace and its candidates."""
+        if self.site is not None or self.bbox is not None:
+            return site_workspace(self.site or self.bbox, self.spacing)  # type: ignore[no-any-return]
         return Workspace(self.x, self.y, self.spacing)
 
     def contains(self, p: Point) -> bool:
-        """Whether point ``p`` lies in the rectangle (boundary included)."""
+        """Whether point ``p`` lies in the rectangle (boundary included), or the site."""
+        if self.site is not None or self.bbox is not None:
+            return bool(self.grid().contains(torch.tensor([p], dtype=torch.float64))[0])
         return self.x[0] <= p[0] <= self.x[1] and self.y[0] <= p[1] <= self.y[1]
 
 
