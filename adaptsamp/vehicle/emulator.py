@@ -337,3 +337,91 @@ class Emulator:
         self.link.mav.mission_ack_send(
             msg.get_srcSystem(), msg.get_srcComponent(), mavlink.MAV_MISSION_ACCEPTED
         )
+
+
+def wifi_field(
+    workspace: Any, source: tuple[float, float], noise: bool = True, seed: int = 0, **options: Any
+) -> FieldFunction:
+    """The project's simulated Wi-Fi field (``wifi``) on ``workspace``, as a measurement
+    function of local ``x``, ``y``: its value there, plus its noise (seeded) if ``noise``.
+
+    Args:
+        workspace: The workspace (its bounds are the field's).
+        source: The access point, local metres.
+        noise: Whether each measurement adds the field's noise.
+        seed: Seed of the noise.
+        options: More options of the ``wifi`` field (``path_loss_exponent``, ...).
+    """
+    import torch
+
+    from adaptsamp.fields import FIELDS
+    from adaptsamp.registry import Component
+
+    field = FIELDS.build(
+        Component("wifi", {"source": [float(source[0]), float(source[1])], **options}),
+        bounds=workspace.bounds,
+    )
+    generator = torch.Generator().manual_seed(seed)
+
+    def measure(x: float, y: float) -> float:
+        X = torch.tensor([[x, y]], dtype=torch.float64)
+        with torch.no_grad():
+            value = field(X, generator=generator) if noise else field.evaluate_true(X)
+        return float(value.reshape(-1)[0])
+
+    return measure
+
+
+def main(argv: list[str] | None = None) -> int:
+    """``python -m adaptsamp.vehicle.emulator``: a vehicle on a site, until Ctrl-C."""
+    import argparse
+
+    from adaptsamp.geo.config import site_workspace
+    from adaptsamp.geo.site import SiteError, read_site
+
+    p = argparse.ArgumentParser(prog="python -m adaptsamp.vehicle.emulator", description=__doc__)
+    p.add_argument(
+        "--device",
+        default="udpout:127.0.0.1:14550",
+        help="where it talks (udpout:HOST:PORT sends to a ground station; default "
+        "udpout:127.0.0.1:14550, QGroundControl's)",
+    )
+    p.add_argument("--site", required=True, help="the site, a GeoJSON polygon file")
+    p.add_argument(
+        "--source",
+        type=float,
+        nargs=2,
+        default=(0.0, 0.0),
+        metavar=("X", "Y"),
+        help="the Wi-Fi access point, local metres of the site (0 0: its middle)",
+    )
+    p.add_argument("--speed", type=float, default=5.0, help="flight speed, m/s (5)")
+    p.add_argument("--name", default="WIFI", help="the NAMED_VALUE_FLOAT name (WIFI)")
+    args = p.parse_args(argv)
+    try:
+        site = read_site(args.site)
+    except SiteError as err:
+        p.exit(2, f"emulator: error: --site: {err}\n")
+    workspace = site_workspace(site, 1.0)
+    home = workspace.candidates()[0].tolist()
+    lat, lon = site.frame.to_latlon(*home)
+    emulator = Emulator(
+        args.device,
+        home=(float(lat), float(lon)),
+        field=wifi_field(workspace, tuple(args.source)),
+        frame=site.frame,
+        speed=args.speed,
+        name=args.name,
+    )
+    with emulator:
+        print(f"emulator: talking on {args.device}; Ctrl-C stops it", flush=True)
+        try:
+            while True:
+                time.sleep(1)
+        except KeyboardInterrupt:
+            return 130
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
