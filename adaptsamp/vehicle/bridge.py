@@ -211,6 +211,7 @@ class Bridge:
         #: The samples flown by this bridge, in order.
         self.samples: list[Sample] = []
         self.conn: Any = None
+        self.target_system = self.target_component = 0
         self._seen = _Seen()
         self._target: tuple[float, float] | None = None
         self._sent_at = 0.0
@@ -242,8 +243,6 @@ class Bridge:
                     "address?"
                 )
             self._pump(0.05)
-        self.target_system = self._seen.heartbeat.get_srcSystem()
-        self.target_component = self._seen.heartbeat.get_srcComponent()
         self.log(f"vehicle {self.target_system} at {self.address}")
         return self
 
@@ -292,6 +291,9 @@ class Bridge:
         if kind == "HEARTBEAT":
             if msg.type == mavlink.MAV_TYPE_GCS:
                 return
+            if seen.heartbeat is None:  # the first vehicle heard is the one flown
+                self.target_system = msg.get_srcSystem()
+                self.target_component = msg.get_srcComponent()
             seen.heartbeat = msg
         seen.last_message = now
         if kind == "GLOBAL_POSITION_INT":
