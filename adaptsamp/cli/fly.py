@@ -197,6 +197,20 @@ def _fly(args: argparse.Namespace) -> int:
             check_address(args.connect)
         except LinkAddressError as err:
             raise ConfigError(f"--connect: {err}") from None
+    for flag in (
+        "altitude",
+        "arrival_radius",
+        "heartbeat_timeout",
+        "link_timeout",
+        "measurement_timeout",
+    ):
+        value = getattr(args, flag)
+        if not value > 0:
+            raise ConfigError(f"--{flag.replace('_', '-')}: must be > 0, got {value:g}")
+    if not 0 < len(args.measure) <= 10:
+        raise ConfigError(
+            f"--measure: a NAMED_VALUE_FLOAT name has 1 to 10 characters, got {args.measure!r}"
+        )
     if args.samples is not None and args.samples < 1:
         raise ConfigError(f"--samples: must be at least 1, got {args.samples}")
     if args.resume:
@@ -230,20 +244,6 @@ def _fly(args: argparse.Namespace) -> int:
         )
     if not args.resume:
         session.save(args.state)
-    for flag in (
-        "altitude",
-        "arrival_radius",
-        "heartbeat_timeout",
-        "link_timeout",
-        "measurement_timeout",
-    ):
-        value = getattr(args, flag)
-        if not value > 0:
-            raise ConfigError(f"--{flag.replace('_', '-')}: must be > 0, got {value:g}")
-    if not 0 < len(args.measure) <= 10:
-        raise ConfigError(
-            f"--measure: a NAMED_VALUE_FLOAT name has 1 to 10 characters, got {args.measure!r}"
-        )
     bridge = Bridge(
         session,
         args.connect,

@@ -17,6 +17,7 @@ from typing import Any
 import numpy as np
 import shapely
 
+from adaptsamp.engine.session import BadMeasurementError
 from adaptsamp.geo.export import site_of
 from adaptsamp.geo.frame import LocalFrame
 
@@ -39,7 +40,10 @@ def planned_path(session: Any, robot: int = 0, limit: int = 10_000) -> np.ndarra
     copy = type(session).from_config(recipe.config, recipe.scenario, recipe.variant, recipe.seed)
     points: list[list[float]] = []
     while copy.phase(robot) == "opening" and len(points) < limit:
-        target = copy.ask(robot)
+        try:
+            target = copy.ask(robot)
+        except BadMeasurementError:  # the opening is over: the next target needs a map
+            break
         if target is None:
             break
         x, y = (float(v) for v in target)
