@@ -28,7 +28,6 @@ SiteOption = Annotated[
     Any,
     PlainSerializer(lambda s: None if s is None else s.source, return_type=Any),
     Field(
-        default=None,
         exclude_if=lambda v: v is None,
         description="a field site: a GeoJSON polygon file or mapping (longitude, latitude; "
         "holes are no-go areas), projected to a local frame in metres",
@@ -38,7 +37,6 @@ BoxOption = Annotated[
     Any,
     PlainSerializer(lambda s: None if s is None else s.source["bbox"], return_type=Any),
     Field(
-        default=None,
         exclude_if=lambda v: v is None,
         description="a field site as a box [west, south, east, north] in degrees, projected "
         "to a local frame in metres",

@@ -104,8 +104,8 @@ class WorkspaceConfig(Strict):
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
     spacing: Distance = 1.0
-    site: SiteOption
-    bbox: BoxOption
+    site: SiteOption = None
+    bbox: BoxOption = None
 
     @model_validator(mode="before")
     @classmethod

@@ -36,8 +36,11 @@ the bridge flies it (a vehicle that is not armed is refused).
 from __future__ import annotations
 
 import math
+import signal
+import threading
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -359,7 +362,8 @@ class Bridge:
         if mode not in mapping:
             raise CommandError(f"the vehicle has no mode {mode!r} (it has {', '.join(mapping)})")
         number = mapping[mode]
-        main, sub = (number if isinstance(number, tuple) else (number, 0))[:2]
+        # ArduPilot's modes are custom mode numbers; PX4's (base, main, sub) triples.
+        main, sub = (number[1], number[2]) if isinstance(number, tuple) else (number, 0)
         self.command(
             mavlink.MAV_CMD_DO_SET_MODE, mavlink.MAV_MODE_FLAG_CUSTOM_MODE_ENABLED, main, sub
         )
@@ -373,6 +377,13 @@ class Bridge:
                 "the vehicle is not armed: the bridge neither arms nor takes off; launch it, "
                 "then fly"
             )
+        modes = self.conn.mode_mapping() or {}
+        if "GUIDED" not in modes and "OFFBOARD" in modes:
+            # PX4 flies position targets in OFFBOARD, and leaves it when they stop
+            # coming at 2 Hz: send them four times a second.
+            self.resend_s = min(self.resend_s, 0.25)
+            self.set_mode("OFFBOARD")
+            return
         self.set_mode("GUIDED")
 
     def return_to_launch(self) -> None:
@@ -508,7 +519,8 @@ class Bridge:
         last: tuple[Sample, float] | None = None  # the last sample and when its value came
         while samples is None or taken < samples:
             why = self.budget_spent()
-            target = None if why else self.session.ask(self.robot, time=self._now())
+            with deferred_interrupt():
+                target = None if why else self.session.ask(self.robot, time=self._now())
             if target is None:
                 self.log(f"budget spent: {why}" if why else "the session has no more targets")
                 self.return_to_launch()
@@ -523,7 +535,8 @@ class Bridge:
                     raise
                 # Recorded as a lost measurement where the robot stands: the session moves on.
                 at = self.session.robots[self.robot].position.tolist()
-                self.session.tell_invalid(self.robot, at[0], at[1], time=self._now())
+                with deferred_interrupt():
+                    self.session.tell_invalid(self.robot, at[0], at[1], time=self._now())
                 continue
             refused = 0
             if last is not None:
@@ -531,7 +544,8 @@ class Bridge:
             self._save()
             fix = self._arrive(x, y)
             received, value = self._measurement(fix)
-            self._tell(x, y, value)
+            with deferred_interrupt():
+                self._tell(x, y, value)
             lat, lon = self.frame.to_latlon(x, y)
             sample = Sample(self.robot, x, y, float(lat), float(lon), value)
             self.samples.append(sample)
@@ -615,6 +629,23 @@ class Bridge:
         raise CommandError(
             f"the vehicle did not take the mission in 3 tries of {self.command_timeout_s:g} s"
         )
+
+
+@contextmanager
+def deferred_interrupt() -> Iterator[None]:
+    """Hold a Ctrl-C (SIGINT) that comes inside the block until it ends, so that a call of
+    the session is made whole or not at all (on the main thread; elsewhere, nothing)."""
+    if threading.current_thread() is not threading.main_thread():
+        yield
+        return
+    caught: list[Any] = []
+    previous = signal.signal(signal.SIGINT, lambda *frame: caught.append(frame))
+    try:
+        yield
+    finally:
+        signal.signal(signal.SIGINT, previous)
+    if caught:
+        raise KeyboardInterrupt
 
 
 def _command_name(command: int) -> str:

@@ -105,7 +105,8 @@ def plan_file(
         }
     )
     if home is None:
-        home = (float(lat[0]), float(lon[0])) if len(xy) else frame.to_latlon(0.0, 0.0)
+        h_lat, h_lon = (lat[0], lon[0]) if len(xy) else frame.to_latlon(0.0, 0.0)
+        home = (float(h_lat), float(h_lon))
     polygons = []
     if site is not None:
         rings = [(site.exterior, True)] + [(r, False) for r in site.interiors]

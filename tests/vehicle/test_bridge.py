@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import math
 import socket
+import time
 
 import numpy as np
 import pytest
@@ -213,3 +214,18 @@ def test_a_vehicle_not_armed_is_refused():
         with pytest.raises(CommandError, match="not armed"):
             bridge.fly()
         assert vehicle.acks == []
+
+
+def test_a_ctrl_c_inside_a_session_call_waits_for_its_end():
+    import os
+    import signal
+
+    from adaptsamp.vehicle.bridge import deferred_interrupt
+
+    done = []
+    with pytest.raises(KeyboardInterrupt), deferred_interrupt():
+        os.kill(os.getpid(), signal.SIGINT)
+        time.sleep(0.05)
+        done.append(True)  # the call's work finishes before the interrupt
+    assert done == [True]
+    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
