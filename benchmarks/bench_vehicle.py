@@ -71,6 +71,20 @@ def measure(site: str, samples: int, steps: int) -> dict:
         session.tell(0, x, y, field(x, y), time=1e-3 * (k + 1))
     fill_s = time.perf_counter() - t0
     frame = ws.site.frame
+    calls: dict[str, list[float]] = {"tell": [], "ask": []}
+    kind = type(session)
+    originals = {name: vars(kind)[name] for name in calls}
+    for name, method in originals.items():
+
+        def timed(self, *a, _method=method, _name=name, **k):  # the session's share of a step
+            t = time.perf_counter()
+            try:
+                return _method(self, *a, **k)
+            finally:
+                calls[_name].append(1000 * (time.perf_counter() - t))
+
+        # On the class, so the state's snapshot (the instance's objects) is as without it.
+        setattr(kind, name, timed)
     lat, lon = frame.to_latlon(*session.robots[0].position.tolist())
     with tempfile.TemporaryDirectory() as tmp:
         state = Path(tmp) / "bench.session"
@@ -95,6 +109,8 @@ def measure(site: str, samples: int, steps: int) -> dict:
             bridge._save = timed_save  # type: ignore[method-assign]
             with bridge:
                 bridge.fly(samples=steps + 1)
+    for name, method in originals.items():
+        setattr(kind, name, method)
     step = [s.step_ms for s in bridge.samples if s.step_ms is not None]
     return {
         "site": site,
@@ -107,6 +123,8 @@ def measure(site: str, samples: int, steps: int) -> dict:
         "step_ms_median": round(statistics.median(step), 1),
         "step_ms_mean": round(statistics.mean(step), 1),
         "step_ms_max": round(max(step), 1),
+        "tell_ms_median": round(statistics.median(calls["tell"][-steps:]), 1),
+        "ask_ms_median": round(statistics.median(calls["ask"][-steps:]), 1),
         "save_ms_median": round(1000 * statistics.median(saves), 1),
     }
 

@@ -264,10 +264,11 @@ class Bridge:
     def _vehicle_heartbeat(self) -> Any:
         return self._seen.heartbeat
 
-    def _pump(self, seconds: float) -> None:
-        """Read the link for ``seconds``, keeping what came; send ours (heartbeat, target)."""
+    def _pump(self, seconds: float, until: Callable[[], bool] | None = None) -> None:
+        """Read the link for ``seconds`` (or until ``until()`` holds), keeping what came;
+        send ours (heartbeat, target)."""
         end = time.monotonic() + seconds
-        while True:
+        while until is None or not until():
             now = time.monotonic()
             if now - self._beat_at >= 1.0:
                 self.conn.mav.heartbeat_send(
@@ -283,6 +284,8 @@ class Bridge:
                     return
                 continue
             self._take(msg, time.monotonic())
+            if time.monotonic() >= end:
+                return
 
     def _take(self, msg: Any, now: float) -> None:
         kind = msg.get_type()
@@ -448,12 +451,16 @@ class Bridge:
 
     def _arrive(self, x: float, y: float) -> Fix:
         """Wait until the vehicle is within ``arrival_radius`` of ``(x, y)``."""
-        while True:
-            fix = self.position()
-            if math.hypot(fix.x - x, fix.y - y) <= self.arrival_radius:
-                return fix
-            self._pump(0.02)
+
+        def there() -> bool:
+            fix = self._seen.fix
+            return fix is not None and math.hypot(fix.x - x, fix.y - y) <= self.arrival_radius
+
+        while not there():
+            self._pump(0.05, until=there)
             self._check_link()
+        assert self._seen.fix is not None
+        return self._seen.fix
 
     def _measurement(self, fix: Fix) -> tuple[float, float]:
         """``(received, value)`` of the measurement at ``fix``."""
@@ -461,6 +468,10 @@ class Bridge:
             value = self.measure(fix)
             return time.monotonic(), value
         deadline = fix.received + self.measurement_timeout_s
+
+        def came() -> bool:
+            return any(r >= fix.received for r, _ in self._seen.measurements)
+
         while True:
             for received, value in self._seen.measurements:
                 if received >= fix.received:
@@ -474,7 +485,7 @@ class Bridge:
                     f"{self.measurement_timeout_s:g} s of arriving (the vehicle sends the names: "
                     f"{names}); the session is saved"
                 )
-            self._pump(0.01)
+            self._pump(0.05, until=came)
             self._check_link()
 
     # The mission -------------------------------------------------------------------
