@@ -38,7 +38,7 @@ from adaptsamp.vehicle.emulator import wifi_field
 SITES = {
     # About 1 km x 1 km: 10,201 candidates (the sparse map beyond 500 distinct points).
     "1km": [8.50, 47.370, 8.5132, 47.379],
-    # About 300 m x 300 m: 961 candidates (the exact map, refitted every 100).
+    # About 300 m x 300 m: 900 candidates (the exact map, refitted every 100).
     "300m": [8.50, 47.370, 8.50396, 47.3727],
 }
 
