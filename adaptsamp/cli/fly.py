@@ -21,7 +21,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from adaptsamp.cli.base import (
+from adaptsamp.cli.command import (
     EXIT_FAILED,
     EXIT_INTERRUPTED,
     EXIT_OK,
@@ -29,7 +29,7 @@ from adaptsamp.cli.base import (
     config_arguments,
     finite_number,
 )
-from adaptsamp.study.errors import ConfigError
+from adaptsamp.config.errors import ConfigError
 
 #: The map that keeps a vehicle's step flat: hyperparameters re-learned every 100
 #: samples (or on a 4-sigma surprise), rank-one updates between; on more than
@@ -134,8 +134,8 @@ def site_config(config: Path | dict[str, Any], overrides: list[str], flat: bool)
     Raises:
         ConfigError: As reading the config, or a site that cannot be read.
     """
+    from adaptsamp.config.loading import apply_overrides, parse_study, read_yaml
     from adaptsamp.geo.site import SiteError, read_site
-    from adaptsamp.study.loading import apply_overrides, parse_study, read_yaml
 
     data = read_yaml(config) if isinstance(config, Path) else copy.deepcopy(config)
     data = apply_overrides(data, overrides)
@@ -176,7 +176,7 @@ def fly_command(args: argparse.Namespace) -> int:
 
 
 def _fly(args: argparse.Namespace) -> int:
-    from adaptsamp.online.session import Session
+    from adaptsamp.session.session import Session
     from adaptsamp.vehicle import (
         Bridge,
         CommandError,
@@ -299,7 +299,7 @@ def _fly(args: argparse.Namespace) -> int:
 def geojson_command(args: argparse.Namespace) -> int:
     """Write the GeoJSON of a session state on a site."""
     from adaptsamp.geo.export import write_session_geojson
-    from adaptsamp.online.session import Session
+    from adaptsamp.session.session import Session
 
     session = Session.load(args.state)
     try:

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 import shapely
 
-from adaptsamp.engine.session import BadMeasurementError
+from adaptsamp.engine.team_session import BadMeasurementError
 from adaptsamp.geo.export import site_of
 from adaptsamp.geo.frame import LocalFrame
 

@@ -11,9 +11,9 @@ import pytest
 import torch
 
 from adaptsamp import Session
+from adaptsamp.config.errors import ConfigError
+from adaptsamp.config.loading import parse_study
 from adaptsamp.geo import GeoWorkspace, SiteError, bbox_site, read_site, session_geojson
-from adaptsamp.study.errors import ConfigError
-from adaptsamp.study.loading import parse_study
 from tests.geo.sites import HOLE, SQUARE, config, polygon, write_site
 
 
