@@ -122,7 +122,11 @@ def _arguments(p: argparse.ArgumentParser) -> None:
 
 
 def _geo_arguments(p: argparse.ArgumentParser) -> None:
-    p.add_argument("state", type=Path, help="a session's state file (on a site)")
+    p.add_argument(
+        "path",
+        type=Path,
+        help="a session's state file, or a run file (DIR/runs/RUN.parquet) of a study on a site",
+    )
     p.add_argument("--out", type=Path, required=True, help="the GeoJSON file to write")
 
 
@@ -294,17 +298,52 @@ def _fly(args: argparse.Namespace) -> int:
 
 
 @command(
-    "geojson", "write a session's samples, paths, targets and cells in lat/lon", _geo_arguments
+    "geojson",
+    "write a session's or a run's samples, paths, targets and cells in lat/lon",
+    _geo_arguments,
 )
 def geojson_command(args: argparse.Namespace) -> int:
-    """Write the GeoJSON of a session state on a site."""
+    """Write the GeoJSON of a session state, or of a study's run, on a site."""
     from adaptsamp.geo.export import write_session_geojson
+
+    if args.path.suffix == ".parquet":
+        return _run_geojson(args.path, args.out)
     from adaptsamp.session.session import Session
 
-    session = Session.load(args.state)
+    session = Session.load(args.path)
     try:
         write_session_geojson(session, args.out)
     except ValueError as err:
-        raise ConfigError(f"{args.state}: {err}") from None
+        raise ConfigError(f"{args.path}: {err}") from None
     print(json.dumps({"geojson": str(args.out), "samples": session.num_samples}))
+    return EXIT_OK
+
+
+def _run_geojson(path: Path, out: Path) -> int:
+    """The GeoJSON of run file ``path`` of a study directory (its manifest's config)."""
+    import pandas as pd
+
+    from adaptsamp.config.loading import parse_study
+    from adaptsamp.geo.export import table_geojson
+    from adaptsamp.geo.geojson import write_geojson
+    from adaptsamp.geo.workspace import GeoWorkspace
+
+    manifest = path.parent.parent / "manifest.json"
+    try:
+        config = json.loads(manifest.read_text())["config"]
+        table = pd.read_parquet(path)
+    except FileNotFoundError as err:
+        raise ConfigError(
+            f"{path}: not a run file of a study directory ({err.filename}: no such file)"
+        ) from None
+    except (OSError, ValueError, KeyError, TypeError) as err:
+        raise ConfigError(f"{path}: cannot read the run or its study's manifest ({err})") from None
+    workspace = parse_study(config).workspace.grid()
+    if not isinstance(workspace, GeoWorkspace):
+        raise ConfigError(
+            f"{path}: its study's workspace is not a site on the map (workspace.site or "
+            "workspace.bbox)"
+        )
+    write_geojson(table_geojson(workspace, table), out)
+    print(json.dumps({"geojson": str(out), "samples": len(table)}))
     return EXIT_OK

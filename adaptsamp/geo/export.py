@@ -99,3 +99,36 @@ def session_geojson(session: Any) -> dict[str, Any]:
 def write_session_geojson(session: Any, path: str | Path) -> Path:
     """Write :func:`session_geojson` of ``session`` to ``path`` (atomically)."""
     return write_geojson(session_geojson(session), path)
+
+
+def table_geojson(workspace: GeoWorkspace, table: Any) -> dict[str, Any]:
+    """The GeoJSON FeatureCollection of a run's table on a site: the ``site``, a ``sample``
+    per row (``robot``, ``sample``, ``value``, ``time_s``, ``valid``) and a ``path`` per
+    robot (its measurements in order).
+
+    Args:
+        workspace: The run's workspace (a site).
+        table: The run's table (a pandas DataFrame with ``robot``, ``sample``,
+            ``time_s``, ``x``, ``y``, ``value``, ``valid``).
+    """
+    site = workspace._site
+    frame = site.frame
+    features: list[Feature] = [polygon_feature(frame, site.polygon, {"kind": "site"})]
+    if len(table):
+        rows = table.sort_values(["time_s", "robot", "sample"], kind="stable")
+        properties = [
+            {
+                "kind": "sample",
+                "robot": int(r.robot),
+                "sample": int(r.sample),
+                "value": None if not np.isfinite(r.value) else float(r.value),
+                "time_s": float(r.time_s),
+                "valid": bool(r.valid),
+            }
+            for r in rows.itertuples()
+        ]
+        features += point_features(frame, rows[["x", "y"]].to_numpy(), properties)
+        for robot, own in rows.groupby("robot", sort=True):
+            xy = own[["x", "y"]].to_numpy()
+            features.append(path_feature(frame, xy, {"kind": "path", "robot": int(robot)}))
+    return collection(features)

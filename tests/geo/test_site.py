@@ -227,3 +227,62 @@ def test_validate_on_the_command_line_exits_2_naming_the_key(tmp_path):
     ]
     assert "Traceback" not in result.stderr
     json.dumps(cfg)
+
+
+def test_a_simulated_run_on_a_site_and_its_geojson(tmp_path):
+    import yaml
+
+    cfg = config(polygon())
+    cfg["sweep"]["sources"] = [[-100, 100]]
+    cfg["scenarios"]["RW"]["team"]["battery_s"] = 200
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(cfg))
+    out = tmp_path / "study"
+    run = subprocess.run(
+        [
+            sys.executable,
+            "-m",
+            "adaptsamp",
+            "run",
+            str(path),
+            "--out",
+            str(out),
+            "--executor",
+            "serial",
+            "--quiet",
+        ],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert run.returncode == 0, run.stderr
+    (run_file,) = (out / "runs").glob("*.parquet")
+    geo = tmp_path / "run.geojson"
+    result = subprocess.run(
+        [sys.executable, "-m", "adaptsamp", "geojson", str(run_file), "--out", str(geo)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert result.returncode == 0, result.stderr
+    import pandas as pd
+
+    table = pd.read_parquet(run_file)
+    features = json.loads(geo.read_text())["features"]
+    samples = [f for f in features if f["properties"]["kind"] == "sample"]
+    assert len(samples) == len(table) >= 3
+    frame = read_site(polygon()).frame
+    for feature, row in zip(samples, table.sort_values("time_s").itertuples(), strict=True):
+        lon, lat = feature["geometry"]["coordinates"]
+        x, y = frame.to_local(lat, lon)
+        assert abs(float(x) - row.x) < 1e-3 and abs(float(y) - row.y) < 1e-3
+    # A run file outside a study directory: one line naming it.
+    stray = tmp_path / "stray.parquet"
+    stray.write_bytes(run_file.read_bytes())
+    bad = subprocess.run(
+        [sys.executable, "-m", "adaptsamp", "geojson", str(stray), "--out", str(geo)],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert bad.returncode == 2 and "not a run file of a study directory" in bad.stderr

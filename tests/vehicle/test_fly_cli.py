@@ -209,3 +209,20 @@ def test_ctrl_c_stops_the_flight_with_the_session_saved(study, tmp_path):
     assert proc.returncode == 130, err
     assert "interrupted; the session is saved in" in err and "Traceback" not in err
     assert Session.load(state).num_samples >= 1
+
+
+def test_fly_help_loads_neither_torch_nor_pymavlink():
+    probe = (
+        "import contextlib, io, sys\n"
+        "from adaptsamp.cli import main\n"
+        "with contextlib.redirect_stdout(io.StringIO()):\n"
+        "    code = main(['fly', '--help'])\n"
+        "print(code, sorted({m.split('.')[0] for m in sys.modules}))\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", probe], capture_output=True, text=True, timeout=120
+    )
+    code, modules = result.stdout.split(" ", 1)
+    assert code == "0"
+    for heavy in ("torch", "pymavlink", "pyproj", "pandas", "pydantic"):
+        assert f"'{heavy}'" not in modules
