@@ -10,6 +10,10 @@ is a vehicle speaking MAVLink over UDP; :func:`~adaptsamp.vehicle.plan.plan_file
 writes a QGroundControl ``.plan``. pymavlink loads with this package.
 """
 
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
 from adaptsamp.vehicle.bridge import (
     Bridge,
     CommandError,
@@ -21,8 +25,10 @@ from adaptsamp.vehicle.bridge import (
     Sample,
     VehicleError,
 )
-from adaptsamp.vehicle.emulator import Emulator
 from adaptsamp.vehicle.link import LinkAddressError, check_address
+
+if TYPE_CHECKING:
+    from adaptsamp.vehicle.emulator import Emulator
 
 __all__ = [
     "Bridge",
@@ -38,3 +44,12 @@ __all__ = [
     "VehicleError",
     "check_address",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    # Lazy, so that ``python -m adaptsamp.vehicle.emulator`` runs the module once.
+    if name == "Emulator":
+        from adaptsamp.vehicle.emulator import Emulator
+
+        return Emulator
+    raise AttributeError(f"module 'adaptsamp.vehicle' has no attribute {name!r}")

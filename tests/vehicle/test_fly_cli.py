@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 import signal
 import socket
 import subprocess
@@ -226,3 +227,46 @@ def test_fly_help_loads_neither_torch_nor_pymavlink():
     assert code == "0"
     for heavy in ("torch", "pymavlink", "pyproj", "pandas", "pydantic"):
         assert f"'{heavy}'" not in modules
+
+
+def test_the_emulator_command_flies_for_a_bridge_that_listens(study, tmp_path):
+    # The bridge listens (udp:), as QGroundControl does; the emulator sends to it (its
+    # heartbeats repeat every second, so it may start first).
+    from adaptsamp.vehicle import Bridge
+
+    with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
+        s.bind(("127.0.0.1", 0))
+        port = s.getsockname()[1]
+    session = Session.from_config(study)
+    proc = subprocess.Popen(
+        [
+            sys.executable,
+            "-m",
+            "adaptsamp.vehicle.emulator",
+            "--site",
+            str(tmp_path / "site.geojson"),
+            "--device",
+            f"udpout:127.0.0.1:{port}",
+            "--speed",
+            "500",
+        ],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        bridge = Bridge(session, f"udp:127.0.0.1:{port}", heartbeat_timeout_s=90)
+        with bridge:
+            samples = bridge.fly(samples=2)
+        assert len(samples) == 2
+        assert all(math.isfinite(s.value) for s in samples), [s.value for s in samples]
+        assert samples[0].value != samples[1].value  # the field where it measured
+    finally:
+        proc.send_signal(signal.SIGINT)
+        try:
+            proc.wait(timeout=30)
+        finally:
+            if proc.poll() is None:
+                proc.kill()
+                proc.wait(timeout=10)
+    assert proc.returncode == 130, proc.stderr.read()
