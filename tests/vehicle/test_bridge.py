@@ -229,3 +229,24 @@ def test_a_ctrl_c_inside_a_session_call_waits_for_its_end():
         done.append(True)  # the call's work finishes before the interrupt
     assert done == [True]
     assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+
+
+@pytest.mark.parametrize(
+    "option, value",
+    [
+        ("altitude", float("nan")),
+        ("link_timeout_s", float("inf")),
+        ("arrival_radius", 0),
+        ("resend_s", True),
+        ("measure", ""),
+    ],
+)
+def test_a_bad_option_is_refused_naming_it(option, value):
+    with pytest.raises(ValueError, match=f"^{option}: "):
+        Bridge(_session(), "udp:127.0.0.1:14550", **{option: value})
+
+
+def test_a_session_on_a_rectangle_is_refused():
+    session = Session.from_config({"sweep": {"scenarios": ["RW"], "variants": ["MaxVar"]}})
+    with pytest.raises(ValueError, match="not a site on the map"):
+        Bridge(session, "udp:127.0.0.1:14550")

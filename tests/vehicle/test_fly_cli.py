@@ -82,6 +82,20 @@ def test_fly_a_mission_then_its_geojson(study, tmp_path):
     refused = _fly(study, "--connect", "udpout:127.0.0.1:9", "--state", state)
     assert refused.returncode == 2
     assert "--resume continues its mission" in refused.stderr
+    # Resumed, its budget is spent already: straight home, nothing more measured.
+    with _emulator(study) as vehicle:
+        resumed = _fly(
+            study,
+            "--connect",
+            f"udpout:127.0.0.1:{vehicle.address[1]}",
+            "--state",
+            state,
+            "--resume",
+        )
+        mode = vehicle.mode_name
+    assert resumed.returncode == 0, resumed.stderr
+    assert json.loads(resumed.stdout.strip().splitlines()[-1])["session_samples"] == 4
+    assert mode == "RTL"
 
 
 def test_the_plan_is_a_qgroundcontrol_plan(study, tmp_path):
