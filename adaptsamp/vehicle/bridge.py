@@ -218,7 +218,10 @@ class Bridge:
         self._seen = _Seen()
         self._target: tuple[float, float] | None = None
         self._sent_at = 0.0
-        self._beat_at = 0.0
+        #: Held while a message is sent (the heartbeat thread sends too).
+        self._send_lock = threading.Lock()
+        self._beating = threading.Event()
+        self._beat_thread: threading.Thread | None = None
         self._clock0 = max(session.clock)
         self._start = time.monotonic()
         state_ = session.robots[self.robot]
@@ -236,6 +239,10 @@ class Bridge:
             NoHeartbeatError: No HEARTBEAT within ``heartbeat_timeout_s``.
         """
         self.conn = open_link(self.address)
+        self._beating.clear()
+        beats = threading.Thread(target=self._heartbeats, name="gcs-heartbeat", daemon=True)
+        beats.start()
+        self._beat_thread = beats
         deadline = time.monotonic() + self.heartbeat_timeout_s
         while self._vehicle_heartbeat() is None:
             if time.monotonic() > deadline:
@@ -251,9 +258,26 @@ class Bridge:
 
     def close(self) -> None:
         """Close the link (the vehicle goes on as its own failsafe decides)."""
+        self._beating.set()
+        if self._beat_thread is not None:
+            self._beat_thread.join(timeout=5)
+            self._beat_thread = None
         if self.conn is not None:
-            self.conn.close()
-            self.conn = None
+            with self._send_lock:
+                self.conn.close()
+                self.conn = None
+
+    def _heartbeats(self) -> None:
+        """Our HEARTBEAT every second, on a thread of its own: the vehicle hears its ground
+        station while the map re-learns (a GCS failsafe waits a few seconds)."""
+        while not self._beating.is_set():
+            with self._send_lock:
+                if self.conn is None:
+                    return
+                self.conn.mav.heartbeat_send(
+                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0
+                )
+            self._beating.wait(1.0)
 
     def __enter__(self) -> Bridge:
         return self.connect()
@@ -266,15 +290,10 @@ class Bridge:
 
     def _pump(self, seconds: float, until: Callable[[], bool] | None = None) -> None:
         """Read the link for ``seconds`` (or until ``until()`` holds), keeping what came;
-        send ours (heartbeat, target)."""
+        send the current target again when it is due."""
         end = time.monotonic() + seconds
         while until is None or not until():
             now = time.monotonic()
-            if now - self._beat_at >= 1.0:
-                self.conn.mav.heartbeat_send(
-                    mavlink.MAV_TYPE_GCS, mavlink.MAV_AUTOPILOT_INVALID, 0, 0, 0
-                )
-                self._beat_at = now
             if self._target is not None and now - self._sent_at >= self.resend_s:
                 self._send_target(*self._target)
             wait = end - now
@@ -336,9 +355,10 @@ class Bridge:
         values = [*params, 0, 0, 0, 0, 0, 0, 0][:7]
         for attempt in range(3):
             asked = time.monotonic()
-            self.conn.mav.command_long_send(
-                self.target_system, self.target_component, command, attempt, *values
-            )
+            with self._send_lock:
+                self.conn.mav.command_long_send(
+                    self.target_system, self.target_component, command, attempt, *values
+                )
             deadline = asked + self.command_timeout_s
             while time.monotonic() < deadline:
                 self._pump(0.02)
@@ -418,6 +438,11 @@ class Bridge:
 
     def _send_target(self, x: float, y: float) -> None:
         lat, lon = self.frame.to_latlon(x, y)
+        with self._send_lock:
+            self._send_position_target(lat, lon)
+        self._sent_at = time.monotonic()
+
+    def _send_position_target(self, lat: Any, lon: Any) -> None:
         self.conn.mav.set_position_target_global_int_send(
             int((time.monotonic() - self._start) * 1000) & 0xFFFFFFFF,
             self.target_system,
@@ -436,7 +461,6 @@ class Bridge:
             0,
             0,
         )
-        self._sent_at = time.monotonic()
 
     def position(self) -> Fix:
         """The vehicle's latest position (waiting for one if none came yet).
@@ -602,7 +626,10 @@ class Bridge:
             items.append((int(round(float(lat) * 1e7)), int(round(float(lon) * 1e7))))
         for _attempt in range(3):
             self._seen.mission.clear()
-            self.conn.mav.mission_count_send(self.target_system, self.target_component, len(items))
+            with self._send_lock:
+                self.conn.mav.mission_count_send(
+                    self.target_system, self.target_component, len(items)
+                )
             last = time.monotonic()
             while time.monotonic() - last < self.command_timeout_s:
                 self._pump(0.01)
@@ -619,22 +646,23 @@ class Bridge:
                     if not 0 <= seq < len(items):
                         continue
                     lat_i, lon_i = items[seq]
-                    self.conn.mav.mission_item_int_send(
-                        self.target_system,
-                        self.target_component,
-                        seq,
-                        mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
-                        mavlink.MAV_CMD_NAV_WAYPOINT,
-                        int(seq == 0),
-                        1,
-                        0,
-                        self.arrival_radius,
-                        0,
-                        math.nan,
-                        lat_i,
-                        lon_i,
-                        self.altitude,
-                    )
+                    with self._send_lock:
+                        self.conn.mav.mission_item_int_send(
+                            self.target_system,
+                            self.target_component,
+                            seq,
+                            mavlink.MAV_FRAME_GLOBAL_RELATIVE_ALT_INT,
+                            mavlink.MAV_CMD_NAV_WAYPOINT,
+                            int(seq == 0),
+                            1,
+                            0,
+                            self.arrival_radius,
+                            0,
+                            math.nan,
+                            lat_i,
+                            lon_i,
+                            self.altitude,
+                        )
                     last = time.monotonic()
             self._check_link()
         raise CommandError(

@@ -111,6 +111,8 @@ class Emulator:
         self.mission: list[MissionItem] = []
         #: Commands it acked: ``(command, result)``.
         self.acks: list[tuple[int, int]] = []
+        #: When each ground station's HEARTBEAT came (``time.monotonic()``).
+        self.gcs_heartbeats: list[float] = []
         self.target: tuple[float, float] | None = None
         self._mission_index = 0
         self._upload: dict[str, Any] | None = None
@@ -286,6 +288,10 @@ class Emulator:
             self._ack(msg.command, m.MAV_RESULT_ACCEPTED)
         else:
             self._ack(msg.command, m.MAV_RESULT_UNSUPPORTED)
+
+    def _on_heartbeat(self, msg: Any) -> None:
+        if msg.type == mavlink.MAV_TYPE_GCS:
+            self.gcs_heartbeats.append(time.monotonic())
 
     def _on_set_mode(self, msg: Any) -> None:
         if msg.custom_mode in MODES.values():

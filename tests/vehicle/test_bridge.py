@@ -250,3 +250,21 @@ def test_a_session_on_a_rectangle_is_refused():
     session = Session.from_config({"sweep": {"scenarios": ["RW"], "variants": ["MaxVar"]}})
     with pytest.raises(ValueError, match="not a site on the map"):
         Bridge(session, "udp:127.0.0.1:14550")
+
+
+def test_the_ground_station_heartbeat_goes_on_while_the_bridge_is_busy():
+    session = _session(max_samples=2)
+    window = []
+    with _emulator(session) as vehicle:
+
+        def slow(fix):  # a sensor read that takes 2.5 s, as a long map refit would
+            start = time.monotonic()
+            time.sleep(2.5)
+            window.append((start, time.monotonic()))
+            return -50.0
+
+        with _bridge(session, vehicle, measure=slow) as bridge:
+            bridge.fly()
+        beats = list(vehicle.gcs_heartbeats)
+    start, end = window[0]
+    assert sum(start <= t <= end for t in beats) >= 2
