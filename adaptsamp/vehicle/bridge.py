@@ -188,7 +188,13 @@ class Bridge:
                 f"measure: a NAMED_VALUE_FLOAT name has 1 to 10 characters, got {measure!r}"
             )
         self.measure = measure
-        self.robot = session._robot(robot).index
+        if isinstance(robot, bool) or not isinstance(robot, int):
+            raise ValueError(f"robot: must be a whole number, got {robot!r}")
+        if not 0 <= robot < len(session.robots):
+            raise ValueError(
+                f"robot: the team has robots 0 to {len(session.robots) - 1}, got {robot}"
+            )
+        self.robot = robot
         self.state = None if state is None else Path(state)
         for name, value in (
             ("altitude", altitude),
