@@ -7,7 +7,10 @@ positions ``[longitude, latitude]`` in WGS 84 degrees.
 
 from __future__ import annotations
 
+import contextlib
 import json
+import os
+import tempfile
 from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
@@ -71,8 +74,15 @@ def collection(features: Sequence[Feature]) -> dict[str, Any]:
 
 def write_geojson(data: Mapping[str, Any], path: str | Path) -> Path:
     """Write GeoJSON ``data`` to ``path`` atomically (a reader sees the old file or the new)."""
-    from adaptsamp.study.storage import write_text_atomic
-
     path = Path(path)
-    write_text_atomic(json.dumps(data, allow_nan=False) + "\n", path)
+    text = json.dumps(data, allow_nan=False) + "\n"
+    fd, tmp = tempfile.mkstemp(prefix=f".{path.name}.", suffix=".tmp", dir=path.parent or ".")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            os.unlink(tmp)
+        raise
     return path
