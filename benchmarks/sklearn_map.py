@@ -21,6 +21,7 @@ from adaptsamp.models import priors as P
 from adaptsamp.models.botorch_loop import LoopMap
 from adaptsamp.models.exact.likelihood import MIN_VARIANCE
 from adaptsamp.models.interface import MapPrediction, ModelSettings
+from adaptsamp.models.kernels import SquaredExponential
 from adaptsamp.models.priors import Hyperparameters
 
 DTYPE = torch.float64
@@ -141,6 +142,11 @@ class SklearnLoopMap(LoopMap):
         settings: ModelSettings = ModelSettings(),
     ) -> None:
         super().__init__(bounds, candidates, settings)
+        if not isinstance(settings.map_kernel, SquaredExponential):
+            # scikit-learn's kernel here is written for the squared exponential alone.
+            raise ValueError(
+                f"model.kernel: the scikit-learn loop takes only se, got {settings.kernel.title}"
+            )
         self.kernel = sklearn_kernel(Hyperparameters.initial())
         self.regressor: Any = None
         self._stale = True

@@ -1,39 +1,23 @@
-"""Information functions I(q) = alpha * mu(q) + beta * sigma^2(q) (docs/method.md §4)."""
+"""Information functions I(q) = alpha * mu(q) + beta * sigma^2(q) (docs/method.md §4).
+
+They read the map through one contract, :mod:`adaptsamp.models.marginals`: the
+q = 1 posterior mean and variance of any BoTorch ``Model``
+(:func:`~adaptsamp.models.marginals.mean_and_variance`). A map's own model
+answers it from its fast path; any other model (a plain ``SingleTaskGP``)
+through its ``posterior``, with the same numbers.
+"""
 
 from __future__ import annotations
 
-import gpytorch
 import torch
 from botorch.acquisition.analytic import AnalyticAcquisitionFunction
 from botorch.models.model import Model
 from botorch.utils.transforms import t_batch_mode_transform
 from torch import Tensor
 
+from adaptsamp.models.marginals import mean_and_variance
+
 SCALES = ("raw", "minmax")
-
-
-def _posterior_mean_var(
-    model: Model, X: Tensor, observation_noise: bool = False
-) -> tuple[Tensor, Tensor]:
-    """Mean and variance at `b x 1 x d` ``X``, each of shape `b`: of ``f``, or with
-    ``observation_noise`` of a measurement ``y = f + noise``.
-
-    A model with a ``marginal(X, observation_noise)`` method (the maps' models,
-    :class:`~adaptsamp.models.ReplicatedGP` and :class:`~adaptsamp.models.SparseGP`)
-    is asked for the two directly: the same numbers as its posterior's, without
-    the distribution objects.
-    """
-    marginal = getattr(model, "marginal", None)
-    if marginal is not None:
-        mean, variance = marginal(X, observation_noise)
-        # What a GPyTorch posterior's variance does to values below its floor.
-        floor = gpytorch.settings.min_variance.value(variance.dtype)
-        if bool(variance.lt(floor).any()):
-            variance = variance.clamp_min(floor)
-        return mean.squeeze(-1), variance.squeeze(-1)
-    posterior = model.posterior(X, observation_noise=observation_noise)
-    mean, variance = posterior.mean, posterior.variance  # type: ignore[attr-defined]
-    return mean.squeeze(-1).squeeze(-1), variance.squeeze(-1).squeeze(-1)
 
 
 def _unit(values: Tensor, lo: Tensor, hi: Tensor) -> Tensor:
@@ -87,14 +71,14 @@ class MeanVariance(AnalyticAcquisitionFunction):
             if candidates is None:
                 raise ValueError("scale='minmax' needs the candidate set")
             with torch.no_grad():
-                mean, var = _posterior_mean_var(model, candidates.unsqueeze(-2), observation_noise)
+                mean, var = mean_and_variance(model, candidates.unsqueeze(-2), observation_noise)
             self.register_buffer("mean_range", torch.stack([mean.min(), mean.max()]))
             self.register_buffer("var_range", torch.stack([var.min(), var.max()]))
 
     @t_batch_mode_transform(expected_q=1)  # type: ignore[arg-type]
     def forward(self, X: Tensor) -> Tensor:
         """Evaluate on `b x 1 x d` ``X``; returns a `b` Tensor."""
-        mean, var = _posterior_mean_var(self.model, X, self.observation_noise)
+        mean, var = mean_and_variance(self.model, X, self.observation_noise)
         if self.scale == "minmax":
             mean = _unit(mean, self.mean_range[0], self.mean_range[1])
             var = _unit(var, self.var_range[0], self.var_range[1])
@@ -129,7 +113,7 @@ class MaxVarMaxMean(MeanVariance):
     ) -> None:
         if not switched:
             with torch.no_grad():
-                _, var = _posterior_mean_var(model, candidates.unsqueeze(-2), observation_noise)
+                _, var = mean_and_variance(model, candidates.unsqueeze(-2), observation_noise)
             switched = bool(var.mean() < threshold)
         self.switched = switched
         alpha, beta = (1.0, 0.0) if switched else (0.0, 1.0)

@@ -30,7 +30,13 @@ from pydantic_core import PydanticCustomError
 from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Variance, VariantSpec
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import MAP_BACKENDS, BackendOptionError, ModelSettings, backend_factory
+from adaptsamp.models import (
+    MAP_BACKENDS,
+    BackendOptionError,
+    ModelSettings,
+    backend_factory,
+    kernel_refusal,
+)
 from adaptsamp.options import (
     Count,
     Distance,
@@ -167,9 +173,17 @@ class ModelConfig(settings_options()):  # type: ignore[misc]
     :class:`adaptsamp.models.ModelSettings`: ``priors``, ``refit_every``,
     ``surprise_residual``, ``surprise_loss``) and the map backend with its own
     options (``backend: fast`` or ``{name: sparse, inducing: 400}``; a mapping
-    without ``name`` changes the fast backend's options)."""
+    without ``name`` changes the fast backend's options). The kernel
+    (``kernel``) is one of the settings, checked against the backend here."""
 
     backend: BackendSpec = Component(DEFAULT_BACKEND)
+
+    @model_validator(mode="after")
+    def _kernel_for_backend(self) -> ModelConfig:
+        refusal = kernel_refusal(self.backend, self.settings().map_kernel)
+        if refusal is not None:
+            raise _error(("kernel",), refusal)
+        return self
 
     def settings(self) -> ModelSettings:
         """The map's settings these keys give."""

@@ -6,13 +6,14 @@ from adaptsamp.models.backends import (
     MAP_BACKENDS,
     MapFactory,
     backend_factory,
+    kernel_refusal,
 )
 from adaptsamp.models.botorch_loop import BoTorchLoopMap
 from adaptsamp.models.exact.exact_map import GPMap
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.exact.replicated_model import ReplicatedGP
 from adaptsamp.models.interface import BackendOptionError, FieldMap, MapPrediction, ModelSettings
-from adaptsamp.models.kernels import KERNELS
+from adaptsamp.models.kernels import KERNELS, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, get_hyperparameters, set_hyperparameters
 from adaptsamp.models.sparse.sparse_map import SparseGPMap
@@ -29,6 +30,7 @@ __all__ = [
     "GPMap",
     "Hyperparameters",
     "MapFactory",
+    "MapKernel",
     "MapPrediction",
     "ModelSettings",
     "ReplicatedData",
@@ -38,5 +40,6 @@ __all__ = [
     "backend_factory",
     "build_gp",
     "get_hyperparameters",
+    "kernel_refusal",
     "set_hyperparameters",
 ]

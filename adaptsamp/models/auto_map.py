@@ -6,7 +6,8 @@ from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.models.exact.exact_map import GPMap
-from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings
+from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, refuse_kernel
+from adaptsamp.models.kernels import MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.sparse.sparse_map import (
     INDUCING,
@@ -15,6 +16,7 @@ from adaptsamp.models.sparse.sparse_map import (
     Learning,
     SparseGPMap,
     check_inducing,
+    product_kernels_only,
 )
 from adaptsamp.options import Count
 
@@ -43,7 +45,14 @@ class AutoMap(FieldMap):
     Raises:
         BackendOptionError: If ``inducing`` makes no sense for the candidates
             (checked at once, not when the switch comes).
+        ValueError: If ``settings.kernel`` is not a product over axes (the sparse map's
+            lattice needs one; checked at once too).
     """
+
+    @classmethod
+    def kernel_refusal(cls, kernel: MapKernel) -> str | None:
+        """Kernels the sparse map it turns into cannot take (not products over axes)."""
+        return product_kernels_only("auto", kernel)
 
     def __init__(
         self,
@@ -57,6 +66,7 @@ class AutoMap(FieldMap):
         subset: Count = SUBSET,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
+        refuse_kernel(type(self), settings.map_kernel)
         self.bounds, self.candidates, self.settings = bounds, candidates, settings
         self.threshold, self.inducing, self.subset = threshold, inducing, subset
         self.learn = learn

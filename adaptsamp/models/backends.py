@@ -19,6 +19,7 @@ from adaptsamp.models.auto_map import AutoMap
 from adaptsamp.models.botorch_loop import BoTorchLoopMap
 from adaptsamp.models.exact.exact_map import GPMap
 from adaptsamp.models.interface import FieldMap
+from adaptsamp.models.kernels import MapKernel
 from adaptsamp.models.sparse.sparse_map import SparseGPMap
 from adaptsamp.registry import Component, Registry
 
@@ -74,3 +75,20 @@ def backend_factory(
     component = MAP_BACKENDS.component({**base, **options})
     entry = MAP_BACKENDS.entry(component.name)
     return functools.partial(entry.factory, **entry.validate(component.options))
+
+
+def kernel_refusal(spec: Component | str | Mapping[str, Any], kernel: MapKernel) -> str | None:
+    """Why the backend ``spec`` names cannot build its map with ``kernel``, or None if it can
+    (:meth:`FieldMap.kernel_refusal <adaptsamp.models.FieldMap.kernel_refusal>`).
+
+    Raises:
+        UnknownNameError: If no backend has that name.
+    """
+    if isinstance(spec, Component):
+        name = spec.name
+    else:
+        name = spec if isinstance(spec, str) else str(spec.get("name", DEFAULT_BACKEND))
+    factory = MAP_BACKENDS.entry(name).factory
+    if isinstance(factory, type) and issubclass(factory, FieldMap):
+        return factory.kernel_refusal(kernel)
+    return None

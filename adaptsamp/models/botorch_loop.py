@@ -11,6 +11,8 @@ seeds of a run with the engine by construction.
 
 from __future__ import annotations
 
+import warnings
+
 import torch
 from botorch.exceptions.errors import ModelFittingError
 from botorch.fit import fit_gpytorch_mll
@@ -20,7 +22,7 @@ from linear_operator.utils.errors import NotPSDError
 from torch import Tensor
 
 from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
-from adaptsamp.models.kernels import KERNELS
+from adaptsamp.models.kernels import KERNELS, MapKernel
 from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import (
@@ -102,9 +104,11 @@ class BoTorchLoopMap(LoopMap):
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: What every backend shares (priors, refit schedule).
-        kernel: A name of :data:`~adaptsamp.models.kernels.KERNELS`: ``"se"``
-            (the fast path's), ``"matern52"``, ``"matern32"`` or a plugin's.
+        settings: What every backend shares (priors, refit schedule, kernel: the
+            model's is ``settings.kernel``'s GPyTorch module).
+        kernel: Deprecated, set ``model.kernel`` instead: a name of
+            :data:`~adaptsamp.models.kernels.KERNELS` that overrides ``settings.kernel``
+            (None: the settings' kernel).
         mean: The prior mean: ``data`` (the measurements' mean), ``constant``
             (BoTorch's learned ``ConstantMean``) or ``zero`` (0 in raw units).
         units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
@@ -120,16 +124,22 @@ class BoTorchLoopMap(LoopMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        kernel: str = "se",
+        kernel: str | None = None,
         mean: PriorMean = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",
         start: Start = "botorch",
     ) -> None:
         super().__init__(bounds, candidates, settings)
-        KERNELS.entry(kernel)  # an unknown name fails here, not at the first fit
-        self.kernel = kernel
-        self.choices = MapChoices(mean, units, hyperparameters, start)
+        if kernel is not None:
+            warnings.warn(
+                "the botorch backend's kernel option is deprecated: set model.kernel",
+                DeprecationWarning,
+                stacklevel=2,
+            )
+        # An unknown name fails here, not at the first fit.
+        self.kernel: MapKernel = settings.map_kernel if kernel is None else KERNELS.build(kernel)
+        self.choices = MapChoices(mean, units, hyperparameters, start, self.kernel)
         fixed = self.choices.fixed(self.extent)
         self.hp = Hyperparameters.initial() if fixed is None else fixed
         self.mean_constant = 0.0
@@ -140,9 +150,7 @@ class BoTorchLoopMap(LoopMap):
 
     def _build(self) -> SingleTaskGP:
         X, Y = self.samples.tensors()
-        return self.choices.botorch_model(
-            X, Y, self.bounds, use_priors=self.settings.use_priors, kernel=self.kernel
-        )
+        return self.choices.botorch_model(X, Y, self.bounds, use_priors=self.settings.use_priors)
 
     def refit(self) -> bool:
         """Build a new model on all measurements and fit it if the schedule says so."""

@@ -5,12 +5,18 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
+from typing import Annotated
 
 from botorch.models.model import Model
 from torch import Tensor
 
+from adaptsamp.models.kernels import DEFAULT_KERNEL, KERNELS, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.options import Count, PositiveWeight, Switch
+from adaptsamp.registry import Component, ComponentOf
+
+#: A kernel as a config names it: ``se``, ``matern52`` or ``{name: matern, nu: 1.5}``.
+KernelSpec = Annotated[Component, ComponentOf(KERNELS, default=DEFAULT_KERNEL)]
 
 
 @dataclass(frozen=True)
@@ -35,14 +41,22 @@ class ModelSettings:
         surprise_loss: Also re-learn when the fit's loss per datum at the current
             hyperparameters has risen by more than this since the last fit, in
             (0, 1e6] (None: never).
+        kernel: The GP's kernel, a name of :data:`~adaptsamp.models.kernels.KERNELS` or
+            a mapping with its options: ``se`` (the squared exponential, the
+            default), ``{name: matern, nu: 0.5 | 1.5 | 2.5}``, ``matern12``,
+            ``matern32``, ``matern52``. The sparse backend (and ``auto``) takes only
+            kernels that are products over axes (``se``).
     """
 
     use_priors: Switch = True
     refit_every: Count = 1
     surprise_residual: PositiveWeight | None = None
     surprise_loss: PositiveWeight | None = None
+    kernel: KernelSpec = Component(DEFAULT_KERNEL)
 
     def __post_init__(self) -> None:
+        if not isinstance(self.kernel, Component):  # a config's name or mapping
+            object.__setattr__(self, "kernel", KERNELS.component(self.kernel))
         if isinstance(self.refit_every, bool) or not isinstance(self.refit_every, int):
             raise TypeError(f"refit_every must be a whole number, got {self.refit_every!r}")
         if self.refit_every < 1:
@@ -51,6 +65,11 @@ class ModelSettings:
             value = getattr(self, name)
             if value is not None and not (math.isfinite(value) and value > 0):
                 raise ValueError(f"{name} must be a finite number > 0 or None, got {value!r}")
+
+    @property
+    def map_kernel(self) -> MapKernel:
+        """The kernel :attr:`kernel` names, built."""
+        return KERNELS.build(self.kernel)
 
     @property
     def incremental(self) -> bool:
@@ -105,6 +124,17 @@ class BackendOptionError(ValueError):
 MAX_MEASUREMENT = 1e100
 
 
+def refuse_kernel(backend: type[FieldMap], kernel: MapKernel) -> None:
+    """Refuse a kernel ``backend`` cannot take, naming the key that sets it.
+
+    Raises:
+        ValueError: ``model.kernel: ...`` with the backend's reason.
+    """
+    refusal = backend.kernel_refusal(kernel)
+    if refusal is not None:
+        raise ValueError(f"model.kernel: {refusal}")
+
+
 def check_measurement(x: Tensor, y: float) -> None:
     """Refuse a measurement that no GP can take: a non-finite value or location, or a value
     beyond :data:`MAX_MEASUREMENT`.
@@ -127,6 +157,15 @@ class FieldMap(ABC):
     a plugin's. The engine only uses the methods below, so every backend and
     the benchmark's reference loops share everything else about a run.
     """
+
+    @classmethod
+    def kernel_refusal(cls, kernel: MapKernel) -> str | None:
+        """Why this backend cannot build its map with ``kernel``, or None if it can.
+
+        Every backend takes every kernel unless it says otherwise here (the config
+        checks it at ``model.kernel`` before any run).
+        """
+        return None
 
     @property
     @abstractmethod

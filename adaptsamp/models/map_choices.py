@@ -24,6 +24,9 @@ and, for BoTorch models, the outcome transform and prior mean
 - ``start``: where the optimiser starts a cold fit: ``botorch`` (a freshly built
   BoTorch model's values, :meth:`Hyperparameters.initial`) or ``libgp``
   (:data:`LIBGP`, in the GP's units).
+
+The kernel (``model.kernel``, every backend's) comes with them, as a
+:class:`~adaptsamp.models.kernels.MapKernel`.
 """
 
 from __future__ import annotations
@@ -49,7 +52,7 @@ from typing_extensions import TypedDict
 
 from adaptsamp.models.exact.likelihood import Standardized
 from adaptsamp.models.exact.replicated_data import ReplicatedData
-from adaptsamp.models.kernels import squared_exponential
+from adaptsamp.models.kernels import SE, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, normalising_cube, set_hyperparameters
 from adaptsamp.options import Distance, PositiveMagnitude
@@ -66,7 +69,7 @@ class FixedHyperparameters(TypedDict):
     """Hyperparameters fixed at given values, in metres and the field's raw units^2.
 
     Args:
-        lengthscale: The squared-exponential lengthscale (m), in (0, 1e7].
+        lengthscale: The kernel's lengthscale (m), in (0, 1e7].
         outputscale: The signal variance (raw units^2, dBm^2 for Wi-Fi), in (0, 1e12].
         noise: The noise variance of one measurement (raw units^2), in (0, 1e12].
     """
@@ -140,6 +143,7 @@ class MapChoices:
         units: ``standardised`` or ``raw``.
         hyperparameters: ``learned``, ``libgp`` or fixed values (metres, raw units^2).
         start: ``botorch`` or ``libgp``.
+        kernel: The GP's kernel.
 
     Raises:
         ChoiceError: For a ``start`` with fixed hyperparameters (nothing is fitted).
@@ -149,6 +153,7 @@ class MapChoices:
     units: Units = "standardised"
     hyperparameters: HyperparameterChoice = "learned"
     start: Start = "botorch"
+    kernel: MapKernel = SE
 
     def __post_init__(self) -> None:
         if self.is_fixed and self.start != "botorch":
@@ -181,7 +186,7 @@ class MapChoices:
         """
         if self.mean != "constant" or len(data.means) == 0:
             return data
-        A = squared_exponential(hp, data.sqdist)
+        A = self.kernel.covariance(hp, data.sqdist)
         A[np.diag_indices_from(A)] += hp.noise * data.inverse_counts
         factor = cho_factor(A, lower=True, check_finite=False)
         ones = np.ones_like(data.means)
@@ -215,7 +220,7 @@ class MapChoices:
 
     # BoTorch models ----------------------------------------------------------------------
     def botorch_model(
-        self, train_X: Tensor, train_Y: Tensor, bounds: Tensor, use_priors: bool, kernel: str
+        self, train_X: Tensor, train_Y: Tensor, bounds: Tensor, use_priors: bool
     ) -> SingleTaskGP:
         """A fresh :func:`~adaptsamp.models.single_task.build_gp` model with these choices: its
         outcome transform (``Standardize`` or none) and prior mean (zero, a learned
@@ -227,7 +232,7 @@ class MapChoices:
             bounds,
             use_priors=use_priors,
             mean="zero" if self._botorch_zero_mean() else "constant",
-            kernel=kernel,
+            kernel=self.kernel,
             standardize=self.standardises,
         )
         fixed_mean = self._botorch_fixed_mean(gp, train_Y)

@@ -61,8 +61,10 @@ class MapModel(Model):
     indices and the observation-noise Tensor, answers q = 1 queries (what
     analytic acquisitions ask at every sample) from :meth:`marginal` and
     every other with :meth:`_joint`, and applies the posterior transform last.
-    The acquisitions ask :meth:`marginal` directly, without the distribution
-    objects. Observation noise means one new measurement's (:attr:`noise`).
+    :meth:`marginal` is its side of the acquisitions' contract
+    (:class:`~adaptsamp.models.marginals.Marginals`): they ask it directly,
+    without the distribution objects. Observation noise means one new
+    measurement's (:attr:`noise`).
 
     A subclass gives :attr:`hp`, :attr:`y_std`, :meth:`marginal` and :meth:`_joint`.
     """

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import Any
 
 import torch
@@ -16,8 +17,9 @@ from gpytorch.priors import LogNormalPrior
 from torch import Tensor
 
 from adaptsamp.models import priors as P
-from adaptsamp.models.kernels import KERNELS, se_kernel
+from adaptsamp.models.kernels import KERNELS, SE, MapKernel
 from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.registry import Component
 
 
 def square_bounds(bounds: Tensor) -> Tensor:
@@ -48,6 +50,20 @@ def make_likelihood(use_priors: bool = True) -> GaussianLikelihood:
     )
 
 
+#: A kernel: built, or as a config names it (``"se"``, ``{"name": "matern", "nu": 1.5}``).
+KernelChoice = MapKernel | Component | str | Mapping[str, Any]
+
+
+def map_kernel(kernel: KernelChoice) -> MapKernel:
+    """The :class:`~adaptsamp.models.kernels.MapKernel` ``kernel`` is or names.
+
+    Raises:
+        UnknownNameError: If no kernel has that name.
+        pydantic.ValidationError: For a bad option of the kernel.
+    """
+    return kernel if isinstance(kernel, MapKernel) else KERNELS.build(kernel)
+
+
 #: Prior means: the study's ``f ~ GP(0, k)`` on standardised outcomes (the default,
 #: and the fast path's), or SingleTaskGP's learned constant.
 MEANS = {"zero": ZeroMean, "constant": ConstantMean}
@@ -59,7 +75,7 @@ def build_gp(
     bounds: Tensor,
     use_priors: bool = True,
     mean: str = "zero",
-    kernel: str = "se",
+    kernel: KernelChoice = "se",
     standardize: bool = True,
 ) -> SingleTaskGP:
     """A fresh BoTorch ``SingleTaskGP`` of the map, at the cold-start hyperparameters.
@@ -71,8 +87,8 @@ def build_gp(
         use_priors: Whether to put the hyperpriors on (MAP) or fit by pure MLE.
         mean: ``"zero"`` (the study's, exactly the fast path's model) or ``"constant"``
             (BoTorch's default: a learned constant, a fourth hyperparameter).
-        kernel: A name of :data:`~adaptsamp.models.kernels.KERNELS` (``"se"``:
-            the fast path's kernel).
+        kernel: A :class:`~adaptsamp.models.kernels.MapKernel`, or a name (or
+            mapping) of :data:`~adaptsamp.models.kernels.KERNELS` (``"se"``: the study's).
         standardize: Standardise the outcomes (BoTorch's ``Standardize``), or keep
             them in raw units.
 
@@ -85,7 +101,7 @@ def build_gp(
             train_Y,
             likelihood=make_likelihood(use_priors),
             mean_module=MEANS[mean](),
-            covar_module=KERNELS.build(kernel, use_priors=use_priors),
+            covar_module=map_kernel(kernel).module(use_priors),
             input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
             outcome_transform=Standardize(m=1) if standardize else None,
         )
@@ -199,6 +215,7 @@ def replicated_gp(
     hp: Hyperparameters,
     y_mean: float,
     y_std: float,
+    kernel: MapKernel = SE,
 ) -> ReplicatedSingleTaskGP:
     """The :func:`build_gp` model's posterior at fixed hyperparameters, from point means.
 
@@ -216,6 +233,7 @@ def replicated_gp(
         hp: Hyperparameters in GP units.
         y_mean: The standardisation mean (raw units).
         y_std: The standardisation std (raw units).
+        kernel: The GP's kernel.
 
     Returns:
         The model, in eval mode.
@@ -229,7 +247,7 @@ def replicated_gp(
             noise / counts,
             measurement_noise=noise,
             mean_module=ConstantMean(),
-            covar_module=se_kernel(use_priors=False),
+            covar_module=kernel.module(use_priors=False),
             input_transform=Normalize(d=train_X.shape[-1], bounds=square_bounds(bounds)),
             outcome_transform=None,
         )

@@ -24,6 +24,7 @@ from adaptsamp.models import (
     ModelSettings,
     backend_factory,
 )
+from adaptsamp.models.kernels import Matern
 from adaptsamp.registry import UnknownNameError
 from adaptsamp.study import execute, expand, parse_study
 from adaptsamp.study.run_specs import model_setup
@@ -101,7 +102,7 @@ def test_options_are_declared_in_the_factory_signature():
         "start": "botorch",
     }
     assert MAP_BACKENDS.entry("botorch").defaults() == {
-        "kernel": "se",
+        "kernel": None,
         "mean": "data",
         "units": "standardised",
         "hyperparameters": "learned",
@@ -113,7 +114,14 @@ def test_options_are_declared_in_the_factory_signature():
 
 def test_model_config_maps_onto_settings_and_the_backend():
     fields = ModelConfig.model_fields
-    assert set(fields) == {"priors", "refit_every", "surprise_residual", "surprise_loss", "backend"}
+    assert set(fields) == {
+        "priors",
+        "refit_every",
+        "surprise_residual",
+        "surprise_loss",
+        "kernel",
+        "backend",
+    }
     config = ModelConfig(
         priors=False, refit_every=3, surprise_residual=4.0, backend={"rival_margin": 0.0}
     )
@@ -134,7 +142,7 @@ def test_a_backend_is_named_as_a_config_names_it():
     assert m.fit_options.rival_margin == 0.0 and m.fit_options.max_iterations == 50
     component = MAP_BACKENDS.component({"name": "botorch", "kernel": "matern32"})
     m = backend_factory(component)(bounds=WS.bounds, candidates=C, settings=ModelSettings())
-    assert isinstance(m, BoTorchLoopMap) and m.kernel == "matern32"
+    assert isinstance(m, BoTorchLoopMap) and m.kernel == Matern(nu=1.5)
 
 
 @pytest.mark.parametrize(

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from functools import cached_property
 
 import numpy as np
@@ -20,7 +21,7 @@ from adaptsamp.models.exact.fitting import (
     FitResult,
 )
 from adaptsamp.models.exact.incremental import ExactPosterior, standardised_residual
-from adaptsamp.models.exact.likelihood import Standardized
+from adaptsamp.models.exact.likelihood import Standardized, log_posterior_density
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.exact.replicated_model import ReplicatedGP, Replicates
 from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
@@ -43,14 +44,16 @@ class GPMap(FieldMap):
     (warm-started, with guarded cold starts, see :mod:`adaptsamp.models.exact.fitting`)
     and predicts over the fixed candidates. A fit that fails keeps the
     previous hyperparameters and reports it. Its BoTorch model is a
-    :class:`ReplicatedGP`. The kernel is the squared exponential. The prior
-    mean, the units, fixed hyperparameters and the optimiser's start are the
-    open modelling choices of :mod:`adaptsamp.models.map_choices`.
+    :class:`ReplicatedGP`. The kernel is ``settings.kernel`` (any
+    :class:`~adaptsamp.models.kernels.MapKernel`; the squared exponential by default),
+    exact for each. The prior mean, the units, fixed hyperparameters and the
+    optimiser's start are the open modelling choices of
+    :mod:`adaptsamp.models.map_choices`.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: What every backend shares (priors, refit schedule).
+        settings: What every backend shares (priors, refit schedule, kernel).
         cold_start_every: Also fit from the cold-start values every ``k``-th
             refit and keep the better optimum, ``k`` in [0, 100000] (0: never on a
             schedule).
@@ -95,7 +98,10 @@ class GPMap(FieldMap):
         self.settings = settings
         self.cold_start_every = cold_start_every
         self.cold_start_first = cold_start_first
-        self.choices = MapChoices(mean, units, hyperparameters, start)
+        self.kernel = settings.map_kernel
+        self.choices = MapChoices(mean, units, hyperparameters, start, self.kernel)
+        # The exact likelihood of this kernel (the squared exponential's by default).
+        self.density = functools.partial(log_posterior_density, kernel=self.kernel)
         self.fit_options = FitOptions(
             use_priors=settings.use_priors,
             max_iterations=max_iterations,
@@ -156,7 +162,8 @@ class GPMap(FieldMap):
         if not due:
             return True
         data = self.standardized()
-        result = self.fits.fit(data, initial=self.choices.initial(self.extent, data.y_std))
+        initial = self.choices.initial(self.extent, data.y_std)
+        result = self.fits.fit(data, self.density, initial=initial)
         if result.ok:
             self.hp = result.hp
         self._posterior = None
@@ -206,11 +213,11 @@ class GPMap(FieldMap):
     def _factorised(self) -> ExactPosterior:
         sqdist = self.data.eval_sqdist
         try:
-            return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist)
+            return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist, self.kernel)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
             hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
-            return ExactPosterior.build(hp, self._gp_data(hp), sqdist)
+            return ExactPosterior.build(hp, self._gp_data(hp), sqdist, self.kernel)
 
     def predict(self) -> MapPrediction:
         """Posterior mean and variance of ``f`` over the candidates."""

@@ -34,7 +34,7 @@ from adaptsamp.models.exact.likelihood import (
     log_prior,
 )
 from adaptsamp.models.exact.replicated_data import ReplicatedData
-from adaptsamp.models.kernels import squared_exponential
+from adaptsamp.models.kernels import SE, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 
 Array = NDArray[np.float64]
@@ -78,9 +78,18 @@ class ExactPosterior:
         """Distinct points in the factor."""
         return self.state.chol.shape[0]
 
+    @property
+    def kernel(self) -> MapKernel:
+        """The GP's kernel."""
+        return self.state.kernel
+
     @classmethod
     def build(
-        cls, hp: Hyperparameters, standardized: Standardized, cross_sqdist: Array
+        cls,
+        hp: Hyperparameters,
+        standardized: Standardized,
+        cross_sqdist: Array,
+        kernel: MapKernel = SE,
     ) -> ExactPosterior:
         """Factorise afresh: ``A``'s Cholesky factor, the weights and the candidates' ``q``.
 
@@ -88,12 +97,13 @@ class ExactPosterior:
             hp: Hyperparameters (GP units).
             standardized: The data in the GP's units.
             cross_sqdist: `c x m` squared distances from the candidates to the points.
+            kernel: The GP's kernel.
 
         Raises:
             numpy.linalg.LinAlgError: If ``A`` is not positive definite.
         """
-        state = PosteriorState.build(hp, standardized)
-        cross = squared_exponential(hp, cross_sqdist)
+        state = PosteriorState.build(hp, standardized, kernel)
+        cross = kernel.covariance(hp, cross_sqdist)
         V, info = dtrtrs(state.chol, cross.T, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
@@ -119,7 +129,7 @@ class ExactPosterior:
             sqdist: `m` squared distances from the point to the distinct points.
         """
         s = self.state
-        k = squared_exponential(s.hp, sqdist)
+        k = s.kernel.covariance(s.hp, sqdist)
         v, info = dtrtrs(s.chol, k, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
@@ -146,8 +156,7 @@ class ExactPosterior:
             numpy.linalg.LinAlgError: If a step loses positive definiteness (rounding
                 on a near-duplicate point): factorise afresh instead.
         """
-        hp, m_old = self.hp, self.num_points
-        inv_l2 = 0.5 / hp.lengthscale**2
+        hp, m_old, kernel = self.hp, self.num_points, self.kernel
         L, explained = self.state.chol, self.explained.copy()
         changed = np.flatnonzero(data.counts[:m_old] != self.counts)
         for i in changed:
@@ -160,20 +169,20 @@ class ExactPosterior:
             L = update_diagonal(L, int(i), delta)
         appended, num = self.appended, self.num_appended
         for j in range(m_old, data.num_distinct):
-            column = hp.outputscale * np.exp(-inv_l2 * data.sqdist[j, :j])
+            column = kernel.covariance(hp, data.sqdist[j, :j])
             diagonal = hp.outputscale + hp.noise / data.counts[j]
             old = L
             L, row = append(old, column, diagonal)
             w, info = dtrtrs(old, row, lower=1, trans=1)
             if info != 0:
                 raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
-            kc = hp.outputscale * np.exp(-inv_l2 * data.eval_sqdist[:, j])
+            kc = kernel.covariance(hp, data.eval_sqdist[:, j])
             r = (kc - _times_cross(self.cross, appended[:num], w)) / L[j, j]
             explained += r * r
             appended = _with_row(appended, num, kc)
             num += 1
         alpha = solve_factor(L, standardized.means)
-        state = PosteriorState(hp, L, alpha, standardized.y_mean, standardized.y_std)
+        state = PosteriorState(hp, L, alpha, standardized.y_mean, standardized.y_std, kernel)
         counts = data.counts.copy()
         return ExactPosterior(state, counts, self.cross, appended, num, explained, False)
 

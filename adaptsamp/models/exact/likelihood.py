@@ -3,8 +3,9 @@
 This is the engine's fast path. It evaluates exactly what BoTorch's
 ``ExactMarginalLogLikelihood`` of the :func:`~adaptsamp.models.single_task.build_gp`
 model evaluates on the raw (replicated) training set, priors included, but on
-the distinct points only, with analytic gradients in numpy. Tests hold it to
-the BoTorch values to 1e-6.
+the distinct points only, with analytic gradients in numpy, for any
+:class:`~adaptsamp.models.kernels.MapKernel` (the squared exponential by default).
+Tests hold it to the BoTorch values to 1e-6 for each kernel.
 """
 
 from __future__ import annotations
@@ -20,7 +21,7 @@ from scipy.special import gammaln
 
 from adaptsamp.models import priors as P
 from adaptsamp.models.exact.replicated_data import ReplicatedData
-from adaptsamp.models.kernels import squared_exponential
+from adaptsamp.models.kernels import SE, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 
 Array = NDArray[np.float64]
@@ -105,7 +106,7 @@ def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
 
 
 def log_marginal_likelihood(
-    hp: Hyperparameters, data: Standardized, with_grad: bool = True
+    hp: Hyperparameters, data: Standardized, with_grad: bool = True, kernel: MapKernel = SE
 ) -> tuple[float, Array]:
     r"""Exact log marginal likelihood of all ``N`` standardised measurements.
 
@@ -118,6 +119,7 @@ def log_marginal_likelihood(
         hp: Hyperparameters.
         data: Standardised replicated data.
         with_grad: Also compute the gradient w.r.t. ``log [l, sigma_f^2, s^2]``.
+        kernel: The GP's kernel.
 
     Returns:
         The value (a float, un-normalised: not divided by ``N``) and a `3`
@@ -126,16 +128,16 @@ def log_marginal_likelihood(
     Raises:
         numpy.linalg.LinAlgError: If ``A`` is not positive definite.
     """
-    l2, s2 = hp.lengthscale**2, hp.noise
+    s2 = hp.noise
     m, n_obs = data.means.shape[0], data.num_observations
-    K = squared_exponential(hp, data.sqdist)
+    K = kernel.covariance(hp, data.sqdist)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     value = log_likelihood_at(hp, data, L, alpha)
     grad = np.zeros(3)
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
         WK = W * K
-        grad[0] = 0.5 * np.vdot(WK, data.sqdist) / l2
+        grad[0] = 0.5 * kernel.log_lengthscale_gradient(hp, data.sqdist, WK)
         grad[1] = 0.5 * WK.sum()
         grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
@@ -195,10 +197,10 @@ def _inverse_from_cholesky(L: Array) -> Array:
 
 
 def log_posterior_density(
-    hp: Hyperparameters, data: Standardized, use_priors: bool
+    hp: Hyperparameters, data: Standardized, use_priors: bool, kernel: MapKernel = SE
 ) -> tuple[float, Array]:
     """Marginal log likelihood plus (optionally) the log hyperprior, with gradient."""
-    value, grad = log_marginal_likelihood(hp, data)
+    value, grad = log_marginal_likelihood(hp, data, kernel=kernel)
     if use_priors:
         lp, g = log_prior(hp)
         value, grad = value + lp, grad + g
@@ -215,6 +217,7 @@ class PosteriorState:
         alpha: `m` ``A^{-1} ybar``.
         y_mean: Standardisation mean (raw units).
         y_std: Standardisation std (raw units).
+        kernel: The GP's kernel.
     """
 
     hp: Hyperparameters
@@ -222,13 +225,16 @@ class PosteriorState:
     alpha: Array
     y_mean: float
     y_std: float
+    kernel: MapKernel = SE
 
     @classmethod
-    def build(cls, hp: Hyperparameters, data: Standardized) -> PosteriorState:
+    def build(
+        cls, hp: Hyperparameters, data: Standardized, kernel: MapKernel = SE
+    ) -> PosteriorState:
         """Factorise ``A`` for standardised ``data`` at ``hp``."""
-        A = _add_noise(squared_exponential(hp, data.sqdist), hp, data)
+        A = _add_noise(kernel.covariance(hp, data.sqdist), hp, data)
         L, alpha = _factor_and_solve(A, data.means)
-        return cls(hp, L, alpha, data.y_mean, data.y_std)
+        return cls(hp, L, alpha, data.y_mean, data.y_std, kernel)
 
     def predict(self, cross_sqdist: Array) -> tuple[Array, Array]:
         """Posterior mean and latent variance, raw units, from `c x m` squared distances.
@@ -237,7 +243,7 @@ class PosteriorState:
             `c` mean and `c` variance of ``f`` (no observation noise).
         """
         hp = self.hp
-        Kc = squared_exponential(hp, cross_sqdist)
+        Kc = self.kernel.covariance(hp, cross_sqdist)
         mean = Kc @ self.alpha
         V, info = dtrtrs(self.chol, Kc.T, lower=1)
         if info != 0:

@@ -13,7 +13,6 @@ from torch import Tensor
 
 from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact.likelihood import MIN_VARIANCE, PosteriorState
-from adaptsamp.models.kernels import squared_exponential
 from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import ReplicatedSingleTaskGP, replicated_gp
@@ -136,12 +135,13 @@ class ReplicatedGP(MapModel):
             self.hp,
             self.y_mean,
             self.y_std,
+            self.state.kernel,
         )
 
     # Posterior ----------------------------------------------------------------
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
         sq = torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
-        return squared_exponential(self.hp, sq)
+        return self.state.kernel.covariance(self.hp, sq)
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> Posterior:
         """q > 1: the ``SingleTaskGP`` of :attr:`exact`."""

@@ -1,8 +1,11 @@
-"""The sparse map's inducing lattice: SE covariances on a product grid, as products of its axes.
+"""The sparse map's inducing lattice: covariances on a product grid, as products of its axes.
 
-The squared exponential factorises over coordinates, ``k(p, q) = sigma_f^2
-r_x(p_x, q_x) r_y(p_y, q_y)``, so on a lattice ``Z = ys x xs`` (``ny x nx``
-points, ``y`` outer) the inducing points' covariance is a Kronecker product,
+A kernel that is a product over coordinates (a
+:class:`~adaptsamp.models.kernels.MapKernel` that is ``separable``: the squared
+exponential) factorises as ``k(p, q) = sigma_f^2 r_x(p_x, q_x) r_y(p_y, q_y)``, each
+``r`` the kernel's :meth:`~adaptsamp.models.kernels.MapKernel.axis_factor`, so on a
+lattice ``Z = ys x xs`` (``ny x nx`` points, ``y`` outer) the inducing points'
+covariance is a Kronecker product,
 ``K_mm = sigma_f^2 (R_y (x) R_x)``, and so is its Cholesky factor, ``L_m =
 sigma_f (L_y (x) L_x)``. The projection of a point onto the lattice, ``a =
 L_m^{-1} k_m(p)``, is then ``sigma_f (q_y (x) q_x)`` with ``q_x = L_x^{-1}
@@ -26,12 +29,14 @@ Written in torch so that the sparse GP's bound differentiates through it.
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 import torch
 from numpy.typing import NDArray
 from torch import Tensor
+
+from adaptsamp.models.kernels import SE, MapKernel
 
 Array = NDArray[np.float64]
 DTYPE = torch.float64
@@ -64,11 +69,6 @@ def lattice_shape(bounds: Array, count: int) -> tuple[int, int]:
     width, height = bounds[1] - bounds[0]
     nx = max(1, round(math.sqrt(count * width / height)))
     return nx, max(1, round(count / nx))
-
-
-def _correlation(a: Tensor, b: Tensor, lengthscale: Tensor | float) -> Tensor:
-    """`len(a) x len(b)` ``exp(-(a_i - b_j)^2 / (2 l^2))`` of two coordinate vectors."""
-    return torch.exp(-0.5 * (a[:, None] - b[None, :]) ** 2 / lengthscale**2)
 
 
 def _cholesky(A: Tensor) -> Tensor:
@@ -119,13 +119,28 @@ class Lattice:
     Args:
         xs: `nx` coordinates along ``x``.
         ys: `ny` coordinates along ``y``.
+        kernel: The GP's kernel, a product over axes.
+
+    Raises:
+        ValueError: If the kernel is not a product over axes.
     """
 
     xs: Tensor
     ys: Tensor
+    kernel: MapKernel = field(default=SE)
+
+    def __post_init__(self) -> None:
+        if not self.kernel.separable:
+            raise ValueError(
+                f"the lattice needs a kernel that is a product over axes: {self.kernel}"
+            )
+
+    def _correlation(self, a: Tensor, b: Tensor, lengthscale: Tensor | float) -> Tensor:
+        """`len(a) x len(b)` correlations of two coordinate vectors along one axis."""
+        return self.kernel.axis_factor(a, b, lengthscale)
 
     @classmethod
-    def over(cls, bounds: Array, count: int) -> Lattice:
+    def over(cls, bounds: Array, count: int, kernel: MapKernel = SE) -> Lattice:
         """About ``count`` points on a lattice over ``bounds``, its edges included.
 
         Its outer rows and columns lie on the boundary: there the part of the
@@ -139,11 +154,12 @@ class Lattice:
         Args:
             bounds: `2 x 2` array ``[[x_lo, y_lo], [x_hi, y_hi]]``.
             count: The number of points asked for.
+            kernel: The GP's kernel, a product over axes.
         """
         nx, ny = lattice_shape(bounds, count)
         xs = _lattice_axis(bounds[0, 0], bounds[1, 0], nx)
         ys = _lattice_axis(bounds[0, 1], bounds[1, 1], ny)
-        return cls(torch.from_numpy(xs), torch.from_numpy(ys))
+        return cls(torch.from_numpy(xs), torch.from_numpy(ys), kernel)
 
     @property
     def shape(self) -> tuple[int, int]:
@@ -169,7 +185,7 @@ class Lattice:
         out = []
         for axis in (self.xs, self.ys):
             eye = torch.eye(axis.shape[0], dtype=DTYPE)
-            out.append(_cholesky(_correlation(axis, axis, lengthscale) + jitter * eye))
+            out.append(_cholesky(self._correlation(axis, axis, lengthscale) + jitter * eye))
         return out[0], out[1]
 
     def project(
@@ -183,16 +199,16 @@ class Lattice:
 
         Args:
             factors: ``(L_x, L_y)`` of :meth:`factors` at ``lengthscale``.
-            lengthscale: The SE lengthscale (GP units).
+            lengthscale: The kernel's lengthscale (GP units).
             scale: ``sigma_f``, the square root of the signal variance.
             index: The points, by their distinct coordinates.
         """
         Lx, Ly = factors
         qx = torch.linalg.solve_triangular(
-            Lx, _correlation(self.xs, index.xs, lengthscale), upper=False
+            Lx, self._correlation(self.xs, index.xs, lengthscale), upper=False
         )
         qy = torch.linalg.solve_triangular(
-            Ly, _correlation(self.ys, index.ys, lengthscale), upper=False
+            Ly, self._correlation(self.ys, index.ys, lengthscale), upper=False
         )
         return Projections(qx, qy, scale, index)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 from functools import cached_property
 from typing import Literal
 
@@ -27,7 +28,9 @@ from adaptsamp.models.interface import (
     MapPrediction,
     ModelSettings,
     check_measurement,
+    refuse_kernel,
 )
+from adaptsamp.models.kernels import MapKernel, separable_kernels
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import normalising_cube
 from adaptsamp.models.sparse.collapsed_bound import (
@@ -87,7 +90,16 @@ def _sqdist(A: Array, B: Array) -> Array:
 def _normalised(lattice: Lattice, lower: Array, extent: float) -> Lattice:
     """A lattice in metres in the GP's units."""
     low = torch.from_numpy(lower)
-    return Lattice((lattice.xs - low[0]) / extent, (lattice.ys - low[1]) / extent)
+    xs, ys = (lattice.xs - low[0]) / extent, (lattice.ys - low[1]) / extent
+    return Lattice(xs, ys, lattice.kernel)
+
+
+def product_kernels_only(backend: str, kernel: MapKernel) -> str | None:
+    """Why a lattice backend cannot take ``kernel`` (not a product over axes), or None."""
+    if kernel.separable:
+        return None
+    names = ", ".join(separable_kernels())
+    return f"the {backend} backend takes only kernels that are products over axes ({names})"
 
 
 class SparseGPMap(FieldMap):
@@ -121,7 +133,8 @@ class SparseGPMap(FieldMap):
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
         candidates: `c x d` Tensor of candidate points.
-        settings: What every backend shares (priors, refit schedule, surprises).
+        settings: What every backend shares (priors, refit schedule, surprises, and the
+            kernel, which must be a product over axes: the squared exponential).
         inducing: About how many inducing points, on a lattice over the
             workspace, its boundary included (at most one per candidate, and
             their `M x M` matrices within :data:`MEMORY_LIMIT`).
@@ -135,7 +148,13 @@ class SparseGPMap(FieldMap):
 
     Raises:
         BackendOptionError: If ``inducing`` makes no sense for the candidates.
+        ValueError: If ``settings.kernel`` is not a product over axes.
     """
+
+    @classmethod
+    def kernel_refusal(cls, kernel: MapKernel) -> str | None:
+        """Kernels that are not products over axes: the lattice's Kronecker structure needs one."""
+        return product_kernels_only("sparse", kernel)
 
     def __init__(
         self,
@@ -149,13 +168,16 @@ class SparseGPMap(FieldMap):
         cold_start_every: NonNegativeCount = 0,
     ) -> None:
         check_inducing(inducing, candidates.shape[0])
+        self.kernel = settings.map_kernel
+        refuse_kernel(type(self), self.kernel)
         self.learn, self.subset = learn, subset
         self.bounds = bounds
         self.lower, self.extent = normalising_cube(bounds)
         self.candidates = candidates
         self.settings = settings
         lower = self.lower.numpy()
-        self.lattice = _normalised(Lattice.over(bounds.numpy(), inducing), lower, self.extent)
+        lattice = Lattice.over(bounds.numpy(), inducing, self.kernel)
+        self.lattice = _normalised(lattice, lower, self.extent)
         self.inducing = self.lattice.points()
         self.candidate_index = AxisIndex.of((candidates.numpy() - lower) / self.extent)
         options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
@@ -255,7 +277,7 @@ class SparseGPMap(FieldMap):
         """The fit's loss per datum at the current hyperparameters (for the surprise rule)."""
         if self.learn == "subset":
             subset = self._subset_data()
-            value, _ = log_posterior_density(self.hp, subset, self.settings.use_priors)
+            value, _ = log_posterior_density(self.hp, subset, self.settings.use_priors, self.kernel)
             return -value / subset.num_observations
         data, post = self.data, self._current()
         mean, std = data.standardization()
@@ -276,7 +298,8 @@ class SparseGPMap(FieldMap):
         if not due:
             return True
         if self.learn == "subset":
-            result = self.fits.fit(self._subset_data())
+            density = functools.partial(log_posterior_density, kernel=self.kernel)
+            result = self.fits.fit(self._subset_data(), density)
         else:
             result = self.fits.fit(self._sparse_data(), log_bound)
         if result.ok:

@@ -9,7 +9,6 @@ from torch import Tensor
 
 from adaptsamp.models.candidates import CandidatePosterior
 from adaptsamp.models.exact.likelihood import MIN_VARIANCE
-from adaptsamp.models.kernels import squared_exponential
 from adaptsamp.models.map_model import MapModel, with_observation_noise
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.sparse.collapsed_bound import SparsePosterior
@@ -106,7 +105,7 @@ class SparseGP(MapModel):
         A = self._projections(Xn)  # batch x M x q
         sq = torch.cdist(Xn, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
         At = A.transpose(-1, -2)
-        cov = squared_exponential(self.hp, sq) - At @ A + At @ (self.b_inverse @ A)
+        cov = self.lattice.kernel.covariance(self.hp, sq) - At @ A + At @ (self.b_inverse @ A)
         cov = self.y_std**2 * (0.5 * (cov + cov.transpose(-1, -2)))
         q = X.shape[-2]
         eye = torch.eye(q, dtype=DTYPE)
