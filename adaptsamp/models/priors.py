@@ -27,7 +27,7 @@ NOISE_BOUNDS = (MIN_NOISE, 1e2)
 
 @dataclass(frozen=True)
 class Hyperparameters:
-    """The map's GP hyperparameters: SE lengthscale, signal variance, noise variance.
+    """The map's GP hyperparameters: kernel lengthscale, signal variance, noise variance.
 
     One type in two units. In the GP's own units (what the optimisers and the
     models hold) inputs are divided by the side of the workspace's normalising

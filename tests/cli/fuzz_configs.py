@@ -179,6 +179,7 @@ def valid_configs(draw: st.DrawFn, max_runs: int = 4) -> dict[str, Any]:
                 optional={
                     "priors": st.booleans(),
                     "refit_every": st.integers(1, 3),
+                    "kernel": st.sampled_from(["se", "matern32", {"name": "matern", "nu": 0.5}]),
                     "backend": st.sampled_from(
                         ["fast", {"rival_margin": 0}, {"name": "botorch", "kernel": "matern52"}]
                     ),

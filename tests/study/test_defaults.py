@@ -42,6 +42,7 @@ EXPLICIT = [
     "model.backend={name: fast, mean: data, units: standardised, hyperparameters: learned, "
     "start: botorch}",
     "scenarios.DVP.partition={generator: position}",
+    "model.kernel=se",
 ]
 #: The runs the default suite checks (the slow ones check all 28).
 FEW = {"HT MaxVarMaxMean", "RW Alpha0.5", "FVP MaxMean", "DVP Alpha0.25", "DVP MaxVar"}
