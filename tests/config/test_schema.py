@@ -14,6 +14,7 @@ from adaptsamp.config.schema import SETTINGS_KEYS, ModelConfig, settings_options
 from adaptsamp.models import MAP_BACKENDS, ModelSettings
 from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.partition import PARTITIONS
+from adaptsamp.registry import Component
 from adaptsamp.study import expand, load_study
 
 QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
@@ -158,15 +159,20 @@ def test_a_default_changed_in_model_settings_changes_the_config():
         "refit_every": 7,
         "surprise_residual": None,
         "surprise_loss": None,
+        "kernel": Component("se"),
     }
 
 
 def test_the_model_block_gives_the_map_every_setting():
     config = load_study(
         QUICK,
-        ["model={priors: false, refit_every: 3, surprise_residual: 4.0, surprise_loss: 0.5}"],
+        [
+            "model={priors: false, refit_every: 3, surprise_residual: 4.0, surprise_loss: 0.5, "
+            "kernel: {name: matern, nu: 0.5}}"
+        ],
     )
-    assert config.model.settings() == ModelSettings(False, 3, 4.0, 0.5)
+    matern = Component("matern", {"nu": 0.5})
+    assert config.model.settings() == ModelSettings(False, 3, 4.0, 0.5, matern)
 
 
 @pytest.mark.parametrize(
