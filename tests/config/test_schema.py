@@ -14,6 +14,7 @@ from adaptsamp.config.schema import SETTINGS_KEYS, ModelConfig, settings_options
 from adaptsamp.models import MAP_BACKENDS, ModelSettings
 from adaptsamp.options import PositiveInt, Switch
 from adaptsamp.partition import PARTITIONS
+from adaptsamp.registry import Component
 from adaptsamp.study import expand, load_study
 
 QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
@@ -112,6 +113,18 @@ def test_map_and_partition_choices_reach_the_runs():
             "scenarios.RW.model.backend.start: has no effect",
         ),
         ("model.backend={name: botorch, kernel: rbf}", "model.backend: unknown kernel 'rbf'"),
+        ("model.kernel=rbf", "model.kernel: unknown kernel 'rbf'; known: matern, matern12"),
+        ("model.kernel={name: matern, nu: 2}", "model.kernel.nu: must be 0.5, 1.5 or 2.5, got 2"),
+        ("model.kernel={name: matern, nu: .nan}", "model.kernel.nu: must be 0.5, 1.5 or 2.5"),
+        ("model.kernel={nu: 1.5}", "model.kernel.nu: unknown key"),
+        (
+            "model={kernel: matern32, backend: sparse}",
+            "model.kernel: the sparse backend takes only kernels that are products over axes (se)",
+        ),
+        (
+            "scenarios.RW.model={kernel: {name: matern, nu: 0.5}, backend: auto}",
+            "scenarios.RW.model.kernel: the auto backend takes only kernels that are products",
+        ),
     ],
 )
 def test_a_bad_choice_exits_2_naming_its_key(override, expected, tmp_path, capsys):
@@ -146,15 +159,20 @@ def test_a_default_changed_in_model_settings_changes_the_config():
         "refit_every": 7,
         "surprise_residual": None,
         "surprise_loss": None,
+        "kernel": Component("se"),
     }
 
 
 def test_the_model_block_gives_the_map_every_setting():
     config = load_study(
         QUICK,
-        ["model={priors: false, refit_every: 3, surprise_residual: 4.0, surprise_loss: 0.5}"],
+        [
+            "model={priors: false, refit_every: 3, surprise_residual: 4.0, surprise_loss: 0.5, "
+            "kernel: {name: matern, nu: 0.5}}"
+        ],
     )
-    assert config.model.settings() == ModelSettings(False, 3, 4.0, 0.5)
+    matern = Component("matern", {"nu": 0.5})
+    assert config.model.settings() == ModelSettings(False, 3, 4.0, 0.5, matern)
 
 
 @pytest.mark.parametrize(
