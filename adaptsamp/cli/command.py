@@ -3,9 +3,12 @@
 from __future__ import annotations
 
 import argparse
-from collections.abc import Callable
+import signal
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
+from types import FrameType
 from typing import Any, NoReturn
 
 from adaptsamp.config.literals import NEGATIVE, NotANumberError, finite_float
@@ -92,3 +95,27 @@ def config_arguments(p: argparse.ArgumentParser) -> None:
         metavar="KEY=VALUE",
         help="override a config key, e.g. --set sweep.trials=2 (repeatable; YAML values)",
     )
+
+
+@contextmanager
+def sigterm_as_interrupt() -> Iterator[None]:
+    """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does, and Ctrl-C
+    stops it even if the process that started it had SIGINT ignored or blocked (both
+    are inherited: Python then leaves Ctrl-C ignored)."""
+
+    def interrupt(signum: int, frame: FrameType | None) -> None:
+        raise KeyboardInterrupt
+
+    try:
+        previous = signal.signal(signal.SIGTERM, interrupt)
+    except ValueError:  # not the main thread: leave signals alone
+        yield
+        return
+    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
+    mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
+        signal.signal(signal.SIGINT, previous_int)
+        signal.signal(signal.SIGTERM, previous)

@@ -14,7 +14,7 @@ from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from adaptsamp.cli.command import EXIT_OK, finite_number
+from adaptsamp.cli.command import EXIT_OK, finite_number, sigterm_as_interrupt
 from adaptsamp.config.errors import ConfigError
 
 if TYPE_CHECKING:  # the live page's code loads in the commands that serve it
@@ -90,7 +90,6 @@ def serve(args: argparse.Namespace) -> int:
     """Serve the live page of a state file until Ctrl-C; exit 130 then."""
     import threading
 
-    from adaptsamp.cli.study import sigterm_as_interrupt
     from adaptsamp.live import LiveFeed
     from adaptsamp.live.follow import StateFollower
     from adaptsamp.session.session import Session

@@ -4,16 +4,19 @@ from __future__ import annotations
 
 import argparse
 import json
-import signal
 import sys
 from collections import Counter
-from collections.abc import Iterator
-from contextlib import contextmanager
 from pathlib import Path
-from types import FrameType
 from typing import TYPE_CHECKING
 
-from adaptsamp.cli.command import EXIT_FAILED, EXIT_OK, command, config_arguments, no_arguments
+from adaptsamp.cli.command import (
+    EXIT_FAILED,
+    EXIT_OK,
+    command,
+    config_arguments,
+    no_arguments,
+    sigterm_as_interrupt,
+)
 from adaptsamp.cli.live import live_arguments, live_runs
 
 if TYPE_CHECKING:  # the study's code (torch, pandas) loads in the commands that use it
@@ -130,30 +133,6 @@ def _report_unfinished(results: StudyResults) -> int:
             file=sys.stderr,
         )
     return EXIT_OK if results.ok else EXIT_FAILED
-
-
-@contextmanager
-def sigterm_as_interrupt() -> Iterator[None]:
-    """A batch scheduler's SIGTERM stops a study as cleanly as Ctrl-C does, and Ctrl-C
-    stops it even if the process that started it had SIGINT ignored or blocked (both
-    are inherited: Python then leaves Ctrl-C ignored)."""
-
-    def interrupt(signum: int, frame: FrameType | None) -> None:
-        raise KeyboardInterrupt
-
-    try:
-        previous = signal.signal(signal.SIGTERM, interrupt)
-    except ValueError:  # not the main thread: leave signals alone
-        yield
-        return
-    previous_int = signal.signal(signal.SIGINT, signal.default_int_handler)
-    mask = signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT})
-    try:
-        yield
-    finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, mask)
-        signal.signal(signal.SIGINT, previous_int)
-        signal.signal(signal.SIGTERM, previous)
 
 
 @command("run", "run a study (resumes one that is under way)", _run_arguments)
