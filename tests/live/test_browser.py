@@ -10,9 +10,8 @@ import yaml
 
 from adaptsamp.live import LiveView
 from adaptsamp.recorded.mcap_files import read_log
+from tests.browser import new_page, playwright
 from tests.live.conftest import step
-from tests.optional import needs_file, needs_module
-from tests.report.test_browser import CHROMIUM, FLAGS
 from tests.study.conftest import long_config
 
 #: Longest a test waits for the page (ms): a bound against hanging, not a speed figure.
@@ -21,31 +20,17 @@ WAIT_MS = 30_000
 
 @pytest.fixture(scope="module")
 def chromium():
-    needs_file(CHROMIUM, "apt-get install chromium")
-    return needs_module("playwright.sync_api", "pip install playwright")
+    return playwright()
 
 
 @contextmanager
 def opened(chromium, url, tmp_path):
     """The page at ``url`` in a fresh profile; (page, console errors, requests elsewhere)."""
-    errors, elsewhere = [], []
-    with chromium.sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"),
-            executable_path=str(CHROMIUM),
-            headless=True,
-            args=FLAGS,
-            viewport={"width": 1000, "height": 800},
-        )
-        try:
-            page = context.new_page()
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.on("request", lambda r: None if r.url.startswith(url) else elsewhere.append(r.url))
-            page.goto(url, wait_until="load", timeout=WAIT_MS)
-            yield page, errors, elsewhere
-        finally:
-            context.close()
+    viewport = {"width": 1000, "height": 800}
+    elsewhere = lambda r: not r.startswith(url)  # noqa: E731
+    with new_page(chromium, tmp_path / "profile", viewport, elsewhere) as (page, errors, out):
+        page.goto(url, wait_until="load", timeout=WAIT_MS)
+        yield page, errors, out
 
 
 def text(page, id_):

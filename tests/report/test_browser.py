@@ -6,56 +6,28 @@ browser downloads are never used.
 """
 
 import shutil
-from pathlib import Path
 
 import pytest
 from PIL import Image, ImageStat
 
-from tests.optional import needs_file, needs_module
-
-CHROMIUM = Path("/usr/bin/chromium")
-FLAGS = [
-    "--headless",
-    "--no-sandbox",
-    "--disable-gpu",
-    "--disable-quic",
-    "--no-first-run",
-    "--disable-background-networking",
-    "--disable-component-update",
-    "--disable-sync",
-]
+from tests.browser import new_page, playwright
 
 
 @pytest.fixture(scope="module")
 def chromium():
-    needs_file(CHROMIUM, "apt-get install chromium")
-    return needs_module("playwright.sync_api", "pip install playwright")
+    return playwright()
 
 
 def render(chromium, html, screenshot, tmp_path):
     """Open ``html`` in a fresh profile; (natural widths of the images, console errors,
     requests other than the page and its data URIs)."""
-    errors, requests = [], []
-    with chromium.sync_playwright() as p:
-        context = p.chromium.launch_persistent_context(
-            str(tmp_path / "profile"),
-            executable_path=str(CHROMIUM),
-            headless=True,
-            args=FLAGS,
-            viewport={"width": 1280, "height": 900},
+    viewport = {"width": 1280, "height": 900}
+    with new_page(chromium, tmp_path / "profile", viewport) as (page, errors, requests):
+        page.goto(html.as_uri(), wait_until="load", timeout=60_000)
+        widths = page.evaluate(
+            "Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)"
         )
-        try:
-            page = context.new_page()
-            page.on("console", lambda m: errors.append(m.text) if m.type == "error" else None)
-            page.on("pageerror", lambda e: errors.append(str(e)))
-            page.on("request", lambda r: requests.append(r.url))
-            page.goto(html.as_uri(), wait_until="load", timeout=60_000)
-            widths = page.evaluate(
-                "Array.from(document.images).map(i => i.complete ? i.naturalWidth : 0)"
-            )
-            page.screenshot(path=str(screenshot), full_page=True)
-        finally:
-            context.close()
+        page.screenshot(path=str(screenshot), full_page=True)
     outside = [u for u in requests if not u.startswith(("data:", html.as_uri()))]
     return widths, errors, outside
 
