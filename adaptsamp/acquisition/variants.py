@@ -26,6 +26,7 @@ from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.path_information import PathInformation
 from adaptsamp.acquisition.standard import (
     UCB,
     IntegratedVariance,
@@ -121,6 +122,11 @@ class Variant(ABC):
     def acquisition(self, decision: Decision) -> AcquisitionFunction:
         """The information function for this decision, given the current map."""
 
+    def path_information(self, decision: Decision) -> PathInformation:
+        """The information of paths' measurements: this variant's acquisition at each
+        point, summed over the path."""
+        return _SummedAcquisition(self.acquisition(decision))
+
     def choose(self, decision: Decision) -> int:
         """Index of the candidate to go to next: the allowed argmax of :meth:`acquisition`,
         under the variant's :attr:`selection`."""
@@ -128,6 +134,19 @@ class Variant(ABC):
         acqf = self.acquisition(decision)
         nearest_to = decision.position if self.selection.ties == "nearest" else None
         return choose_candidate(acqf, decision.candidates, decision.allowed, nearest_to)
+
+
+class _SummedAcquisition(PathInformation):
+    """An acquisition's values at a path's points, summed."""
+
+    def __init__(self, acquisition: AcquisitionFunction) -> None:
+        self.acquisition = acquisition
+
+    def __call__(self, points: Tensor) -> Tensor:
+        b, m, d = points.shape
+        with torch.no_grad():
+            values = self.acquisition(points.reshape(b * m, 1, d))
+        return values.reshape(b, m).sum(dim=-1)
 
 
 class WeightedVariant(Variant):

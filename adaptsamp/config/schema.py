@@ -9,6 +9,7 @@ mapping without ``name`` keeps the component and changes its options.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
 from typing import Annotated, Any, Literal
@@ -31,6 +32,7 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Varianc
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
 from adaptsamp.geo.config import BoxOption, SiteOption, site_workspace, with_site
+from adaptsamp.graphs import Sensing
 from adaptsamp.located import MISSING, ORIGIN, LocatedError
 from adaptsamp.models import (
     MAP_BACKENDS,
@@ -49,6 +51,7 @@ from adaptsamp.options import (
     Switch,
 )
 from adaptsamp.partition import PARTITIONS
+from adaptsamp.planners import DEFAULT_PLANNER, PLANNERS
 from adaptsamp.registry import (
     Component,
     ComponentOf,
@@ -61,7 +64,7 @@ from adaptsamp.registry import (
 )
 from adaptsamp.robots import Team, override_team
 from adaptsamp.robots.team import team_json_schema
-from adaptsamp.scenarios import OPENINGS, SCENARIOS, Scenario
+from adaptsamp.scenarios import OPENINGS, SCENARIOS, PathBudget, PathPlanning, Replan, Scenario
 from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
@@ -97,6 +100,8 @@ def _under(repaired: frozenset[tuple[Any, ...]], *prefix: Any) -> bool:
 
 
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
+#: A planner as a config names it: ``greedy`` or ``{name: lookahead, depth: 3}``.
+PlannerSpec = Annotated[Component, ComponentOf(PLANNERS, default=DEFAULT_PLANNER)]
 BackendSpec = Annotated[Component, ComponentOf(MAP_BACKENDS, default=DEFAULT_BACKEND)]
 
 
@@ -240,6 +245,58 @@ class RunConfig(Strict):
     on_bad_measurement: Literal["fail", "skip"] = "fail"
 
 
+class SensingConfig(Strict):
+    """Where robots measure along their paths (:class:`adaptsamp.graphs.Sensing`):
+    ``every_m`` metres of path, the distance since the last measurement carried across
+    waypoints; unset, at each waypoint only (the reference study's)."""
+
+    every_m: Distance | None = None
+
+
+class BudgetConfig(Strict):
+    """The path budget every robot plans against: ``distance_m`` metres of path after its
+    opening, and ``end``, the point every run of a robot must end at (optional)."""
+
+    distance_m: Distance
+    end: Point | None = None
+
+
+class PlanningConfig(Strict):
+    """How robots plan once their opening is over (:class:`adaptsamp.scenarios.PathPlanning`):
+    the ``planner`` (``greedy``, the reference study's one step, unless set), the
+    ``graph`` they move on (unset: the workspace's candidates, straight legs), where
+    they measure (``sensing``), their path ``budget`` and when they plan again
+    (``replan``: at each ``waypoint``, or once the whole ``path`` is travelled)."""
+
+    planner: PlannerSpec = Component(DEFAULT_PLANNER)
+    graph: str | dict[str, Any] | None = None
+    sensing: SensingConfig = SensingConfig()
+    budget: BudgetConfig | None = None
+    replan: Replan = "waypoint"
+
+    def planning(self, planner: Component | None = None) -> PathPlanning:
+        """The scenario's planning these keys give (``planner`` instead of the block's)."""
+        budget = None
+        if self.budget is not None:
+            end = None if self.budget.end is None else tuple(self.budget.end)
+            budget = PathBudget(self.budget.distance_m, end)  # type: ignore[arg-type]
+        graph = None if self.graph is None else _component(self.graph)
+        return PathPlanning(
+            planner=planner or self.planner,
+            graph=graph,
+            sensing=Sensing(self.sensing.every_m),
+            budget=budget,
+            replan=self.replan,
+        )
+
+
+def _component(spec: str | Mapping[str, Any]) -> Component:
+    if isinstance(spec, str):
+        return Component(spec)
+    options = {k: v for k, v in spec.items() if k not in ("name", "label")}
+    return Component(str(spec.get("name")), options, spec.get("label"))
+
+
 def _openings() -> dict[str, Any]:
     return patch_json_schema(OPENINGS)
 
@@ -262,6 +319,7 @@ class ScenarioConfig(Strict):
     field: Annotated[dict[str, Any] | None, DynamicSchema(_fields)] = None
     model: ModelConfig | None = None
     acquisition: AcquisitionConfig | None = None
+    planning: PlanningConfig | None = None
 
 
 def _known_scenario(name: str) -> str:
@@ -281,6 +339,14 @@ class SweepConfig(Strict):
     )
     sources: list[Point] | None = Field(default=None, min_length=1)
     trials: Count = 1
+    planners: list[PlannerSpec] | None = Field(default=None, min_length=1)
+
+    @field_validator("planners")
+    @classmethod
+    def _planners(cls, v: list[Component] | None) -> list[Component] | None:
+        if v is not None:
+            _unique([c.title for c in v], hint="give each a label: {name: ..., label: ...}")
+        return v
 
     @field_validator("scenarios")
     @classmethod
@@ -304,12 +370,14 @@ class ScenarioSetup:
         field: The field (its options may still lack the sweep's source).
         model: How the map learns.
         acquisition: Options for the variants that take them.
+        planning: How its robots plan (the study's block, or the scenario's own).
     """
 
     scenario: Scenario
     field: Component
     model: ModelConfig
     acquisition: AcquisitionConfig
+    planning: PlanningConfig = PlanningConfig()
 
 
 class RecordConfig(Strict):
@@ -337,6 +405,7 @@ class StudyConfig(Strict):
     scenarios: dict[str, ScenarioConfig] = Field(default_factory=dict)
     sweep: SweepConfig
     record: RecordConfig = RecordConfig()
+    planning: PlanningConfig = PlanningConfig()
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> StudyConfig:
@@ -361,7 +430,7 @@ class StudyConfig(Strict):
                     _line(("sweep", "sources", i), f"the same point as sweep.sources[{j}]", list(p))
                 )
         runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
-        runs *= len(self.sweep.sources or [None])
+        runs *= len(self.sweep.sources or [None]) * len(self.sweep.planners or [None])
         if runs > MAX_RUNS:
             errors.append(_line(("sweep",), f"asks for {runs:,} runs, more than {MAX_RUNS:,}", ""))
         if errors:
@@ -439,11 +508,43 @@ class StudyConfig(Strict):
                     errors.append(_line((*where, "source"), _outside(source), list(source)))
             if name in self.sweep.scenarios and not _under(repaired, "sweep", "sources"):
                 errors.extend(self._field_sources(field))
+        planning = change.planning or self.planning
+        planning_at = (*at, "planning") if change.planning else ("planning",)
+        if team is not None and builds and not _under(repaired, *planning_at):
+            errors.extend(self._budget_errors(planning_at, planning, team))
         if errors or team is None or opening is None or field is None:
             return None, errors
-        scenario = replace(default, team=team, opening=opening, partition=partition)
-        setup = ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
+        scenario = replace(
+            default,
+            team=team,
+            opening=opening,
+            partition=partition,
+            planning=planning.planning(),
+        )
+        acquisition = change.acquisition or self.acquisition
+        setup = ScenarioSetup(scenario, field, model, acquisition, planning)
         return setup, errors
+
+    def _budget_errors(
+        self, at: tuple[Any, ...], planning: PlanningConfig, team: Team
+    ) -> list[Any]:
+        """A path budget's end outside the workspace, or too short to reach it from a start."""
+        budget = planning.budget
+        if budget is None or budget.end is None:
+            return []
+        end = tuple(budget.end)
+        if not self.workspace.contains(end):  # type: ignore[arg-type]
+            return [_line((*at, "budget", "end"), _outside(end), list(end))]
+        errors = []
+        for i, robot in enumerate(team):
+            need = math.dist(robot.start, end)
+            if need > budget.distance_m:
+                message = (
+                    f"{budget.distance_m:g} m cannot reach the end {list(end)} from robot {i}'s "
+                    f"start {list(robot.start)} ({need:.6g} m in a straight line)"
+                )
+                errors.append(_line((*at, "budget", "distance_m"), message, budget.distance_m))
+        return errors
 
     def _field_sources(self, field: Component) -> list[Any]:
         """The error of a sweep of sources for a field that takes no ``source``.

@@ -123,11 +123,15 @@ class RunRecord:
         rows: One :class:`SampleRow` per measurement.
         info: Run-level values repeated on every row of the table (run_id, ...).
         maps: The posterior maps kept (see :attr:`RunSetup.maps_every`), in sample order.
+        planning: A planning run's figures (its path length, whether every robot reached
+            its end point, the seconds its planners took); empty for the reference
+            study's one greedy step. The run's table repeats them on every row.
     """
 
     rows: list[SampleRow] = field(default_factory=list)
     info: dict[str, Any] = field(default_factory=dict)
     maps: list[MapSnapshot] = field(default_factory=list)
+    planning: dict[str, Any] = field(default_factory=dict)
 
     def to_frame(self) -> pd.DataFrame:
         """One row per sample; the ``info`` columns first.

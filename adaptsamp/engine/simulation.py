@@ -35,6 +35,7 @@ from adaptsamp.engine.run_record import MapSnapshot, RunRecord, SampleRow
 from adaptsamp.engine.seeding import generator
 from adaptsamp.engine.team_session import BadMeasurementError, TeamSession
 from adaptsamp.fields import Field
+from adaptsamp.graphs import MotionGraph
 from adaptsamp.metrics import localized, mean_variance, rmse, sources_found
 from adaptsamp.models import FieldMap, GPMap, MapFactory, ModelSettings
 from adaptsamp.partition import Partition
@@ -68,6 +69,8 @@ class RunSetup:
         limits: The run-level guard's settings (unset: each robot's cost model's).
         on_bad_measurement: ``"fail"`` the run on a NaN or infinite value, or
             ``"skip"`` it: record it and leave it out of the map.
+        graph: The graph the robots move on when the scenario plans (None: the
+            workspace's candidates, straight legs).
     """
 
     field: Field
@@ -79,6 +82,7 @@ class RunSetup:
     maps_every: int = 1
     limits: RunLimits = RunLimits()
     on_bad_measurement: BadMeasurementPolicy = "fail"
+    graph: MotionGraph | None = None
 
 
 class Simulation:
@@ -100,7 +104,13 @@ class Simulation:
     def __init__(self, setup: RunSetup, variant: Variant, map_factory: MapFactory = GPMap) -> None:
         self.setup = setup
         self.session = TeamSession(
-            setup.workspace, setup.scenario, variant, map_factory, setup.model, setup.seed
+            setup.workspace,
+            setup.scenario,
+            variant,
+            map_factory,
+            setup.model,
+            setup.seed,
+            graph=setup.graph,
         )
         self.candidates = self.session.candidates
         self.truth = setup.field.evaluate_true(self.candidates)
@@ -149,6 +159,7 @@ class Simulation:
         maps = self.record.maps
         if self._last_map is not None and (not maps or maps[-1] is not self._last_map):
             maps.append(self._last_map)  # the final map, whatever the thinning
+        self.record.planning = self.session.planning_summary()
         return self.record
 
     def _dispatch(self, robot: RobotState, time: float) -> None:

@@ -42,11 +42,15 @@ from torch import Tensor
 
 from adaptsamp.acquisition import Decision, Variant
 from adaptsamp.deprecation import renamed
+from adaptsamp.engine.path_following import PathFollower
 from adaptsamp.engine.seeding import generator
+from adaptsamp.graphs import MotionGraph, StraightGraph
 from adaptsamp.models import GPMap, MapFactory, MapPrediction, ModelSettings
 from adaptsamp.models.interface import MAX_MEASUREMENT
 from adaptsamp.partition import PARTITIONS, Partition
+from adaptsamp.planners import PLANNERS, PlanRequest
 from adaptsamp.robots import RobotState, make_robot_state
+from adaptsamp.robots.motion import Leg
 from adaptsamp.scenarios import OPENINGS, Opening, Request, Scenario
 from adaptsamp.scenarios.openings import RegionTest
 from adaptsamp.workspace import DTYPE, Workspace
@@ -78,7 +82,10 @@ class TeamSession:
             ``map_factory(bounds=, candidates=, settings=)``; the fast backend
             :class:`~adaptsamp.models.GPMap` with its defaults unless given.
         settings: What every map backend shares (priors, refit schedule).
-        seed: Seeds the robots' random streams (the random walk's steps).
+        seed: Seeds the robots' random streams (the random walk's steps, the planners').
+        graph: The graph the robots move on when the scenario plans
+            (``scenario.planning``); None: the workspace's candidates joined by straight
+            legs. Unused on the reference study's one greedy step.
     """
 
     def __init__(
@@ -89,6 +96,7 @@ class TeamSession:
         map_factory: MapFactory = GPMap,
         settings: ModelSettings = ModelSettings(),
         seed: int = 0,
+        graph: MotionGraph | None = None,
     ) -> None:
         self.workspace = workspace
         self.scenario = scenario
@@ -107,6 +115,21 @@ class TeamSession:
             for r in self.robots
         ]
         self.walks = [generator(seed, "walk", r.index) for r in self.robots]
+        #: Each robot's path follower, or None on the reference study's one greedy step.
+        self.followers: list[PathFollower] | None = None
+        self.graph: MotionGraph | None = None
+        planning = scenario.planning
+        if not planning.reference and variant.adaptive:
+            self.graph = StraightGraph(self.candidates) if graph is None else graph
+            end = planning.budget.end if planning.budget is not None else None
+            end_node = None
+            if end is not None:
+                end_node = self.graph.nearest(torch.tensor(end, dtype=DTYPE))
+            self.followers = [
+                PathFollower(PLANNERS.build(planning.planner), self.graph, planning, end_node)
+                for _ in self.robots
+            ]
+            self.plan_streams = [generator(seed, "plan", r.index) for r in self.robots]
         #: Each robot's time of its last call (when its next ``ask`` happens by default).
         self.clock = [0.0] * len(self.robots)
         #: All measurements told so far, lost ones (:meth:`tell_invalid`) included.
@@ -139,16 +162,17 @@ class TeamSession:
             return state.leg.end
         earliest = self.clock[robot]
         at = earliest if time is None else self._time(state, time, earliest, "its last call")
-        target = self._next_target(state, at)
-        if target is None:
+        leg = self._next_leg(state, at)
+        if leg is None:
             state.done = True
-            self.clock[robot] = at
+            # A planning robot may have travelled on to its end point, unmeasured.
+            self.clock[robot] = max(at, self.clock[robot])
             self.events.append(("done", robot, at))
             return None
-        state.leg, state.departed = state.motion.leg(state.position, target), at
+        state.leg, state.departed = leg, at
         self.clock[robot] = at
         self.events.append(("ask", robot, at))
-        return target
+        return leg.end
 
     def retire(self, robot: int) -> None:
         """``robot`` stops for good (its budget is spent): it is heading nowhere."""
@@ -300,6 +324,24 @@ class TeamSession:
             except TypeError as err:
                 raise SessionError(f"event {i} ({kind}): {err}") from None
 
+    def planning_summary(self) -> dict[str, Any]:
+        """A planning run's figures: ``path_length`` (m, the team's), ``reached_end``
+        (every robot stands at its end point, or has none), ``planning_s`` (seconds in the
+        planners) and ``plans``; empty on the reference study's one greedy step."""
+        if self.followers is None or self.graph is None:
+            return {}
+        reached = True
+        for robot, follower in zip(self.robots, self.followers, strict=True):
+            if follower.end is not None:
+                at_end = self.graph.nodes[follower.end]
+                reached &= bool(robot.done) and float((robot.position - at_end).norm()) <= 1e-9
+        return {
+            "path_length": float(sum(r.distance for r in self.robots)),
+            "reached_end": reached,
+            "planning_s": float(sum(f.planning_s for f in self.followers)),
+            "plans": int(sum(f.plans for f in self.followers)),
+        }
+
     def summary(self) -> dict[str, Any]:
         """The state in plain numbers: samples, hyperparameters, and per robot its position,
         pending target, samples, distance and whether it is done."""
@@ -346,16 +388,71 @@ class TeamSession:
         return float(time)
 
     # Choosing targets ----------------------------------------------------------
-    def _next_target(self, robot: RobotState, time: float) -> Tensor | None:
+    def _next_leg(self, robot: RobotState, time: float) -> Leg | None:
         opening = self.openings[robot.index]
         if opening is not None:
             target = opening.next_target(self._request(robot, time))
             if target is not None:
-                return target
+                return robot.motion.leg(robot.position, target)
             self.openings[robot.index] = None
         if not self.variant.adaptive:
             return None
-        return self._adaptive_target(robot, time)
+        if self.followers is not None:
+            return self._planned_leg(robot, time)
+        return robot.motion.leg(robot.position, self._adaptive_target(robot, time))
+
+    def _planned_leg(self, robot: RobotState, time: float) -> Leg | None:
+        """The leg to ``robot``'s next measurement by its planner; None once it is done
+        (it has then travelled the rest of its route, to the end point if it has one)."""
+        assert self.followers is not None
+        follower = self.followers[robot.index]
+        polyline = follower.next_leg(
+            robot.position,
+            robot.distance,
+            lambda node, budget, carried: self._plan_request(robot, time, node, budget, carried),
+        )
+        if polyline is None:
+            rest = follower.rest
+            if rest is not None and rest.shape[0] > 1:
+                leg = robot.motion.leg_along(rest)
+                robot.position = rest[-1]
+                robot.distance += leg.length
+                self.clock[robot.index] = time + leg.duration
+            return None
+        if polyline.shape[0] == 1:
+            return robot.motion.leg(robot.position, polyline[0])
+        return robot.motion.leg_along(polyline)
+
+    def _plan_request(
+        self, robot: RobotState, time: float, node: int, budget: float, carried: float
+    ) -> PlanRequest:
+        """What ``robot``'s planner knows for a plan from graph node ``node``."""
+        assert self.graph is not None and self.followers is not None
+        decision = self._decision(robot, time)
+        region = self._region(robot, time)
+        allowed = region(self.graph.nodes)
+        pending = [decision.pending]
+        for other in self.robots:
+            if other is not robot:
+                follower = self.followers[other.index]
+                pending.append(follower.pending())
+                if follower.node is not None and not other.done:
+                    allowed[follower.node] = False
+        allowed[node] = True if not bool(allowed.any()) else bool(allowed[node])
+        end = self.followers[robot.index].end
+        return PlanRequest(
+            decision=decision,
+            information=self.variant.path_information(decision),
+            graph=self.graph,
+            start=node,
+            allowed=allowed,
+            budget=budget,
+            end=end,
+            sensing=self.scenario.planning.sensing,
+            carried=carried,
+            pending=torch.cat(pending),
+            generator=self.plan_streams[robot.index],
+        )
 
     def _request(self, robot: RobotState, time: float) -> Request:
         region = self._region(robot, time)
@@ -389,6 +486,11 @@ class TeamSession:
         return lambda points: workspace.contains(points) & partition.contains(sites, index, points)
 
     def _adaptive_target(self, robot: RobotState, time: float) -> Tensor:
+        return self.candidates[self.variant.choose(self._decision(robot, time))]
+
+    def _decision(self, robot: RobotState, time: float) -> Decision:
+        """What ``robot``'s variant knows now: the map, its region's candidates minus
+        the others' targets, where it is and where the others are heading."""
         in_cell = self._region_candidates(robot, self._region(robot, time))
         allowed = in_cell.clone()
         pending = []
@@ -405,7 +507,7 @@ class TeamSession:
                 f"robot {robot.index} has no valid measurement to map from: every "
                 "measurement of the opening was NaN or infinite"
             )
-        decision = Decision(
+        return Decision(
             model=self.field_map.model(),
             candidates=self.candidates,
             allowed=allowed,
@@ -415,7 +517,6 @@ class TeamSession:
             time=time,
             travel=partial(robot.motion.legs, robot.position),
         )
-        return self.candidates[self.variant.choose(decision)]
 
 
 #: The arguments of each kind of event, after its kind: ``r`` a robot, ``n`` a finite number.

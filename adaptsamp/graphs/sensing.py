@@ -34,6 +34,36 @@ class Sensing:
         """Whether measurements are taken at the waypoints only."""
         return self.every_m is None
 
+    def split(self, polyline: Tensor, carried: float = 0.0) -> tuple[list[Tensor], Tensor, float]:
+        """A path cut at its measurements: the legs that end at each, and what is left.
+
+        Args:
+            polyline: `k x d` Tensor, the path's vertices (k >= 1).
+            carried: Distance travelled since the last measurement before the path.
+
+        Returns:
+            The legs, each a `j x d` polyline from the previous measurement (or the path's
+            start) to the next measurement (its last vertex); the `i x d` rest of the path
+            after the last measurement (the whole path if it holds none); and the distance
+            carried after the path.
+        """
+        polyline = polyline.to(DTYPE)
+        points, after = self.points(polyline, carried)
+        legs: list[Tensor] = []
+        rest = [polyline[0]]
+        taken = 0
+        for b in polyline[1:]:
+            a = rest[-1]
+            # The measurements on the segment a -> b, in order (points() gives them so).
+            while taken < points.shape[0] and _on_segment(points[taken], a, b):
+                stop = points[taken]
+                legs.append(torch.stack([*rest, stop]))
+                rest, a, taken = [stop], stop, taken + 1
+            rest.append(b)
+        if self.every_m is None:  # at the waypoint: the path's end is the measurement
+            return [polyline], polyline[-1:], 0.0
+        return legs, torch.stack(rest).to(DTYPE), after
+
     def points(self, polyline: Tensor, carried: float = 0.0) -> tuple[Tensor, float]:
         """The measurements along one leg and the distance carried to the next.
 
@@ -47,8 +77,9 @@ class Sensing:
             distance travelled since the last of them when the leg ends. At
             waypoints only: the waypoint, and 0.
         """
+        polyline = polyline.to(DTYPE)
         if self.every_m is None:
-            return polyline[-1:].to(DTYPE), 0.0
+            return polyline[-1:], 0.0
         step = float(self.every_m)
         points: list[Tensor] = []
         since = float(carried)
@@ -70,3 +101,14 @@ class Sensing:
         if not points:
             return polyline[:0].to(DTYPE), since
         return torch.cat(points).to(DTYPE), since
+
+
+def _on_segment(p: Tensor, a: Tensor, b: Tensor) -> bool:
+    """Whether `d` point ``p`` lies on the segment from ``a`` to ``b`` (within rounding)."""
+    ab, ap = b - a, p - a
+    length = float(ab.norm())
+    if length == 0.0:
+        return bool(ap.norm() <= 1e-9)
+    along = float((ap * ab).sum()) / length
+    off = float((ap - along / length * ab).norm())
+    return -1e-9 <= along <= length + 1e-9 and off <= 1e-9 * max(1.0, length)

@@ -29,6 +29,17 @@ class Leg:
     duration: float
 
 
+@dataclass(frozen=True)
+class RouteLeg(Leg):
+    """A leg along a polyline (a route on a graph, :meth:`MotionModel.leg_along`).
+
+    Args:
+        via: `k x d` Tensor of the polyline's vertices, its start and end included.
+    """
+
+    via: Tensor
+
+
 class MotionModel(ABC):
     """Plans a leg between two points and tells where the robot is along it.
 
@@ -43,6 +54,28 @@ class MotionModel(ABC):
     @abstractmethod
     def position(self, leg: Leg, elapsed: float) -> Tensor:
         """`d` position ``elapsed`` seconds after the leg began (clamped to its ends)."""
+
+    def leg_along(self, vertices: Tensor) -> Leg:
+        """The leg that follows the `k x d` polyline ``vertices`` (k >= 2): its pieces'
+        lengths and durations summed."""
+        pieces = [self.leg(a, b) for a, b in zip(vertices[:-1], vertices[1:], strict=True)]
+        if len(pieces) == 1:
+            return pieces[0]
+        length = sum(p.length for p in pieces)
+        duration = sum(p.duration for p in pieces)
+        return RouteLeg(vertices[0], vertices[-1], length, duration, vertices)
+
+    def position_along(self, leg: Leg, elapsed: float) -> Tensor:
+        """`d` position ``elapsed`` seconds into a leg along a polyline: on the piece the
+        time falls in, by this model's own :meth:`position`."""
+        if not isinstance(leg, RouteLeg):
+            return self.position(leg, elapsed)
+        for a, b in zip(leg.via[:-1], leg.via[1:], strict=True):
+            piece = self.leg(a, b)
+            if elapsed < piece.duration:
+                return self.position(piece, elapsed)
+            elapsed -= piece.duration
+        return leg.end
 
     def legs(self, start: Tensor, ends: Tensor) -> tuple[Tensor, Tensor]:
         """Lengths (m) and durations (s) of the legs from `d` ``start`` to each of `n x d`

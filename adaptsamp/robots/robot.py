@@ -9,7 +9,7 @@ from torch import Tensor
 
 from adaptsamp.registry import Component
 from adaptsamp.robots.cost import Battery
-from adaptsamp.robots.motion import Leg, MotionModel
+from adaptsamp.robots.motion import Leg, MotionModel, RouteLeg
 
 
 @dataclass(frozen=True)
@@ -76,6 +76,8 @@ class RobotState:
         """`d` position at simulated ``time`` (along the current leg, if any)."""
         if self.leg is None:
             return self.position
+        if isinstance(self.leg, RouteLeg):
+            return self.motion.position_along(self.leg, time - self.departed)
         return self.motion.position(self.leg, time - self.departed)
 
     @property

@@ -225,7 +225,7 @@ def simulate(spec: RunSpec, map_factory: MapFactory | None = None) -> RunRecord:
             record = build(spec, map_factory).run()
     finally:
         torch.set_num_threads(threads)
-    record.info = spec.info()
+    record.info = {**spec.info(), **record.planning}
     return record
 
 

@@ -13,10 +13,11 @@ from pydantic import ValidationError
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError, from_validation_error
-from adaptsamp.config.schema import Point, ScenarioSetup, StudyConfig
+from adaptsamp.config.schema import PlanningConfig, Point, ScenarioSetup, StudyConfig
 from adaptsamp.engine import derive_seed
 from adaptsamp.fields import FIELDS
 from adaptsamp.located import LocatedError
+from adaptsamp.planners import PLANNERS
 from adaptsamp.registry import Component, UnknownNameError
 from adaptsamp.runs.spec import RunSpec
 from adaptsamp.scenarios import SCENARIOS
@@ -31,6 +32,7 @@ def resolve(
     source: Point | None = None,
     trial: int = 0,
     simulated: bool = True,
+    planner: str | Component | None = None,
 ) -> RunSpec:
     """The run of ``scenario`` and ``variant`` of ``study``, every component resolved.
 
@@ -45,6 +47,8 @@ def resolve(
         trial: The trial, for the derived seed.
         simulated: Whether the run measures a simulated field, whose options must then
             be complete (a robot measuring the world needs no source).
+        planner: A planner's title in the sweep, any planner name, or a component;
+            default: the sweep's only one, else the planning block's.
 
     Raises:
         ConfigError: One line naming the key (or the argument) that is wrong.
@@ -58,7 +62,8 @@ def resolve(
         raise ConfigError(f"seed: must be a whole number, got {seed!r}")
     field = field_for(setup.field, source, name, study) if simulated else setup.field
     labelled = study.variant(chosen, setup.acquisition)
-    return _spec(study, name, setup, labelled, field, source, trial, seed)
+    planning = _planning(setup, choose_planner(study, planner))
+    return _spec(study, name, setup, labelled, field, source, trial, seed, planning)
 
 
 def expand(study: StudyConfig) -> list[RunSpec]:
@@ -76,13 +81,19 @@ def expand(study: StudyConfig) -> list[RunSpec]:
     for scenario in study.sweep.scenarios:
         setup = study.setup(scenario)
         variants = [study.variant(v, setup.acquisition) for v in study.sweep.variants]
+        planners: list[Component | None] = (
+            [*study.sweep.planners] if study.sweep.planners else [None]
+        )
+        plannings = [_planning(setup, p) for p in planners]
         for s, source in enumerate(sources):
             field = field_for(setup.field, source, scenario, study)
             for trial in range(study.sweep.trials):
                 seed = derive_seed(study.seed, scenario, source, trial)
-                for v, variant in enumerate(variants):
-                    places.append((v, s))
-                    runs.append(_spec(study, scenario, setup, variant, field, source, trial, seed))
+                for planning in plannings:
+                    for v, variant in enumerate(variants):
+                        places.append((v, s))
+                        run = (variant, field, source, trial, seed, planning)
+                        runs.append(_spec(study, scenario, setup, *run))
     _distinct(runs, places)
     return runs
 
@@ -96,6 +107,7 @@ def _spec(
     source: Point | None,
     trial: int,
     seed: int,
+    planning: PlanningConfig | None = None,
 ) -> RunSpec:
     return RunSpec(
         study=study.name,
@@ -112,6 +124,44 @@ def _spec(
         partition=setup.scenario.partition,
         record=study.record,
         run=study.run,
+        planning=planning,
+    )
+
+
+def _planning(setup: ScenarioSetup, planner: Component | None) -> PlanningConfig | None:
+    """The run's planning block with ``planner`` in it; None for the reference study's
+    (the default block and no planner named), so its runs keep their ids and columns."""
+    if planner is None:
+        return None if setup.planning == PlanningConfig() else setup.planning
+    return setup.planning.model_copy(update={"planner": planner})
+
+
+def choose_planner(study: StudyConfig, given: str | Component | None) -> Component | None:
+    """The sweep's planner titled ``given``, else the planner named so; the sweep's only
+    one if None (None if the sweep names none).
+
+    Raises:
+        ConfigError: At ``planner``, if ``given`` is neither, or the sweep has several
+            and none is named.
+    """
+    specs = study.sweep.planners or []
+    if isinstance(given, Component):
+        return given
+    if given is None:
+        if len(specs) > 1:
+            titles = ", ".join(p.title for p in specs)
+            raise ConfigError(
+                f"planner: the config sweeps {len(specs)} planners ({titles}); name one"
+            )
+        return specs[0] if specs else None
+    for spec in specs:
+        if spec.title == given:
+            return spec
+    if given in PLANNERS:
+        return Component(given)
+    raise ConfigError(
+        f"planner: {given!r} is neither a planner of the sweep nor a planner name "
+        f"({', '.join(PLANNERS.names())})"
     )
 
 

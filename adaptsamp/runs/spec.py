@@ -10,6 +10,7 @@ from pydantic import BaseModel, ConfigDict
 
 from adaptsamp.config.schema import (
     ModelConfig,
+    PlanningConfig,
     Point,
     RecordConfig,
     RunConfig,
@@ -45,6 +46,8 @@ class RunSpec(BaseModel):
     partition: Component | None
     record: RecordConfig = RecordConfig()
     run: RunConfig = RunConfig()
+    #: How its robots plan; None: the reference study's one greedy step.
+    planning: PlanningConfig | None = None
 
     @property
     def run_id(self) -> str:
@@ -68,6 +71,10 @@ class RunSpec(BaseModel):
         dump["opening"] = _plain_component(self.opening)
         dump["partition"] = _plain_component(self.partition)
         dump["team"] = [_robot_identity(r) for r in self.team]
+        if self.planning is not None:
+            plan = self.planning.model_dump(mode="json", exclude_defaults=True)
+            plan["planner"] = _plain_component(self.planning.planner, with_label=False)
+            dump["planning"] = plan
         return dump
 
     def info(self) -> dict[str, Any]:
@@ -81,11 +88,15 @@ class RunSpec(BaseModel):
             "source_y": float(sy),
             "trial": self.trial,
             "seed": self.seed,
+            **({} if self.planning is None else {"planner": self.planning.planner.title}),
         }
 
     def scenario_setup(self) -> Scenario:
-        """The run's scenario: its team, opening and partition."""
-        return Scenario(self.scenario, self.team, self.opening, self.partition)
+        """The run's scenario: its team, opening, partition and planning."""
+        if self.planning is None:
+            return Scenario(self.scenario, self.team, self.opening, self.partition)
+        planning = self.planning.planning()
+        return Scenario(self.scenario, self.team, self.opening, self.partition, planning)
 
 
 def _plain_component(c: Component | None, with_label: bool = True) -> Any:

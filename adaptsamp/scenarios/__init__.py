@@ -11,6 +11,7 @@ from adaptsamp.scenarios.openings import (
     random_walk,
     sweep,
 )
+from adaptsamp.scenarios.planning import PathBudget, PathPlanning, Replan
 from adaptsamp.scenarios.scenario import (
     Scenario,
     dynamic_voronoi,
@@ -31,6 +32,9 @@ __all__ = [
     "OPENINGS",
     "SCENARIOS",
     "Opening",
+    "PathBudget",
+    "PathPlanning",
+    "Replan",
     "RandomWalk",
     "Request",
     "Scenario",

@@ -128,6 +128,21 @@ class RandomWalk(Opening):
         return options[inside[pick]]
 
 
+class MeasureAtStart(Opening):
+    """One measurement where the robot stands, then the planner (a path-planning task's
+    start: the map begins from that one measurement)."""
+
+    def __init__(self) -> None:
+        self.taken = False
+
+    def next_target(self, request: Request) -> Tensor | None:
+        """The robot's own position once, then None."""
+        if self.taken:
+            return None
+        self.taken = True
+        return request.position
+
+
 def _nearest_candidate(request: Request) -> Tensor:
     index = request.region_candidates.nonzero().squeeze(-1)
     dist = (request.candidates[index] - request.position).norm(dim=-1)
@@ -177,8 +192,20 @@ def random_walk(
     return RandomWalk(None if baseline else samples, step)
 
 
+def measure_at_start(bounds: Tensor, start: Tensor, baseline: bool) -> MeasureAtStart:
+    """One measurement where the robot stands, then the planner.
+
+    Args:
+        bounds: `2 x 2` workspace bounds.
+        start: `2` Tensor, the robot's start.
+        baseline: Whether the run is the scenario's baseline (it then measures once).
+    """
+    return MeasureAtStart()
+
+
 OPENINGS: Registry[Opening] = Registry(
     "opening", context=("bounds", "start", "baseline"), base=Opening
 )
 OPENINGS.add("sweep", sweep)
 OPENINGS.add("random_walk", random_walk)
+OPENINGS.add("start", measure_at_start)

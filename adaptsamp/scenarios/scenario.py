@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 from adaptsamp.registry import Component
 from adaptsamp.robots import UAV, UGVS, Team
+from adaptsamp.scenarios.planning import PathPlanning
 
 
 @dataclass(frozen=True)
@@ -21,12 +22,15 @@ class Scenario:
         opening: What each robot does first (``adaptsamp.scenarios.OPENINGS``).
         partition: How the workspace is split among the robots
             (``adaptsamp.partition.PARTITIONS``), or None: each robot may go anywhere.
+        planning: How the robots plan once the opening is over (the reference study's
+            one greedy step unless set).
     """
 
     name: str
     team: Team
     opening: Component
     partition: Component | None = None
+    planning: PathPlanning = PathPlanning()
 
 
 def sweep_first() -> Scenario:

@@ -1,0 +1,121 @@
+"""A planning run: robots follow their planners' paths on a graph, measure along them at
+the sensing spacing, keep to their path budget and end where they must."""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import pytest
+import torch
+
+from adaptsamp.cli import main
+from adaptsamp.config.loading import parse_study
+from adaptsamp.runs import resolve
+from adaptsamp.runs.assemble import simulate
+from adaptsamp.runs.resolve import expand
+
+#: The unit square, a 11 x 11 grid, a fixed Matern-3/2 map: the planning task's setup, small.
+UNIT = {
+    "name": "planning",
+    "seed": 5,
+    "workspace": {"x": [0, 1], "y": [0, 1], "spacing": 0.1},
+    "field": {"name": "wifi", "source": [0.6, 0.4]},
+    "model": {
+        "kernel": {"name": "matern", "nu": 1.5},
+        "backend": {
+            "mean": "zero",
+            "units": "raw",
+            "hyperparameters": {"lengthscale": 0.45, "outputscale": 1, "noise": 1e-6},
+        },
+    },
+    "scenarios": {"RW": {"opening": "start", "team": {"starts": [[0, 0]]}}},
+    "planning": {"sensing": {"every_m": 0.25}, "budget": {"distance_m": 2.5, "end": [1, 1]}},
+    "sweep": {"scenarios": ["RW"], "variants": ["MaxVar"], "trials": 1},
+}
+
+
+def _study(**changes: Any) -> dict[str, Any]:
+    data = {**UNIT, **changes}
+    return data
+
+
+def test_a_planning_run_keeps_its_budget_spacing_and_end() -> None:
+    record = simulate(resolve(parse_study(_study())))
+    table = record.to_frame()
+    # The opening's one measurement at the start, then one every 0.25 m of path.
+    assert table[["x", "y"]].iloc[0].tolist() == [0.0, 0.0]
+    steps = table["distance"].diff().iloc[1:]
+    assert steps.to_numpy() == pytest.approx(0.25, abs=1e-9)
+    planning = record.planning
+    assert planning["reached_end"] is True
+    assert planning["path_length"] <= 2.5 + 1e-9
+    # Whatever is left after the last measurement was travelled to the end, unmeasured.
+    assert planning["path_length"] >= table["distance"].iloc[-1]
+    assert planning["plans"] >= 1 and planning["planning_s"] > 0
+    assert table["planner"].unique().tolist() == ["greedy"]
+
+
+def test_measurements_lie_on_the_path_between_waypoints_of_the_grid() -> None:
+    table = simulate(resolve(parse_study(_study()))).to_frame()
+    # On the complete graph of straight legs every measurement is 0.25 m of path from the
+    # last, so no two are further apart than that in a straight line.
+    xy = torch.tensor(table[["x", "y"]].to_numpy())
+    gaps = (xy[1:] - xy[:-1]).norm(dim=-1)
+    assert bool((gaps <= 0.25 + 1e-9).all())
+
+
+def test_a_planning_run_is_the_same_run_twice() -> None:
+    spec = resolve(parse_study(_study()))
+    a, b = simulate(spec).to_frame(), simulate(spec).to_frame()
+    columns = ["x", "y", "value", "rmse", "variance", "distance"]
+    assert a[columns].equals(b[columns])
+
+
+def test_waypoint_sensing_measures_at_each_waypoint_only() -> None:
+    planning = {"sensing": {}, "budget": {"distance_m": 3, "end": [1, 1]}}
+    table = simulate(resolve(parse_study(_study(planning=planning)))).to_frame()
+    candidates = {(round(x * 10), round(y * 10)) for x, y in table[["x", "y"]].to_numpy()}
+    # Every measurement is a node of the grid: a waypoint.
+    assert all(
+        math.isclose(x * 10, round(x * 10), abs_tol=1e-9)
+        and math.isclose(y * 10, round(y * 10), abs_tol=1e-9)
+        for x, y in table[["x", "y"]].to_numpy()
+    )
+    assert (10, 10) in candidates  # the end, measured as the last waypoint
+
+
+def test_a_sweep_of_planners_labels_its_runs_by_planner() -> None:
+    sweep = {**UNIT["sweep"], "planners": ["greedy", {"name": "greedy", "label": "one-step"}]}
+    runs = expand(parse_study(_study(sweep=sweep)))
+    assert [r.info()["planner"] for r in runs] == ["greedy", "one-step"]
+
+
+def test_the_reference_studys_runs_have_no_planning() -> None:
+    study = {k: v for k, v in UNIT.items() if k != "planning"}
+    spec = resolve(parse_study(study))
+    assert spec.planning is None
+    assert "planner" not in spec.info()
+    assert spec.scenario_setup().planning.reference
+
+
+@pytest.mark.parametrize(
+    ("override", "key"),
+    [
+        ("planning.budget.distance_m=1", "planning.budget.distance_m"),
+        ("planning.budget.end=[2, 1]", "planning.budget.end"),
+        ("planning.sensing.every_m=nan", "planning.sensing.every_m"),
+        ("planning.planner=wander", "planning.planner"),
+    ],
+)
+def test_a_bad_planning_block_exits_2_naming_its_key(
+    override: str, key: str, tmp_path: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import yaml
+
+    config = tmp_path / "planning.yaml"
+    config.write_text(yaml.safe_dump(UNIT))
+    assert main(["validate", str(config), "--set", override]) == 2
+    err = capsys.readouterr().err
+    assert key in err
+    assert "Traceback" not in err
