@@ -126,7 +126,7 @@ def build(
         parts.field,
         parts.workspace,
         parts.scenario,
-        spec.variant.title,
+        spec.label,
         parts.settings,
         spec.seed,
         spec.record.maps_every,

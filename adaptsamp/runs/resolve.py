@@ -89,9 +89,9 @@ def expand(study: StudyConfig) -> list[RunSpec]:
             field = field_for(setup.field, source, scenario, study)
             for trial in range(study.sweep.trials):
                 seed = derive_seed(study.seed, scenario, source, trial)
-                for planning in plannings:
+                for p, planning in enumerate(plannings):
                     for v, variant in enumerate(variants):
-                        places.append((v, s))
+                        places.append((v, s, p))
                         run = (variant, field, source, trial, seed, planning)
                         runs.append(_spec(study, scenario, setup, *run))
     _distinct(runs, places)
@@ -211,16 +211,23 @@ def choose_variant(study: StudyConfig, given: str | None) -> Component:
     )
 
 
-def _distinct(runs: list[RunSpec], places: list[tuple[int, int]]) -> None:
-    """Refuse a sweep two of whose runs are one run: a variant or a source given twice.
+def _distinct(runs: list[RunSpec], places: list[tuple[int, int, int]]) -> None:
+    """Refuse a sweep two of whose runs are one run: a variant, a source or a planner
+    given twice.
 
     Args:
         runs: The sweep's runs.
-        places: ``(variant index, source index)`` of each run in the sweep.
+        places: ``(variant index, source index, planner index)`` of each run in the sweep.
     """
-    first: dict[str, tuple[int, int]] = {}
-    for run, (v, s) in zip(runs, places, strict=True):
-        v0, s0 = first.setdefault(run.run_id, (v, s))
+    first: dict[str, tuple[int, int, int]] = {}
+    for run, (v, s, p) in zip(runs, places, strict=True):
+        v0, s0, p0 = first.setdefault(run.run_id, (v, s, p))
+        if p0 != p:
+            message = (
+                f"the same planner as sweep.planners[{p0}] (labels aside): its runs would be "
+                "the same runs"
+            )
+            raise ConfigError(LocatedError(("sweep", "planners", p), message))
         if v0 != v:
             message = (
                 f"the same variant as sweep.variants[{v0}] (labels aside): its runs would be "

@@ -83,13 +83,22 @@ class RunSpec(BaseModel):
         return {
             "run_id": self.run_id,
             "scenario": self.scenario,
-            "variant": self.variant.title,
+            "variant": self.label,
             "source_x": float(sx),
             "source_y": float(sy),
             "trial": self.trial,
             "seed": self.seed,
             **({} if self.planning is None else {"planner": self.planning.planner.title}),
         }
+
+    @property
+    def label(self) -> str:
+        """How tables and the report name the run's variant: its title, and on a planning
+        run its planner's too (``MaxVar · lookahead(depth=3)``), so that the runs of
+        two planners are never one group."""
+        if self.planning is None:
+            return self.variant.title
+        return f"{self.variant.title} · {self.planning.planner.title}"
 
     def scenario_setup(self) -> Scenario:
         """The run's scenario: its team, opening, partition and planning."""

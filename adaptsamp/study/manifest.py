@@ -78,7 +78,7 @@ class RunEntry(BaseModel):
         return cls(
             run_id=spec.run_id,
             scenario=spec.scenario,
-            variant=spec.variant.title,
+            variant=spec.label,
             source=spec.source,
             trial=spec.trial,
             seed=spec.seed,
