@@ -1,6 +1,13 @@
 """Acquisition: information functions as BoTorch acquisition functions, and the variants."""
 
+from adaptsamp.acquisition.interest_trace import (
+    InterestTrace,
+    InterestTraceInformation,
+    PosteriorCovariance,
+)
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.path_information import PathAcquisition, PathInformation
+from adaptsamp.acquisition.sequential_information import SequentialInformation
 from adaptsamp.acquisition.standard import (
     UCB,
     IntegratedVariance,
@@ -35,12 +42,18 @@ __all__ = [
     "BaselineVariant",
     "Decision",
     "IntegratedVariance",
+    "InterestTrace",
+    "InterestTraceInformation",
     "MaxValueEntropy",
     "MaxVarMaxMean",
     "MeanVariance",
+    "PathAcquisition",
+    "PathInformation",
+    "PosteriorCovariance",
     "PosteriorStdDev",
     "Scale",
     "Selection",
+    "SequentialInformation",
     "SwitchingVariant",
     "Ties",
     "Variance",

@@ -31,3 +31,16 @@ class PathInformation(ABC):
             measurements (as an integrated variance reduction is) is comparable across
             ``m`` too.
         """
+
+
+class PathAcquisition(ABC):
+    """An acquisition function that also scores whole paths exactly, in one batch.
+
+    A variant whose acquisition is one of these plans with
+    :meth:`path_information` (otherwise with the sequential scoring of
+    :class:`~adaptsamp.acquisition.sequential_information.SequentialInformation`).
+    """
+
+    @abstractmethod
+    def path_information(self) -> PathInformation:
+        """The information of paths on the map this acquisition was built on."""

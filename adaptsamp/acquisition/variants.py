@@ -25,7 +25,10 @@ from botorch.acquisition import AcquisitionFunction
 from botorch.models.model import Model
 from torch import Tensor
 
+from adaptsamp.acquisition.interest_trace import InterestTrace
 from adaptsamp.acquisition.mean_variance import MaxVarMaxMean, MeanVariance
+from adaptsamp.acquisition.path_information import PathAcquisition, PathInformation
+from adaptsamp.acquisition.sequential_information import SequentialInformation
 from adaptsamp.acquisition.standard import (
     UCB,
     IntegratedVariance,
@@ -128,6 +131,24 @@ class Variant(ABC):
         acqf = self.acquisition(decision)
         nearest_to = decision.position if self.selection.ties == "nearest" else None
         return choose_candidate(acqf, decision.candidates, decision.allowed, nearest_to)
+
+    def path_information(self, decision: Decision) -> PathInformation:
+        """How a planner scores whole paths for this decision.
+
+        The acquisition's own exact path information where it has one
+        (:class:`~adaptsamp.acquisition.path_information.PathAcquisition`, such as
+        :class:`~adaptsamp.acquisition.interest_trace.InterestTrace`); otherwise the
+        acquisition summed along each path, each point scored on the map conditioned
+        on the path's earlier points
+        (:class:`~adaptsamp.acquisition.sequential_information.SequentialInformation`).
+        For a path of one point it is :meth:`acquisition`'s value. Like
+        :meth:`acquisition`, it is called once per decision (it may move the
+        variant's run state as :meth:`choose` does).
+        """
+        acqf = self.acquisition(decision)
+        if isinstance(acqf, PathAcquisition):
+            return acqf.path_information()
+        return SequentialInformation(self, decision, acqf)
 
 
 class WeightedVariant(Variant):
@@ -307,6 +328,7 @@ VARIANTS.add("UCB", acquisition_variant(UCB), beta=2.0)
 VARIANTS.add("PosteriorStdDev", acquisition_variant(PosteriorStdDev))
 VARIANTS.add("IntegratedVariance", acquisition_variant(IntegratedVariance))
 VARIANTS.add("MaxValueEntropy", acquisition_variant(MaxValueEntropy))
+VARIANTS.add("InterestTrace", acquisition_variant(InterestTrace))
 
 #: The type of an option that names a variant (``inner: MaxVar`` or ``{name: UCB, beta: 4}``),
 #: validated against :data:`VARIANTS` with its own options (errors at ``inner.beta``).

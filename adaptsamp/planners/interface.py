@@ -35,6 +35,21 @@ BUDGET_TOLERANCE = 1e-9
 
 
 @dataclass(frozen=True)
+class Teammate:
+    """Another robot of the team, as a planner that plans for the team sees it.
+
+    Args:
+        start: The node it stands on (or will start its next plan from).
+        budget: Path length (m) it has left (inf: no budget).
+        end: The node it must end at, or None.
+    """
+
+    start: int
+    budget: float = math.inf
+    end: int | None = None
+
+
+@dataclass(frozen=True)
 class PlanRequest:
     """What a planner knows when its robot asks for a path.
 
@@ -54,6 +69,8 @@ class PlanRequest:
         pending: `p x d` Tensor, the points the other robots are yet to measure at
             by their current plans (a planner may treat them as measured).
         generator: The robot's planning random stream (seeded by the run).
+        team: The team's other robots, for a planner that shares the work out among
+            them (``tour``); empty: this robot plans alone.
     """
 
     decision: Decision
@@ -67,6 +84,7 @@ class PlanRequest:
     carried: float = 0.0
     pending: Tensor = field(default_factory=lambda: torch.zeros(0, 2, dtype=torch.float64))
     generator: torch.Generator = field(default_factory=torch.Generator)
+    team: tuple[Teammate, ...] = ()
 
     def remaining_after(self, waypoints: Sequence[int]) -> float:
         """Budget (m) left after travelling ``waypoints`` from :attr:`start`."""

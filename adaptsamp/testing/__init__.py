@@ -27,6 +27,7 @@ from adaptsamp.testing.environment import (
     PluginPackageTestCase,
     ThrowawayEnvironment,
 )
+from adaptsamp.testing.planners import PlannerTestCase
 
 __all__ = [
     "AcquisitionTestCase",
@@ -36,6 +37,7 @@ __all__ = [
     "MotionModelTestCase",
     "OpeningTestCase",
     "PartitionTestCase",
+    "PlannerTestCase",
     "VariantTestCase",
     "PluginPackage",
     "PluginPackageTestCase",

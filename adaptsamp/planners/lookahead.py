@@ -1,0 +1,67 @@
+"""The lookahead planner: a beam search a few edges deep over the graph's neighbours."""
+
+from __future__ import annotations
+
+from typing import Annotated
+
+import torch
+from pydantic import Field, Strict
+
+from adaptsamp.planners.interface import PLANNERS, Planner, PlanRequest
+from adaptsamp.planners.paths import PathBuilder, PlannedPath
+
+#: The deepest a lookahead searches (edges): the paths grow as the neighbours to this power.
+MAX_DEPTH = 6
+#: The most paths a lookahead keeps per depth.
+MAX_BEAM = 10_000
+#: A lookahead's depth, in [1, MAX_DEPTH].
+Depth = Annotated[int, Strict(), Field(ge=1, le=MAX_DEPTH)]
+#: A beam's width, in [1, MAX_BEAM].
+BeamWidth = Annotated[int, Strict(), Field(ge=1, le=MAX_BEAM)]
+
+
+class LookaheadPlanner(Planner):
+    """The most informative path of up to ``depth`` waypoints, by a beam search.
+
+    From the robot's node, every path is extended by each allowed neighbour from
+    which the end is still reachable within the budget; all the extended paths
+    of one depth are scored at once by the information of their measurements
+    (a path that takes none is scored by its last waypoint, as greedy scores a
+    leg), and the ``beam`` best are kept for the next depth (ties: the order of
+    extension, lowest nodes first). The plan is the best path seen at any depth;
+    the robot follows its first waypoint and plans again. With a beam at least
+    as wide as the number of paths, the search is exhaustive: the plan is the
+    best of all feasible paths of up to ``depth`` waypoints.
+
+    Args:
+        depth: How many waypoints (graph edges) ahead to look, in [1, 6].
+        beam: How many paths to keep at each depth, in [1, 10000].
+    """
+
+    def __init__(self, depth: Depth = 3, beam: BeamWidth = 32) -> None:
+        self.depth, self.beam = depth, beam
+
+    def plan(self, request: PlanRequest) -> list[int]:
+        """The best path's waypoints, or ``[]`` if no neighbour is reachable."""
+        builder = PathBuilder(request)
+        frontier = [builder.root()]
+        best: PlannedPath | None = None
+        best_score = -torch.inf
+        for _ in range(self.depth):
+            children = [
+                builder.extend(path, int(node))
+                for path in frontier
+                for node in builder.next_nodes(path).tolist()
+            ]
+            if not children:
+                break
+            scores = builder.score(children)
+            order = torch.argsort(scores, descending=True, stable=True)
+            top = int(order[0])
+            if float(scores[top]) > best_score:
+                best, best_score = children[top], float(scores[top])
+            frontier = [children[i] for i in order[: self.beam].tolist()]
+        return [] if best is None else list(best.waypoints)
+
+
+PLANNERS.add("lookahead", LookaheadPlanner)
