@@ -10,6 +10,7 @@ import pytest
 import torch
 
 from adaptsamp.cli import main
+from adaptsamp.config.errors import ConfigError
 from adaptsamp.config.loading import parse_study
 from adaptsamp.runs import resolve
 from adaptsamp.runs.assemble import simulate
@@ -86,9 +87,17 @@ def test_waypoint_sensing_measures_at_each_waypoint_only() -> None:
 
 
 def test_a_sweep_of_planners_labels_its_runs_by_planner() -> None:
-    sweep = {**UNIT["sweep"], "planners": ["greedy", {"name": "greedy", "label": "one-step"}]}
-    runs = expand(parse_study(_study(sweep=sweep)))
-    assert [r.info()["planner"] for r in runs] == ["greedy", "one-step"]
+    planners = ["greedy", {"name": "lookahead", "depth": 2, "label": "two-step"}]
+    runs = expand(parse_study(_study(sweep={**UNIT["sweep"], "planners": planners})))
+    assert [r.info()["planner"] for r in runs] == ["greedy", "two-step"]
+    assert [r.info()["variant"] for r in runs] == ["MaxVar · greedy", "MaxVar · two-step"]
+    assert len({r.run_id for r in runs}) == 2
+
+
+def test_a_planner_given_twice_in_a_sweep_is_refused() -> None:
+    planners = ["greedy", {"name": "greedy", "label": "again"}]
+    with pytest.raises(ConfigError, match=r"sweep.planners\[1\]: the same planner"):
+        expand(parse_study(_study(sweep={**UNIT["sweep"], "planners": planners})))
 
 
 def test_the_reference_studys_runs_have_no_planning() -> None:
