@@ -11,6 +11,7 @@ from __future__ import annotations
 
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Annotated, Any, Literal
 
 import torch
@@ -31,6 +32,7 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Varianc
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
 from adaptsamp.geo.config import BoxOption, SiteOption, site_workspace, with_site
+from adaptsamp.graphs import FreeSpace, obstacle_polygons
 from adaptsamp.located import MISSING, ORIGIN, LocatedError
 from adaptsamp.models import (
     MAP_BACKENDS,
@@ -106,14 +108,26 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
+#: ``workspace.obstacles``: polygons the robots go around (left out of a dump when unset).
+ObstaclesOption = Annotated[
+    list[list[Point]] | None,
+    Field(
+        exclude_if=lambda v: v is None,
+        description="obstacles: a list of polygons, each a list of [x, y] vertices in metres "
+        "inside the workspace; the free space is the workspace minus their union",
+    ),
+]
+
+
 class WorkspaceConfig(Strict):
-    """The rectangle and the candidate grid spacing (metres)."""
+    """The rectangle and the candidate grid spacing (metres), and the obstacles in it."""
 
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
     spacing: Distance = 1.0
     site: SiteOption = None
     bbox: BoxOption = None
+    obstacles: ObstaclesOption = None
 
     @model_validator(mode="before")
     @classmethod
@@ -144,7 +158,36 @@ class WorkspaceConfig(Strict):
                 ("spacing",),
                 f"gives {self.num_candidates():,} candidates, more than {MAX_CANDIDATES:,}",
             )
+        try:
+            self.free_space()
+        except LocatedError as err:  # an obstacle (or one of its vertices) that is wrong
+            raise _error(("obstacles", *err.path), err.message) from None
+        except ValueError as err:  # obstacles that leave no free space
+            raise _error(("obstacles",), str(err)) from None
         return self
+
+    def free_space(self) -> FreeSpace | None:
+        """The workspace minus its obstacles (a site's holes are obstacles too), or None
+        when ``obstacles`` is not given.
+
+        Raises:
+            LocatedError: At the obstacle (and vertex) that is wrong, under ``obstacles``.
+            ValueError: If the obstacles cover the whole workspace.
+        """
+        if self.obstacles is None:
+            return None
+        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles)
+        workspace = self.grid()
+        return _free_space(workspace, getattr(workspace, "site", None), rings)
+
+    def point_problem(self, p: Point) -> str | None:
+        """What is wrong with ``p`` as a robot's position: outside the workspace, inside an
+        obstacle; None if it is free."""
+        if not self.contains(p):
+            return _outside(p)
+        free = self.free_space()
+        k = None if free is None else free.blocking(p)
+        return None if k is None else f"{list(p)} is inside workspace.obstacles[{k}]"
 
     def num_candidates(self) -> int:
         """How many grid points the candidate set has."""
@@ -163,6 +206,15 @@ class WorkspaceConfig(Strict):
         if self.site is not None or self.bbox is not None:
             return bool(self.grid().contains(torch.tensor([p], dtype=torch.float64))[0])
         return self.x[0] <= p[0] <= self.x[1] and self.y[0] <= p[1] <= self.y[1]
+
+
+@lru_cache(maxsize=8)
+def _free_space(workspace: Workspace, site: Any, rings: tuple[tuple[Point, ...], ...]) -> FreeSpace:
+    """The free space of ``workspace`` (of ``site``, if any) and its obstacles (built once:
+    a config asks for it at each of its checks)."""
+    bounds = workspace.bounds
+    region = None if site is None else site.polygon
+    return FreeSpace(bounds, obstacle_polygons(rings, bounds), region)
 
 
 #: The ``model:`` key of each :class:`~adaptsamp.models.ModelSettings` parameter the
@@ -418,9 +470,9 @@ class StudyConfig(Strict):
         if team is not None and builds:
             given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
-                if not self.workspace.contains(robot.start):
+                problem = self.workspace.point_problem(robot.start)
+                if problem is not None:
                     start_at = (*at, "team", "starts", i)
-                    problem = _outside(robot.start)
                     if not given:
                         problem = f"the default team's start {problem}; set {dotted(start_at[:-1])}"
                     errors.append(_line(start_at, problem, list(robot.start)))

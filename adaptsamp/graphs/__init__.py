@@ -1,6 +1,18 @@
-"""The graphs robots move on, and where they measure along their paths."""
+"""The graphs robots move on, the obstacles they go around, and where they measure."""
 
 from adaptsamp.graphs.graph import EdgeGraph, MotionGraph, StraightGraph
+from adaptsamp.graphs.kinds import DEFAULT_GRAPH, GRAPHS, check_reaches
+from adaptsamp.graphs.obstacles import FreeSpace, obstacle_polygons
 from adaptsamp.graphs.sensing import Sensing
 
-__all__ = ["EdgeGraph", "MotionGraph", "Sensing", "StraightGraph"]
+__all__ = [
+    "DEFAULT_GRAPH",
+    "GRAPHS",
+    "EdgeGraph",
+    "FreeSpace",
+    "MotionGraph",
+    "Sensing",
+    "StraightGraph",
+    "check_reaches",
+    "obstacle_polygons",
+]

@@ -1,0 +1,95 @@
+"""``workspace.obstacles``: polygons cut out of the workspace, each problem refused in one
+line naming its key, and a start inside one refused at the start's key."""
+
+from __future__ import annotations
+
+import pytest
+import yaml
+
+from adaptsamp.cli import main
+from adaptsamp.study import ConfigError, parse_study
+from tests.conftest import small_study
+
+WALL = [[3.0, 5.0], [6.0, 5.0], [6.0, 6.0], [3.0, 6.0]]
+
+
+def _study(obstacles, scenarios=("RW",)):
+    cfg = small_study(list(scenarios), ["MaxVar"])
+    cfg["workspace"] = {"obstacles": obstacles}
+    return cfg
+
+
+def _messages(cfg) -> list[str]:
+    with pytest.raises(ConfigError) as err:
+        parse_study(cfg)
+    return err.value.messages
+
+
+def test_obstacles_make_the_free_space_and_are_kept_in_the_dump():
+    study = parse_study(_study([WALL]))
+    free = study.workspace.free_space()
+    assert free is not None and free.area == pytest.approx(9 * 14 - 3)
+    assert study.workspace.model_dump()["obstacles"] == [[tuple(p) for p in WALL]]
+    assert parse_study(study.model_dump(mode="json")).workspace == study.workspace
+
+
+def test_a_workspace_without_obstacles_is_as_before():
+    study = parse_study(small_study(["RW"], ["MaxVar"]))
+    assert study.workspace.free_space() is None
+    assert "obstacles" not in study.workspace.model_dump()
+
+
+@pytest.mark.parametrize(
+    "obstacles, line",
+    [
+        (
+            [WALL, [[1, 1], [2, 2], [1, 2], [2, 1]]],
+            "workspace.obstacles[1]: not a simple polygon: its edges cross at [1.5, 1.5]",
+        ),
+        (
+            [[[1, 1], [10, 1], [1, 2]]],
+            "workspace.obstacles[0][1]: [10, 1] is outside the workspace "
+            "(x in [0, 9], y in [0, 14])",
+        ),
+        (
+            [[[1, 1], [2, float("nan")], [1, 2]]],
+            "workspace.obstacles[0][1][1]: must be a finite number, got .nan",
+        ),
+        (
+            [[[1, 1], [2, 1], [1, 1]]],
+            "workspace.obstacles[0]: an obstacle is a polygon: give at least 3 distinct "
+            "[x, y] vertices",
+        ),
+        (
+            [[[0, 0], [9, 0], [9, 14], [0, 14]]],
+            "workspace.obstacles: the obstacles cover the whole workspace: no free space is left",
+        ),
+    ],
+)
+def test_a_bad_obstacle_is_one_line_at_its_key(obstacles, line):
+    assert _messages(_study(obstacles)) == [line]
+
+
+def test_a_start_inside_an_obstacle_is_refused_at_its_key():
+    block = [[2.0, 1.0], [4.0, 1.0], [4.0, 3.0], [2.0, 3.0]]
+    cfg = _study([WALL, block], scenarios=("RW", "FVP"))
+    cfg["scenarios"]["RW"]["team"]["starts"] = [[5.0, 5.5]]
+    assert _messages(cfg) == [
+        "scenarios.RW.team.starts[0]: [5.0, 5.5] is inside workspace.obstacles[0]",
+        "scenarios.FVP.team.starts[0]: [3.0, 2.0] is inside workspace.obstacles[1]",
+    ]
+
+
+def test_a_start_on_an_obstacles_edge_is_free():
+    cfg = _study([WALL])
+    cfg["scenarios"]["RW"]["team"]["starts"] = [[4.0, 5.0]]
+    assert parse_study(cfg).workspace.point_problem((4.0, 5.0)) is None
+
+
+def test_the_command_line_refuses_a_bad_obstacle_with_exit_2(tmp_path, capsys):
+    path = tmp_path / "study.yaml"
+    path.write_text(yaml.safe_dump(_study([[[1, 1], [2, 2], [1, 2], [2, 1]]])))
+    code = main(["validate", str(path)])
+    err = capsys.readouterr().err
+    assert code == 2 and "Traceback" not in err
+    assert "workspace.obstacles[0]: not a simple polygon" in err
