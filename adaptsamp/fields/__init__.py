@@ -1,5 +1,6 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
+from adaptsamp.fields.bumps import GaussianBumps
 from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
@@ -11,5 +12,10 @@ FIELDS.add(
     WiFiPathLoss,
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
+FIELDS.add(
+    "bumps",
+    GaussianBumps,
+    description="a sum of random Gaussian bumps scaled to a maximum of 1 (the IPP benchmark)",
+)
 
-__all__ = ["FIELDS", "Field", "WiFiPathLoss", "source_points"]
+__all__ = ["FIELDS", "Field", "GaussianBumps", "WiFiPathLoss", "source_points"]

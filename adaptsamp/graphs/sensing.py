@@ -40,7 +40,9 @@ class Sensing:
         Args:
             polyline: `k x d` Tensor, the leg's vertices from where it starts to its
                 waypoint (k >= 1).
-            carried: Distance travelled since the last measurement before the leg.
+            carried: Distance travelled since the last measurement before the leg, >= 0
+                (a measurement overdue, ``carried >= every_m``, is taken where the leg
+                starts).
 
         Returns:
             The `m x d` Tensor of measurement positions along the leg, in order, and the
@@ -52,12 +54,15 @@ class Sensing:
         step = float(self.every_m)
         points: list[Tensor] = []
         since = float(carried)
+        if not (math.isfinite(since) and since >= 0):
+            raise ValueError(f"carried must be a finite distance >= 0, got {carried!r}")
         for a, b in zip(polyline[:-1], polyline[1:], strict=True):
             seg = float((b - a).norm())
             if seg == 0.0:
                 continue
             # Positions along this segment, measured from a, where the spacing falls.
-            first = step - since
+            # (Not before a: an overdue measurement is taken at the segment's start.)
+            first = max(step - since, 0.0)
             # A tiny tolerance keeps a point that lands on the segment's end in floats.
             count = math.floor((seg - first) / step + 1e-9) + 1 if first <= seg + 1e-12 else 0
             if count > 0:

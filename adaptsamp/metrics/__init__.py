@@ -1,6 +1,15 @@
 """Metrics: what is recorded about the map and the team after every sample."""
 
+from adaptsamp.metrics.interest import interest_area, interest_trace
 from adaptsamp.metrics.localization import localized, nearest_source, sources_found
 from adaptsamp.metrics.map_quality import mean_variance, rmse
 
-__all__ = ["localized", "mean_variance", "nearest_source", "rmse", "sources_found"]
+__all__ = [
+    "interest_area",
+    "interest_trace",
+    "localized",
+    "mean_variance",
+    "nearest_source",
+    "rmse",
+    "sources_found",
+]
