@@ -20,6 +20,7 @@ from typing import Annotated
 
 import numpy as np
 import torch
+import pydantic
 from torch import Tensor
 
 from adaptsamp.fields.field import Field
@@ -30,7 +31,7 @@ BumpCount = Annotated[Count, Interval(le=1_000)]
 #: A bump's spread ``s`` on the unit square: (0, 1] (a standard deviation of ``s^(1/4)``).
 Spread = Annotated[Positive, Interval(le=1.0)]
 #: The side of the evaluation grid the field is scaled on: [2, 1000] points.
-GridSide = Annotated[Count, Interval(ge=2, le=1_000)]
+GridSide = Annotated[int, pydantic.Strict(), pydantic.Field(ge=2, le=1_000)]
 
 
 class GaussianBumps(Field):

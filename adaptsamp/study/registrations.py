@@ -24,6 +24,7 @@ from typing import Any
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError
 from adaptsamp.fields import FIELDS
+from adaptsamp.graphs import GRAPHS
 from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import BUILTIN, Component, Entry, Registry
@@ -43,6 +44,7 @@ COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
         COST_MODELS,
         MAP_BACKENDS,
         KERNELS,
+        GRAPHS,
     )
 }
 
