@@ -19,8 +19,8 @@ import math
 from typing import Annotated
 
 import numpy as np
-import torch
 import pydantic
+import torch
 from torch import Tensor
 
 from adaptsamp.fields.field import Field
