@@ -167,18 +167,19 @@ class WorkspaceConfig(Strict):
         return self
 
     def free_space(self) -> FreeSpace | None:
-        """The workspace minus its obstacles (a site's holes are obstacles too), or None
-        when ``obstacles`` is not given.
+        """Where robots may go: the rectangle, or the site's polygon (its holes obstacles),
+        minus the obstacles; None for a rectangle without obstacles (all of it is free).
 
         Raises:
             LocatedError: At the obstacle (and vertex) that is wrong, under ``obstacles``.
             ValueError: If the obstacles cover the whole workspace.
         """
-        if self.obstacles is None:
-            return None
-        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles)
         workspace = self.grid()
-        return _free_space(workspace, getattr(workspace, "site", None), rings)
+        site = getattr(workspace, "site", None)
+        if self.obstacles is None and site is None:
+            return None
+        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles or ())
+        return _free_space(workspace, site, rings)
 
     def point_problem(self, p: Point) -> str | None:
         """What is wrong with ``p`` as a robot's position: outside the workspace, inside an

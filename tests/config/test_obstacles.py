@@ -4,6 +4,7 @@ line naming its key, and a start inside one refused at the start's key."""
 from __future__ import annotations
 
 import pytest
+import torch
 import yaml
 
 from adaptsamp.cli import main
@@ -93,3 +94,29 @@ def test_the_command_line_refuses_a_bad_obstacle_with_exit_2(tmp_path, capsys):
     err = capsys.readouterr().err
     assert code == 2 and "Traceback" not in err
     assert "workspace.obstacles[0]: not a simple polygon" in err
+
+
+def test_a_sites_free_space_is_its_polygon_minus_its_holes_and_obstacles():
+    from adaptsamp.graphs import GRAPHS
+    from tests.geo.sites import config, polygon
+
+    study = parse_study(config(polygon()))
+    free = study.workspace.free_space()
+    site = study.workspace.grid().site
+    assert free is not None and free.area == pytest.approx(site.polygon.area)
+    hole = site.polygon.interiors[0].centroid
+    assert not free.contains(torch.tensor([[hole.x, hole.y]]))[0]
+    # A roadmap on the site draws its nodes in it, none in the hole.
+    ws = study.workspace.grid()
+    graph = GRAPHS.build(
+        "roadmap", bounds=ws.bounds, candidates=ws.candidates(), free=free,
+        starts=torch.tensor([[-100.0, -100.0]]), end=None, seed=1,
+    )  # fmt: skip
+    assert bool(free.contains(graph.nodes).all())
+    a, b = graph.nodes[graph.edges[:, 0]], graph.nodes[graph.edges[:, 1]]
+    assert bool(free.segments_free(a, b).all())
+    # Obstacles of its own are cut out too.
+    x, y = (-200.0, -100.0), (100.0, 200.0)
+    block = [[x[0], y[0]], [x[1], y[0]], [x[1], y[1]], [x[0], y[1]]]
+    with_block = parse_study(config(polygon(), obstacles=[block])).workspace.free_space()
+    assert with_block.area == pytest.approx(free.area - 100.0 * 100.0)
