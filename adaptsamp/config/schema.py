@@ -33,7 +33,7 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Varianc
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
 from adaptsamp.geo.config import BoxOption, SiteOption, site_workspace, with_site
-from adaptsamp.graphs import FreeSpace, Sensing, obstacle_polygons
+from adaptsamp.graphs import DEFAULT_GRAPH, GRAPHS, FreeSpace, Sensing, obstacle_polygons
 from adaptsamp.located import MISSING, ORIGIN, LocatedError
 from adaptsamp.models import (
     MAP_BACKENDS,
@@ -101,6 +101,8 @@ def _under(repaired: frozenset[tuple[Any, ...]], *prefix: Any) -> bool:
 
 
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
+#: A graph as a config names it: ``grid`` or ``{name: roadmap, nodes: 400}``.
+GraphSpec = Annotated[Component, ComponentOf(GRAPHS, default=DEFAULT_GRAPH)]
 #: A planner as a config names it: ``greedy`` or ``{name: lookahead, depth: 3}``.
 PlannerSpec = Annotated[Component, ComponentOf(PLANNERS, default=DEFAULT_PLANNER)]
 BackendSpec = Annotated[Component, ComponentOf(MAP_BACKENDS, default=DEFAULT_BACKEND)]
@@ -321,7 +323,7 @@ class PlanningConfig(Strict):
     (``replan``: at each ``waypoint``, or once the whole ``path`` is travelled)."""
 
     planner: PlannerSpec = Component(DEFAULT_PLANNER)
-    graph: str | dict[str, Any] | None = None
+    graph: GraphSpec | None = None
     sensing: SensingConfig = SensingConfig()
     budget: BudgetConfig | None = None
     replan: Replan = "waypoint"
@@ -332,21 +334,13 @@ class PlanningConfig(Strict):
         if self.budget is not None:
             end = None if self.budget.end is None else tuple(self.budget.end)
             budget = PathBudget(self.budget.distance_m, end)  # type: ignore[arg-type]
-        graph = None if self.graph is None else _component(self.graph)
         return PathPlanning(
             planner=planner or self.planner,
-            graph=graph,
+            graph=self.graph,
             sensing=Sensing(self.sensing.every_m),
             budget=budget,
             replan=self.replan,
         )
-
-
-def _component(spec: str | Mapping[str, Any]) -> Component:
-    if isinstance(spec, str):
-        return Component(spec)
-    options = {k: v for k, v in spec.items() if k not in ("name", "label")}
-    return Component(str(spec.get("name")), options, spec.get("label"))
 
 
 def _openings() -> dict[str, Any]:

@@ -83,9 +83,10 @@ class TeamSession:
             :class:`~adaptsamp.models.GPMap` with its defaults unless given.
         settings: What every map backend shares (priors, refit schedule).
         seed: Seeds the robots' random streams (the random walk's steps, the planners').
-        graph: The graph the robots move on when the scenario plans
-            (``scenario.planning``); None: the workspace's candidates joined by straight
-            legs. Unused on the reference study's one greedy step.
+        graph: The graph the robots move on (a workspace with obstacles has one); None:
+            the workspace's candidates joined by straight legs. Given, or with a
+            scenario that plans (``scenario.planning``), the robots follow their
+            planners' paths on it; else they take the reference study's one greedy step.
     """
 
     def __init__(
@@ -119,7 +120,7 @@ class TeamSession:
         self.followers: list[PathFollower] | None = None
         self.graph: MotionGraph | None = None
         planning = scenario.planning
-        if not planning.reference and variant.adaptive:
+        if (graph is not None or not planning.reference) and variant.adaptive:
             self.graph = StraightGraph(self.candidates) if graph is None else graph
             end = planning.budget.end if planning.budget is not None else None
             end_node = None

@@ -22,6 +22,7 @@ from adaptsamp.config.schema import ModelConfig, Point, StudyConfig
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
 from adaptsamp.engine.limits import RunLimits
 from adaptsamp.fields import FIELDS, Field
+from adaptsamp.graphs import DEFAULT_GRAPH, GRAPHS, MotionGraph
 from adaptsamp.located import LocatedError
 from adaptsamp.models import (
     BackendOptionError,
@@ -30,9 +31,10 @@ from adaptsamp.models import (
     ModelSettings,
     backend_factory,
 )
+from adaptsamp.registry import Component
 from adaptsamp.runs.spec import RunSpec
 from adaptsamp.scenarios import Scenario
-from adaptsamp.workspace import Workspace
+from adaptsamp.workspace import DTYPE, Workspace
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -49,6 +51,8 @@ class RunParts:
         settings: What every map backend shares (priors, refit schedule).
         map_factory: The map backend with its options bound.
         field: The simulated field, or None for a run that measures the world.
+        graph: The graph the robots move on, or None on the reference study's one
+            greedy step over a workspace without obstacles.
     """
 
     workspace: Workspace
@@ -57,6 +61,7 @@ class RunParts:
     settings: ModelSettings
     map_factory: MapFactory
     field: Field | None
+    graph: MotionGraph | None = None
 
 
 def model_setup(model: ModelConfig) -> tuple[ModelSettings, MapFactory]:
@@ -70,6 +75,7 @@ def assemble(
     *,
     simulated: bool = True,
     variant_key: str = "sweep.variants ({title})",
+    planning_key: tuple[str | int, ...] = ("planning",),
 ) -> RunParts:
     """Build the components ``spec`` names.
 
@@ -79,6 +85,7 @@ def assemble(
             names (a benchmark's reference loop, say); it gets the same settings.
         simulated: Build the simulated field too (a session's robot measures the world).
         variant_key: How a message names the variant (``{title}`` is its title).
+        planning_key: Where the config sets the run's planning block, for messages.
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
@@ -99,13 +106,61 @@ def assemble(
     except (TypeError, ValueError) as err:
         where = variant_key.format(title=spec.variant.title)
         raise ConfigError(f"{where}: {err}") from None
-    return RunParts(ws, spec.scenario_setup(), variant, settings, map_factory or configured, field)
+    scenario = spec.scenario_setup()
+    graph = run_graph(spec, ws, scenario, planning_key)
+    return RunParts(ws, scenario, variant, settings, map_factory or configured, field, graph)
+
+
+def run_graph(
+    spec: RunSpec,
+    workspace: Workspace,
+    scenario: Scenario,
+    planning_key: tuple[str | int, ...] = ("planning",),
+) -> MotionGraph | None:
+    """The graph ``spec``'s robots move on: the planning block's (the workspace's grid
+    unless it names one), built on the free space, the robots' starts, the end and the
+    run's seed; None on the reference study's one greedy step in a workspace without
+    obstacles.
+
+    Args:
+        spec: The run.
+        workspace: Its workspace, built.
+        scenario: Its scenario, built.
+        planning_key: Where the config sets the run's planning block, for messages.
+
+    Raises:
+        ConfigError: At the planning block's ``graph``, if the graph cannot be built or
+            holds no route from a start to the end.
+    """
+    free = spec.workspace.free_space()
+    planning = scenario.planning
+    if planning.reference and free is None:
+        return None
+    component = planning.graph or Component(DEFAULT_GRAPH)
+    budget = planning.budget
+    end = None if budget is None or budget.end is None else torch.tensor(budget.end, dtype=DTYPE)
+    starts = torch.tensor([r.start for r in spec.team], dtype=DTYPE)
+    try:
+        return GRAPHS.build(
+            component,
+            bounds=workspace.bounds,
+            candidates=workspace.candidates(),
+            free=free,
+            starts=starts,
+            end=end,
+            seed=spec.seed,
+        )
+    except (TypeError, ValueError) as err:
+        message = f"{component.name}: {err}"
+        where = (*planning_key, "graph")
+        raise ConfigError(LocatedError(where, message, component.to_config())) from None
 
 
 def build(
     spec: RunSpec,
     map_factory: MapFactory | None = None,
     model_key: str | tuple[str | int, ...] = ("model",),
+    planning_key: tuple[str | int, ...] = ("planning",),
 ) -> Simulation:
     """The simulation of one run, its components taken from the registries.
 
@@ -115,11 +170,12 @@ def build(
             names (a benchmark's reference loop, say); it gets the same settings.
         model_key: The key path where the config sets the run's model, for messages
             (``("scenarios", "RW", "model")`` for a scenario's own; or dotted text).
+        planning_key: The key path where the config sets the run's planning block.
 
     Raises:
         ConfigError: If a component rejects its options (the message names it).
     """
-    parts = assemble(spec, map_factory)
+    parts = assemble(spec, map_factory, planning_key=planning_key)
     assert parts.field is not None
     limits = RunLimits(spec.run.max_samples, spec.run.max_time_s)
     setup = RunSetup(
@@ -132,6 +188,7 @@ def build(
         spec.record.maps_every,
         limits,
         spec.run.on_bad_measurement,
+        parts.graph,
     )
     try:
         return Simulation(setup, parts.variant, parts.map_factory)
@@ -205,7 +262,11 @@ def check(runs: list[RunSpec], study: StudyConfig | None = None) -> None:
                 own = study.scenarios.get(spec.scenario) if study is not None else None
                 at = ("scenarios", spec.scenario)
                 _probe_field(spec, (*at, "field") if own and own.field else ("field",))
-                build(spec, model_key=(*at, "model") if own and own.model else ("model",))
+                build(
+                    spec,
+                    model_key=(*at, "model") if own and own.model else ("model",),
+                    planning_key=(*at, "planning") if own and own.planning else ("planning",),
+                )
             elif spec.variant.title not in variants:
                 VARIANTS.build(spec.variant)
         except ConfigError:

@@ -128,3 +128,41 @@ def test_a_bad_planning_block_exits_2_naming_its_key(
     err = capsys.readouterr().err
     assert key in err
     assert "Traceback" not in err
+
+
+def test_a_roadmap_run_around_an_obstacle_measures_only_in_free_space() -> None:
+    from shapely.geometry import Point, Polygon
+
+    block = [[0.3, 0.3], [0.7, 0.3], [0.7, 0.7], [0.3, 0.7]]
+    workspace = {**UNIT["workspace"], "obstacles": [block]}
+    planning = {
+        **UNIT["planning"],
+        "graph": {"name": "roadmap", "nodes": 60, "neighbors": 8},
+        "planner": {"name": "lookahead", "depth": 2},
+    }
+    record = simulate(resolve(parse_study(_study(workspace=workspace, planning=planning))))
+    obstacle = Polygon(block)
+    points = record.to_frame()[["x", "y"]].to_numpy()
+    assert not any(obstacle.contains(Point(x, y)) for x, y in points)
+    assert record.planning["reached_end"] is True
+    assert record.planning["path_length"] <= 2.5 + 1e-9
+
+
+def test_an_end_cut_off_by_obstacles_exits_2_at_the_graph(
+    tmp_path: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import yaml
+
+    # A wall around the end's corner: no route from the start reaches it.
+    wall = [[0.75, 0.75], [1.0, 0.75], [1.0, 0.8], [0.8, 0.8], [0.8, 1.0], [0.75, 1.0]]
+    data = {
+        **UNIT,
+        "workspace": {**UNIT["workspace"], "obstacles": [wall]},
+        "planning": {**UNIT["planning"], "graph": {"name": "roadmap", "nodes": 50}},
+    }
+    config = tmp_path / "walled.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["run", str(config), "--out", str(tmp_path / "out")]) == 2
+    err = capsys.readouterr().err
+    assert "planning.graph" in err and "no path" in err
+    assert not (tmp_path / "out").exists()
