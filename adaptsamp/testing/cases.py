@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import math
+import unittest
 from abc import abstractmethod
 from typing import Any
 
@@ -10,8 +11,15 @@ import torch
 from botorch.acquisition import AcquisitionFunction, PosteriorMean
 from botorch.models.model import Model
 from botorch.optim import optimize_acqf_discrete
+from botorch.sampling.normal import SobolQMCNormalSampler
 from torch import Tensor
 
+from adaptsamp.acquisition.standard import (
+    UCB,
+    IntegratedVariance,
+    MaxValueEntropy,
+    PosteriorStdDev,
+)
 from adaptsamp.fields import Field, WiFiPathLoss
 from adaptsamp.models import FieldMap, GPMap, ModelSettings
 from adaptsamp.robots import Battery, CostModel, Leg, MotionModel
@@ -162,12 +170,20 @@ class MapBackendTestCase:
 
     The contract of a map backend: counts, schedule, shapes and dtypes,
     finite values, a BoTorch model that agrees with the predictions and
-    stays a snapshot, non-finite measurements refused, and determinism.
+    stays a snapshot, non-finite measurements refused, and determinism. Its
+    model conditions on observations and fantasises as BoTorch's models do
+    (batch shapes included), which the acquisitions need for the team's
+    pending points; a map whose model does not set
+    :attr:`conditions_on_observations` to False.
     """
+
+    #: Whether the map's BoTorch model conditions on observations and fantasises.
+    conditions_on_observations = True
 
     assertEqual: Any
     assertTrue: Any
     assertRaises: Any
+    assertFalse: Any
 
     @abstractmethod
     def create_map(self, bounds: Tensor, candidates: Tensor, settings: ModelSettings) -> FieldMap:
@@ -265,6 +281,82 @@ class MapBackendTestCase:
         m.add(C[0], -20.0)
         m.refit()
         self.assertTrue(torch.equal(mean(), before))
+
+    def _conditioning_model(self) -> tuple[Any, Tensor]:
+        """A filled map's model and two of its candidates that were not measured."""
+        if not self.conditions_on_observations:
+            raise unittest.SkipTest("this map's model does not condition on observations")
+        m = self._filled()
+        X, _ = self._samples()
+        C = WORKSPACE.candidates()
+        unmeasured = [c for c in C if not bool((c == X).all(-1).any())]
+        return m.model(), torch.stack([unmeasured[3], unmeasured[40]])
+
+    def test_conditions_on_pending_points_as_a_kriging_believer(self) -> None:
+        model, pending = self._conditioning_model()
+        C = WORKSPACE.candidates()
+        with torch.no_grad():
+            before: Any = model.posterior(C.unsqueeze(-2))
+            believed = model.posterior(pending).mean
+            conditioned = model.condition_on_observations(pending, believed)
+            after: Any = conditioned.posterior(C.unsqueeze(-2))
+            joint: Any = conditioned.posterior(C[:3])
+            again: Any = model.posterior(C.unsqueeze(-2))
+            one_by_one = model.condition_on_observations(pending[:1], believed[:1])
+            one_by_one = one_by_one.condition_on_observations(pending[1:], believed[1:])
+            stepwise: Any = one_by_one.posterior(C.unsqueeze(-2))
+        self.assertEqual(after.mean.shape, (C.shape[0], 1, 1))
+        # Observing the posterior mean moves no mean and lowers variances, most at the points.
+        torch.testing.assert_close(after.mean, before.mean, rtol=1e-6, atol=1e-6)
+        self.assertTrue(bool((after.variance <= before.variance * (1 + 1e-9) + 1e-12).all()))
+        at = [int((p == C).all(-1).nonzero()) for p in pending]
+        self.assertTrue(bool((after.variance[at] < 0.9 * before.variance[at]).all()))
+        # Conditioning twice is conditioning once on both; the model itself is unchanged.
+        torch.testing.assert_close(stepwise.variance, after.variance, rtol=1e-6, atol=1e-9)
+        self.assertTrue(torch.equal(again.variance, before.variance))
+        cov = joint.distribution.covariance_matrix
+        self.assertEqual(cov.shape, (3, 3))
+        torch.testing.assert_close(cov, cov.T)
+        self.assertTrue(bool((torch.linalg.eigvalsh(cov) > 0).all()))
+
+    def test_fantasises_a_batch_of_models(self) -> None:
+        model, pending = self._conditioning_model()
+        C = WORKSPACE.candidates()
+        X = torch.stack([pending, C[:2], C[10:12]])  # 3 x 2 x d
+        sampler = SobolQMCNormalSampler(sample_shape=torch.Size([4]), seed=0)
+        with torch.no_grad():
+            fantasies: Any = model.fantasize(X, sampler)
+            post: Any = fantasies.posterior(C[:15].reshape(3, 5, 2))
+            single: Any = fantasies.posterior(C[:3].reshape(3, 1, 1, 1, 2))
+            believed = model.posterior(X[0]).mean
+            first: Any = model.condition_on_observations(X[0], believed).posterior(C[:5])
+        self.assertEqual(tuple(fantasies.batch_shape), (4, 3))
+        self.assertEqual(post.mean.shape, (4, 3, 5, 1))
+        self.assertEqual(single.mean.shape, (3, 4, 3, 1, 1))
+        self.assertTrue(bool(torch.isfinite(post.mean).all() and (post.variance > 0).all()))
+        # The fantasised values move the means, never the variances (a Gaussian posterior).
+        self.assertTrue(bool((post.mean[0] != post.mean[1]).any()))
+        for k in range(4):
+            torch.testing.assert_close(post.variance[k, 0], first.variance, rtol=1e-6, atol=1e-9)
+
+    def test_acquisitions_take_pending_points(self) -> None:
+        model, pending = self._conditioning_model()
+        C = WORKSPACE.candidates()
+        for make in (UCB, PosteriorStdDev, IntegratedVariance, MaxValueEntropy):
+            options: dict[str, Any] = {"beta": 4.0} if make is UCB else {}
+            if make is MaxValueEntropy:
+                options = {"num_mv_samples": 4, "num_y_samples": 32, "num_fantasies": 4}
+            with torch.no_grad():
+                free = make(model, C, None, **options)(C.unsqueeze(-2))
+                held = make(model, C, pending, **options)(C.unsqueeze(-2))
+            name = make.__name__
+            self.assertEqual(held.shape, (C.shape[0],), name)
+            self.assertTrue(bool(torch.isfinite(held).all()), name)
+            self.assertFalse(torch.equal(held, free), f"{name} ignores the pending points")
+            if make in (UCB, PosteriorStdDev):
+                # The pending points' own value falls: they are as good as measured.
+                at = [int((p == C).all(-1).nonzero()) for p in pending]
+                self.assertTrue(bool((held[at] < free[at]).all()), name)
 
     def test_refuses_non_finite_measurements(self) -> None:
         m = self._filled(n=6)

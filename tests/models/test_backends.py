@@ -75,6 +75,8 @@ class TestBoTorchBackendMatern(MapBackendTestCase, unittest.TestCase):
 
 
 class TestScikitLearnLoop(MapBackendTestCase, unittest.TestCase):
+    conditions_on_observations = False  # a reference map's model: posteriors only
+
     def create_map(self, bounds, candidates, settings):
         return SklearnLoopMap(bounds=bounds, candidates=candidates, settings=settings)
 
