@@ -10,12 +10,12 @@ from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, r
 from adaptsamp.models.kernels import MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.sparse.sparse_map import (
-    INDUCING,
     LEARN,
+    MAX_INDUCING,
     SUBSET,
     Learning,
     SparseGPMap,
-    check_inducing,
+    check_lattice_options,
     product_kernels_only,
 )
 from adaptsamp.options import Count
@@ -37,8 +37,12 @@ class AutoMap(FieldMap):
         candidates: `c x d` Tensor of candidate points.
         settings: What every backend shares.
         threshold: Distinct sample points up to which the map stays exact.
-        inducing: The sparse map's inducing points (see ``sparse``).
-        learn: How the sparse map learns its hyperparameters (see ``sparse``).
+        inducing: The sparse map's inducing points (see ``sparse``); None (the
+            default): two per lengthscale along each axis, following the fits.
+        max_inducing: The most inducing points of a lattice that follows the
+            lengthscale (see ``sparse``).
+        learn: How the sparse map learns its hyperparameters (see ``sparse``;
+            ``bound`` by default).
         subset: The most distinct points the sparse map's hyperparameter fits
             see (``learn: subset``).
 
@@ -61,15 +65,16 @@ class AutoMap(FieldMap):
         settings: ModelSettings = ModelSettings(),
         *,
         threshold: Count = 1000,
-        inducing: Count = INDUCING,
+        inducing: Count | None = None,
+        max_inducing: Count = MAX_INDUCING,
         learn: Learning = LEARN,
         subset: Count = SUBSET,
     ) -> None:
-        check_inducing(inducing, candidates.shape[0])
+        check_lattice_options(inducing, max_inducing, candidates.shape[0])
         refuse_kernel(type(self), settings.map_kernel)
         self.bounds, self.candidates, self.settings = bounds, candidates, settings
         self.threshold, self.inducing, self.subset = threshold, inducing, subset
-        self.learn = learn
+        self.learn, self.max_inducing = learn, max_inducing
         self.current: GPMap | SparseGPMap = GPMap(bounds, candidates, settings)
         #: The sample at which the map turned sparse (None while it is exact).
         self.switched_at: int | None = None
@@ -94,6 +99,7 @@ class AutoMap(FieldMap):
                 self.inducing,
                 self.subset,
                 self.learn,
+                self.max_inducing,
             )
             self.switched_at = self.num_samples
 

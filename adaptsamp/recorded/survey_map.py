@@ -21,10 +21,13 @@ from adaptsamp.config.errors import from_validation_error
 from adaptsamp.config.schema import ModelConfig
 from adaptsamp.engine.threads import one_thread
 from adaptsamp.models import FieldMap, Hyperparameters
-from adaptsamp.models.sparse.sparse_map import INDUCING
 from adaptsamp.recorded.survey import Survey
 from adaptsamp.runs import map_for
 from adaptsamp.workspace import Workspace
+
+#: The inducing points of the recorded data's default map (fewer where the workspace has
+#: fewer candidates): the lattice its figures were measured on, fixed.
+RECORDED_INDUCING = 400
 
 
 @dataclass(frozen=True)
@@ -96,7 +99,7 @@ def recorded_model(workspace: Workspace) -> ModelConfig:
     2.5% above (``benchmarks/bench_recorded.py``).
     """
     candidates = workspace.candidates().shape[0]
-    inducing = max(1, min(INDUCING, candidates - 1))
+    inducing = max(1, min(RECORDED_INDUCING, candidates - 1))
     return ModelConfig(backend={"name": "auto", "learn": "bound", "inducing": inducing})
 
 

@@ -162,6 +162,25 @@ class Lattice:
         ys = _lattice_axis(bounds[0, 1], bounds[1, 1], ny)
         return cls(torch.from_numpy(xs), torch.from_numpy(ys), kernel)
 
+    @classmethod
+    def spaced(cls, bounds: Array, spacing: float, most: int, kernel: MapKernel = SE) -> Lattice:
+        """A lattice over ``bounds`` whose points are at most ``spacing`` apart along each axis,
+        edges included, or :meth:`over` of ``most`` points where that would take more.
+
+        Args:
+            bounds: `2 x 2` array ``[[x_lo, y_lo], [x_hi, y_hi]]``.
+            spacing: The largest gap between neighbours along an axis.
+            most: The most points it may have.
+            kernel: The GP's kernel, a product over axes.
+        """
+        width, height = bounds[1] - bounds[0]
+        nx, ny = (max(2, math.ceil(side / spacing - 1e-9) + 1) for side in (width, height))
+        if nx * ny > most:
+            return cls.over(bounds, most, kernel)
+        xs = _lattice_axis(bounds[0, 0], bounds[1, 0], nx)
+        ys = _lattice_axis(bounds[0, 1], bounds[1, 1], ny)
+        return cls(torch.from_numpy(xs), torch.from_numpy(ys), kernel)
+
     @property
     def shape(self) -> tuple[int, int]:
         """``(ny, nx)``."""

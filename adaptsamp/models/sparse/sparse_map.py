@@ -46,16 +46,43 @@ from adaptsamp.options import Count, NonNegativeCount
 Array = NDArray[np.float64]
 #: How the sparse map learns its hyperparameters (see :class:`SparseGPMap`).
 Learning = Literal["subset", "bound"]
-#: The sparse map's defaults, which the ``auto`` backend shares: inducing points, how it
-#: learns, and the most distinct points a ``subset`` fit sees.
-INDUCING = 400
-LEARN: Learning = "subset"
+#: The sparse map's defaults, which the ``auto`` backend shares: how it learns (the
+#: collapsed bound of all the data: with a lattice of two points per lengthscale its
+#: map is the exact map's to 0.2 %, where the exact likelihood of a 1,000-point subset
+#: on 400 points was 11 % off; docs/benchmarks.md, "Scale") and the most distinct
+#: points a ``subset`` fit sees.
+LEARN: Learning = "bound"
 SUBSET = 1000
+#: Inducing points per lengthscale along each axis, when their count is not set.
+INDUCING_PER_LENGTHSCALE = 2
+#: The most inducing points a lattice that follows the lengthscale may have (40 x 40).
+MAX_INDUCING = 1600
+#: The most hyperparameter fits of one refit while the lattice follows the lengthscale:
+#: a fit whose lengthscale asks for a finer lattice is repeated on it.
+LATTICE_ROUNDS = 3
 #: The most memory a sparse map may plan for its `M x M` arrays, in bytes.
 MEMORY_LIMIT = 4 * 2**30
 #: `M x M` float64 arrays a sparse map holds at its peak (a refit's ``B``, its factor
 #: and inverse, the gram's product; an update's ``B^{-1}`` and its successor).
 MATRICES = 6
+
+
+def check_inducing_memory(inducing: int, key: str = "inducing") -> None:
+    """Refuse an inducing-point count whose :data:`MATRICES` `M x M` arrays pass
+    :data:`MEMORY_LIMIT`.
+
+    Raises:
+        BackendOptionError: Naming ``key``.
+    """
+    need = MATRICES * 8 * inducing**2
+    if need > MEMORY_LIMIT:
+        raise BackendOptionError(
+            key,
+            f"{inducing:,} inducing points need {need / 2**30:.1f} GiB for their "
+            f"{inducing:,} x {inducing:,} matrices, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
+            "fewer inducing points",
+            inducing,
+        )
 
 
 def check_inducing(inducing: int, num_candidates: int) -> None:
@@ -73,15 +100,16 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
             "needs fewer inducing points than candidates (the fast backend is exact)",
             inducing,
         )
-    need = MATRICES * 8 * inducing**2
-    if need > MEMORY_LIMIT:
-        raise BackendOptionError(
-            "inducing",
-            f"{inducing:,} inducing points need {need / 2**30:.1f} GiB for their "
-            f"{inducing:,} x {inducing:,} matrices, more than {MEMORY_LIMIT / 2**30:.0f} GiB: "
-            "fewer inducing points",
-            inducing,
-        )
+    check_inducing_memory(inducing)
+
+
+def check_lattice_options(inducing: int | None, max_inducing: int, num_candidates: int) -> None:
+    """Refuse a fixed count (:func:`check_inducing`) or a bound on a following lattice
+    (:func:`check_inducing_memory`) that makes no sense."""
+    if inducing is not None:
+        check_inducing(inducing, num_candidates)
+    else:
+        check_inducing_memory(max_inducing, "max_inducing")
 
 
 def _sqdist(A: Array, B: Array) -> Array:
@@ -115,22 +143,33 @@ class SparseGPMap(FieldMap):
     ``y``), after the hyperparameters' fit.
 
     The hyperparameters are learned (with the fast backend's warm-started fit
-    policy) either from the exact marginal likelihood of a subset of the
-    distinct points (``learn: subset``, the default: at most ``subset`` of
-    them, every k-th in the order they were first sampled, so the subset
-    spans the whole mission; O(s^3) a loss evaluation) or from the collapsed
-    bound on all of them (``learn: bound``, O(M^3 + M^2 u_y) an evaluation,
-    ``u_y`` distinct sampled ``y``). The bound's optimum is known to be
-    biased towards long lengthscales and large noise when the
-    inducing points are coarser than the field's features (Bauer et al.
-    2016), while the posterior through the same inducing points at the exact
-    GP's hyperparameters is close to the exact one (docs/benchmarks.md, "Scale",
-    has the figures); with a fine enough lattice (two points per
-    lengthscale) the bound's optimum is the exact one's. Its BoTorch model is a
+    policy) either from the collapsed bound on all the distinct points
+    (``learn: bound``, the default; O(M^3 + M^2 u_y) an evaluation, ``u_y``
+    distinct sampled ``y``) or from the exact marginal likelihood of a subset
+    of them (``learn: subset``: at most ``subset`` of them, every k-th in the
+    order they were first sampled, so the subset spans the whole mission;
+    O(s^3) a loss evaluation). The bound's optimum is known to be biased
+    towards long lengthscales and large noise when the inducing points are
+    coarser than the field's features (Bauer et al. 2016); with a fine
+    enough lattice (two points per lengthscale) it is the exact one's, and
+    the map the exact map's (docs/benchmarks.md, "Scale", has the figures).
+
+    The lattice: ``inducing`` points if set (fixed for the run); by default
+    it follows the lengthscale, :data:`INDUCING_PER_LENGTHSCALE` (two) points
+    per lengthscale along each axis, edges included, at most
+    ``max_inducing`` of them (then ``max_inducing`` points in near-square
+    cells) and at most one per candidate. It starts from the cold-start
+    lengthscale and is laid anew after each fit; where a ``bound`` fit's
+    lengthscale asks for a finer lattice the fit is repeated on it (at most
+    :data:`LATTICE_ROUNDS` fits a refit), since the bound on too coarse a
+    lattice prefers lengthscales too long.
+
+    Its BoTorch model is a
     :class:`~adaptsamp.models.sparse.sparse_model.SparseGP`, answering queries at the
-    candidates from the posterior the map keeps. Memory: a few `M x M`
-    arrays (:data:`MATRICES`; 900 inducing points: 39 MB) and vectors of the
-    candidates, which the lattice's product structure keeps from `M x c`.
+    candidates from the posterior the map keeps, and conditioning on new
+    observations (pending points, fantasies) exactly. Memory: a few `M x M`
+    arrays (:data:`MATRICES`; 900 inducing points: 39 MB, 1,600: 123 MB) and
+    vectors of the candidates, which the lattice's product structure keeps from `M x c`.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
@@ -139,9 +178,13 @@ class SparseGPMap(FieldMap):
             kernel, which must be a product over axes: the squared exponential).
         inducing: About how many inducing points, on a lattice over the
             workspace, its boundary included (at most one per candidate, and
-            their `M x M` matrices within :data:`MEMORY_LIMIT`).
-        learn: ``subset`` (the exact likelihood of at most ``subset`` distinct
-            points) or ``bound`` (the collapsed bound of all of them).
+            their `M x M` matrices within :data:`MEMORY_LIMIT`); None (the
+            default): two per lengthscale along each axis, following the fits.
+        max_inducing: The most inducing points a lattice that follows the
+            lengthscale may have (1,600: 40 x 40 on a square site; within
+            :data:`MEMORY_LIMIT`; at most one per candidate whatever it says).
+        learn: ``bound`` (the collapsed bound of all the distinct points, the
+            default) or ``subset`` (the exact likelihood of at most ``subset`` of them).
         subset: The most distinct points the ``subset`` fits see.
         cold_start_every: Also fit from the cold-start values every ``k``-th
             refit (0: only on a loss jump, as the fast backend also does). A
@@ -164,12 +207,13 @@ class SparseGPMap(FieldMap):
         candidates: Tensor,
         settings: ModelSettings = ModelSettings(),
         *,
-        inducing: Count = INDUCING,
+        inducing: Count | None = None,
+        max_inducing: Count = MAX_INDUCING,
         learn: Learning = LEARN,
         subset: Count = SUBSET,
         cold_start_every: NonNegativeCount = 0,
     ) -> None:
-        check_inducing(inducing, candidates.shape[0])
+        check_lattice_options(inducing, max_inducing, candidates.shape[0])
         self.kernel = settings.map_kernel
         refuse_kernel(type(self), self.kernel)
         self.learn, self.subset = learn, subset
@@ -177,15 +221,15 @@ class SparseGPMap(FieldMap):
         self.lower, self.extent = normalising_cube(bounds)
         self.candidates = candidates
         self.settings = settings
+        self.fixed_inducing = inducing
+        self.max_inducing = min(max_inducing, candidates.shape[0])
         lower = self.lower.numpy()
-        lattice = Lattice.over(bounds.numpy(), inducing, self.kernel)
-        self.lattice = _normalised(lattice, lower, self.extent)
-        self.inducing = self.lattice.points()
+        self.hp = Hyperparameters.initial()
+        self._lay_lattice()
         self.candidate_index = AxisIndex.of((candidates.numpy() - lower) / self.extent)
         options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
         self.fits = FitHistory(options, cold_start_every, COLD_START_FIRST)
         self.data = ReplicatedData(lower, self.extent, np.zeros((0, 2)), pairwise=False)
-        self.hp = Hyperparameters.initial()
         self._posterior: SparsePosterior | None = None
         self._pending: list[tuple[Array, float]] = []
         self._residual: float | None = None
@@ -193,6 +237,22 @@ class SparseGPMap(FieldMap):
         # Distinct point i (of those looked up so far) is candidate measured[1][k] ...
         self._measured: tuple[list[int], list[int]] = ([], [])
         self._looked_up = 0
+
+    def _lay_lattice(self) -> bool:
+        """Lay the lattice the options and the lengthscale ask for; True if it changed."""
+        bounds = self.bounds.numpy()
+        if self.fixed_inducing is not None:
+            lattice = Lattice.over(bounds, self.fixed_inducing, self.kernel)
+        else:
+            spacing = self.hp.lengthscale * self.extent / INDUCING_PER_LENGTHSCALE
+            lattice = Lattice.spaced(bounds, spacing, self.max_inducing, self.kernel)
+        lattice = _normalised(lattice, self.lower.numpy(), self.extent)
+        old = getattr(self, "lattice", None)
+        if old is not None and old.shape == lattice.shape:
+            return False
+        self.lattice = lattice
+        self.inducing = lattice.points()
+        return True
 
     @classmethod
     def adopt(
@@ -203,14 +263,25 @@ class SparseGPMap(FieldMap):
         bounds: Tensor,
         candidates: Tensor,
         settings: ModelSettings,
-        inducing: int,
+        inducing: int | None,
         subset: int,
         learn: Learning = LEARN,
+        max_inducing: int = MAX_INDUCING,
     ) -> SparseGPMap:
-        """A sparse map taking over an exact map's data, hyperparameters and fit history."""
-        new = cls(bounds, candidates, settings, inducing=inducing, learn=learn, subset=subset)
+        """A sparse map taking over an exact map's data, hyperparameters and fit history
+        (its lattice, unless fixed, from their lengthscale)."""
+        new = cls(
+            bounds,
+            candidates,
+            settings,
+            inducing=inducing,
+            max_inducing=max_inducing,
+            learn=learn,
+            subset=subset,
+        )
         data.drop_distances()
         new.data, new.hp = data, hp
+        new._lay_lattice()
         new.fits.last, new.fits.count = fits.last, fits.count
         new.fits.evaluations = fits.evaluations
         return new
@@ -302,10 +373,18 @@ class SparseGPMap(FieldMap):
         if self.learn == "subset":
             density = functools.partial(log_posterior_density, kernel=self.kernel)
             result = self.fits.fit(self._subset_data(), density)
+            if result.ok:
+                self.hp = result.hp
+                self._lay_lattice()
         else:
-            result = self.fits.fit(self._sparse_data(), log_bound)
-        if result.ok:
-            self.hp = result.hp
+            for _ in range(LATTICE_ROUNDS):
+                before = self.lattice.size
+                result = self.fits.fit(self._sparse_data(), log_bound)
+                if not result.ok:
+                    break
+                self.hp = result.hp
+                if not self._lay_lattice() or self.lattice.size <= before:
+                    break
         self._posterior, self._pending = None, []
         return result.ok
 

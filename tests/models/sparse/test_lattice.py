@@ -84,3 +84,17 @@ def test_each_point_on_its_own_is_differentiable_and_the_same():
 def test_an_axis_too_ill_conditioned_is_an_error():
     with pytest.raises(np.linalg.LinAlgError):
         Lattice.over(BOUNDS, 100).factors(50.0, jitter=-1e-3)
+
+
+def test_a_spaced_lattice_has_its_points_at_most_the_spacing_apart():
+    bounds = np.array([[0.0, 0.0], [100.0, 40.0]])
+    lattice = Lattice.spaced(bounds, 3.4, 10_000)
+    assert lattice.shape == (13, 31)  # ceil(40 / 3.4) + 1 rows, ceil(100 / 3.4) + 1 columns
+    for axis, side in ((lattice.xs, 100.0), (lattice.ys, 40.0)):
+        assert float(axis[0]) == 0.0 and float(axis[-1]) == side
+        assert float(torch.diff(axis).max()) <= 3.4
+    # An exact multiple needs no extra point; too many points fall back to the most allowed.
+    assert Lattice.spaced(np.array([[0.0, 0.0], [10.0, 10.0]]), 2.5, 100).shape == (5, 5)
+    capped = Lattice.spaced(bounds, 0.5, 400)
+    assert capped.shape == Lattice.over(bounds, 400).shape and capped.size <= 400
+    assert Lattice.spaced(bounds, 1e3, 400).shape == (2, 2)  # the corners at least
