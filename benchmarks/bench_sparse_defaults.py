@@ -80,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
     p = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     p.add_argument("--side", type=int, default=100)
     p.add_argument("--samples", type=int, default=3000)
+    p.add_argument("--maps", nargs="+", choices=list(SPARSE), default=list(SPARSE))
     args = p.parse_args(argv)
     with threadpool_limits(1):
         stream = make_stream(args.side, args.samples)
@@ -93,8 +94,8 @@ def main(argv: list[str] | None = None) -> int:
             "| sparse map | inducing | lengthscale m | RMSE dBm | / exact | vs exact map dBm"
             " | ms a sample, last 500: mean (median) | whole s |"
         )
-        for label, options in SPARSE.items():
-            r = sparse_map(stream, n, options)
+        for label in args.maps:
+            r = sparse_map(stream, n, SPARSE[label])
             value = rmse(r["mean"], stream.truth)
             gap = rmse(r["mean"], exact)
             print(

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import math
 from functools import cached_property
 from typing import Literal
 
@@ -57,6 +58,10 @@ SUBSET = 1000
 INDUCING_PER_LENGTHSCALE = 2
 #: The most inducing points a lattice that follows the lengthscale may have (40 x 40).
 MAX_INDUCING = 1600
+#: A lattice that follows the lengthscale is kept while it is at most this much finer
+#: than two points per lengthscale (and not coarser): a lengthscale that moves a little
+#: between fits leaves it, and the posterior it holds, as they are.
+COARSEN_MARGIN = 1.25
 #: The most hyperparameter fits of one refit while the lattice follows the lengthscale:
 #: a fit whose lengthscale asks for a finer lattice is repeated on it.
 LATTICE_ROUNDS = 3
@@ -159,7 +164,9 @@ class SparseGPMap(FieldMap):
     per lengthscale along each axis, edges included, at most
     ``max_inducing`` of them (then ``max_inducing`` points in near-square
     cells) and at most one per candidate. It starts from the cold-start
-    lengthscale and is laid anew after each fit; where a ``bound`` fit's
+    lengthscale and is laid anew after a fit whose lengthscale it no longer
+    suits (points further apart than half of it, or more than
+    :data:`COARSEN_MARGIN` times closer); where a ``bound`` fit's
     lengthscale asks for a finer lattice the fit is repeated on it (at most
     :data:`LATTICE_ROUNDS` fits a refit), since the bound on too coarse a
     lattice prefers lengthscales too long.
@@ -245,6 +252,12 @@ class SparseGPMap(FieldMap):
             lattice = Lattice.over(bounds, self.fixed_inducing, self.kernel)
         else:
             spacing = self.hp.lengthscale * self.extent / INDUCING_PER_LENGTHSCALE
+            current = getattr(self, "lattice", None)
+            if current is not None:
+                gaps = [torch.diff(a).max() for a in (current.xs, current.ys) if len(a) > 1]
+                gap = max((float(g) for g in gaps), default=math.inf)
+                if spacing / COARSEN_MARGIN <= gap * self.extent <= spacing:
+                    return False
             lattice = Lattice.spaced(bounds, spacing, self.max_inducing, self.kernel)
         lattice = _normalised(lattice, self.lower.numpy(), self.extent)
         old = getattr(self, "lattice", None)

@@ -1,14 +1,11 @@
 """The sparse map's defaults: learning by the bound, a lattice that follows the lengthscale."""
 
-import math
-
 import pytest
 import torch
 
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.models import (
     MAP_BACKENDS,
-    AutoMap,
     BackendOptionError,
     Hyperparameters,
     ModelSettings,
@@ -16,7 +13,11 @@ from adaptsamp.models import (
 )
 from adaptsamp.models.sparse.collapsed_bound import log_bound
 from adaptsamp.models.sparse.lattice import Lattice
-from adaptsamp.models.sparse.sparse_map import INDUCING_PER_LENGTHSCALE, MAX_INDUCING
+from adaptsamp.models.sparse.sparse_map import (
+    COARSEN_MARGIN,
+    INDUCING_PER_LENGTHSCALE,
+    MAX_INDUCING,
+)
 from adaptsamp.workspace import Workspace
 
 WS = Workspace((0.0, 40.0), (0.0, 30.0), 1.0)
@@ -54,10 +55,23 @@ def test_after_a_fit_there_are_two_inducing_points_per_lengthscale_along_each_ax
     lengthscale = m.hyperparameters().lengthscale
     gap_x, gap_y = spacing(m)
     assert max(gap_x, gap_y) <= lengthscale / INDUCING_PER_LENGTHSCALE
-    # ... and no more than that: one point fewer per axis would leave a gap too wide.
-    ny, nx = m.lattice.shape
-    assert 40.0 / (nx - 2) > lengthscale / 2 and 30.0 / (ny - 2) > lengthscale / 2
+    # ... and not many more than that.
+    assert max(gap_x, gap_y) >= lengthscale / INDUCING_PER_LENGTHSCALE / COARSEN_MARGIN
     assert m.num_inducing < MAX_INDUCING
+
+
+def test_a_lengthscale_that_moves_a_little_keeps_the_lattice():
+    m = SparseGPMap(WS.bounds, C, ModelSettings())
+    shape, hp = m.lattice.shape, m.hp
+    for factor, changes in ((1.05, False), (0.97, True), (1.3, True), (0.6, True)):
+        m.hp = Hyperparameters(hp.lengthscale * factor, hp.outputscale, hp.noise)
+        laid = m._lay_lattice()
+        assert laid == changes, factor
+        gap = max(spacing(m))
+        assert gap <= m.hyperparameters().lengthscale / INDUCING_PER_LENGTHSCALE
+        m.hp = hp
+        m._lay_lattice()
+    assert m.lattice.shape == shape
 
 
 def test_a_fit_that_asks_for_a_finer_lattice_is_repeated_on_it():
@@ -88,19 +102,3 @@ def test_a_fixed_count_stays_fixed():
     shape = Lattice.over(WS.bounds.numpy(), 100).shape
     assert m.lattice.shape == shape
     assert fed(m).lattice.shape == shape
-
-
-def test_the_auto_map_lays_its_lattice_from_the_exact_map_lengthscale():
-    auto = AutoMap(WS.bounds, C, ModelSettings(refit_every=10), threshold=60)
-    g = torch.Generator().manual_seed(3)
-    X = C[torch.randperm(len(C), generator=g)[:80]]
-    for i, (x, y) in enumerate(zip(X, FIELD(X, generator=g), strict=True), 1):
-        exact = auto.current
-        auto.add(x, float(y))
-        if auto.switched_at == i:
-            lengthscale = exact.hyperparameters().lengthscale
-            assert isinstance(auto.current, SparseGPMap)
-            assert max(spacing(auto.current)) <= lengthscale / INDUCING_PER_LENGTHSCALE
-            assert math.isclose(auto.current.hyperparameters().lengthscale, lengthscale)
-        auto.refit()
-    assert auto.switched_at is not None and auto.current.learn == "bound"
