@@ -35,6 +35,8 @@ LENGTH_UNITS = 1_000_000
 #: The penalty (in length units) of leaving out the most informative node: far above
 #: any route's length, so the solver collects information first and shortens second.
 MAX_PENALTY = 1_000 * LENGTH_UNITS
+#: Nodes whose gain a tour's lazy pick re-scores at once.
+LAZY_BATCH = 16
 TourNodes = Annotated[int, Strict(), Field(ge=1, le=MAX_NODES)]
 Solutions = Annotated[int, Strict(), Field(ge=1, le=MAX_SOLUTIONS)]
 
@@ -191,29 +193,53 @@ class TourPlanner(Planner):
     def _pick(
         self, request: PlanRequest, options: Tensor, count: int
     ) -> tuple[list[int], list[float]]:
-        """Up to ``count`` nodes, each adding the most information to those before it."""
+        """Up to ``count`` nodes, each adding the most information to those before it.
+
+        Lazily (the greedy of submodular maximisation): a node's gain only shrinks as
+        others are picked, so each round re-scores the nodes of the best last-known
+        gains, :data:`LAZY_BATCH` at a time, until the best fresh gain beats every
+        stale one.
+        """
         positions = request.graph.nodes[options]
+        with torch.no_grad():
+            bound = request.information(positions.unsqueeze(1)).to(torch.float64).clone()
         chosen: list[int] = []
         gains: list[float] = []
         value = 0.0
-        free = torch.ones(options.numel(), dtype=torch.bool)
         for _ in range(min(count, options.numel())):
-            index = free.nonzero().squeeze(-1)
+            fresh = torch.full_like(bound, -torch.inf)
+            order = torch.argsort(bound, descending=True, stable=True)
+            order = order[torch.isfinite(bound[order])]
+            if order.numel() == 0:
+                break
             base = positions[torch.tensor(chosen, dtype=torch.long)]
-            batch = torch.cat(
-                [base.unsqueeze(0).expand(index.numel(), -1, -1), positions[index].unsqueeze(1)],
-                dim=1,
-            )
-            with torch.no_grad():
-                scores = request.information(batch).to(torch.float64)
-            best = int(torch.argmax(scores))
-            gain = float(scores[best]) - value
+            for first in range(0, order.numel(), LAZY_BATCH):
+                batch_index = order[first : first + LAZY_BATCH]
+                if chosen:
+                    batch = torch.cat(
+                        [
+                            base.unsqueeze(0).expand(batch_index.numel(), -1, -1),
+                            positions[batch_index].unsqueeze(1),
+                        ],
+                        dim=1,
+                    )
+                    with torch.no_grad():
+                        scores = request.information(batch).to(torch.float64)
+                    fresh[batch_index] = scores - value
+                else:
+                    fresh[batch_index] = bound[batch_index]
+                rest = order[first + LAZY_BATCH :]
+                if rest.numel() == 0 or float(fresh.max()) >= float(bound[rest[0]]):
+                    break
+            best = int(torch.argmax(fresh))  # the first of equal maxima
+            gain = float(fresh[best])
             if chosen and gain <= 0:
                 break
-            chosen.append(int(index[best]))
+            bound = torch.where(torch.isfinite(fresh), fresh, bound)
+            bound[best] = -torch.inf
+            chosen.append(best)
             gains.append(max(gain, 0.0))
-            value = float(scores[best])
-            free[index[best]] = False
+            value += gain
         return [int(options[i]) for i in chosen], gains
 
     def _feasible(self, request: PlanRequest, plan: list[int]) -> list[int]:
