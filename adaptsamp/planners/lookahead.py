@@ -7,6 +7,7 @@ from typing import Annotated
 import torch
 from pydantic import Field, Strict
 
+from adaptsamp.options import Switch
 from adaptsamp.planners.interface import PLANNERS, Planner, PlanRequest
 from adaptsamp.planners.paths import PathBuilder, PlannedPath
 
@@ -36,10 +37,14 @@ class LookaheadPlanner(Planner):
     Args:
         depth: How many waypoints (graph edges) ahead to look, in [1, 6].
         beam: How many paths to keep at each depth, in [1, 10000].
+        homeward: Score each path with the route from its last waypoint to the
+            end node after it (the whole trajectory, were the robot to go home
+            then), so that a path whose way home crosses unmeasured ground is
+            preferred; false: the path's own measurements only.
     """
 
-    def __init__(self, depth: Depth = 3, beam: BeamWidth = 32) -> None:
-        self.depth, self.beam = depth, beam
+    def __init__(self, depth: Depth = 3, beam: BeamWidth = 32, homeward: Switch = False) -> None:
+        self.depth, self.beam, self.homeward = depth, beam, homeward
 
     def plan(self, request: PlanRequest) -> list[int]:
         """The best path's waypoints, or ``[]`` if no neighbour is reachable."""
@@ -55,7 +60,7 @@ class LookaheadPlanner(Planner):
             ]
             if not children:
                 break
-            scores = builder.score(children)
+            scores = builder.score(children, homeward=self.homeward)
             order = torch.argsort(scores, descending=True, stable=True)
             top = int(order[0])
             if float(scores[top]) > best_score:

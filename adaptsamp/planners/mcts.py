@@ -44,8 +44,9 @@ class MCTSPlanner(Planner):
     iteration descends the tree by the UCT rule (mean value, normalised by the
     best value seen, plus ``exploration * sqrt(ln N / n)``), adds one untried
     waypoint, and completes the path by a rollout of up to ``rollout_depth``
-    random feasible waypoints (the cheap policy; the rollout avoids the nodes the
-    path has visited where it can). The completed path is scored by the
+    random feasible waypoints (the cheap policy: each drawn with a probability
+    proportional to what one measurement at it would bring on the current map,
+    avoiding the nodes the path has visited where it can). The completed path is scored by the
     information of its measurements, and its value is backed up the tree.
     ``batch`` iterations are selected before their paths are scored together (a
     selected leaf counts as visited meanwhile, so the batch spreads). The plan is
@@ -68,6 +69,7 @@ class MCTSPlanner(Planner):
     ) -> None:
         self.iterations, self.rollout_depth = iterations, rollout_depth
         self.exploration, self.batch = exploration, batch
+        self._weights = torch.zeros(0, dtype=torch.float64)
 
     def plan(self, request: PlanRequest) -> list[int]:
         """The best completed path's waypoints, or ``[]`` if no neighbour is reachable."""
@@ -76,6 +78,10 @@ class MCTSPlanner(Planner):
         root = self._node(builder, builder.root(), gen)
         if not root.untried:
             return []
+        # The rollout policy's weights: what one measurement at each node would bring.
+        with torch.no_grad():
+            value = request.information(request.graph.nodes.unsqueeze(1)).to(torch.float64)
+        self._weights = value.clamp_min(0.0) + 1e-12 * float(value.abs().max().clamp_min(1.0))
         best: PlannedPath | None = None
         best_score = -math.inf
         scale = 0.0
@@ -139,7 +145,7 @@ class MCTSPlanner(Planner):
             seen = torch.tensor([builder.request.start, *path.waypoints])
             fresh = options[~torch.isin(options, seen)]
             pool = fresh if fresh.numel() else options
-            pick = int(torch.randint(pool.numel(), (1,), generator=gen))
+            pick = int(torch.multinomial(self._weights[pool], 1, generator=gen))
             path = builder.extend(path, int(pool[pick]))
         return path
 

@@ -169,10 +169,26 @@ class PathBuilder:
             return path.points
         return (self._coordinates[path.last],)
 
-    def score(self, paths: Sequence[PlannedPath]) -> Tensor:
-        """`len(paths)` Tensor: each path's information (0 for a path with no points)."""
+    def homeward(self, path: PlannedPath) -> PlannedPath:
+        """``path`` followed by the route from its end to the request's end node (itself
+        if there is none)."""
+        end = self.request.end
+        if end is None or self.last(path) == end:
+            return path
+        return self.extend(path, end)
+
+    def score(self, paths: Sequence[PlannedPath], homeward: bool = False) -> Tensor:
+        """`len(paths)` Tensor: each path's information (0 for a path with no points).
+
+        Args:
+            paths: The paths.
+            homeward: Score each path with the route to the end node after it: the
+                whole trajectory the robot would travel if it went home then.
+        """
         scores = torch.zeros(len(paths), dtype=torch.float64)
         groups: dict[int, list[int]] = {}
+        if homeward:
+            paths = [self.homeward(p) for p in paths]
         points = [self.scored_points(p) for p in paths]
         for i, p in enumerate(points):
             if p:

@@ -18,16 +18,16 @@ def enumerate_paths(request: PlanRequest, depth: int) -> list[PlannedPath]:
     return every
 
 
-def best_score(request: PlanRequest, depth: int) -> float:
+def best_score(request: PlanRequest, depth: int, homeward: bool = False) -> float:
     """The best information of any feasible path of up to ``depth`` waypoints."""
     paths = enumerate_paths(request, depth)
-    return float(PathBuilder(request).score(paths).max())
+    return float(PathBuilder(request).score(paths, homeward=homeward).max())
 
 
-def score_of(request: PlanRequest, plan: list[int]) -> float:
+def score_of(request: PlanRequest, plan: list[int], homeward: bool = False) -> float:
     """The information of the path through ``plan``."""
     builder = PathBuilder(request)
-    return float(builder.score([builder.through(plan)])[0])
+    return float(builder.score([builder.through(plan)], homeward=homeward)[0])
 
 
 def corner_request(**options):

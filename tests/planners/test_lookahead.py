@@ -25,6 +25,15 @@ def test_full_width_lookahead_finds_the_enumerated_optimum(depth):
     assert score_of(request, plan) == pytest.approx(best_score(request, depth), rel=1e-12)
 
 
+def test_homeward_scoring_finds_the_enumerated_optimum_of_whole_trajectories():
+    request = sample_request(budget=3.0)
+    plan = LookaheadPlanner(depth=3, beam=10_000, homeward=True).plan(request)
+    best = best_score(request, 3, homeward=True)
+    assert score_of(request, plan, homeward=True) == pytest.approx(best, rel=1e-12)
+    # The way home is measured too: worth more than the path alone.
+    assert best > score_of(request, plan)
+
+
 def test_a_narrow_beam_is_no_better_than_the_optimum():
     request = sample_request(budget=3.0)
     narrow = score_of(request, LookaheadPlanner(depth=4, beam=1).plan(request))
