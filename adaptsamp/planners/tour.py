@@ -135,7 +135,7 @@ class TourPlanner(Planner):
             [1, 100000].
     """
 
-    def __init__(self, nodes: TourNodes = 16, solutions: Solutions = 200) -> None:
+    def __init__(self, nodes: TourNodes = 16, solutions: Solutions = 50) -> None:
         self.nodes, self.solutions = nodes, solutions
 
     def plan(self, request: PlanRequest) -> list[int]:
