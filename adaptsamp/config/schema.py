@@ -9,8 +9,10 @@ mapping without ``name`` keeps the component and changes its options.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Mapping
 from dataclasses import dataclass, replace
+from functools import lru_cache
 from typing import Annotated, Any, Literal
 
 import torch
@@ -31,6 +33,7 @@ from adaptsamp.acquisition import STUDY_VARIANTS, VARIANTS, Scale, Ties, Varianc
 from adaptsamp.config.errors import dotted
 from adaptsamp.fields import FIELDS
 from adaptsamp.geo.config import BoxOption, SiteOption, site_workspace, with_site
+from adaptsamp.graphs import DEFAULT_GRAPH, GRAPHS, FreeSpace, Sensing, obstacle_polygons
 from adaptsamp.located import MISSING, ORIGIN, LocatedError
 from adaptsamp.models import (
     MAP_BACKENDS,
@@ -49,6 +52,7 @@ from adaptsamp.options import (
     Switch,
 )
 from adaptsamp.partition import PARTITIONS
+from adaptsamp.planners import DEFAULT_PLANNER, PLANNERS
 from adaptsamp.registry import (
     Component,
     ComponentOf,
@@ -61,7 +65,7 @@ from adaptsamp.registry import (
 )
 from adaptsamp.robots import Team, override_team
 from adaptsamp.robots.team import team_json_schema
-from adaptsamp.scenarios import OPENINGS, SCENARIOS, Scenario
+from adaptsamp.scenarios import OPENINGS, SCENARIOS, PathBudget, PathPlanning, Replan, Scenario
 from adaptsamp.workspace import Workspace
 
 #: Bounds on what a config may ask for, checked before anything is allocated.
@@ -97,6 +101,10 @@ def _under(repaired: frozenset[tuple[Any, ...]], *prefix: Any) -> bool:
 
 
 FieldSpec = Annotated[Component, ComponentOf(FIELDS, default=DEFAULT_FIELD, partial=True)]
+#: A graph as a config names it: ``grid`` or ``{name: roadmap, nodes: 400}``.
+GraphSpec = Annotated[Component, ComponentOf(GRAPHS, default=DEFAULT_GRAPH)]
+#: A planner as a config names it: ``greedy`` or ``{name: lookahead, depth: 3}``.
+PlannerSpec = Annotated[Component, ComponentOf(PLANNERS, default=DEFAULT_PLANNER)]
 BackendSpec = Annotated[Component, ComponentOf(MAP_BACKENDS, default=DEFAULT_BACKEND)]
 
 
@@ -106,14 +114,26 @@ class Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
+#: ``workspace.obstacles``: polygons the robots go around (left out of a dump when unset).
+ObstaclesOption = Annotated[
+    list[list[Point]] | None,
+    Field(
+        exclude_if=lambda v: v is None,
+        description="obstacles: a list of polygons, each a list of [x, y] vertices in metres "
+        "inside the workspace; the free space is the workspace minus their union",
+    ),
+]
+
+
 class WorkspaceConfig(Strict):
-    """The rectangle and the candidate grid spacing (metres)."""
+    """The rectangle and the candidate grid spacing (metres), and the obstacles in it."""
 
     x: Point = (0.0, 9.0)
     y: Point = (0.0, 14.0)
     spacing: Distance = 1.0
     site: SiteOption = None
     bbox: BoxOption = None
+    obstacles: ObstaclesOption = None
 
     @model_validator(mode="before")
     @classmethod
@@ -144,7 +164,37 @@ class WorkspaceConfig(Strict):
                 ("spacing",),
                 f"gives {self.num_candidates():,} candidates, more than {MAX_CANDIDATES:,}",
             )
+        try:
+            self.free_space()
+        except LocatedError as err:  # an obstacle (or one of its vertices) that is wrong
+            raise _error(("obstacles", *err.path), err.message) from None
+        except ValueError as err:  # obstacles that leave no free space
+            raise _error(("obstacles",), str(err)) from None
         return self
+
+    def free_space(self) -> FreeSpace | None:
+        """Where robots may go: the rectangle, or the site's polygon (its holes obstacles),
+        minus the obstacles; None for a rectangle without obstacles (all of it is free).
+
+        Raises:
+            LocatedError: At the obstacle (and vertex) that is wrong, under ``obstacles``.
+            ValueError: If the obstacles cover the whole workspace.
+        """
+        workspace = self.grid()
+        site = getattr(workspace, "site", None)
+        if self.obstacles is None and site is None:
+            return None
+        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles or ())
+        return _free_space(workspace, site, rings)
+
+    def point_problem(self, p: Point) -> str | None:
+        """What is wrong with ``p`` as a robot's position: outside the workspace, inside an
+        obstacle; None if it is free."""
+        if not self.contains(p):
+            return _outside(p)
+        free = self.free_space()
+        k = None if free is None else free.blocking(p)
+        return None if k is None else f"{list(p)} is inside workspace.obstacles[{k}]"
 
     def num_candidates(self) -> int:
         """How many grid points the candidate set has."""
@@ -163,6 +213,15 @@ class WorkspaceConfig(Strict):
         if self.site is not None or self.bbox is not None:
             return bool(self.grid().contains(torch.tensor([p], dtype=torch.float64))[0])
         return self.x[0] <= p[0] <= self.x[1] and self.y[0] <= p[1] <= self.y[1]
+
+
+@lru_cache(maxsize=8)
+def _free_space(workspace: Workspace, site: Any, rings: tuple[tuple[Point, ...], ...]) -> FreeSpace:
+    """The free space of ``workspace`` (of ``site``, if any) and its obstacles (built once:
+    a config asks for it at each of its checks)."""
+    bounds = workspace.bounds
+    region = None if site is None else site.polygon
+    return FreeSpace(bounds, obstacle_polygons(rings, bounds), region)
 
 
 #: The ``model:`` key of each :class:`~adaptsamp.models.ModelSettings` parameter the
@@ -240,6 +299,50 @@ class RunConfig(Strict):
     on_bad_measurement: Literal["fail", "skip"] = "fail"
 
 
+class SensingConfig(Strict):
+    """Where robots measure along their paths (:class:`adaptsamp.graphs.Sensing`):
+    ``every_m`` metres of path, the distance since the last measurement carried across
+    waypoints; unset, at each waypoint only (the reference study's)."""
+
+    every_m: Distance | None = None
+
+
+class BudgetConfig(Strict):
+    """The path budget every robot plans against: ``distance_m`` metres of path after its
+    opening, and ``end``, the point every run of a robot must end at (optional)."""
+
+    distance_m: Distance
+    end: Point | None = None
+
+
+class PlanningConfig(Strict):
+    """How robots plan once their opening is over (:class:`adaptsamp.scenarios.PathPlanning`):
+    the ``planner`` (``greedy``, the reference study's one step, unless set), the
+    ``graph`` they move on (unset: the workspace's candidates, straight legs), where
+    they measure (``sensing``), their path ``budget`` and when they plan again
+    (``replan``: at each ``waypoint``, or once the whole ``path`` is travelled)."""
+
+    planner: PlannerSpec = Component(DEFAULT_PLANNER)
+    graph: GraphSpec | None = None
+    sensing: SensingConfig = SensingConfig()
+    budget: BudgetConfig | None = None
+    replan: Replan = "waypoint"
+
+    def planning(self, planner: Component | None = None) -> PathPlanning:
+        """The scenario's planning these keys give (``planner`` instead of the block's)."""
+        budget = None
+        if self.budget is not None:
+            end = None if self.budget.end is None else tuple(self.budget.end)
+            budget = PathBudget(self.budget.distance_m, end)  # type: ignore[arg-type]
+        return PathPlanning(
+            planner=planner or self.planner,
+            graph=self.graph,
+            sensing=Sensing(self.sensing.every_m),
+            budget=budget,
+            replan=self.replan,
+        )
+
+
 def _openings() -> dict[str, Any]:
     return patch_json_schema(OPENINGS)
 
@@ -262,6 +365,7 @@ class ScenarioConfig(Strict):
     field: Annotated[dict[str, Any] | None, DynamicSchema(_fields)] = None
     model: ModelConfig | None = None
     acquisition: AcquisitionConfig | None = None
+    planning: PlanningConfig | None = None
 
 
 def _known_scenario(name: str) -> str:
@@ -281,6 +385,14 @@ class SweepConfig(Strict):
     )
     sources: list[Point] | None = Field(default=None, min_length=1)
     trials: Count = 1
+    planners: list[PlannerSpec] | None = Field(default=None, min_length=1)
+
+    @field_validator("planners")
+    @classmethod
+    def _planners(cls, v: list[Component] | None) -> list[Component] | None:
+        if v is not None:
+            _unique([c.title for c in v], hint="give each a label: {name: ..., label: ...}")
+        return v
 
     @field_validator("scenarios")
     @classmethod
@@ -304,12 +416,14 @@ class ScenarioSetup:
         field: The field (its options may still lack the sweep's source).
         model: How the map learns.
         acquisition: Options for the variants that take them.
+        planning: How its robots plan (the study's block, or the scenario's own).
     """
 
     scenario: Scenario
     field: Component
     model: ModelConfig
     acquisition: AcquisitionConfig
+    planning: PlanningConfig = PlanningConfig()
 
 
 class RecordConfig(Strict):
@@ -337,6 +451,7 @@ class StudyConfig(Strict):
     scenarios: dict[str, ScenarioConfig] = Field(default_factory=dict)
     sweep: SweepConfig
     record: RecordConfig = RecordConfig()
+    planning: PlanningConfig = PlanningConfig()
 
     @model_validator(mode="after")
     def _consistent(self, info: ValidationInfo) -> StudyConfig:
@@ -361,7 +476,7 @@ class StudyConfig(Strict):
                     _line(("sweep", "sources", i), f"the same point as sweep.sources[{j}]", list(p))
                 )
         runs = len(self.sweep.scenarios) * len(self.sweep.variants) * self.sweep.trials
-        runs *= len(self.sweep.sources or [None])
+        runs *= len(self.sweep.sources or [None]) * len(self.sweep.planners or [None])
         if runs > MAX_RUNS:
             errors.append(_line(("sweep",), f"asks for {runs:,} runs, more than {MAX_RUNS:,}", ""))
         if errors:
@@ -418,9 +533,9 @@ class StudyConfig(Strict):
         if team is not None and builds:
             given = change.team is not None and "starts" in change.team
             for i, robot in enumerate(team):
-                if not self.workspace.contains(robot.start):
+                problem = self.workspace.point_problem(robot.start)
+                if problem is not None:
                     start_at = (*at, "team", "starts", i)
-                    problem = _outside(robot.start)
                     if not given:
                         problem = f"the default team's start {problem}; set {dotted(start_at[:-1])}"
                     errors.append(_line(start_at, problem, list(robot.start)))
@@ -439,11 +554,43 @@ class StudyConfig(Strict):
                     errors.append(_line((*where, "source"), _outside(source), list(source)))
             if name in self.sweep.scenarios and not _under(repaired, "sweep", "sources"):
                 errors.extend(self._field_sources(field))
+        planning = change.planning or self.planning
+        planning_at = (*at, "planning") if change.planning else ("planning",)
+        if team is not None and builds and not _under(repaired, *planning_at):
+            errors.extend(self._budget_errors(planning_at, planning, team))
         if errors or team is None or opening is None or field is None:
             return None, errors
-        scenario = replace(default, team=team, opening=opening, partition=partition)
-        setup = ScenarioSetup(scenario, field, model, change.acquisition or self.acquisition)
+        scenario = replace(
+            default,
+            team=team,
+            opening=opening,
+            partition=partition,
+            planning=planning.planning(),
+        )
+        acquisition = change.acquisition or self.acquisition
+        setup = ScenarioSetup(scenario, field, model, acquisition, planning)
         return setup, errors
+
+    def _budget_errors(
+        self, at: tuple[Any, ...], planning: PlanningConfig, team: Team
+    ) -> list[Any]:
+        """A path budget's end outside the workspace, or too short to reach it from a start."""
+        budget = planning.budget
+        if budget is None or budget.end is None:
+            return []
+        end = tuple(budget.end)
+        if not self.workspace.contains(end):  # type: ignore[arg-type]
+            return [_line((*at, "budget", "end"), _outside(end), list(end))]
+        errors = []
+        for i, robot in enumerate(team):
+            need = math.dist(robot.start, end)
+            if need > budget.distance_m:
+                message = (
+                    f"{budget.distance_m:g} m cannot reach the end {list(end)} from robot {i}'s "
+                    f"start {list(robot.start)} ({need:.6g} m in a straight line)"
+                )
+                errors.append(_line((*at, "budget", "distance_m"), message, budget.distance_m))
+        return errors
 
     def _field_sources(self, field: Component) -> list[Any]:
         """The error of a sweep of sources for a field that takes no ``source``.
