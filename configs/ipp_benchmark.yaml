@@ -27,6 +27,6 @@ planning:
   budget: {distance_m: 8, end: [1, 1]}
 sweep:
   scenarios: [RW]
-  variants: [{name: UCB, beta: 1}]         # mean + std at each measurement, summed along a path
+  variants: [InterestTrace]                # what a path's measurements take off the metric
   planners: [greedy]
   trials: 3                                # seeds

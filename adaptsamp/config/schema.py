@@ -173,18 +173,19 @@ class WorkspaceConfig(Strict):
         return self
 
     def free_space(self) -> FreeSpace | None:
-        """Where robots may go: the rectangle, or the site's polygon (its holes obstacles),
-        minus the obstacles; None for a rectangle without obstacles (all of it is free).
+        """Where robots may go when ``obstacles`` is given: the rectangle, or the site's
+        polygon (its holes obstacles), minus the obstacles; None without ``obstacles``
+        (a workspace moved on as before: straight legs between its candidates).
 
         Raises:
             LocatedError: At the obstacle (and vertex) that is wrong, under ``obstacles``.
             ValueError: If the obstacles cover the whole workspace.
         """
+        if self.obstacles is None:
+            return None
         workspace = self.grid()
         site = getattr(workspace, "site", None)
-        if self.obstacles is None and site is None:
-            return None
-        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles or ())
+        rings = tuple(tuple(tuple(p) for p in ring) for ring in self.obstacles)
         return _free_space(workspace, site, rings)
 
     def point_problem(self, p: Point) -> str | None:

@@ -27,6 +27,7 @@ from adaptsamp.fields import FIELDS
 from adaptsamp.graphs import GRAPHS
 from adaptsamp.models import KERNELS, MAP_BACKENDS
 from adaptsamp.partition import PARTITIONS
+from adaptsamp.planners import PLANNERS
 from adaptsamp.registry import BUILTIN, Component, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
 from adaptsamp.scenarios import OPENINGS, SCENARIOS
@@ -45,6 +46,7 @@ COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
         MAP_BACKENDS,
         KERNELS,
         GRAPHS,
+        PLANNERS,
     )
 }
 

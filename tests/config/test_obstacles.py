@@ -100,7 +100,9 @@ def test_a_sites_free_space_is_its_polygon_minus_its_holes_and_obstacles():
     from adaptsamp.graphs import GRAPHS
     from tests.geo.sites import config, polygon
 
-    study = parse_study(config(polygon()))
+    # Without obstacles a site moves as before; `obstacles: []` keeps graphs inside it.
+    assert parse_study(config(polygon())).workspace.free_space() is None
+    study = parse_study(config(polygon(), obstacles=[]))
     free = study.workspace.free_space()
     site = study.workspace.grid().site
     assert free is not None and free.area == pytest.approx(site.polygon.area)
