@@ -119,9 +119,13 @@ def run_all(
             path = result.pop("path")
             rows[i] = {**key, **result}
             paths[(result["planner"], key["budget"], key["instance"], key["seed"])] = path
-            if done % 10 == 0 or done == len(work):
-                elapsed = time.perf_counter() - start
-                print(f"  {done}/{len(work)} episodes, {elapsed:.0f} s", file=sys.stderr)
+            elapsed = time.perf_counter() - start
+            print(
+                f"  {done}/{len(work)}: {result['planner']}, budget {key['budget']:g}, instance "
+                f"{key['instance']}, seed {key['seed']}: cov trace {result['cov_trace']:.2f} "
+                f"({elapsed:.0f} s)",
+                file=sys.stderr,
+            )
     table = pd.DataFrame([rows[i] for i in sorted(rows)], columns=COLUMNS)
     return table, paths
 
