@@ -62,9 +62,9 @@ def test_the_default_model_fits_the_workspace():
 
     small = Workspace()  # 150 candidates: fewer than the sparse map's default inducing points
     config = recorded_model(small)
-    assert config.backend.name == "auto" and config.backend.options["learn"] == "bound"
-    assert config.backend.options["inducing"] == 149
-    assert isinstance(map_for(config, small), AutoMap)
+    assert config.backend.name == "auto" and config.backend.options["inducing"] == 149
+    built = map_for(config, small)
+    assert isinstance(built, AutoMap) and built.learn == "bound"
 
 
 def test_a_model_section_chooses_the_backend(walk_survey):
