@@ -95,10 +95,11 @@ class BoTorchLoopMap(LoopMap):
     from the start values, BoTorch's own retries). The prior mean, the units,
     fixed hyperparameters and the start are the open modelling choices of
     :mod:`adaptsamp.models.map_choices`, as for the fast path; a learned constant
-    mean's value is kept in :attr:`mean_constant` (the model's units). A
-    failed fit keeps the previous hyperparameters on the new data, as
-    :class:`~adaptsamp.models.GPMap` does. Its BoTorch model is the fitted
-    ``SingleTaskGP`` itself.
+    mean's value is kept in :attr:`mean_constant` (the model's units), and what a
+    fit learns of the kernel beyond the hyperparameters (the Gibbs kernel's
+    lengthscale field) in :attr:`kernel_state`. A failed fit keeps the previous
+    hyperparameters on the new data, as :class:`~adaptsamp.models.GPMap` does. Its
+    BoTorch model is the fitted ``SingleTaskGP`` itself.
 
     Args:
         bounds: `2 x d` Tensor of workspace bounds.
@@ -140,8 +141,11 @@ class BoTorchLoopMap(LoopMap):
         self.kernel: MapKernel = settings.map_kernel if kernel is None else KERNELS.build(kernel)
         self.choices = MapChoices(mean, units, hyperparameters, start, self.kernel)
         fixed = self.choices.fixed(self.extent)
-        self.hp = Hyperparameters.initial() if fixed is None else fixed
+        initial = self.kernel.initial_hyperparameters(Hyperparameters.initial())
+        self.hp = initial if fixed is None else fixed
         self.mean_constant = 0.0
+        # What the last fit learned of the kernel beyond self.hp (a lengthscale field's weights).
+        self.kernel_state: dict[str, Tensor] | None = None
         self.gp: SingleTaskGP | None = None
 
     def _data_changed(self) -> None:
@@ -164,7 +168,8 @@ class BoTorchLoopMap(LoopMap):
             self.gp = None
             return False
         gp.eval()
-        self.gp, self.hp = gp, get_hyperparameters(gp)
+        self.gp, self.hp = gp, get_hyperparameters(gp, self.kernel)
+        self.kernel_state = self.kernel.learned_state(gp.covar_module)
         self.mean_constant = mean_constant(gp) if self.choices.mean == "constant" else 0.0
         return True
 
@@ -173,7 +178,9 @@ class BoTorchLoopMap(LoopMap):
         if self.gp is None:
             # Off-schedule, fixed or after a failed fit: the current hyperparameters, new data.
             gp = self._build()
-            set_hyperparameters(gp, self.hp)
+            set_hyperparameters(gp, self.hp, self.kernel)
+            if self.kernel_state is not None:
+                self.kernel.restore(gp.covar_module, self.kernel_state)
             if self.choices.mean == "constant":
                 set_mean_constant(gp, self.mean_constant)
             gp.eval()

@@ -5,19 +5,18 @@ from __future__ import annotations
 import math
 from abc import ABC, abstractmethod
 from dataclasses import dataclass
-from typing import Annotated, Any
+from typing import Any
 
 from botorch.models.model import Model
 from torch import Tensor
 
 from adaptsamp.located import MISSING, LocatedError
-from adaptsamp.models.kernels import DEFAULT_KERNEL, KERNELS, MapKernel
+from adaptsamp.models.kernels import DEFAULT_KERNEL, KERNELS, KernelSpec, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.options import Count, PositiveWeight, Switch
-from adaptsamp.registry import Component, ComponentOf
+from adaptsamp.registry import Component
 
-#: A kernel as a config names it: ``se``, ``matern52`` or ``{name: matern, nu: 1.5}``.
-KernelSpec = Annotated[Component, ComponentOf(KERNELS, default=DEFAULT_KERNEL)]
+__all__ = ["KernelSpec"]  # a kernel as a config names it (models.kernels'), kept here too
 
 
 @dataclass(frozen=True)

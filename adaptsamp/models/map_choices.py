@@ -54,6 +54,7 @@ from adaptsamp.located import MISSING, LocatedError
 from adaptsamp.models.exact.likelihood import Standardized
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.kernels import SE, MapKernel
+from adaptsamp.models.kernels.scaled_distance import AXES, SECOND_LENGTHSCALE
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, normalising_cube, set_hyperparameters
 from adaptsamp.options import Distance, PositiveMagnitude
@@ -70,13 +71,15 @@ class FixedHyperparameters(TypedDict):
     """Hyperparameters fixed at given values, in metres and the field's raw units^2.
 
     Args:
-        lengthscale: The kernel's lengthscale (m), in (0, 1e7].
+        lengthscale: The kernel's lengthscale (m), in (0, 1e7]; for a kernel with one
+            lengthscale per axis (``ard: true``) a list of one per axis ``[x, y]``, or one
+            for both.
         outputscale: The signal variance (raw units^2, dBm^2 for Wi-Fi), in (0, 1e12].
         noise: The noise variance of one measurement (raw units^2), in (0, 1e12].
     """
 
     __pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[misc]
-    lengthscale: Distance
+    lengthscale: Distance | list[Distance]
     outputscale: PositiveMagnitude
     noise: PositiveMagnitude
 
@@ -127,14 +130,16 @@ class ChoiceError(LocatedError):
     ``start: what is wrong``).
 
     Args:
-        option: The option to change, as the backend's signature names it.
+        option: The option to change, as the backend's signature names it (or its key path
+            inside it, ``("hyperparameters", "lengthscale")``).
         message: What is wrong with it.
         value: The option's value.
     """
 
-    def __init__(self, option: str, message: str, value: Any = MISSING) -> None:
-        super().__init__((option,), message, value)
-        self.option = option
+    def __init__(self, option: str | tuple[str, ...], message: str, value: Any = MISSING) -> None:
+        path = (option,) if isinstance(option, str) else option
+        super().__init__(path, message, value)
+        self.option = path[0]
 
 
 @dataclass(frozen=True)
@@ -162,6 +167,35 @@ class MapChoices:
         if self.is_fixed and self.start != "botorch":
             raise ChoiceError(
                 "start", "has no effect with fixed hyperparameters (none is fitted)", self.start
+            )
+        if self.is_fixed:
+            self._check_fixed_for_kernel()
+
+    def _check_fixed_for_kernel(self) -> None:
+        """Fixed values give a lengthscale (or one per axis), a signal variance and the noise:
+        refuse them for a kernel with other parameters, and a list for one lengthscale."""
+        further = [n for n in self.kernel.parameter_names[2:] if n != SECOND_LENGTHSCALE]
+        if further:
+            raise ChoiceError(
+                "hyperparameters",
+                "fixed values give a lengthscale, a signal variance and the noise; this kernel "
+                f"also has {', '.join(further)}: learn them (hyperparameters: learned)",
+            )
+        lengthscale = None if isinstance(self.hyperparameters, str) else self.hyperparameters
+        if lengthscale is None or not isinstance(lengthscale["lengthscale"], list):
+            return
+        values = lengthscale["lengthscale"]
+        if SECOND_LENGTHSCALE not in self.kernel.parameter_names:
+            raise ChoiceError(
+                ("hyperparameters", "lengthscale"),
+                "a list of lengthscales (one per axis) needs a kernel with ard: true",
+                values,
+            )
+        if len(values) != AXES:
+            raise ChoiceError(
+                ("hyperparameters", "lengthscale"),
+                f"needs one lengthscale per axis ({AXES}), got {len(values)}",
+                values,
             )
 
     @property
@@ -210,18 +244,30 @@ class MapChoices:
             raw = LIBGP
         else:
             values = self.hyperparameters
-            raw = Hyperparameters(
-                lengthscale=values["lengthscale"],
-                outputscale=values["outputscale"],
-                noise=values["noise"],
-            )
-        return raw.to_model_units(extent, 1.0)
+            lengthscale = values["lengthscale"]
+            if isinstance(lengthscale, list):  # one per axis (checked in __post_init__)
+                raw = Hyperparameters(
+                    lengthscale=lengthscale[0],
+                    outputscale=values["outputscale"],
+                    noise=values["noise"],
+                    extra=((SECOND_LENGTHSCALE, lengthscale[1]),),
+                )
+            else:
+                raw = Hyperparameters(
+                    lengthscale=lengthscale,
+                    outputscale=values["outputscale"],
+                    noise=values["noise"],
+                )
+        return self.kernel.initial_hyperparameters(raw).to_model_units(extent, 1.0)
 
     def initial(self, extent: float, y_std: float) -> Hyperparameters:
-        """Where a cold fit starts, in the GP's units (outcomes over ``y_std``)."""
+        """Where a cold fit starts, in the GP's units (outcomes over ``y_std``), with every
+        parameter of the kernel."""
         if self.start == "libgp":
-            return LIBGP.to_model_units(extent, y_std**2)
-        return Hyperparameters.initial()
+            base = LIBGP.to_model_units(extent, y_std**2)
+        else:
+            base = Hyperparameters.initial()
+        return self.kernel.initial_hyperparameters(base)
 
     # BoTorch models ----------------------------------------------------------------------
     def botorch_model(
@@ -250,7 +296,7 @@ class MapChoices:
             gp.covar_module.requires_grad_(False)
             gp.likelihood.requires_grad_(False)
         set_hyperparameters(
-            gp, fixed if fixed is not None else self.initial(extent, self.y_std(gp))
+            gp, fixed if fixed is not None else self.initial(extent, self.y_std(gp)), self.kernel
         )
         return gp
 

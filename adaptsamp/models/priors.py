@@ -23,6 +23,45 @@ MIN_NOISE = 1e-4
 LENGTHSCALE_BOUNDS = (MIN_LENGTHSCALE, 1e2)
 OUTPUTSCALE_BOUNDS = (1e-6, 1e4)
 NOISE_BOUNDS = (MIN_NOISE, 1e2)
+#: Box on a rational quadratic's ``alpha`` (GPyTorch's is positive; no prior, as GPyTorch's).
+ALPHA_BOUNDS = (1e-3, 1e3)
+
+
+@dataclass(frozen=True)
+class ParameterKind:
+    """What a kernel parameter is: its unit, its box and whether a hyperprior is on it.
+
+    Args:
+        length: In metres in the field's units (a lengthscale), else dimensionless.
+        variance: In the field's units squared (a signal variance).
+        bounds: The box of every optimiser, in the GP's units.
+        prior: ``lengthscale`` (LogNormal), ``outputscale`` (Gamma) or None.
+    """
+
+    length: bool
+    variance: bool
+    bounds: tuple[float, float]
+    prior: str | None
+
+
+#: A kernel parameter's kind by the last part of its name (``k2.lengthscale_2``: ``lengthscale``):
+#: a lengthscale, a signal variance, a factor of a product (a ScaleKernel's outputscale that
+#: multiplies another's: dimensionless) or a rational quadratic's ``alpha``.
+PARAMETER_KINDS = {
+    "lengthscale": ParameterKind(True, False, LENGTHSCALE_BOUNDS, "lengthscale"),
+    "outputscale": ParameterKind(False, True, OUTPUTSCALE_BOUNDS, "outputscale"),
+    "factor": ParameterKind(False, False, OUTPUTSCALE_BOUNDS, "outputscale"),
+    "alpha": ParameterKind(False, False, ALPHA_BOUNDS, None),
+}
+
+
+def parameter_kind(name: str) -> ParameterKind:
+    """The kind of a kernel parameter named ``name`` (``lengthscale_2``, ``k2.factor``, ...).
+
+    Raises:
+        KeyError: For a name of no kind.
+    """
+    return PARAMETER_KINDS[name.rsplit(".", 1)[-1].split("_")[0]]
 
 
 @dataclass(frozen=True)
@@ -37,15 +76,45 @@ class Hyperparameters:
     field's raw units squared. :meth:`to_field_units` and
     :meth:`to_model_units` convert.
 
+    A kernel with more parameters than a lengthscale and a signal variance (per-axis
+    lengthscales, a rational quadratic's ``alpha``, the parts of a sum or a product)
+    keeps the others in :attr:`extra`, named as the kernel names them
+    (:attr:`MapKernel.parameter_names <adaptsamp.models.kernels.MapKernel.parameter_names>`);
+    ``lengthscale`` and ``outputscale`` are then its first part's (along the first axis).
+
     Args:
         lengthscale: Lengthscale ``l``.
         outputscale: Signal variance ``sigma_f^2``.
         noise: Measurement noise variance ``s^2``.
+        extra: The kernel's further parameters as ``(name, value)`` pairs, in its order.
     """
 
     lengthscale: float
     outputscale: float
     noise: float
+    extra: tuple[tuple[str, float], ...] = ()
+
+    @property
+    def kernel_values(self) -> tuple[float, ...]:
+        """The kernel's parameters in its order: lengthscale, outputscale, then :attr:`extra`."""
+        return (self.lengthscale, self.outputscale, *(v for _, v in self.extra))
+
+    @property
+    def extra_names(self) -> tuple[str, ...]:
+        """The names of :attr:`extra`."""
+        return tuple(n for n, _ in self.extra)
+
+    def _scaled(self, length: float, variance: float) -> tuple[tuple[str, float], ...]:
+        out = []
+        for name, value in self.extra:
+            kind = parameter_kind(name)
+            out.append(
+                (
+                    name,
+                    value * length if kind.length else value * variance if kind.variance else value,
+                )
+            )
+        return tuple(out)
 
     @classmethod
     def initial(cls) -> Hyperparameters:
@@ -64,11 +133,17 @@ class Hyperparameters:
             y_var: Variance the outcomes were standardised by (raw units^2).
         """
         return Hyperparameters(
-            self.lengthscale * extent, self.outputscale * y_var, self.noise * y_var
+            self.lengthscale * extent,
+            self.outputscale * y_var,
+            self.noise * y_var,
+            self._scaled(extent, y_var),
         )
 
     def to_model_units(self, extent: float, y_var: float) -> Hyperparameters:
         """From the field's units back to the GP's (the inverse of :meth:`to_field_units`)."""
         return Hyperparameters(
-            self.lengthscale / extent, self.outputscale / y_var, self.noise / y_var
+            self.lengthscale / extent,
+            self.outputscale / y_var,
+            self.noise / y_var,
+            self._scaled(1 / extent, 1 / y_var),
         )

@@ -107,14 +107,14 @@ def build_gp(
         )
     # Priors hold float32 buffers by default; in float64 the log prior is exact.
     model.to(torch.float64)
-    set_hyperparameters(model, Hyperparameters.initial())
+    chosen = map_kernel(kernel)
+    set_hyperparameters(model, chosen.initial_hyperparameters(Hyperparameters.initial()), chosen)
     return model
 
 
-def set_hyperparameters(model: SingleTaskGP, hp: Hyperparameters) -> None:
-    """Load ``hp`` into a model built by :func:`build_gp`."""
-    model.covar_module.base_kernel.lengthscale = torch.tensor(hp.lengthscale, dtype=torch.float64)
-    model.covar_module.outputscale = torch.tensor(hp.outputscale, dtype=torch.float64)
+def set_hyperparameters(model: SingleTaskGP, hp: Hyperparameters, kernel: MapKernel = SE) -> None:
+    """Load ``hp`` into a model built by :func:`build_gp` with ``kernel``."""
+    kernel.load(model.covar_module, hp)
     model.likelihood.noise = torch.tensor(hp.noise, dtype=torch.float64)
 
 
@@ -132,13 +132,9 @@ def set_mean_constant(model: SingleTaskGP, value: float) -> None:
         raise ValueError("a zero-mean model has no constant to set")
 
 
-def get_hyperparameters(model: SingleTaskGP) -> Hyperparameters:
-    """Read the hyperparameters of a model built by :func:`build_gp`."""
-    return Hyperparameters(
-        lengthscale=float(model.covar_module.base_kernel.lengthscale.item()),
-        outputscale=float(model.covar_module.outputscale.item()),
-        noise=float(model.likelihood.noise.item()),
-    )
+def get_hyperparameters(model: SingleTaskGP, kernel: MapKernel = SE) -> Hyperparameters:
+    """Read the hyperparameters of a model built by :func:`build_gp` with ``kernel``."""
+    return kernel.read(model.covar_module, float(model.likelihood.noise.item()))
 
 
 class ReplicatedSingleTaskGP(SingleTaskGP):
@@ -252,8 +248,7 @@ def replicated_gp(
             outcome_transform=None,
         )
     model.to(dt)
-    model.covar_module.base_kernel.lengthscale = torch.tensor(hp.lengthscale, dtype=dt)
-    model.covar_module.outputscale = torch.tensor(hp.outputscale * y_std**2, dtype=dt)
+    kernel.load(model.covar_module, kernel.in_outcome_units(hp, y_std**2))
     model.mean_module.constant.data.fill_(y_mean)
     model.requires_grad_(False)
     return model.eval()

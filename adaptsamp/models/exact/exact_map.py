@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 from functools import cached_property
 
 import numpy as np
@@ -24,7 +25,14 @@ from adaptsamp.models.exact.incremental import ExactPosterior, standardised_resi
 from adaptsamp.models.exact.likelihood import Standardized, log_posterior_density
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.exact.replicated_model import ReplicatedGP, Replicates
-from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
+from adaptsamp.models.interface import (
+    FieldMap,
+    MapPrediction,
+    ModelSettings,
+    check_measurement,
+    refuse_kernel,
+)
+from adaptsamp.models.kernels import MapKernel
 from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import normalising_cube
@@ -76,6 +84,16 @@ class GPMap(FieldMap):
             values) or ``libgp`` (the reference code base's).
     """
 
+    @classmethod
+    def kernel_refusal(cls, kernel: MapKernel) -> str | None:
+        """Kernels that are not stationary: the fast path's closed forms are of ``q - q'``."""
+        if kernel.stationary:
+            return None
+        return (
+            "the fast backend takes only stationary kernels (functions of q - q'): "
+            "a non-stationary one (gibbs) runs on the botorch backend"
+        )
+
     def __init__(
         self,
         bounds: Tensor,
@@ -99,6 +117,7 @@ class GPMap(FieldMap):
         self.cold_start_every = cold_start_every
         self.cold_start_first = cold_start_first
         self.kernel = settings.map_kernel
+        refuse_kernel(type(self), self.kernel)
         self.choices = MapChoices(mean, units, hyperparameters, start, self.kernel)
         # The exact likelihood of this kernel (the squared exponential's by default).
         self.density = functools.partial(log_posterior_density, kernel=self.kernel)
@@ -110,9 +129,12 @@ class GPMap(FieldMap):
             mean_at=self.choices.with_mean if mean == "constant" else None,
         )
         self.fits = FitHistory(self.fit_options, cold_start_every, cold_start_first)
-        self.data = ReplicatedData(self.lower.numpy(), self.extent, candidates.numpy())
+        self.data = ReplicatedData(
+            self.lower.numpy(), self.extent, candidates.numpy(), per_axis=self.kernel.per_axis
+        )
         fixed = self.choices.fixed(self.extent)
-        self.hp = Hyperparameters.initial() if fixed is None else fixed
+        initial = self.kernel.initial_hyperparameters(Hyperparameters.initial())
+        self.hp = initial if fixed is None else fixed
         self._posterior: ExactPosterior | None = None
         self._current = False
         self._residual: float | None = None
@@ -138,7 +160,7 @@ class GPMap(FieldMap):
             return None
         post = self._current_posterior()
         xn = (x.numpy() - self.data.lower) / self.data.extent
-        sqdist = ((self.data.points - xn) ** 2).sum(-1)
+        sqdist = self.kernel.reduce_axes((self.data.points - xn) ** 2)
         return standardised_residual(post, sqdist, (y - post.state.y_mean) / post.state.y_std)
 
     def refit(self) -> bool:
@@ -216,7 +238,7 @@ class GPMap(FieldMap):
             return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist, self.kernel)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
-            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            hp = replace(self.hp, noise=self.hp.noise * 10)
             return ExactPosterior.build(hp, self._gp_data(hp), sqdist, self.kernel)
 
     def predict(self) -> MapPrediction:

@@ -67,7 +67,7 @@ class FitOptions:
 class FitResult:
     """Outcome of one fit: the optimum, its loss per datum, and whether it is usable.
 
-    ``curvature`` is the optimiser's `3 x 3` inverse-Hessian estimate at the
+    ``curvature`` is the optimiser's `p x p` inverse-Hessian estimate at the
     optimum (log-parameters, loss per datum): the next warm start's.
     ``rival`` is the best other local optimum found (in another basin), which
     the next fit warm-starts too.
@@ -81,14 +81,28 @@ class FitResult:
     rival: FitResult | None = None
 
 
+def log_bounds(extra: tuple[str, ...] = ()) -> tuple[Array, Array]:
+    """The box on ``log [l, sigma_f^2, s^2, *extra]``: :data:`LOG_BOUNDS`, and each further
+    kernel parameter's by its kind (:func:`~adaptsamp.models.priors.parameter_kind`)."""
+    if not extra:
+        return _LOG_LOWER, _LOG_UPPER
+    more = np.log([P.parameter_kind(name).bounds for name in extra]).T
+    return np.concatenate([_LOG_LOWER, more[0]]), np.concatenate([_LOG_UPPER, more[1]])
+
+
 def _to_theta(hp: Hyperparameters) -> Array:
-    theta = np.log([hp.lengthscale, hp.outputscale, hp.noise])
-    return np.clip(theta, _LOG_LOWER, _LOG_UPPER)
+    lower, upper = log_bounds(hp.extra_names)
+    theta = np.log([hp.lengthscale, hp.outputscale, hp.noise, *(v for _, v in hp.extra)])
+    return np.clip(theta, lower, upper)
 
 
-def _from_theta(theta: Array) -> Hyperparameters:
-    ls, sf2, s2 = np.exp(theta)
-    return Hyperparameters(float(ls), float(sf2), float(s2))
+def _from_theta(theta: Array, extra: tuple[str, ...] = ()) -> Hyperparameters:
+    if not extra:
+        ls, sf2, s2 = np.exp(theta)
+        return Hyperparameters(float(ls), float(sf2), float(s2))
+    values = [float(v) for v in np.exp(theta)]
+    ls, sf2, s2 = values[:3]
+    return Hyperparameters(ls, sf2, s2, tuple(zip(extra, values[3:], strict=True)))
 
 
 #: ``(hp, data, use_priors) -> (log p(y) [+ log prior], gradient w.r.t. log [l, sigma_f^2, s^2])``:
@@ -96,28 +110,37 @@ def _from_theta(theta: Array) -> Hyperparameters:
 Density = Callable[[Hyperparameters, Any, bool], tuple[float, Array]]
 
 
-def _loss_function(data: Any, options: FitOptions, density: Density) -> LossAndGrad:
+def _loss_function(
+    data: Any, options: FitOptions, density: Density, extra: tuple[str, ...] = ()
+) -> LossAndGrad:
     """``theta -> -(log p(y) + log prior) / N`` and its gradient (BoTorch's loss scale)."""
     n_obs = data.num_observations
 
     def loss(theta: Array) -> tuple[float, Array]:
-        hp = _from_theta(theta)
+        hp = _from_theta(theta, extra)
         try:
             # A profiled constant sits at its optimum: its gradient is zero (envelope theorem).
             seen = data if options.mean_at is None else options.mean_at(hp, data)
             value, grad = density(hp, seen, options.use_priors)
         except np.linalg.LinAlgError:
-            return FAILED_LOSS, np.zeros(3)
+            return FAILED_LOSS, np.zeros(theta.shape[0])
         if not math.isfinite(value):
-            return FAILED_LOSS, np.zeros(3)
+            return FAILED_LOSS, np.zeros(theta.shape[0])
         return -value / n_obs, -grad / n_obs
 
     return loss
 
 
-def _result(theta: Array, loss: float, evaluations: int, curvature: Array | None) -> FitResult:
+def _result(
+    theta: Array,
+    loss: float,
+    evaluations: int,
+    curvature: Array | None,
+    extra: tuple[str, ...] = (),
+) -> FitResult:
     ok = bool(np.isfinite(theta).all() and math.isfinite(loss) and loss < FAILED_LOSS)
-    return FitResult(_from_theta(theta), float(loss), ok, evaluations, curvature if ok else None)
+    hp = _from_theta(theta, extra)
+    return FitResult(hp, float(loss), ok, evaluations, curvature if ok else None)
 
 
 def fit_from(
@@ -127,7 +150,8 @@ def fit_from(
     curvature: Array | None = None,
     density: Density = log_posterior_density,
 ) -> FitResult:
-    """Minimise the loss per datum over ``log [l, sigma_f^2, s^2]`` from ``start``.
+    """Minimise the loss per datum over ``log [l, sigma_f^2, s^2]`` (and the kernel's further
+    parameters, :attr:`Hyperparameters.extra`) from ``start``.
 
     With the previous fit's ``curvature`` (a warm start), dense BFGS from that
     inverse Hessian (:func:`~adaptsamp.models.exact.quasi_newton.minimize_bfgs`);
@@ -139,25 +163,28 @@ def fit_from(
         start: Where the optimiser starts.
         data: Standardised replicated data.
         options: Fit options.
-        curvature: `3 x 3` inverse Hessian of the last fit, or None (cold).
+        curvature: `p x p` inverse Hessian of the last fit, or None (cold).
         density: What is maximised (the exact GP's log posterior density by default).
     """
-    loss = _loss_function(data, options, density)
+    extra = start.extra_names
+    loss = _loss_function(data, options, density, extra)
     theta, evaluations = _to_theta(start), 0
-    if curvature is not None:
-        warm = minimize_bfgs(loss, theta, _LOG_LOWER, _LOG_UPPER, curvature, GTOL)
+    lower, upper = log_bounds(extra)
+    if curvature is not None and curvature.shape[0] == theta.shape[0]:
+        warm = minimize_bfgs(loss, theta, lower, upper, curvature, GTOL)
         if warm.converged:
-            return _result(warm.x, warm.fun, warm.evaluations, warm.inverse_hessian)
+            return _result(warm.x, warm.fun, warm.evaluations, warm.inverse_hessian, extra)
         theta, evaluations = warm.x, warm.evaluations
     res = minimize(
         loss,
         theta,
         jac=True,
         method="L-BFGS-B",
-        bounds=LOG_BOUNDS,
+        bounds=LOG_BOUNDS if not extra else list(zip(lower, upper, strict=True)),
         options={"maxiter": options.max_iterations, "gtol": GTOL},
     )
-    return _result(res.x, res.fun, evaluations + int(res.nfev), res.hess_inv.todense())
+    curvature = res.hess_inv.todense()
+    return _result(res.x, res.fun, evaluations + int(res.nfev), curvature, extra)
 
 
 def _distinct(a: FitResult, b: FitResult) -> bool:

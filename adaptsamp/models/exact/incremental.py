@@ -119,21 +119,22 @@ class ExactPosterior:
         """Posterior mean and latent variance of ``f`` at the candidates, raw units."""
         s = self.state
         mean = self._times_cross(s.alpha)
-        var = np.maximum(s.hp.outputscale - self.explained, MIN_VARIANCE)
+        var = np.maximum(s.kernel.prior_variance(s.hp) - self.explained, MIN_VARIANCE)
         return s.y_mean + s.y_std * mean, s.y_std**2 * var
 
     def predict_point(self, sqdist: Array) -> tuple[float, float]:
         """Mean and latent variance of ``f`` at one point, standardised units.
 
         Args:
-            sqdist: `m` squared distances from the point to the distinct points.
+            sqdist: `m` squared distances from the point to the distinct points (`m x d` per
+                axis).
         """
         s = self.state
         k = s.kernel.covariance(s.hp, sqdist)
         v, info = dtrtrs(s.chol, k, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
-        return float(k @ s.alpha), max(s.hp.outputscale - float(v @ v), MIN_VARIANCE)
+        return float(k @ s.alpha), max(s.kernel.prior_variance(s.hp) - float(v @ v), MIN_VARIANCE)
 
     def loss(self, standardized: Standardized, use_priors: bool) -> float:
         """The fit's loss per datum, ``-(log p(y) + log prior) / N``, at these hyperparameters."""
@@ -170,7 +171,7 @@ class ExactPosterior:
         appended, num = self.appended, self.num_appended
         for j in range(m_old, data.num_distinct):
             column = kernel.covariance(hp, data.sqdist[j, :j])
-            diagonal = hp.outputscale + hp.noise / data.counts[j]
+            diagonal = kernel.prior_variance(hp) + hp.noise / data.counts[j]
             old = L
             L, row = append(old, column, diagonal)
             w, info = dtrtrs(old, row, lower=1, trans=1)

@@ -34,7 +34,8 @@ class Standardized:
     """Replicated data in standardised units, as the GP sees it.
 
     Args:
-        sqdist: `m x m` squared distances of the normalised distinct points.
+        sqdist: `m x m` squared distances of the normalised distinct points (`m x m x d`
+            per axis, for a kernel that takes them so).
         counts: `m` replicate counts.
         means: `m` standardised point means.
         within_ss: Total within-point sum of squares, standardised.
@@ -97,12 +98,28 @@ def _gamma_logpdf(x: float, concentration: float, rate: float) -> tuple[float, f
     return logp, (a - 1) - b * x
 
 
+def _kernel_prior(name: str, value: float) -> tuple[float, float]:
+    """A further kernel parameter's log prior and its derivative w.r.t. its log: the
+    lengthscale's or the signal variance's by its kind, none for ``alpha``."""
+    prior = P.parameter_kind(name).prior
+    if prior == "lengthscale":
+        return _lognormal_logpdf(value, P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE)
+    if prior == "outputscale":
+        return _gamma_logpdf(value, P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE)
+    return 0.0, 0.0
+
+
 def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
-    """Sum of the hyperpriors' log densities and its gradient w.r.t. log-parameters."""
+    """Sum of the hyperpriors' log densities and its gradient w.r.t. log-parameters
+    (``log [l, sigma_f^2, s^2]``, then the kernel's further parameters)."""
     lp_l, g_l = _lognormal_logpdf(hp.lengthscale, P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE)
     lp_s, g_s = _gamma_logpdf(hp.outputscale, P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE)
     lp_n, g_n = _lognormal_logpdf(hp.noise, P.NOISE_LOC, P.NOISE_SCALE)
-    return lp_l + lp_s + lp_n, np.array([g_l, g_s, g_n])
+    if not hp.extra:
+        return lp_l + lp_s + lp_n, np.array([g_l, g_s, g_n])
+    more = [_kernel_prior(name, value) for name, value in hp.extra]
+    total = lp_l + lp_s + lp_n + sum(lp for lp, _ in more)
+    return total, np.array([g_l, g_s, g_n, *(g for _, g in more)])
 
 
 def log_marginal_likelihood(
@@ -118,11 +135,12 @@ def log_marginal_likelihood(
     Args:
         hp: Hyperparameters.
         data: Standardised replicated data.
-        with_grad: Also compute the gradient w.r.t. ``log [l, sigma_f^2, s^2]``.
+        with_grad: Also compute the gradient w.r.t. ``log [l, sigma_f^2, s^2]`` (and the
+            kernel's further parameters, in :attr:`Hyperparameters.extra`'s order).
         kernel: The GP's kernel.
 
     Returns:
-        The value (a float, un-normalised: not divided by ``N``) and a `3`
+        The value (a float, un-normalised: not divided by ``N``) and a `3 + len(extra)`
         gradient array (zeros when ``with_grad`` is False).
 
     Raises:
@@ -133,12 +151,13 @@ def log_marginal_likelihood(
     K = kernel.covariance(hp, data.sqdist)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     value = log_likelihood_at(hp, data, L, alpha)
-    grad = np.zeros(3)
+    grad = np.zeros(3 + len(hp.extra))
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
-        WK = W * K
-        grad[0] = 0.5 * kernel.log_lengthscale_gradient(hp, data.sqdist, WK)
-        grad[1] = 0.5 * WK.sum()
+        kernel_grad = kernel.log_parameter_gradients(hp, data.sqdist, W, K)
+        grad[0] = 0.5 * kernel_grad[0]
+        grad[1] = 0.5 * kernel_grad[1]
+        grad[3:] = 0.5 * kernel_grad[2:]
         grad[2] = 0.5 * s2 * np.dot(W.diagonal(), data.inverse_counts)
         grad[2] += -0.5 * (n_obs - m) + 0.5 * data.within_ss / s2
     return float(value), grad
@@ -248,5 +267,5 @@ class PosteriorState:
         V, info = dtrtrs(self.chol, Kc.T, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
-        var = np.maximum(hp.outputscale - (V * V).sum(0), MIN_VARIANCE)
+        var = np.maximum(self.kernel.prior_variance(hp) - (V * V).sum(0), MIN_VARIANCE)
         return self.y_mean + self.y_std * mean, self.y_std**2 * var

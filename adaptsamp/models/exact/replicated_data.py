@@ -26,6 +26,8 @@ class ReplicatedData:
         capacity: Initial storage for distinct points (grows by doubling).
         pairwise: Keep the distinct points' squared distances to each other (an
             exact GP's; a sparse GP needs none).
+        per_axis: Keep each axis' squared difference (`... x d`) instead of their sum
+            (what a kernel of per-axis lengthscales takes).
     """
 
     def __init__(
@@ -35,6 +37,7 @@ class ReplicatedData:
         eval_points: Array,
         capacity: int = 256,
         pairwise: bool = True,
+        per_axis: bool = False,
     ) -> None:
         self.lower = np.asarray(lower, dtype=np.float64)
         self.extent = float(extent)
@@ -47,8 +50,10 @@ class ReplicatedData:
         self._means = np.zeros(capacity)
         self._m2 = np.zeros(capacity)
         self.pairwise = pairwise
-        self._sqdist = np.zeros((capacity, capacity) if pairwise else (0, 0))
-        self._eval_sqdist = np.zeros((self.eval_points.shape[0], capacity))
+        self.per_axis = per_axis
+        self._tail: tuple[int, ...] = (d,) if per_axis else ()
+        self._sqdist = np.zeros(((capacity, capacity) if pairwise else (0, 0)) + self._tail)
+        self._eval_sqdist = np.zeros((self.eval_points.shape[0], capacity) + self._tail)
         self.num_distinct = 0
         self.num_observations = 0
 
@@ -79,11 +84,13 @@ class ReplicatedData:
         self._points[i] = xn
         self._raw_points[i] = x
         if self.pairwise:
-            row = ((self._points[: i + 1] - xn) ** 2).sum(-1)
+            row = (self._points[: i + 1] - xn) ** 2
+            row = row if self.per_axis else row.sum(-1)
             self._sqdist[i, : i + 1] = row
             self._sqdist[: i + 1, i] = row
         if self.eval_points.shape[0]:
-            self._eval_sqdist[:, i] = ((self.eval_points - xn) ** 2).sum(-1)
+            cross = (self.eval_points - xn) ** 2
+            self._eval_sqdist[:, i] = cross if self.per_axis else cross.sum(-1)
         self.num_distinct += 1
         return i
 
@@ -102,8 +109,9 @@ class ReplicatedData:
         self._means = grown(self._means, (cap,))
         self._m2 = grown(self._m2, (cap,))
         if self.pairwise:
-            self._sqdist = grown(self._sqdist[:m, :m], (cap, cap))
-        self._eval_sqdist = grown(self._eval_sqdist, (self._eval_sqdist.shape[0], cap))
+            self._sqdist = grown(self._sqdist[:m, :m], (cap, cap) + self._tail)
+        shape = (self._eval_sqdist.shape[0], cap) + self._tail
+        self._eval_sqdist = grown(self._eval_sqdist, shape)
 
     # Views of the filled part -------------------------------------------------
     @property
@@ -133,21 +141,22 @@ class ReplicatedData:
 
     @property
     def sqdist(self) -> Array:
-        """`m x m` squared distances between normalised distinct points."""
+        """`m x m` squared distances between normalised distinct points (`m x m x d` per axis)."""
         m = self.num_distinct
         return self._sqdist[:m, :m]
 
     @property
     def eval_sqdist(self) -> Array:
-        """`c x m` squared distances from the evaluation points to the distinct points."""
+        """`c x m` squared distances from the evaluation points to the distinct points
+        (`c x m x d` per axis)."""
         return self._eval_sqdist[:, : self.num_distinct]
 
     def drop_distances(self) -> None:
         """Stop keeping the pairwise and evaluation-point distances (and free them)."""
         self.pairwise = False
-        self._sqdist = np.zeros((0, 0))
+        self._sqdist = np.zeros((0, 0) + self._tail)
         self.eval_points = self.eval_points[:0]
-        self._eval_sqdist = np.zeros((0, self._points.shape[0]))
+        self._eval_sqdist = np.zeros((0, self._points.shape[0]) + self._tail)
 
     def standardization(self) -> tuple[float, float]:
         """Mean and std of all raw measurements, exactly as BoTorch's ``Standardize``.

@@ -139,8 +139,8 @@ class ReplicatedGP(MapModel):
 
     # Posterior ----------------------------------------------------------------
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
-        sq = torch.cdist(A, B, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
-        return self.state.kernel.covariance(self.hp, sq)
+        kernel = self.state.kernel
+        return kernel.covariance(self.hp, kernel.squared_distances(A, B))
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> Posterior:
         """q > 1: the ``SingleTaskGP`` of :attr:`exact`."""
@@ -163,7 +163,8 @@ class ReplicatedGP(MapModel):
         mean = (Kx @ self.alpha).reshape(*batch, 1)
         V = torch.linalg.solve_triangular(self.chol, Kx.T, upper=False)  # m x (batch * q)
         noise = self.hp.noise if observation_noise is True else 0.0
-        var = (self.hp.outputscale + noise - V.pow(2).sum(0)).clamp_min(MIN_VARIANCE)
+        prior = self.state.kernel.prior_variance(self.hp)
+        var = (prior + noise - V.pow(2).sum(0)).clamp_min(MIN_VARIANCE)
         variance = self.y_std**2 * var.reshape(*batch, 1)
         if isinstance(observation_noise, Tensor):
             variance = variance + observation_noise.squeeze(-1)

@@ -135,12 +135,10 @@ def log_bound(hp: Hyperparameters, data: SparseData, use_priors: bool) -> tuple[
     Raises:
         numpy.linalg.LinAlgError: If ``K_mm`` or ``B`` is not positive definite.
     """
-    theta = torch.tensor(
-        [math.log(hp.lengthscale), math.log(hp.outputscale), math.log(hp.noise)],
-        dtype=torch.float64,
-        requires_grad=True,
-    )
-    value = _bound(theta, data)
+    logs = [math.log(hp.lengthscale), math.log(hp.outputscale), math.log(hp.noise)]
+    logs += [math.log(v) for _, v in hp.extra]
+    theta = torch.tensor(logs, dtype=torch.float64, requires_grad=True)
+    value = _bound(theta, data, hp.extra_names)
     value.backward()
     grad = theta.grad
     assert grad is not None
@@ -181,13 +179,20 @@ class _LogDetQuadratic(torch.autograd.Function):
         return -0.5 * grad * (inverse + torch.outer(w, w)), grad * w
 
 
-def _bound(theta: torch.Tensor, data: SparseData) -> torch.Tensor:
+def _bound(theta: torch.Tensor, data: SparseData, extra: tuple[str, ...] = ()) -> torch.Tensor:
     ls, sf2, s2 = theta[0].exp(), theta[1].exp(), theta[2].exp()
     counts = torch.from_numpy(data.counts)
     means = torch.from_numpy(data.means)
     n_obs = data.num_observations
-    factors = data.lattice.factors(ls, data.jitter)
-    A = data.lattice.project(factors, ls, sf2.sqrt(), data.index)
+    if extra:  # the kernel's further parameters, as Tensors for autograd
+        more = tuple(zip(extra, theta[3:].exp(), strict=True))
+        hp = Hyperparameters(ls, sf2, s2, more)  # type: ignore[arg-type]
+        ls_or_hp: Any = hp
+        sf2 = data.lattice.kernel.prior_variance(hp)
+    else:
+        ls_or_hp = ls
+    factors = data.lattice.factors(ls_or_hp, data.jitter)
+    A = data.lattice.project(factors, ls_or_hp, sf2.sqrt(), data.index)
     eye = torch.eye(data.lattice.size, dtype=torch.float64)
     B = eye + A.gram(counts) / s2
     Ay = A.weighted_sum(counts * means)
@@ -254,6 +259,11 @@ class SparsePosterior:
     logdet: float
     trace: float
 
+    @property
+    def prior_variance(self) -> float:
+        """``k(x, x)`` at ``hp`` (the signal variance, or a product kernel's product of them)."""
+        return float(self.lattice.kernel.prior_variance(self.hp))
+
     @classmethod
     def build(
         cls,
@@ -279,13 +289,13 @@ class SparsePosterior:
         Raises:
             numpy.linalg.LinAlgError: If ``K_mm`` or ``B`` is not positive definite.
         """
-        factors = lattice.factors(hp.lengthscale, jitter)
-        scale = math.sqrt(hp.outputscale)
-        A = lattice.project(factors, hp.lengthscale, scale, points)
+        factors = lattice.factors(hp, jitter)
+        scale = math.sqrt(lattice.kernel.prior_variance(hp))
+        A = lattice.project(factors, hp, scale, points)
         n = torch.from_numpy(np.asarray(counts, dtype=np.float64))
         B = np.eye(lattice.size) + A.gram(n).numpy() / hp.noise
         b_inverse, logdet = _inverse(B)
-        at = lattice.project(factors, hp.lengthscale, scale, candidates)
+        at = lattice.project(factors, hp, scale, candidates)
         return cls(
             hp,
             lattice,
@@ -305,7 +315,8 @@ class SparsePosterior:
         """`M` ``a = L_m^{-1} k_m(x)`` of one `d` point (GP units)."""
         index = AxisIndex.of(np.asarray(x, dtype=np.float64)[None])
         hp = self.hp
-        a = self.lattice.project(self.factors, hp.lengthscale, math.sqrt(hp.outputscale), index)
+        scale = math.sqrt(self.prior_variance)
+        a = self.lattice.project(self.factors, hp, scale, index)
         return a.dense()[:, 0].numpy()
 
     def add(self, x: Array, y: float) -> SparsePosterior:
@@ -342,7 +353,7 @@ class SparsePosterior:
         Ay = (self.weighted - y_mean * self.total) / y_std
         quad = sum_sq / hp.noise - float(Ay @ self.b_inverse @ Ay) / hp.noise**2
         value = -0.5 * n * (LOG_2PI + math.log(hp.noise)) - 0.5 * self.logdet - 0.5 * quad
-        return value - 0.5 * (n * hp.outputscale - self.trace) / hp.noise
+        return value - 0.5 * (n * self.prior_variance - self.trace) / hp.noise
 
     def weights(self, y_mean: float) -> Array:
         """`M` ``v`` with ``mu(x) = y_mean + a_x^T v`` (raw units)."""
@@ -352,12 +363,12 @@ class SparsePosterior:
         """Posterior mean and latent variance of ``f`` at the candidates, raw units."""
         v = torch.from_numpy(self.weights(y_mean))
         mean = y_mean + self.candidates.contract(v).numpy()
-        var = self.hp.outputscale - self.prior_explained + self.data_explained
+        var = self.prior_variance - self.prior_explained + self.data_explained
         return mean, y_std**2 * np.maximum(var, MIN_VARIANCE)
 
     def predict_point(self, x: Array, y_mean: float, y_std: float) -> tuple[float, float]:
         """Mean (raw units) and latent variance (GP units) of ``f`` at one `d` point (GP units)."""
         a = self.project(x)
         mean = y_mean + float(a @ self.weights(y_mean))
-        var = self.hp.outputscale - float(a @ a) + float(a @ self.b_inverse @ a)
+        var = self.prior_variance - float(a @ a) + float(a @ self.b_inverse @ a)
         return mean, max(var, MIN_VARIANCE)

@@ -37,6 +37,7 @@ from numpy.typing import NDArray
 from torch import Tensor
 
 from adaptsamp.models.kernels import SE, MapKernel
+from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.workspace import DTYPE
 
 Array = NDArray[np.float64]
@@ -70,6 +71,18 @@ def lattice_shape(bounds: Array, count: int) -> tuple[int, int]:
     width, height = bounds[1] - bounds[0]
     nx = max(1, round(math.sqrt(count * width / height)))
     return nx, max(1, round(count / nx))
+
+
+#: The kernel's parameters the lattice's correlations take: hyperparameters (their values
+#: floats or Tensors), or a lengthscale alone (an isotropic kernel's).
+AxisParameters = Hyperparameters | Tensor | float
+
+
+def _parameters(given: AxisParameters) -> Hyperparameters:
+    """``given`` as hyperparameters (a lengthscale alone: with unit variances)."""
+    if isinstance(given, Hyperparameters):
+        return given
+    return Hyperparameters(given, 1.0, 1.0)  # type: ignore[arg-type]
 
 
 def _cholesky(A: Tensor) -> Tensor:
@@ -136,9 +149,9 @@ class Lattice:
                 f"the lattice needs a kernel that is a product over axes: {self.kernel}"
             )
 
-    def _correlation(self, a: Tensor, b: Tensor, lengthscale: Tensor | float) -> Tensor:
-        """`len(a) x len(b)` correlations of two coordinate vectors along one axis."""
-        return self.kernel.axis_factor(a, b, lengthscale)
+    def _correlation(self, axis: int, a: Tensor, b: Tensor, hp: AxisParameters) -> Tensor:
+        """`len(a) x len(b)` correlations of two coordinate vectors along ``axis``."""
+        return self.kernel.axis_correlation(axis, a, b, _parameters(hp))
 
     @classmethod
     def over(cls, bounds: Array, count: int, kernel: MapKernel = SE) -> Lattice:
@@ -177,22 +190,26 @@ class Lattice:
         gy, gx = torch.meshgrid(self.ys, self.xs, indexing="ij")
         return torch.stack([gx.reshape(-1), gy.reshape(-1)], dim=-1)
 
-    def factors(self, lengthscale: Tensor | float, jitter: float = JITTER) -> tuple[Tensor, Tensor]:
+    def factors(self, lengthscale: AxisParameters, jitter: float = JITTER) -> tuple[Tensor, Tensor]:
         """``(L_x, L_y)``: lower Cholesky factors of the axes' correlations, jitter included.
+
+        Args:
+            lengthscale: The kernel's hyperparameters (GP units), or its lengthscale alone.
+            jitter: Added to each axis' diagonal.
 
         Raises:
             numpy.linalg.LinAlgError: If an axis' matrix is not positive definite.
         """
         out = []
-        for axis in (self.xs, self.ys):
+        for i, axis in enumerate((self.xs, self.ys)):
             eye = torch.eye(axis.shape[0], dtype=DTYPE)
-            out.append(_cholesky(self._correlation(axis, axis, lengthscale) + jitter * eye))
+            out.append(_cholesky(self._correlation(i, axis, axis, lengthscale) + jitter * eye))
         return out[0], out[1]
 
     def project(
         self,
         factors: tuple[Tensor, Tensor],
-        lengthscale: Tensor | float,
+        lengthscale: AxisParameters,
         scale: Tensor | float,
         index: AxisIndex,
     ) -> Projections:
@@ -200,16 +217,16 @@ class Lattice:
 
         Args:
             factors: ``(L_x, L_y)`` of :meth:`factors` at ``lengthscale``.
-            lengthscale: The kernel's lengthscale (GP units).
+            lengthscale: The kernel's hyperparameters (GP units), or its lengthscale alone.
             scale: ``sigma_f``, the square root of the signal variance.
             index: The points, by their distinct coordinates.
         """
         Lx, Ly = factors
         qx = torch.linalg.solve_triangular(
-            Lx, self._correlation(self.xs, index.xs, lengthscale), upper=False
+            Lx, self._correlation(0, self.xs, index.xs, lengthscale), upper=False
         )
         qy = torch.linalg.solve_triangular(
-            Ly, self._correlation(self.ys, index.ys, lengthscale), upper=False
+            Ly, self._correlation(1, self.ys, index.ys, lengthscale), upper=False
         )
         return Projections(qx, qy, scale, index)
 

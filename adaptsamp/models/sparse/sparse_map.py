@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+from dataclasses import replace
 from functools import cached_property
 from typing import Literal
 
@@ -84,9 +85,10 @@ def check_inducing(inducing: int, num_candidates: int) -> None:
         )
 
 
-def _sqdist(A: Array, B: Array) -> Array:
-    """`a x b` squared distances between the rows of ``A`` and ``B``."""
-    return ((A[:, None, :] - B[None, :, :]) ** 2).sum(-1)
+def _sqdist(A: Array, B: Array, kernel: MapKernel) -> Array:
+    """`a x b` squared distances between the rows of ``A`` and ``B`` (`a x b x d` per axis,
+    for a kernel that takes them so)."""
+    return kernel.reduce_axes((A[:, None, :] - B[None, :, :]) ** 2)
 
 
 def _normalised(lattice: Lattice, lower: Array, extent: float) -> Lattice:
@@ -185,7 +187,7 @@ class SparseGPMap(FieldMap):
         options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
         self.fits = FitHistory(options, cold_start_every, COLD_START_FIRST)
         self.data = ReplicatedData(lower, self.extent, np.zeros((0, 2)), pairwise=False)
-        self.hp = Hyperparameters.initial()
+        self.hp = self.kernel.initial_hyperparameters(Hyperparameters.initial())
         self._posterior: SparsePosterior | None = None
         self._pending: list[tuple[Array, float]] = []
         self._residual: float | None = None
@@ -266,7 +268,7 @@ class SparseGPMap(FieldMap):
         mean, std = data.standardization()
         counts, points = data.counts[keep], data.points[keep]
         return Standardized(
-            sqdist=_sqdist(points, points),
+            sqdist=_sqdist(points, points, self.kernel),
             counts=counts,
             means=(data.means[keep] - mean) / std,
             within_ss=float(data.within_ss[keep].sum()) / std**2,
@@ -299,11 +301,12 @@ class SparseGPMap(FieldMap):
             due = self.settings.surprised(self._residual, rise)
         if not due:
             return True
+        initial = self.kernel.initial_hyperparameters(Hyperparameters.initial())
         if self.learn == "subset":
             density = functools.partial(log_posterior_density, kernel=self.kernel)
-            result = self.fits.fit(self._subset_data(), density)
+            result = self.fits.fit(self._subset_data(), density, initial=initial)
         else:
-            result = self.fits.fit(self._sparse_data(), log_bound)
+            result = self.fits.fit(self._sparse_data(), log_bound, initial=initial)
         if result.ok:
             self.hp = result.hp
         self._posterior, self._pending = None, []
@@ -325,7 +328,7 @@ class SparseGPMap(FieldMap):
             return SparsePosterior.build(self.hp, self.lattice, *args)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
-            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            hp = replace(self.hp, noise=self.hp.noise * 10)
             return SparsePosterior.build(hp, self.lattice, *args)
 
     def _measured_candidates(self) -> tuple[Array, Array]:

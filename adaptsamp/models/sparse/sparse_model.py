@@ -76,9 +76,8 @@ class SparseGP(MapModel):
         """`batch x M x n` ``a = L_m^{-1} k_m(x)`` of `batch x n x d` normalised points."""
         flat = Xn.reshape(-1, Xn.shape[-1])
         hp = self.hp
-        A = self.lattice.project(
-            self.factors, hp.lengthscale, hp.outputscale**0.5, AxisIndex.each(flat)
-        ).dense()  # M x (batch n)
+        scale = self.lattice.kernel.prior_variance(hp) ** 0.5
+        A = self.lattice.project(self.factors, hp, scale, AxisIndex.each(flat)).dense()  # M x n
         return A.reshape(A.shape[0], *Xn.shape[:-1]).movedim(0, -2)
 
     def marginal(
@@ -95,14 +94,14 @@ class SparseGP(MapModel):
             A = self._projections(flat.unsqueeze(0))[0]  # M x n
             mean = (self.y_mean + self.weights @ A).reshape(*batch, 1)
             explained = (A * (self.b_inverse @ A)).sum(0) - A.pow(2).sum(0)
-            var = (self.hp.outputscale + explained).clamp_min(MIN_VARIANCE)
+            var = (self.lattice.kernel.prior_variance(self.hp) + explained).clamp_min(MIN_VARIANCE)
             variance = self.y_std**2 * var.reshape(*batch, 1)
         return mean, with_observation_noise(variance, observation_noise, self.noise)
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> GPyTorchPosterior:
         Xn = (X - self.lower) / self.extent
         A = self._projections(Xn)  # batch x M x q
-        sq = torch.cdist(Xn, Xn, compute_mode="donot_use_mm_for_euclid_dist").pow(2)
+        sq = self.lattice.kernel.squared_distances(Xn, Xn)
         At = A.transpose(-1, -2)
         cov = self.lattice.kernel.covariance(self.hp, sq) - At @ A + At @ (self.b_inverse @ A)
         cov = self.y_std**2 * (0.5 * (cov + cov.transpose(-1, -2)))
