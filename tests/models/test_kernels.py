@@ -281,7 +281,8 @@ def test_the_lattice_backends_refuse_a_kernel_that_is_not_a_product(backend):
     message = f"model.kernel: the {name} backend takes only kernels that are products over axes"
     with pytest.raises(ValueError, match=message):
         backend(WS.bounds, WS.candidates(), settings, inducing=60)
-    assert kernel_refusal(name, Matern(1.5)) == message.removeprefix("model.kernel: ") + " (se)"
+    listed = " (se, with or without ard, and products of those)"
+    assert kernel_refusal(name, Matern(1.5)) == message.removeprefix("model.kernel: ") + listed
     assert kernel_refusal(name, SE) is None
     assert kernel_refusal("fast", Matern(1.5)) is None
     backend(WS.bounds, WS.candidates(), ModelSettings(), inducing=60)  # se: taken

@@ -200,4 +200,6 @@ def test_a_start_with_fixed_hyperparameters_is_refused(backend):
 def test_bad_choices_fail_at_their_key(backend, options, key):
     with pytest.raises(ValidationError) as err:
         backend_factory(backend, **options)
-    assert err.value.errors()[0]["loc"] == key
+    # A lengthscale is one value or one per axis: pydantic's location then ends in the
+    # union's branch (which the config's messages drop).
+    assert err.value.errors()[0]["loc"][: len(key)] == key

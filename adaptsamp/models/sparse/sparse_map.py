@@ -103,7 +103,10 @@ def product_kernels_only(backend: str, kernel: MapKernel) -> str | None:
     if kernel.separable:
         return None
     names = ", ".join(separable_kernels())
-    return f"the {backend} backend takes only kernels that are products over axes ({names})"
+    return (
+        f"the {backend} backend takes only kernels that are products over axes ({names}, "
+        "with or without ard, and products of those)"
+    )
 
 
 class SparseGPMap(FieldMap):
