@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import functools
 import math
+from dataclasses import replace
 from functools import cached_property
 from typing import Literal
 
@@ -117,9 +118,10 @@ def check_lattice_options(inducing: int | None, max_inducing: int, num_candidate
         check_inducing_memory(max_inducing, "max_inducing")
 
 
-def _sqdist(A: Array, B: Array) -> Array:
-    """`a x b` squared distances between the rows of ``A`` and ``B``."""
-    return ((A[:, None, :] - B[None, :, :]) ** 2).sum(-1)
+def _sqdist(A: Array, B: Array, kernel: MapKernel) -> Array:
+    """`a x b` squared distances between the rows of ``A`` and ``B`` (`a x b x d` per axis,
+    for a kernel that takes them so)."""
+    return kernel.reduce_axes((A[:, None, :] - B[None, :, :]) ** 2)
 
 
 def _normalised(lattice: Lattice, lower: Array, extent: float) -> Lattice:
@@ -134,7 +136,10 @@ def product_kernels_only(backend: str, kernel: MapKernel) -> str | None:
     if kernel.separable:
         return None
     names = ", ".join(separable_kernels())
-    return f"the {backend} backend takes only kernels that are products over axes ({names})"
+    return (
+        f"the {backend} backend takes only kernels that are products over axes ({names}, "
+        "with or without ard, and products of those)"
+    )
 
 
 class SparseGPMap(FieldMap):
@@ -231,7 +236,7 @@ class SparseGPMap(FieldMap):
         self.fixed_inducing = inducing
         self.max_inducing = min(max_inducing, candidates.shape[0])
         lower = self.lower.numpy()
-        self.hp = Hyperparameters.initial()
+        self.hp = self.kernel.initial_hyperparameters(Hyperparameters.initial())
         self._lay_lattice()
         self.candidate_index = AxisIndex.of((candidates.numpy() - lower) / self.extent)
         options = FitOptions(settings.use_priors, MAX_ITERATIONS, JUMP_TOLERANCE, RIVAL_MARGIN)
@@ -350,7 +355,7 @@ class SparseGPMap(FieldMap):
         mean, std = data.standardization()
         counts, points = data.counts[keep], data.points[keep]
         return Standardized(
-            sqdist=_sqdist(points, points),
+            sqdist=_sqdist(points, points, self.kernel),
             counts=counts,
             means=(data.means[keep] - mean) / std,
             within_ss=float(data.within_ss[keep].sum()) / std**2,
@@ -383,16 +388,17 @@ class SparseGPMap(FieldMap):
             due = self.settings.surprised(self._residual, rise)
         if not due:
             return True
+        initial = self.kernel.initial_hyperparameters(Hyperparameters.initial())
         if self.learn == "subset":
             density = functools.partial(log_posterior_density, kernel=self.kernel)
-            result = self.fits.fit(self._subset_data(), density)
+            result = self.fits.fit(self._subset_data(), density, initial=initial)
             if result.ok:
                 self.hp = result.hp
                 self._lay_lattice()
         else:
             for _ in range(LATTICE_ROUNDS):
                 before = self.lattice.size
-                result = self.fits.fit(self._sparse_data(), log_bound)
+                result = self.fits.fit(self._sparse_data(), log_bound, initial=initial)
                 if not result.ok:
                     break
                 self.hp = result.hp
@@ -417,7 +423,7 @@ class SparseGPMap(FieldMap):
             return SparsePosterior.build(self.hp, self.lattice, *args)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
-            hp = Hyperparameters(self.hp.lengthscale, self.hp.outputscale, self.hp.noise * 10)
+            hp = replace(self.hp, noise=self.hp.noise * 10)
             return SparsePosterior.build(hp, self.lattice, *args)
 
     def _measured_candidates(self) -> tuple[Array, Array]:
@@ -443,7 +449,8 @@ class SparseGPMap(FieldMap):
             rows, cols = self._measured_candidates()
             if rows.size:
                 scale = y_std**2
-                residual = scale * np.maximum(post.hp.outputscale - post.prior_explained[cols], 0)
+                prior = post.lattice.kernel.prior_variance(post.hp)
+                residual = scale * np.maximum(prior - post.prior_explained[cols], 0)
                 mean[cols], var[cols] = at_measured_points(
                     mean[cols],
                     var[cols],
