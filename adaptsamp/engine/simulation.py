@@ -103,15 +103,8 @@ class Simulation:
             setup.workspace, setup.scenario, variant, map_factory, setup.model, setup.seed
         )
         self.candidates = self.session.candidates
-        self.truth = setup.field.evaluate_true(self.candidates)
-        # RMSE is taken where the truth is a number; a field undefined elsewhere fails
-        # the run unless bad values are skipped.
-        defined = torch.isfinite(self.truth)
         self.truth_defined: Tensor | None = None
-        if not defined.all():
-            self._bad_values(self.truth, "its truth on the candidates")
-            self.truth_defined = defined
-        self.sources = setup.field.sources
+        self._truth_at(setup.field)
         self.limits = [RobotLimit.of(r, setup.limits) for r in self.robots]
         self.noise = generator(setup.seed, "noise")
         self._events: list[tuple[float, int]] = []
@@ -170,7 +163,10 @@ class Simulation:
         assert robot.leg is not None
         target = robot.leg.end
         x, y = float(target[0]), float(target[1])
-        value = float(self.setup.field(target, generator=self.noise))
+        field = self.setup.field.at(time)  # the field itself unless it moves
+        if self.setup.field.moving:
+            self._truth_at(field)  # the map is scored against the field of this time
+        value = float(field(target, generator=self.noise))
         valid = math.isfinite(value)
         fit_ok = True
         if valid:
@@ -182,6 +178,19 @@ class Simulation:
         self._dispatch(robot, time)
         for hook in SAMPLE_HOOKS:  # after the next ask: a live view shows the next target
             hook(self)
+
+    def _truth_at(self, field: Field) -> None:
+        """Take the truth and the sources the map is scored against from ``field`` (the run's
+        field, or a moving field at the time of a measurement)."""
+        self.truth = field.evaluate_true(self.candidates)
+        # RMSE is taken where the truth is a number; a field undefined elsewhere fails
+        # the run unless bad values are skipped.
+        defined = torch.isfinite(self.truth)
+        self.truth_defined = None
+        if not defined.all():
+            self._bad_values(self.truth, "its truth on the candidates")
+            self.truth_defined = defined
+        self.sources = field.sources
 
     def _bad_values(self, values: Tensor, what: str) -> None:
         """Fail on NaN or infinite ``values`` of the field, unless the run skips them."""

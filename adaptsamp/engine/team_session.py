@@ -187,7 +187,7 @@ class TeamSession:
                 f"{MAX_MEASUREMENT:g} in magnitude: the map's sums of squares must stay finite)"
             )
         state, target, length, at = self._arrival(robot, x, y, time)
-        self.field_map.add(target, float(value))
+        self.field_map.add_at(target, float(value), at)  # a map over time stamps it with `at`
         fit_ok = self.field_map.refit()
         self._arrive(state, target, length, at)
         self.events.append(("tell", robot, float(x), float(y), float(value), at))

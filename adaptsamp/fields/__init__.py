@@ -1,6 +1,7 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
 from adaptsamp.fields.field import Field, source_points
+from adaptsamp.fields.moving import Drift, MovingWiFi
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 
@@ -11,5 +12,10 @@ FIELDS.add(
     WiFiPathLoss,
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
+FIELDS.add(
+    "moving_wifi",
+    MovingWiFi,
+    description="Wi-Fi signal strength of an access point drifting at a constant velocity",
+)
 
-__all__ = ["FIELDS", "Field", "WiFiPathLoss", "source_points"]
+__all__ = ["FIELDS", "Drift", "Field", "MovingWiFi", "WiFiPathLoss", "source_points"]

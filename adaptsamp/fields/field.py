@@ -35,10 +35,14 @@ class Field(torch.nn.Module, ABC):
             it (the variance in its square) and refuses to compare studies whose
             units differ. :class:`adaptsamp.testing.FieldTestCase` checks that it
             is declared.
+        moving: Whether the field changes with time (a source that drifts): a run
+            then measures, and scores its map against, :meth:`at` the time of each
+            measurement. False for a field that stays as it is.
     """
 
     bounds: Tensor
     unit: str = ""
+    moving: bool = False
 
     def __init__(self, bounds: Tensor, noise_variance: float) -> None:
         super().__init__()
@@ -75,6 +79,15 @@ class Field(torch.nn.Module, ABC):
     def sources(self) -> Tensor:
         """`k x d` Tensor of the source positions to localise (empty if none)."""
         return torch.empty(0, self.dim, dtype=torch.float64)
+
+    def at(self, time_s: float) -> Field:
+        """The field as it is ``time_s`` seconds into a run (a static field: itself).
+
+        A :attr:`moving` field returns a static field of its state at that time
+        (its sources where they have moved to); its own :meth:`evaluate_true`,
+        :meth:`forward` and :attr:`sources` are its state at time 0.
+        """
+        return self
 
 
 def source_points(sources: Sequence[Sequence[float]], bounds: Tensor) -> Tensor:

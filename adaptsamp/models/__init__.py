@@ -16,6 +16,7 @@ from adaptsamp.models.interface import BackendOptionError, FieldMap, MapPredicti
 from adaptsamp.models.kernels import KERNELS, MapKernel
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, get_hyperparameters, set_hyperparameters
+from adaptsamp.models.space_time import SpaceTimeMap
 from adaptsamp.models.sparse.sparse_map import SparseGPMap
 from adaptsamp.models.sparse.sparse_model import SparseGP
 
@@ -35,6 +36,7 @@ __all__ = [
     "ModelSettings",
     "ReplicatedData",
     "ReplicatedGP",
+    "SpaceTimeMap",
     "SparseGP",
     "SparseGPMap",
     "backend_factory",

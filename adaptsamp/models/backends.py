@@ -20,6 +20,7 @@ from adaptsamp.models.botorch_loop import BoTorchLoopMap
 from adaptsamp.models.exact.exact_map import GPMap
 from adaptsamp.models.interface import FieldMap
 from adaptsamp.models.kernels import MapKernel
+from adaptsamp.models.space_time import SpaceTimeMap
 from adaptsamp.models.sparse.sparse_map import SparseGPMap
 from adaptsamp.registry import Component, Registry
 
@@ -48,6 +49,12 @@ MAP_BACKENDS.add(
     "auto",
     AutoMap,
     description="fast (exact) up to `threshold` distinct points, then sparse",
+)
+MAP_BACKENDS.add(
+    "spatiotemporal",
+    SpaceTimeMap,
+    description="SingleTaskGP on (x, y, t): the map's kernel times a temporal one, "
+    "predicting at the latest time (a field that changes)",
 )
 DEFAULT_BACKEND = "fast"
 

@@ -184,6 +184,18 @@ class FieldMap(ABC):
             ValueError: If ``y`` or ``x`` is not finite.
         """
 
+    def add_at(self, x: Tensor, y: float, time: float) -> None:
+        """Add one measurement ``y`` at `d` location ``x``, taken ``time`` seconds into the run.
+
+        A map of space alone ignores the time (this is :meth:`add`); a map over
+        space and time (the ``spatiotemporal`` backend) stamps the measurement
+        with it and predicts at the latest time it was given.
+
+        Raises:
+            ValueError: If ``y`` or ``x`` is not finite (or, for a map over time, ``time``).
+        """
+        self.add(x, y)
+
     @abstractmethod
     def refit(self) -> bool:
         """Re-learn hyperparameters as scheduled; False if the fit failed (old ones kept)."""

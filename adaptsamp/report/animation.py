@@ -19,6 +19,7 @@ from PIL import Image
 
 from adaptsamp.report import layout, maps, style
 from adaptsamp.report.data import RunData
+from adaptsamp.report.scene import Scene
 from adaptsamp.study import ConfigError
 from adaptsamp.study.storage import write_file_atomic
 
@@ -71,10 +72,19 @@ def animate_run(run: RunData, out: str | Path, every: int = 1, fps: float = FPS)
     return len(frames)
 
 
-def _norms(run: RunData) -> tuple[Normalize, LogNorm]:
+def _frame_scene(run: RunData, index: int) -> Scene:
+    """The run's scene when its map ``index`` was kept (a moving field's truth of then)."""
+    scene = run.scene
+    return scene if scene.moving is None else scene.at(run.time_at(int(run.maps.samples[index])))
+
+
+def _norms(run: RunData, samples: list[int]) -> tuple[Normalize, LogNorm]:
     m = run.maps
-    low = min(float(m.mean.min()), float(run.scene.truth.min()))
-    high = max(float(m.mean.max()), float(run.scene.truth.max()))
+    truths = [run.scene.truth]
+    if run.scene.moving is not None:
+        truths += [_frame_scene(run, m.index_at(sample)).truth for sample in samples]
+    low = min(float(m.mean.min()), *(float(t.min()) for t in truths))
+    high = max(float(m.mean.max()), *(float(t.max()) for t in truths))
     top = float(m.variance.max())
     floor = max(float(m.variance.min()), top * 10.0**-maps.VARIANCE_DECADES, 1e-30)
     return Normalize(low, high), LogNorm(floor, top)
@@ -83,13 +93,14 @@ def _norms(run: RunData) -> tuple[Normalize, LogNorm]:
 def _frames(run: RunData, samples: list[int]):
     """Yield one palette image per sample of ``samples``."""
     scene, unit = run.scene, run.scene.unit
-    fnorm, vnorm = _norms(run)
+    fnorm, vnorm = _norms(run, samples)
     first = run.maps.index_at(samples[0])
     with style.figure(*SIZE_IN) as fig:
         fig.set_dpi(DPI)
         axes = fig.subplots(1, 3)
-        maps.draw_field(axes[0], scene, scene.truth, style.FIELD_CMAP, fnorm)
+        truth = maps.draw_field(axes[0], scene, scene.truth, style.FIELD_CMAP, fnorm)
         maps.draw_sources(axes[0], scene)
+        stars = [a for a in axes[0].lines if a.get_gid() == "source"]
         mean = maps.draw_field(axes[1], scene, run.maps.mean[first], style.FIELD_CMAP, fnorm)
         var = maps.draw_field(axes[2], scene, run.maps.variance[first], style.VARIANCE_CMAP, vnorm)
         for ax, title in zip(axes, ("ground truth", "GP mean", "GP variance"), strict=True):
@@ -115,6 +126,11 @@ def _frames(run: RunData, samples: list[int]):
         dynamic: list = []
         for sample in samples:
             index = run.maps.index_at(sample)
+            now = _frame_scene(run, index)  # the field at the map's time, if it moves
+            if scene.moving is not None:
+                truth.set_data(scene.grid(now.truth))
+                for star in stars:
+                    star.set_data(now.sources[:, 0], now.sources[:, 1])
             mean.set_data(scene.grid(run.maps.mean[index]))
             var.set_data(scene.grid(run.maps.variance[index]))
             for artist in dynamic:
@@ -123,7 +139,7 @@ def _frames(run: RunData, samples: list[int]):
             for ax in axes[1:]:
                 maps.draw_run(ax, run, sample, team=True)
             dynamic = [a for ax in axes[1:] for a in ax.lines if id(a) not in before]
-            rmse = float(np.sqrt(np.mean((run.maps.mean[index] - scene.truth) ** 2)))
+            rmse = float(np.sqrt(np.mean((run.maps.mean[index] - now.truth) ** 2)))
             time_s = float(run.rows.loc[run.rows["sample"] == sample, "time_s"].iloc[0])
             state = f"sample {sample}, t = {time_s:.0f} s, RMSE {rmse:.2f} {unit}".strip()
             heading.set_text(f"{name}\n{state}")

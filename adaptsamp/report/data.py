@@ -100,6 +100,11 @@ class RunData:
         last = int(self.rows["sample"].iloc[-1])
         return last if sample is None else min(sample, last)
 
+    def time_at(self, sample: int) -> float:
+        """The run's time (s) right after ``sample``."""
+        row = self.rows.iloc[int(np.searchsorted(self.rows["sample"], sample))]
+        return float(row["time_s"])
+
     def team_at(self, sample: int) -> np.ndarray:
         """`r x 2` positions of the team right after ``sample``."""
         row = self.rows.iloc[int(np.searchsorted(self.rows["sample"], sample))]

@@ -85,15 +85,31 @@ class Shown:
         """The sample after which the shown map was kept."""
         return int(self.run.maps.samples[self.index])
 
+    @property
+    def scene(self) -> Scene:
+        """The run's scene when the shown map was kept: for a moving field, its truth and
+        sources at that time (the map's and the field's time are one)."""
+        scene = self.run.scene
+        return scene if scene.moving is None else scene.at(self.run.time_at(self.map_sample))
+
     def caption(self) -> str:
         """``sample k`` (and the map's sample if the maps were thinned past it)."""
         kept = self.map_sample
         return f"sample {self.sample}" + ("" if kept == self.sample else f" (map of {kept})")
 
 
+def truth_title(title: str, shown: Shown) -> str:
+    """``title`` of a truth panel, with its time (``t = 120 s``) for a moving field."""
+    if shown.run.scene.moving is None:
+        return title
+    return f"{title} (t = {shown.run.time_at(shown.map_sample):.0f} s)"
+
+
 def field_norm(scene: Scene, shown: Sequence[Shown]) -> Normalize:
-    """One colour scale for the truth and every GP mean shown."""
-    values = [scene.truth, *(s.mean for s in shown)]
+    """One colour scale for the truth and every GP mean shown (and, for a moving field,
+    the truth at the time of each)."""
+    truths = [s.scene.truth for s in shown if s.run.scene.moving is not None]
+    values = [scene.truth, *truths, *(s.mean for s in shown)]
     return Normalize(float(min(v.min() for v in values)), float(max(v.max() for v in values)))
 
 
@@ -149,7 +165,7 @@ def draw_run(ax: Axes, run: RunData, sample: int, team: bool = False) -> None:
     ``end<i>`` for robot ``i``, ``cell``, ``source``.
     """
     draw_cells(ax, run, sample)
-    draw_sources(ax, run.scene)
+    draw_sources(ax, run.scene if run.scene.moving is None else run.scene.at(run.time_at(sample)))
     positions = run.team_at(sample) if team else None
     for i, path in enumerate(paths(run, sample)):
         colour = style.ROBOT_COLOURS[i % len(style.ROBOT_COLOURS)]
@@ -265,12 +281,12 @@ def _axes_labels(ax: Axes, left: bool, bottom: bool) -> None:
 def run_figure(run: RunData, at: int | None = None) -> Figure:
     """One run: truth, GP mean and GP variance at sample ``at`` (default: its last)."""
     shown = Shown.of(run, at)
-    scene, unit = run.scene, run.scene.unit
+    scene, unit = shown.scene, run.scene.unit
     norm = field_norm(scene, [shown])
     with style.figure(*RUN_SIZE_IN) as fig:
         axes = fig.subplots(1, 3)
         panels = (
-            ("ground truth", scene.truth, style.FIELD_CMAP, norm),
+            (truth_title("ground truth", shown), scene.truth, style.FIELD_CMAP, norm),
             ("GP mean", shown.mean, style.FIELD_CMAP, norm),
             ("GP variance", shown.variance, style.VARIANCE_CMAP, variance_norm([shown])),
         )
@@ -399,24 +415,26 @@ def scenario_figure(
     truth, with paths and cells. ``runs`` holds one run per variant of ``study`` (None
     for a variant without one); they share the truth (the same cell of the study)."""
     present = [r for r in runs if r is not None]
-    scene = present[0].scene
-    unit = scene.unit
     shown = [None if r is None else Shown.of(r, at) for r in runs]
     drawn = [s for s in shown if s is not None]
+    scene = drawn[0].scene  # a moving field's truth at the first variant's time
+    unit = scene.unit
     fnorm, vnorm = field_norm(scene, drawn), variance_norm(drawn)
     titles = []
     for variant, s in zip(study.variants, shown, strict=True):
         if s is None:
             titles.append(panel_title(variant, "(no run)"))
         else:
-            rmse = float(np.sqrt(np.mean((s.mean - scene.truth) ** 2)))
+            rmse = float(np.sqrt(np.mean((s.mean - s.scene.truth) ** 2)))
             titles.append(panel_title(variant, f"n={s.sample}", f"RMSE {rmse:.2f}"))
     size = scenario_size(len(runs), scene, max(layout.lines(t) for t in titles))
     with style.figure(*size) as fig:
         axes = fig.subplots(2, len(runs) + 1, squeeze=False)
         mesh = draw_field(axes[0, 0], scene, scene.truth, style.FIELD_CMAP, fnorm)
         draw_sources(axes[0, 0], scene)
-        axes[0, 0].set_title("ground truth\n(noise-free)", fontsize=PANEL_TITLE_PT)
+        axes[0, 0].set_title(
+            truth_title("ground truth", drawn[0]) + "\n(noise-free)", fontsize=PANEL_TITLE_PT
+        )
         _axes_labels(axes[0, 0], True, True)
         axes[1, 0].axis("off")
         axes[1, 0].legend(

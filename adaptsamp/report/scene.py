@@ -7,12 +7,13 @@ into a run's simulation.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 import shapely
 import torch
 
+from adaptsamp.fields import Field
 from adaptsamp.partition import Partition
 from adaptsamp.study import RunSpec, build
 from adaptsamp.workspace import Workspace
@@ -66,6 +67,9 @@ class Scene(Grid):
         starts: `r x 2` start positions of the robots.
         partition: The run's partition of the workspace, or None.
         unit: The unit of the field's values (e.g. ``"dBm"``; empty if it has none).
+        moving: The run's field if it moves (its truth and sources change with
+            time: :meth:`at`), else None. ``truth`` and ``sources`` are then the
+            field's at the start.
     """
 
     truth: np.ndarray
@@ -73,6 +77,20 @@ class Scene(Grid):
     starts: np.ndarray
     partition: Partition | None
     unit: str = ""
+    moving: Field | None = field(default=None, compare=False, repr=False)
+
+    def at(self, time_s: float) -> Scene:
+        """The scene ``time_s`` seconds into the run: for a moving field, its truth and
+        sources at that time; a static field's scene is itself."""
+        if self.moving is None:
+            return self
+        now = self.moving.at(time_s)
+        candidates = torch.as_tensor(self.candidates, dtype=torch.float64)
+        return replace(
+            self,
+            truth=now.evaluate_true(candidates).detach().numpy(),
+            sources=now.sources.detach().numpy().reshape(-1, 2),
+        )
 
     def cells(self, positions: np.ndarray) -> list[shapely.Polygon] | None:
         """The robots' cells for team positions `r x 2`, or None without a partition."""
@@ -93,4 +111,5 @@ def scene_of(spec: RunSpec) -> Scene:
         starts=torch.stack([r.position for r in sim.robots]).numpy(),
         partition=sim.partition,
         unit=sim.setup.field.unit,
+        moving=sim.setup.field if sim.setup.field.moving else None,
     )

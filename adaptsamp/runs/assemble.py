@@ -88,6 +88,8 @@ def assemble(
     if simulated:
         try:
             field = FIELDS.build(spec.field, bounds=ws.bounds)
+        except LocatedError as err:  # the field's own check, at the option it names
+            raise ConfigError(err.under("field")) from None
         except (TypeError, ValueError) as err:  # the field's own check of its options
             own = LocatedError(
                 ("field",), str(err), spec.field.to_config(), component=spec.field.name
