@@ -7,6 +7,7 @@ space_time_model (the BoTorch model, its kernel and hyperparameters) -> space_ti
 from adaptsamp.models.space_time.space_time_map import MAX_TIMESCALE, SpaceTimeMap, Timescale
 from adaptsamp.models.space_time.space_time_model import (
     AppendTime,
+    SpaceTimeGP,
     SpaceTimeHyperparameters,
     build_space_time_gp,
     space_time_kernel,
@@ -15,6 +16,7 @@ from adaptsamp.models.space_time.space_time_model import (
 __all__ = [
     "MAX_TIMESCALE",
     "AppendTime",
+    "SpaceTimeGP",
     "SpaceTimeHyperparameters",
     "SpaceTimeMap",
     "Timescale",

@@ -78,6 +78,18 @@ class AppendTime(InputTransform, torch.nn.Module):
         return torch.cat([X, stamp], dim=-1)
 
 
+class SpaceTimeGP(SingleTaskGP):
+    """A ``SingleTaskGP`` on ``(x, y, t)`` whose input transform starts with
+    :class:`AppendTime` (``input_transform["stamp"]``): points of space are taken at its
+    time, in a posterior as in conditioning on new observations (a fantasy's)."""
+
+    def condition_on_observations(self, X: Tensor, Y: Tensor, **kwargs: Any) -> Any:
+        """BoTorch's, with points of space stamped with the model's time first (BoTorch keeps
+        the untransformed points beside its training inputs, which have their time)."""
+        stamp: Any = self.input_transform["stamp"]  # type: ignore[index]
+        return super().condition_on_observations(stamp.transform(X), Y, **kwargs)
+
+
 @dataclass(frozen=True)
 class SpaceTimeHyperparameters:
     """The map's hyperparameters and its timescale, in the model's units.
@@ -129,7 +141,7 @@ def build_space_time_gp(
     now: float,
     kernel: ScaleKernel,
     use_priors: bool,
-) -> SingleTaskGP:
+) -> SpaceTimeGP:
     """A ``SingleTaskGP`` on `n x (d + 1)` points ``(x, y, t)`` that predicts at ``now``.
 
     Outcomes are standardised (BoTorch's ``Standardize``) with a zero prior mean,
@@ -155,7 +167,7 @@ def build_space_time_gp(
     transform = ChainedInputTransform(
         stamp=AppendTime(d, now), normalize=Normalize(d=d + 1, bounds=space_time_bounds)
     )
-    model = SingleTaskGP(
+    model = SpaceTimeGP(
         train_X,
         train_Y,
         likelihood=make_likelihood(use_priors),
