@@ -66,6 +66,7 @@ def main() -> None:
     args = p.parse_args()
 
     from adaptsamp.config.loading import read_yaml
+    from adaptsamp.models import backend_factory
     from adaptsamp.registry import Component
     from adaptsamp.study import execute, expand, parse_study
 
@@ -81,7 +82,8 @@ def main() -> None:
     )
     gains, statics, moving = [], [], []
     for spec in baselines:
-        frame = execute(spec)
+        # A baseline's path and measurements do not depend on its map: take them fast.
+        frame = execute(spec, map_factory=backend_factory("fast"))
         s = final_maps(spec, frame)
         gain = 1 - s["spatiotemporal"] / s["static"]
         gains.append(gain)
@@ -108,9 +110,8 @@ def main() -> None:
                 started = time.perf_counter()
                 frame = execute(spec.model_copy(update={"model": model}))
                 seconds = time.perf_counter() - started
-                cells.append(
-                    f"{backend} {frame['rmse'].iloc[-1]:6.2f} ({len(frame)} samples, {seconds:.0f} s)"
-                )
+                rmse = frame["rmse"].iloc[-1]
+                cells.append(f"{backend} {rmse:6.2f} ({len(frame)} samples, {seconds:.0f} s)")
             name = f"{spec.scenario} {spec.variant.title} src {spec.source} t{spec.trial}"
             print(f"{name:36s} " + "; ".join(cells))
 

@@ -38,8 +38,8 @@ from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import make_likelihood, square_bounds
 
 #: The log-scale of the temporal lengthscale's LogNormal prior (with the priors on),
-#: centred on the timescale a fit starts from: a factor ``e^1.5`` either way is one sd.
-TIMESCALE_PRIOR_SCALE = 1.5
+#: centred on the timescale a fit starts from: a factor ``e^0.5`` (1.65) either way is one sd.
+TIMESCALE_PRIOR_SCALE = 0.5
 #: The smallest temporal lengthscale, in units of the starting timescale.
 MIN_TIMESCALE = P.MIN_LENGTHSCALE
 
@@ -83,10 +83,14 @@ class SpaceTimeGP(SingleTaskGP):
     :class:`AppendTime` (``input_transform["stamp"]``): points of space are taken at its
     time, in a posterior as in conditioning on new observations (a fantasy's)."""
 
-    def condition_on_observations(self, X: Tensor, Y: Tensor, **kwargs: Any) -> Any:
+    def condition_on_observations(
+        self, X: Tensor, Y: Tensor, noise: Tensor | None = None, **kwargs: Any
+    ) -> Any:
         """BoTorch's, with points of space stamped with the model's time first (BoTorch keeps
         the untransformed points beside its training inputs, which have their time)."""
         stamp: Any = self.input_transform["stamp"]  # type: ignore[index]
+        if noise is not None:
+            kwargs["noise"] = noise
         return super().condition_on_observations(stamp.transform(X), Y, **kwargs)
 
 
