@@ -80,25 +80,28 @@ def main() -> None:
         f"{'run':28s} {'n':>4s} {'end s':>6s} {'static':>8s} {'spatiotemp':>10s} {'gain':>6s}"
         f" {'tau s':>8s}"
     )
-    gains, statics, moving = [], [], []
+    by_scenario: dict[str, list[dict[str, float]]] = {}
     for spec in baselines:
         # A baseline's path and measurements do not depend on its map: take them fast.
         frame = execute(spec, map_factory=backend_factory("fast"))
         s = final_maps(spec, frame)
-        gain = 1 - s["spatiotemporal"] / s["static"]
-        gains.append(gain)
-        statics.append(s["static"])
-        moving.append(s["spatiotemporal"])
+        s["gain"] = 1 - s["spatiotemporal"] / s["static"]
+        by_scenario.setdefault(spec.scenario, []).append(s)
         name = f"{spec.scenario} src {spec.source} t{spec.trial}"
         print(
             f"{name:28s} {len(frame):4d} {s['end_s']:6.0f} {s['static']:8.2f} "
-            f"{s['spatiotemporal']:10.2f} {gain:6.0%} {s['timescale_s']:8.0f}"
+            f"{s['spatiotemporal']:10.2f} {s['gain']:6.0%} {s['timescale_s']:8.0f}",
+            flush=True,
         )
-    print(
-        f"mean RMSE (dBm): static {statistics.mean(statics):.2f}, spatio-temporal "
-        f"{statistics.mean(moving):.2f}; the spatio-temporal map's RMSE is "
-        f"{statistics.mean(gains):.0%} lower on average (smallest gain {min(gains):.0%})"
-    )
+    for scenario, scores in by_scenario.items():
+        gains = [s["gain"] for s in scores]
+        print(
+            f"{scenario}: mean RMSE static {statistics.mean(s['static'] for s in scores):.2f} dBm, "
+            f"spatio-temporal {statistics.mean(s['spatiotemporal'] for s in scores):.2f} dBm: "
+            f"{statistics.mean(gains):.0%} lower on average (least {min(gains):.0%}, most "
+            f"{max(gains):.0%}), over {len(scores)} runs ending at "
+            f"{statistics.mean(s['end_s'] for s in scores):.0f} s"
+        )
     if args.adaptive:
         adaptive = [s for s in specs if s.variant.title != "baseline"]
         print("\n== each map choosing its own samples: RMSE at the end of the run (dBm)")
