@@ -143,8 +143,8 @@ def test_a_bad_timescale_is_refused_at_its_key(bad):
 @pytest.mark.parametrize(
     ("bad", "message"),
     [
-        (-1.0, "model.backend.timescale: must be > 0, got -1"),
-        (math.nan, "model.backend.timescale: must be a finite number, got nan"),
+        (-1.0, "model.backend.timescale: must be > 0, got -1.0"),
+        (math.nan, "model.backend.timescale: must be a finite number, got .nan"),
     ],
 )
 def test_a_config_with_a_bad_timescale_is_refused_naming_the_key(bad, message):
