@@ -2,6 +2,7 @@
 
 from adaptsamp.fields.bumps import GaussianBumps
 from adaptsamp.fields.field import Field, source_points
+from adaptsamp.fields.moving import Drift, MovingWiFi
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 
@@ -17,5 +18,18 @@ FIELDS.add(
     GaussianBumps,
     description="a sum of random Gaussian bumps scaled to a maximum of 1 (the IPP benchmark)",
 )
+FIELDS.add(
+    "moving_wifi",
+    MovingWiFi,
+    description="Wi-Fi signal strength of an access point drifting at a constant velocity",
+)
 
-__all__ = ["FIELDS", "Field", "GaussianBumps", "WiFiPathLoss", "source_points"]
+__all__ = [
+    "FIELDS",
+    "Drift",
+    "Field",
+    "GaussianBumps",
+    "MovingWiFi",
+    "WiFiPathLoss",
+    "source_points",
+]
