@@ -19,6 +19,11 @@ ALL_FOUND = "all_found"
 _FOUND = re.compile(r"found_(\d+)")
 
 
+#: The columns of a map's source estimate (its mean function's ``s``), by axis; beside
+#: them, a run's table holds the true source as ``source_x``, ``source_y``.
+ESTIMATE_COLUMNS = ("source_estimate_x", "source_estimate_y")
+
+
 def found_column(j: int) -> str:
     """The column saying whether source ``j`` (0-based) is found."""
     return f"found_{j}"
@@ -62,6 +67,10 @@ class SampleRow:
         found: Per source of a field with several, whether it is found
             (:func:`adaptsamp.metrics.sources_found`); empty for one source or
             none, where ``localized`` is that metric already.
+        source: Where the map's prior mean puts the source (metres, one value per
+            axis: the columns ``source_estimate_x``, ``source_estimate_y``) if it has a
+            source estimate (the ``path_loss`` mean function); empty otherwise, and the
+            table has no such columns.
     """
 
     robot: int
@@ -85,10 +94,11 @@ class SampleRow:
     team_x: list[float]
     team_y: list[float]
     found: tuple[bool, ...] = ()
+    source: tuple[float, ...] = ()
 
 
 #: Columns of a run's table that are not :class:`SampleRow` fields one to one.
-_EXPANDED = {"found"}
+_EXPANDED = {"found", "source"}
 #: The float columns a row with ``valid`` false may hold NaN in: the measurement, and
 #: the map's columns before any valid measurement.
 _FLAGGED = {"value", "rmse", "variance", "lengthscale", "outputscale", "noise"}
@@ -135,7 +145,10 @@ class RunRecord:
         A run of a field with several sources also has, right after
         ``localized``, one bool column ``found_<j>`` per source ``j`` (in the
         order of the field's ``sources``) and ``all_found``. A run with one
-        source has neither: its ``localized`` is both.
+        source has neither: its ``localized`` is both. A run whose map estimates
+        the source (:meth:`adaptsamp.models.FieldMap.source_estimate`) has
+        ``source_estimate_x`` and ``source_estimate_y`` right after those (NaN
+        before its first valid measurement).
         """
         import pandas as pd
 
@@ -149,6 +162,11 @@ class RunRecord:
             for j in range(k):
                 body.insert(at + j, found_column(j), found[:, j])
             body.insert(at + k, ALL_FOUND, found.all(axis=1))
+        if any(r.source for r in self.rows):
+            at = columns.index("localized") + 1 + (k + 1 if k else 0)
+            for axis, name in enumerate(ESTIMATE_COLUMNS):
+                values = [r.source[axis] if r.source else np.nan for r in self.rows]
+                body.insert(at + axis, name, values)
         for i, (key, value) in enumerate(self.info.items()):
             body.insert(i, key, [value] * len(body))
         return body
@@ -180,6 +198,13 @@ class RunRecord:
                     f"the run's table would hold {values[i, j]} in column {names[j]!r} at "
                     f"sample {row.sample} (robot {row.robot}); a run never writes a value "
                     "that is not a finite number unless its row says why"
+                )
+            estimates = [v for r in self.rows for v in r.source]
+            if not bool(np.isfinite(estimates).all()):
+                row = next(r for r in self.rows if not np.isfinite(r.source).all())
+                raise NonFiniteError(
+                    f"the run's table would hold a non-finite source estimate at sample "
+                    f"{row.sample}"
                 )
             if not bool(np.isfinite(team).all()):
                 row = self.rows[int(np.argwhere(~np.isfinite(team))[0, 0])]

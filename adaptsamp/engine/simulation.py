@@ -223,9 +223,12 @@ class Simulation:
             )
             fitted = (hp.lengthscale, hp.outputscale, hp.noise)
             found = self._found(pred.mean)
+            estimate = self.map.source_estimate()
+            source = () if estimate is None else tuple(float(v) for v in estimate)
         else:
             quality, fitted = (nan, nan, False), (nan, nan, nan)
             found = (False,) * self.sources.shape[0] if self.sources.shape[0] > 1 else ()
+            source = ()
         self.record.rows.append(
             SampleRow(
                 robot=robot.index,
@@ -249,6 +252,7 @@ class Simulation:
                 team_x=team[:, 0].tolist(),
                 team_y=team[:, 1].tolist(),
                 found=found,
+                source=source,
             )
         )
 

@@ -2,6 +2,7 @@
 
 from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.wifi import WiFiPathLoss
+from adaptsamp.fields.wifi_walls import WiFiWalls
 from adaptsamp.registry import Registry
 
 #: Fields: factories called with the workspace ``bounds`` (`2 x d`), then their options.
@@ -11,5 +12,10 @@ FIELDS.add(
     WiFiPathLoss,
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
+FIELDS.add(
+    "wifi_walls",
+    WiFiWalls,
+    description="Wi-Fi path loss less a fixed loss per wall crossed from the access point",
+)
 
-__all__ = ["FIELDS", "Field", "WiFiPathLoss", "source_points"]
+__all__ = ["FIELDS", "Field", "WiFiPathLoss", "WiFiWalls", "source_points"]

@@ -19,7 +19,13 @@ from torch import Tensor
 _TOLERANCE = 1e-9
 
 
-def localized(mean: Tensor, candidates: Tensor, sources: Tensor, radius: float = 1.0) -> bool:
+def localized(
+    mean: Tensor,
+    candidates: Tensor,
+    sources: Tensor,
+    radius: float = 1.0,
+    estimate: Tensor | None = None,
+) -> bool:
     """Whether the candidate of highest posterior mean lies within ``radius`` of a source.
 
     This is the study's metric: with one source, ``sources_found(...)[0]``.
@@ -29,10 +35,12 @@ def localized(mean: Tensor, candidates: Tensor, sources: Tensor, radius: float =
         candidates: `c x d` candidate points.
         sources: `k x d` true source positions (False if `k` is 0).
         radius: Localisation radius in metres (1 m in the study).
+        estimate: `d` Tensor, a map's own source estimate (its mean function's) to
+            judge instead of the peak of ``mean`` (None: the peak, the study's metric).
     """
     if sources.numel() == 0:
         return False
-    best = candidates[int(torch.argmax(mean))]
+    best = candidates[int(torch.argmax(mean))] if estimate is None else estimate
     return bool(((sources - best).norm(dim=-1) <= radius + _TOLERANCE).any())
 
 
@@ -75,3 +83,18 @@ def sources_found(mean: Tensor, candidates: Tensor, sources: Tensor, radius: flo
         best = candidates[int(torch.where(mine, mean, -torch.inf).argmax())]
         found[j] = bool((best - sources[j]).norm() <= radius + _TOLERANCE)
     return found
+
+
+def source_error(estimate: Tensor, sources: Tensor) -> float:
+    """The distance from a source estimate to the nearest true source (metres).
+
+    Args:
+        estimate: `d` Tensor, the estimate (a map's ``source_estimate()``).
+        sources: `k x d` true source positions, `k >= 1`.
+
+    Raises:
+        ValueError: If there is no source to compare with.
+    """
+    if sources.shape[0] == 0:
+        raise ValueError("a source estimate needs a field with a source to compare with")
+    return float((sources - estimate).norm(dim=-1).min())

@@ -23,7 +23,8 @@ from torch import Tensor
 
 from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
 from adaptsamp.models.kernels import KERNELS, MapKernel
-from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
+from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, MeanChoice, Start, Units
+from adaptsamp.models.means import FieldMean
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import (
     get_hyperparameters,
@@ -109,7 +110,10 @@ class BoTorchLoopMap(LoopMap):
             :data:`~adaptsamp.models.kernels.KERNELS` that overrides ``settings.kernel``
             (None: the settings' kernel).
         mean: The prior mean: ``data`` (the measurements' mean), ``constant``
-            (BoTorch's learned ``ConstantMean``) or ``zero`` (0 in raw units).
+            (BoTorch's learned ``ConstantMean``), ``zero`` (0 in raw units), or a mean
+            function of :data:`~adaptsamp.models.means.MEANS` whose parameters each
+            fit learns with the hyperparameters (``path_loss``, or ``{name: path_loss,
+            log_base: "10"}``).
         units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
         hyperparameters: ``learned``, ``libgp`` (fixed at the reference code
             base's values) or fixed ``{lengthscale, outputscale, noise}`` (m, raw units^2).
@@ -124,7 +128,7 @@ class BoTorchLoopMap(LoopMap):
         settings: ModelSettings = ModelSettings(),
         *,
         kernel: str | None = None,
-        mean: PriorMean = "data",
+        mean: MeanChoice = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",
         start: Start = "botorch",
@@ -142,6 +146,8 @@ class BoTorchLoopMap(LoopMap):
         fixed = self.choices.fixed(self.extent)
         self.hp = Hyperparameters.initial() if fixed is None else fixed
         self.mean_constant = 0.0
+        #: A mean function's fitted parameters (None before a fit, or without one).
+        self.mean_state: dict[str, Tensor] | None = None
         self.gp: SingleTaskGP | None = None
 
     def _data_changed(self) -> None:
@@ -166,6 +172,10 @@ class BoTorchLoopMap(LoopMap):
         gp.eval()
         self.gp, self.hp = gp, get_hyperparameters(gp)
         self.mean_constant = mean_constant(gp) if self.choices.mean == "constant" else 0.0
+        if isinstance(gp.mean_module, FieldMean):
+            self.mean_state = {
+                k: v.detach().clone() for k, v in gp.mean_module.state_dict().items()
+            }
         return True
 
     def model(self) -> SingleTaskGP:
@@ -176,6 +186,8 @@ class BoTorchLoopMap(LoopMap):
             set_hyperparameters(gp, self.hp)
             if self.choices.mean == "constant":
                 set_mean_constant(gp, self.mean_constant)
+            if self.mean_state is not None:  # the fitted mean function, on the new data
+                gp.mean_module.load_state_dict(self.mean_state)
             gp.eval()
             self.gp = gp
         return self.gp
@@ -189,6 +201,14 @@ class BoTorchLoopMap(LoopMap):
         """
         self.hp, self.mean_constant = hp, mean_constant
         self.gp = None
+
+    def source_estimate(self) -> Tensor | None:
+        """Where the mean function puts the source (`d` Tensor, metres), or None without
+        a mean function that has one."""
+        if self.choices.mean_function is None or self.num_samples == 0:
+            return None
+        mean = self.model().mean_module
+        return mean.source_estimate() if isinstance(mean, FieldMean) else None
 
     def predict(self) -> MapPrediction:
         """Posterior mean and latent variance of ``f`` over the candidates."""

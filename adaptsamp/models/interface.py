@@ -199,3 +199,10 @@ class FieldMap(ABC):
     @abstractmethod
     def hyperparameters(self) -> Hyperparameters:
         """The current hyperparameters in the field's units (metres, raw units^2)."""
+
+    def source_estimate(self) -> Tensor | None:
+        """Where the map's prior mean puts the field's source (`d` Tensor, metres), or None
+        if it has no source (every backend's default; a mean function such as
+        ``path_loss`` has one). The run's table gives it per sample (``source_estimate_x``,
+        ``source_estimate_y``)."""
+        return None

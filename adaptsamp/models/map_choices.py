@@ -12,7 +12,9 @@ and, for BoTorch models, the outcome transform and prior mean
   hyperparameters (its likelihood optimum, profiled out of the fit);
   ``zero``: 0 in the field's raw units (dBm), where the reference code base
   puts it -- which makes the field's arbitrary offset (the transmit power)
-  matter.
+  matter; or a mean function of :data:`~adaptsamp.models.means.MEANS`
+  (``path_loss``), whose parameters a BoTorch fit learns with the
+  hyperparameters (BoTorch models only, :meth:`MapChoices.mean_function`).
 - ``units``: where the hyperparameters live. ``standardised``: outcomes over
   their standard deviation (the hyperpriors are written for these);
   ``raw``: the field's own units.
@@ -54,12 +56,48 @@ from adaptsamp.located import MISSING, LocatedError
 from adaptsamp.models.exact.likelihood import Standardized
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.kernels import SE, MapKernel
+from adaptsamp.models.means import MEANS, Frame, MeanFunction
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, normalising_cube, set_hyperparameters
 from adaptsamp.options import Distance, PositiveMagnitude
+from adaptsamp.registry import Component, ComponentOf, UnknownNameError, component_json_schema
 
 #: The GP's prior mean: the data's mean, a learned constant, or 0 in raw units.
 PriorMean = Literal["data", "constant", "zero"]
+#: The prior means the map's choices hold themselves (any other is a mean function).
+PRIOR_MEANS: tuple[PriorMean, ...] = ("data", "constant", "zero")
+
+
+@dataclass(frozen=True)
+class MeanOf(ComponentOf):
+    """pydantic marker of a ``mean`` option: a name of :data:`PRIOR_MEANS` as it is, or a
+    mean function of :data:`~adaptsamp.models.means.MEANS` as a
+    :class:`~adaptsamp.registry.Component` (its options validated)."""
+
+    def validate(self, spec: Any) -> Any:
+        """The name of a prior mean, or the mean function's :class:`Component`."""
+        if isinstance(spec, str) and spec in PRIOR_MEANS:
+            return spec
+        try:
+            return self.registry.component(spec)
+        except UnknownNameError:
+            names = ", ".join(repr(n) for n in self.registry.names())
+            shown = repr(spec)
+            raise PydanticCustomError(
+                "mean",
+                f"must be 'data', 'constant', 'zero' or a mean function ({names}), got {shown}",
+            ) from None
+
+    def __get_pydantic_json_schema__(self, schema: Any, handler: Any) -> dict[str, Any]:
+        return {
+            "anyOf": [{"enum": list(PRIOR_MEANS)}, component_json_schema(self.registry)],
+            "description": "a prior mean: data, constant, zero, or a mean function",
+        }
+
+
+#: A prior mean (``data``, ``constant``, ``zero``) or a mean function (``path_loss``).
+MeanChoice = Annotated[PriorMean | Component, MeanOf(MEANS)]
+
 #: The units the hyperparameters are learned in.
 Units = Literal["standardised", "raw"]
 #: Where a cold fit starts: BoTorch's fresh model, or the reference code base's values.
@@ -142,7 +180,8 @@ class MapChoices:
     """The open modelling choices of one map (see the module's docs for each).
 
     Args:
-        mean: ``data``, ``constant`` or ``zero``.
+        mean: ``data``, ``constant``, ``zero``, or a mean function (a name or
+            :class:`~adaptsamp.registry.Component` of :data:`~adaptsamp.models.means.MEANS`).
         units: ``standardised`` or ``raw``.
         hyperparameters: ``learned``, ``libgp`` or fixed values (metres, raw units^2).
         start: ``botorch`` or ``libgp``.
@@ -152,16 +191,40 @@ class MapChoices:
         ChoiceError: For a ``start`` with fixed hyperparameters (nothing is fitted).
     """
 
-    mean: PriorMean = "data"
+    mean: PriorMean | Component | str = "data"
     units: Units = "standardised"
     hyperparameters: HyperparameterChoice = "learned"
     start: Start = "botorch"
     kernel: MapKernel = SE
 
     def __post_init__(self) -> None:
+        if isinstance(self.mean, str) and self.mean not in PRIOR_MEANS:
+            object.__setattr__(self, "mean", MEANS.component(self.mean))
         if self.is_fixed and self.start != "botorch":
             raise ChoiceError(
                 "start", "has no effect with fixed hyperparameters (none is fitted)", self.start
+            )
+
+    @property
+    def mean_function(self) -> MeanFunction | None:
+        """The mean function :attr:`mean` names, built; None for a prior mean of its own."""
+        return MEANS.build(self.mean) if isinstance(self.mean, Component) else None
+
+    def refuse_mean_function(self, backend: str) -> None:
+        """Refuse a mean function on a backend that fits none (only BoTorch models learn
+        its parameters).
+
+        Raises:
+            ChoiceError: At ``mean``, saying which backend takes it.
+        """
+        if isinstance(self.mean, Component):
+            name = self.mean.name
+            raise ChoiceError(
+                "mean",
+                f"the mean function {name!r} is learned by the botorch backend only "
+                f"(set model.backend.name: botorch); the {backend} backend's mean is "
+                f"one of {', '.join(PRIOR_MEANS)}",
+                self.mean.to_config(),
             )
 
     @property
@@ -240,6 +303,12 @@ class MapChoices:
             kernel=self.kernel,
             standardize=self.standardises,
         )
+        function = self.mean_function
+        if function is not None:
+            lower, side = normalising_cube(bounds)
+            y_mean, y_std = self.y_mean(gp), self.y_std(gp)
+            frame = Frame(lower.to(train_X.dtype), side, y_mean, y_std)
+            gp.mean_module = function.module(train_X, train_Y, bounds, frame)
         fixed_mean = self._botorch_fixed_mean(gp, train_Y)
         if fixed_mean is not None:
             gp.mean_module.constant.data.fill_(fixed_mean)
@@ -256,8 +325,9 @@ class MapChoices:
 
     @property
     def fits(self) -> bool:
-        """Whether a refit learns anything: the hyperparameters, or a constant mean."""
-        return not self.is_fixed or self.mean == "constant"
+        """Whether a refit learns anything: the hyperparameters, a constant mean or a mean
+        function's parameters."""
+        return not self.is_fixed or self.mean == "constant" or isinstance(self.mean, Component)
 
     def _botorch_zero_mean(self) -> bool:
         """Whether the model's prior mean is exactly zero in its own units."""
@@ -273,6 +343,13 @@ class MapChoices:
             tf: Any = gp.outcome_transform
             return float(-tf.means.squeeze() / tf.stdvs.squeeze())
         return None
+
+    def y_mean(self, gp: SingleTaskGP) -> float:
+        """The mean a BoTorch model's outcomes are centred on (0 without a transform)."""
+        if not self.standardises:
+            return 0.0
+        means: Tensor = gp.outcome_transform.means  # type: ignore[union-attr,assignment]
+        return float(means.squeeze())
 
     def y_std(self, gp: SingleTaskGP) -> float:
         """The std a BoTorch model's outcomes are divided by (1 without a transform)."""

@@ -81,7 +81,8 @@ def test_map_and_partition_choices_reach_the_runs():
         ("scenarios.DVP.partition={generator: goal}", "scenarios.DVP.partition.generator"),
         (
             "model.backend.mean=median",
-            "model.backend.mean: must be 'data', 'constant' or 'zero', got 'median'",
+            "model.backend.mean: must be 'data', 'constant', 'zero' or a mean function "
+            "('path_loss'), got 'median'",
         ),
         (
             "model.backend.units=dBm",

@@ -1,6 +1,7 @@
 """What a run keeps: its table (one row per sample, per-source columns only for several
 sources) and its posterior maps on the candidates (thinned, the last always kept)."""
 
+import math
 from dataclasses import fields, replace
 
 import numpy as np
@@ -8,6 +9,7 @@ import pyarrow as pa
 import pytest
 
 from adaptsamp.engine import RunRecord, SampleRow
+from adaptsamp.engine.run_record import NonFiniteError
 from adaptsamp.runs import simulate
 from adaptsamp.study import build, expand, parse_study
 from tests.conftest import small_study
@@ -38,8 +40,26 @@ ROW = SampleRow(
 
 def test_one_source_tables_have_the_study_columns_only():
     frame = RunRecord([ROW, replace(ROW, sample=2)], info={"run_id": "r"}).to_frame()
-    expected = ["run_id", *(f.name for f in fields(SampleRow) if f.name != "found")]
+    expanded = ("found", "source")
+    expected = ["run_id", *(f.name for f in fields(SampleRow) if f.name not in expanded)]
     assert list(frame.columns) == expected
+
+
+def test_a_source_estimate_adds_its_columns_after_localized_and_found():
+    rows = [replace(ROW, found=(True, False)), replace(ROW, sample=2, found=(True, True))]
+    plain = RunRecord(rows).to_frame()
+    rows = [replace(r, source=(4.0 + r.sample, 7.0)) for r in rows]
+    frame = RunRecord(rows).to_frame()
+    at = list(frame.columns).index("all_found") + 1
+    assert list(frame.columns)[at : at + 2] == ["source_estimate_x", "source_estimate_y"]
+    assert frame["source_estimate_x"].tolist() == [5.0, 6.0]
+    assert frame.drop(columns=["source_estimate_x", "source_estimate_y"]).equals(plain)
+
+
+def test_a_non_finite_source_estimate_is_refused():
+    record = RunRecord([replace(ROW, source=(math.nan, 7.0))])
+    with pytest.raises(NonFiniteError, match="source estimate at sample 1"):
+        record.check_finite()
 
 
 def test_several_sources_add_found_columns_after_localized():

@@ -1,5 +1,6 @@
 """Localisation of one source (the study's metric) and of several (found per source)."""
 
+import pytest
 import torch
 
 from adaptsamp.metrics import localized, nearest_source, sources_found
@@ -81,3 +82,18 @@ def test_no_sources_nothing_found():
     mean = bumps((4, 7, 1.0))
     assert sources_found(mean, CANDIDATES, none).shape == (0,)
     assert localized(mean, CANDIDATES, none) is False
+
+
+def test_a_source_estimate_is_judged_instead_of_the_peak():
+    from adaptsamp.metrics import source_error
+
+    candidates = torch.tensor([[0.0, 0.0], [5.0, 5.0]], dtype=torch.float64)
+    mean = torch.tensor([1.0, 0.0], dtype=torch.float64)  # the peak is at the origin
+    sources = torch.tensor([[5.0, 5.0]], dtype=torch.float64)
+    assert not localized(mean, candidates, sources)
+    near = torch.tensor([5.3, 5.4], dtype=torch.float64)
+    assert localized(mean, candidates, sources, estimate=near)
+    assert not localized(mean, candidates, sources, radius=0.4, estimate=near)
+    assert source_error(near, sources) == pytest.approx(0.5)
+    with pytest.raises(ValueError, match="a field with a source"):
+        source_error(near, torch.empty(0, 2, dtype=torch.float64))

@@ -25,7 +25,7 @@ from adaptsamp.models.exact.likelihood import Standardized, log_posterior_densit
 from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.exact.replicated_model import ReplicatedGP, Replicates
 from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
-from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, PriorMean, Start, Units
+from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, MeanChoice, Start, Units
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import normalising_cube
 from adaptsamp.options import (
@@ -68,7 +68,8 @@ class GPMap(FieldMap):
             within this of the best, and switch when it becomes the better
             one, in [0, 1e6] (0: track one optimum only).
         mean: The prior mean: ``data`` (the measurements' mean), ``constant``
-            (learned) or ``zero`` (0 in raw units).
+            (learned) or ``zero`` (0 in raw units); a mean function (``path_loss``) is
+            refused, naming the botorch backend, which learns it.
         units: Where the hyperparameters are learned: ``standardised`` or ``raw``.
         hyperparameters: ``learned``, ``libgp`` (fixed at the reference code
             base's values) or fixed ``{lengthscale, outputscale, noise}`` (m, raw units^2).
@@ -87,7 +88,7 @@ class GPMap(FieldMap):
         jump_tolerance: PositiveMagnitude = JUMP_TOLERANCE,
         max_iterations: Count = MAX_ITERATIONS,
         rival_margin: NonNegativeWeight = RIVAL_MARGIN,
-        mean: PriorMean = "data",
+        mean: MeanChoice = "data",
         units: Units = "standardised",
         hyperparameters: HyperparameterChoice = "learned",
         start: Start = "botorch",
@@ -100,6 +101,7 @@ class GPMap(FieldMap):
         self.cold_start_first = cold_start_first
         self.kernel = settings.map_kernel
         self.choices = MapChoices(mean, units, hyperparameters, start, self.kernel)
+        self.choices.refuse_mean_function("fast")
         # The exact likelihood of this kernel (the squared exponential's by default).
         self.density = functools.partial(log_posterior_density, kernel=self.kernel)
         self.fit_options = FitOptions(

@@ -1,0 +1,25 @@
+# Wi-Fi behind walls (benchmarks/bench_pathloss.py): the access point at (4, 7) in the
+# 9 x 14 m workspace, three drywall walls of 3 to 4 dB; the UAV random-walks 15 samples (RW),
+# then explores (MaxVar), about 51 samples in all. The map: a SingleTaskGP refitted after every sample (backend botorch)
+# with a learned constant prior mean; the benchmark sets mean: path_loss for its rival.
+name: wifi_walls
+seed: 2026
+field:
+  name: wifi_walls
+  path_loss_exponent: 3
+  log_base: e
+  noise_variance: 0.65
+  walls:
+    - {from: [0, 10], to: [6, 10], loss_db: 3}
+    - {from: [7, 0], to: [7, 9], loss_db: 3}
+    - {from: [2, 3], to: [5, 3], loss_db: 4}
+model:
+  backend: {name: botorch, mean: constant}
+scenarios:
+  RW:
+    team: {battery_s: 215}
+sweep:
+  scenarios: [RW]
+  variants: [MaxVar]
+  sources: [[4, 7]]
+  trials: 10
