@@ -14,6 +14,7 @@ from adaptsamp.models.exact.replicated_data import ReplicatedData
 from adaptsamp.models.exact.replicated_model import ReplicatedGP
 from adaptsamp.models.interface import BackendOptionError, FieldMap, MapPrediction, ModelSettings
 from adaptsamp.models.kernels import KERNELS, MapKernel
+from adaptsamp.models.means import MEANS, MeanFunction
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import build_gp, get_hyperparameters, set_hyperparameters
 from adaptsamp.models.sparse.sparse_map import SparseGPMap
@@ -23,6 +24,7 @@ __all__ = [
     "DEFAULT_BACKEND",
     "KERNELS",
     "MAP_BACKENDS",
+    "MEANS",
     "AutoMap",
     "BackendOptionError",
     "BoTorchLoopMap",
@@ -32,6 +34,7 @@ __all__ = [
     "MapFactory",
     "MapKernel",
     "MapPrediction",
+    "MeanFunction",
     "ModelSettings",
     "ReplicatedData",
     "ReplicatedGP",

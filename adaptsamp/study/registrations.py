@@ -24,7 +24,7 @@ from typing import Any
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError
 from adaptsamp.fields import FIELDS
-from adaptsamp.models import KERNELS, MAP_BACKENDS
+from adaptsamp.models import KERNELS, MAP_BACKENDS, MEANS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.registry import BUILTIN, Component, Entry, Registry
 from adaptsamp.robots import COST_MODELS, MOTION_MODELS
@@ -43,6 +43,7 @@ COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
         COST_MODELS,
         MAP_BACKENDS,
         KERNELS,
+        MEANS,
     )
 }
 
