@@ -1,0 +1,34 @@
+"""The path-loss benchmark's config and its reading of run tables (figures not asserted)."""
+
+import math
+
+import pandas as pd
+import pytest
+
+from adaptsamp.study import expand, load_study
+from benchmarks.bench_pathloss import CONFIG, MEANS, at_sample, source_errors
+
+
+@pytest.mark.parametrize("mean", list(MEANS.values()))
+def test_the_config_gives_both_maps_the_same_runs(mean):
+    specs = expand(load_study(CONFIG, [f"model.backend.mean={mean}", "sweep.trials=3"]))
+    assert [s.seed for s in specs] == [
+        s.seed for s in expand(load_study(CONFIG, ["sweep.trials=3"]))
+    ]
+    assert specs[0].field.name == "wifi_walls" and len(specs[0].field.options["walls"]) == 3
+
+
+def test_source_errors_read_the_estimate_against_the_true_source_at_a_sample():
+    frame = pd.DataFrame(
+        {
+            "sample": [1, 2],
+            "source_x": [4.0, 4.0],
+            "source_y": [7.0, 7.0],
+            "source_estimate_x": [1.0, 4.3],
+            "source_estimate_y": [3.0, 7.4],
+        }
+    )
+    assert source_errors([frame], 2) == [pytest.approx(0.5)]
+    assert source_errors([frame], 3) == []  # the run ended before
+    assert at_sample(frame, 1)["source_estimate_x"] == 1.0
+    assert source_errors([frame], 1) == [pytest.approx(math.hypot(3, 4))]
