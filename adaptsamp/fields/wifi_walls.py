@@ -9,7 +9,7 @@ from typing import Annotated
 import numpy as np
 import shapely
 import torch
-from pydantic import ConfigDict
+from pydantic import ConfigDict, TypeAdapter, WithJsonSchema
 from torch import Tensor
 from typing_extensions import TypedDict
 
@@ -30,6 +30,8 @@ WallLoss = Annotated[NonNegative, Interval(le=200.0)]
 #: One wall: a segment ``from`` -> ``to`` in metres and the loss of crossing it.
 Wall = TypedDict("Wall", {"from": Point, "to": Point, "loss_db": WallLoss})
 Wall.__pydantic_config__ = ConfigDict(extra="forbid")  # type: ignore[attr-defined]
+#: A wall in a field's options, its schema inline (a component's schema keeps no definitions).
+WallSpec = Annotated[Wall, WithJsonSchema(TypeAdapter(Wall).json_schema())]
 
 
 class WiFiWalls(WiFiPathLoss):
@@ -61,7 +63,7 @@ class WiFiWalls(WiFiPathLoss):
         self,
         bounds: Tensor,
         source: Point,
-        walls: Sequence[Wall] = (),
+        walls: Sequence[WallSpec] = (),
         tx_power_dbm: TxPower = 20.0,
         frequency_hz: Frequency = 2.4e9,
         path_loss_exponent: PathLossExponent = 3.0,
