@@ -4,6 +4,7 @@ from adaptsamp.fields.bumps import GaussianBumps
 from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.moving import Drift, MovingWiFi
 from adaptsamp.fields.wifi import WiFiPathLoss
+from adaptsamp.fields.wifi_walls import WiFiWalls
 from adaptsamp.registry import Registry
 
 #: Fields: factories called with the workspace ``bounds`` (`2 x d`), then their options.
@@ -23,6 +24,11 @@ FIELDS.add(
     MovingWiFi,
     description="Wi-Fi signal strength of an access point drifting at a constant velocity",
 )
+FIELDS.add(
+    "wifi_walls",
+    WiFiWalls,
+    description="Wi-Fi path loss less a fixed loss per wall crossed from the access point",
+)
 
 __all__ = [
     "FIELDS",
@@ -31,5 +37,6 @@ __all__ = [
     "GaussianBumps",
     "MovingWiFi",
     "WiFiPathLoss",
+    "WiFiWalls",
     "source_points",
 ]

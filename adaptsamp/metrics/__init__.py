@@ -1,7 +1,7 @@
 """Metrics: what is recorded about the map and the team after every sample."""
 
 from adaptsamp.metrics.interest import interest_area, interest_trace
-from adaptsamp.metrics.localization import localized, nearest_source, sources_found
+from adaptsamp.metrics.localization import localized, nearest_source, source_error, sources_found
 from adaptsamp.metrics.map_quality import mean_variance, rmse
 
 __all__ = [
@@ -11,5 +11,6 @@ __all__ = [
     "mean_variance",
     "nearest_source",
     "rmse",
+    "source_error",
     "sources_found",
 ]

@@ -25,7 +25,7 @@ from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError
 from adaptsamp.fields import FIELDS
 from adaptsamp.graphs import GRAPHS
-from adaptsamp.models import KERNELS, MAP_BACKENDS
+from adaptsamp.models import KERNELS, MAP_BACKENDS, MEANS
 from adaptsamp.partition import PARTITIONS
 from adaptsamp.planners import PLANNERS
 from adaptsamp.registry import BUILTIN, Component, Entry, Registry
@@ -47,6 +47,7 @@ COMPONENT_REGISTRIES: dict[str, Registry[Any]] = {
         KERNELS,
         GRAPHS,
         PLANNERS,
+        MEANS,
     )
 }
 
