@@ -18,7 +18,7 @@ from botorch.exceptions.errors import ModelFittingError
 from botorch.fit import fit_gpytorch_mll
 from botorch.models import SingleTaskGP
 from gpytorch.mlls import ExactMarginalLogLikelihood
-from linear_operator.utils.errors import NotPSDError
+from linear_operator.utils.errors import NanError, NotPSDError
 from torch import Tensor
 
 from adaptsamp.models.interface import FieldMap, MapPrediction, ModelSettings, check_measurement
@@ -163,7 +163,7 @@ class BoTorchLoopMap(LoopMap):
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
         try:
             fit_gpytorch_mll(mll)
-        except (ModelFittingError, NotPSDError):
+        except (ModelFittingError, NotPSDError, NanError):
             self.failed_fits += 1
             self.gp = None
             return False

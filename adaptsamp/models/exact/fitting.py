@@ -91,6 +91,9 @@ def log_bounds(extra: tuple[str, ...] = ()) -> tuple[Array, Array]:
 
 
 def _to_theta(hp: Hyperparameters) -> Array:
+    if not hp.extra:  # the map's three hyperparameters (every isotropic kernel's)
+        theta = np.log([hp.lengthscale, hp.outputscale, hp.noise])
+        return np.clip(theta, _LOG_LOWER, _LOG_UPPER)
     lower, upper = log_bounds(hp.extra_names)
     theta = np.log([hp.lengthscale, hp.outputscale, hp.noise, *(v for _, v in hp.extra)])
     return np.clip(theta, lower, upper)
