@@ -1,6 +1,7 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
 from adaptsamp.fields.field import Field, source_points
+from adaptsamp.fields.terrain import Terrain
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.registry import Registry
 
@@ -11,5 +12,10 @@ FIELDS.add(
     WiFiPathLoss,
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
+FIELDS.add(
+    "terrain",
+    Terrain,
+    description="heights of a window of a real elevation grid (jacksboro, topobathy)",
+)
 
-__all__ = ["FIELDS", "Field", "WiFiPathLoss", "source_points"]
+__all__ = ["FIELDS", "Field", "Terrain", "WiFiPathLoss", "source_points"]
