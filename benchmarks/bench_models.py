@@ -62,9 +62,20 @@ DATASETS: dict[str, dict[str, Any]] = {
             "noise_variance": 1.0,
         },
     },
-    "wifi_walls": {
+    "wifi_walls": {  # the access point at (4, 7) behind three drywall walls of 3 to 4 dB
         "workspace": {"x": [0, 9], "y": [0, 14], "spacing": 1},
-        "field": {"name": "wifi_walls"},
+        "field": {
+            "name": "wifi_walls",
+            "source": [4, 7],
+            "path_loss_exponent": 3,
+            "log_base": "e",
+            "noise_variance": 0.65,
+            "walls": [
+                {"from": [0, 10], "to": [6, 10], "loss_db": 3},
+                {"from": [7, 0], "to": [7, 9], "loss_db": 3},
+                {"from": [2, 3], "to": [5, 3], "loss_db": 4},
+            ],
+        },
         "scenarios": {"HT": {"team": {"starts": [[4.5, 0]]}}},
     },
     "wifi": {  # the reference study's field (no walls), the access point in the middle
@@ -77,12 +88,18 @@ DATASETS: dict[str, dict[str, Any]] = {
 MODELS: dict[str, dict[str, Any]] = {
     "SE": {"kernel": "se"},
     "Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5}},
+    "RQ": {"kernel": {"name": "rational_quadratic"}},
     "ARD Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5, "ard": True}},
     "Gibbs": {"kernel": {"name": "gibbs"}},
-    "path-loss mean": {"kernel": {"name": "matern", "nu": 2.5}, "mean": {"name": "path_loss"}},
+    # The path-loss mean is the botorch backend's; "SE, botorch" is its map without it.
+    "SE, botorch": {"kernel": "se", "backend": {"name": "botorch"}},
+    "path-loss mean": {"kernel": "se", "backend": {"name": "botorch", "mean": "path_loss"}},
 }
 #: Models that are for some datasets only (the rest are for every dataset).
-ONLY_ON: dict[str, set[str]] = {"path-loss mean": {"wifi_walls", "wifi"}}
+ONLY_ON: dict[str, set[str]] = {
+    "SE, botorch": {"wifi_walls", "wifi"},
+    "path-loss mean": {"wifi_walls", "wifi"},
+}
 #: The model every other is compared with.
 REFERENCE = "SE"
 VARIANTS = ["MaxVar", "Alpha0.25"]
@@ -143,7 +160,7 @@ def dataset_config(base: dict[str, Any], dataset: str, model: dict[str, Any], ar
                 team.update(own.get("team", {}))
         else:
             data[key] = copy.deepcopy(value)
-    kept = {k: v for k, v in data.get("model", {}).items() if k not in ("kernel", "mean")}
+    kept = {k: v for k, v in data.get("model", {}).items() if k not in ("kernel", "backend")}
     data["model"] = {**kept, **copy.deepcopy(model)}
     data.setdefault("workspace", {})["spacing"] = args.spacing or data["workspace"].get("spacing")
     ht = data.setdefault("scenarios", {}).setdefault("HT", {})

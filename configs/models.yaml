@@ -23,6 +23,7 @@ field:
 model:
   kernel: se
   # kernel: {name: matern, nu: 2.5}
+  # kernel: {name: rational_quadratic}
   # kernel: {name: matern, nu: 2.5, ard: true}    # a length scale per axis
   # kernel: {name: gibbs}                          # non-stationary: the length scale varies
 acquisition:
