@@ -90,16 +90,14 @@ MODELS: dict[str, dict[str, Any]] = {
     "Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5}},
     "RQ": {"kernel": {"name": "rational_quadratic"}},
     "ARD Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5, "ard": True}},
-    "Gibbs": {"kernel": {"name": "gibbs"}},
-    # The path-loss mean is the botorch backend's; "SE, botorch" is its map without it.
+    # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits);
+    # "SE, botorch" is the squared exponential there, to tell the backend from the model.
+    "Gibbs": {"kernel": {"name": "gibbs"}, "backend": {"name": "botorch"}},
     "SE, botorch": {"kernel": "se", "backend": {"name": "botorch"}},
     "path-loss mean": {"kernel": "se", "backend": {"name": "botorch", "mean": "path_loss"}},
 }
 #: Models that are for some datasets only (the rest are for every dataset).
-ONLY_ON: dict[str, set[str]] = {
-    "SE, botorch": {"wifi_walls", "wifi"},
-    "path-loss mean": {"wifi_walls", "wifi"},
-}
+ONLY_ON: dict[str, set[str]] = {"path-loss mean": {"wifi_walls", "wifi"}}
 #: The model every other is compared with.
 REFERENCE = "SE"
 VARIANTS = ["MaxVar", "Alpha0.25"]
