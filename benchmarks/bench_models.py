@@ -90,11 +90,16 @@ MODELS: dict[str, dict[str, Any]] = {
     "Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5}},
     "RQ": {"kernel": {"name": "rational_quadratic"}},
     "ARD Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5, "ard": True}},
-    # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits);
+    # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits,
+    # seconds each: re-learned every 10 samples, the posterior updated in between);
     # "SE, botorch" is the squared exponential there, to tell the backend from the model.
-    "Gibbs": {"kernel": {"name": "gibbs"}, "backend": {"name": "botorch"}},
-    "SE, botorch": {"kernel": "se", "backend": {"name": "botorch"}},
-    "path-loss mean": {"kernel": "se", "backend": {"name": "botorch", "mean": "path_loss"}},
+    "Gibbs": {"kernel": {"name": "gibbs"}, "backend": {"name": "botorch"}, "refit_every": 10},
+    "SE, botorch": {"kernel": "se", "backend": {"name": "botorch"}, "refit_every": 10},
+    "path-loss mean": {
+        "kernel": "se",
+        "backend": {"name": "botorch", "mean": "path_loss"},
+        "refit_every": 10,
+    },
 }
 #: Models that are for some datasets only (the rest are for every dataset).
 ONLY_ON: dict[str, set[str]] = {"path-loss mean": {"wifi_walls", "wifi"}}
