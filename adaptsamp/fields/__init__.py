@@ -1,5 +1,6 @@
 """Fields: the physical processes robots sample (truth + noisy measurement)."""
 
+from adaptsamp.fields.bumps import GaussianBumps
 from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.terrain import Terrain
 from adaptsamp.fields.wifi import WiFiPathLoss
@@ -13,9 +14,14 @@ FIELDS.add(
     description="Wi-Fi signal strength of one access point (log-distance path loss)",
 )
 FIELDS.add(
+    "bumps",
+    GaussianBumps,
+    description="a sum of random Gaussian bumps scaled to a maximum of 1 (the IPP benchmark)",
+)
+FIELDS.add(
     "terrain",
     Terrain,
     description="heights of a window of a real elevation grid (jacksboro, topobathy)",
 )
 
-__all__ = ["FIELDS", "Field", "Terrain", "WiFiPathLoss", "source_points"]
+__all__ = ["FIELDS", "Field", "GaussianBumps", "Terrain", "WiFiPathLoss", "source_points"]
