@@ -3,6 +3,7 @@
 from adaptsamp.fields.bumps import GaussianBumps
 from adaptsamp.fields.field import Field, source_points
 from adaptsamp.fields.moving import Drift, MovingWiFi
+from adaptsamp.fields.terrain import Terrain
 from adaptsamp.fields.wifi import WiFiPathLoss
 from adaptsamp.fields.wifi_walls import WiFiWalls
 from adaptsamp.registry import Registry
@@ -29,6 +30,11 @@ FIELDS.add(
     WiFiWalls,
     description="Wi-Fi path loss less a fixed loss per wall crossed from the access point",
 )
+FIELDS.add(
+    "terrain",
+    Terrain,
+    description="heights of a window of a real elevation grid (jacksboro, topobathy)",
+)
 
 __all__ = [
     "FIELDS",
@@ -36,6 +42,7 @@ __all__ = [
     "Field",
     "GaussianBumps",
     "MovingWiFi",
+    "Terrain",
     "WiFiPathLoss",
     "WiFiWalls",
     "source_points",

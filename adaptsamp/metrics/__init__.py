@@ -2,7 +2,7 @@
 
 from adaptsamp.metrics.interest import interest_area, interest_trace
 from adaptsamp.metrics.localization import localized, nearest_source, source_error, sources_found
-from adaptsamp.metrics.map_quality import mean_variance, rmse
+from adaptsamp.metrics.map_quality import mean_variance, nlpd, rmse
 
 __all__ = [
     "interest_area",
@@ -10,6 +10,7 @@ __all__ = [
     "localized",
     "mean_variance",
     "nearest_source",
+    "nlpd",
     "rmse",
     "source_error",
     "sources_found",

@@ -165,7 +165,7 @@ def test_bad_fast_options_fail_at_their_key(options, key):
 
 
 def test_bad_botorch_options_and_settings_fail_clearly():
-    with pytest.raises(ValidationError, match="'data', 'constant' or 'zero'"):
+    with pytest.raises(ValidationError, match="'data', 'constant', 'zero' or a mean function"):
         backend_factory("botorch", mean="learned")
     with pytest.raises(UnknownNameError, match="unknown kernel 'rbf'"):
         backend_factory("botorch", kernel="rbf")(bounds=WS.bounds, candidates=C)
