@@ -24,6 +24,7 @@ budget, over the field).
 from __future__ import annotations
 
 import argparse
+import json
 import math
 import sys
 import time
@@ -35,10 +36,12 @@ from typing import Any
 import numpy as np
 import pandas as pd
 import torch
+import yaml
 
 from adaptsamp.fields import FIELDS
 from adaptsamp.metrics import interest_trace
 from adaptsamp.planners import PLANNERS
+from adaptsamp.registry import Component
 from adaptsamp.runs import RunSpec
 from adaptsamp.runs.assemble import simulate
 from adaptsamp.study import expand, load_study
@@ -60,11 +63,29 @@ COLUMNS = [
 
 
 # Episodes ----------------------------------------------------------------------
+def planner_spec(text: str) -> Component | None:
+    """A planner as ``--planners`` gives it: a name, or a YAML mapping with ``name``."""
+    try:
+        value = yaml.safe_load(text)
+    except yaml.YAMLError:
+        return None
+    if isinstance(value, str):
+        return Component(value)
+    if isinstance(value, dict) and isinstance(value.get("name"), str):
+        options = {k: v for k, v in value.items() if k not in ("name", "label")}
+        return Component(value["name"], options, value.get("label"))
+    return None
+
+
 def episodes(
-    config: Path, budgets: Sequence[float], planners: Sequence[str], instances: int, seeds: int
+    config: Path,
+    budgets: Sequence[float],
+    planners: Sequence[Any],
+    instances: int,
+    seeds: int,
 ) -> list[tuple[dict[str, Any], RunSpec]]:
     """Every episode's key (budget, instance, seed) and run, through the config layer."""
-    listed = "[" + ", ".join(planners) + "]"
+    listed = json.dumps(list(planners))
     out = []
     for budget in budgets:
         for instance in range(instances):
@@ -233,7 +254,11 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--out", type=Path, required=True, help="directory of the table and figures")
     p.add_argument("--budgets", type=float, nargs="+", default=[6.0, 8.0, 10.0, 12.0])
     p.add_argument(
-        "--planners", nargs="+", default=None, help="planner names (default: every registered)"
+        "--planners",
+        nargs="+",
+        default=None,
+        help="planners, each a name or a YAML mapping ('{name: lookahead, depth: 3}'; "
+        "default: every registered one with its defaults)",
     )
     p.add_argument("--instances", type=int, default=30, help="bump instances 0 to N - 1")
     p.add_argument("--seeds", type=int, default=3, help="seeds (trials) per instance")
@@ -241,15 +266,20 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--config", type=Path, default=CONFIG, help="the task's study config")
     p.add_argument("--map-instance", type=int, default=0, help="the instance of the map figures")
     args = p.parse_args(argv)
-    planners = args.planners or PLANNERS.names()
-    unknown = [name for name in planners if name not in PLANNERS]
+    given = args.planners or PLANNERS.names()
+    specs = [planner_spec(text) for text in given]
+    bad = [s is None or s.name not in PLANNERS for s in specs]
+    unknown = [text for text, wrong in zip(given, bad, strict=True) if wrong]
     if unknown:
-        p.error(f"unknown planner(s) {', '.join(unknown)}; known: {', '.join(PLANNERS.names())}")
+        known = ", ".join(PLANNERS.names())
+        p.error(f"unknown planner(s) {', '.join(unknown)}; known: {known}")
+    planners = [spec.title for spec in specs if spec is not None]
     if not 0 <= args.map_instance < args.instances:
         p.error(f"--map-instance must be one of the instances 0 to {args.instances - 1}")
     args.out.mkdir(parents=True, exist_ok=True)
 
-    work = episodes(args.config, args.budgets, planners, args.instances, args.seeds)
+    listed = [spec.to_config() for spec in specs if spec is not None]
+    work = episodes(args.config, args.budgets, listed, args.instances, args.seeds)
     print(f"{len(work)} episodes over {args.jobs} processes", file=sys.stderr)
     table, paths = run_all(work, args.jobs)
     table.to_csv(args.out / "ipp_results.csv", index=False)
