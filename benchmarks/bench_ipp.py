@@ -273,12 +273,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     if unknown:
         known = ", ".join(PLANNERS.names())
         p.error(f"unknown planner(s) {', '.join(unknown)}; known: {known}")
-    planners = [spec.title for spec in specs if spec is not None]
+    try:  # the planners as the runs name them (their default options left out)
+        named = [PLANNERS.component(spec) for spec in specs if spec is not None]
+    except ValueError as err:  # bad options (pydantic's errors are ValueErrors)
+        p.error(f"--planners: {err}")
+    planners = [spec.title for spec in named]
     if not 0 <= args.map_instance < args.instances:
         p.error(f"--map-instance must be one of the instances 0 to {args.instances - 1}")
     args.out.mkdir(parents=True, exist_ok=True)
 
-    listed = [spec.to_config() for spec in specs if spec is not None]
+    listed = [spec.to_config() for spec in named]
     work = episodes(args.config, args.budgets, listed, args.instances, args.seeds)
     print(f"{len(work)} episodes over {args.jobs} processes", file=sys.stderr)
     table, paths = run_all(work, args.jobs)

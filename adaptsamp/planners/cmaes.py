@@ -4,7 +4,6 @@ from __future__ import annotations
 
 from typing import Annotated
 
-import cma
 import numpy as np
 import torch
 from pydantic import Field, Strict
@@ -72,6 +71,8 @@ class CMAESPlanner(Planner):
         seed = int(torch.randint(1, 2**31 - 1, (1,), generator=request.generator))
         rng = np.random.default_rng(seed)
         x0 = rng.uniform(0.0, 1.0, 2 * self.waypoints)
+        import cma  # at the first plan: cma imports matplotlib's pyplot when it loads
+
         es = cma.CMAEvolutionStrategy(
             x0,
             self.step_size,

@@ -205,7 +205,8 @@ BAD = {
     ),
     "missing config": (["map", "{csv}", "--config", "{tmp}/nope.yaml"], "nope.yaml: "),
     "bad backend option": (
-        ["replay", "{csv}", "--variant", "MaxVar", "--set", "model.backend.name=sparse"],
+        ["replay", "{csv}", "--variant", "MaxVar", "--set", "model.backend.name=sparse"]
+        + ["--set", "model.backend.inducing=400"],
         "model.backend.inducing: 400 inducing points for 140 candidates",
     ),
     "out is a file": (["map", "{csv}", "--out", "{dir}"], "--out: "),
