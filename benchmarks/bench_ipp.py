@@ -1,7 +1,7 @@
 """The adaptive-IPP benchmark: planners against path budgets on random Gaussian bumps.
 
 Every episode is one run of ``configs/ipp_benchmark.yaml`` (one robot on the unit
-square planning a path from (0, 0) to (1, 1), measuring every 0.1 m, over a
+square planning a path from (0, 0) to (1, 1), measuring every 0.2 m, over a
 ``bumps`` field) at one path budget, bump instance, planner and seed, run by the
 engine (``adaptsamp.runs.simulate``) in a pool of worker processes (the study's
 ``process`` executor). Its figures are the task's metric at the end of the run --
@@ -11,7 +11,7 @@ the path's length, whether the robot reached the end, and the seconds spent in t
 planner::
 
     python benchmarks/bench_ipp.py --out DIR [--budgets 6 8 10 12] [--planners ...]
-        [--instances 30] [--seeds 3] [--jobs 2]
+        [--instances 30] [--seeds 3] [--jobs 2] [--set planning.replan=measurement]
 
 writes ``DIR/ipp_results.csv`` (one row per episode: ``planner, budget, instance,
 seed, cov_trace, rmse, path_length, reached_end, planning_s``), prints the table of
@@ -83,8 +83,10 @@ def episodes(
     planners: Sequence[Any],
     instances: int,
     seeds: int,
+    settings: Sequence[str] = (),
 ) -> list[tuple[dict[str, Any], RunSpec]]:
-    """Every episode's key (budget, instance, seed) and run, through the config layer."""
+    """Every episode's key (budget, instance, seed) and run, through the config layer
+    (``settings``: more ``KEY=VALUE`` overrides of the config, as ``adaptsamp run --set``)."""
     listed = json.dumps(list(planners))
     out = []
     for budget in budgets:
@@ -94,6 +96,7 @@ def episodes(
                 f"field.instance={instance}",
                 f"sweep.planners={listed}",
                 f"sweep.trials={seeds}",
+                *settings,
             ]
             for spec in expand(load_study(config, overrides)):
                 key = {"budget": budget, "instance": instance, "seed": spec.trial}
@@ -265,6 +268,14 @@ def main(argv: Sequence[str] | None = None) -> None:
     p.add_argument("--jobs", type=int, default=2, help="worker processes")
     p.add_argument("--config", type=Path, default=CONFIG, help="the task's study config")
     p.add_argument("--map-instance", type=int, default=0, help="the instance of the map figures")
+    p.add_argument(
+        "--set",
+        dest="settings",
+        action="append",
+        default=[],
+        metavar="KEY=VALUE",
+        help="override a config key, as adaptsamp run --set (e.g. planning.replan=measurement)",
+    )
     args = p.parse_args(argv)
     given = args.planners or PLANNERS.names()
     specs = [planner_spec(text) for text in given]
@@ -283,7 +294,7 @@ def main(argv: Sequence[str] | None = None) -> None:
     args.out.mkdir(parents=True, exist_ok=True)
 
     listed = [spec.to_config() for spec in named]
-    work = episodes(args.config, args.budgets, listed, args.instances, args.seeds)
+    work = episodes(args.config, args.budgets, listed, args.instances, args.seeds, args.settings)
     print(f"{len(work)} episodes over {args.jobs} processes", file=sys.stderr)
     table, paths = run_all(work, args.jobs)
     table.to_csv(args.out / "ipp_results.csv", index=False)

@@ -321,7 +321,8 @@ class PlanningConfig(Strict):
     the ``planner`` (``greedy``, the reference study's one step, unless set), the
     ``graph`` they move on (unset: the workspace's candidates, straight legs), where
     they measure (``sensing``), their path ``budget`` and when they plan again
-    (``replan``: at each ``waypoint``, or once the whole ``path`` is travelled)."""
+    (``replan``: at each ``waypoint``, at the first waypoint after a ``measurement``, or once
+    the whole ``path`` is travelled)."""
 
     planner: PlannerSpec = Component(DEFAULT_PLANNER)
     graph: GraphSpec | None = None

@@ -23,7 +23,7 @@ import torch
 from torch import Tensor
 
 from adaptsamp.graphs import MotionGraph
-from adaptsamp.planners import BUDGET_TOLERANCE, Planner, PlanningError, PlanRequest
+from adaptsamp.planners import BUDGET_TOLERANCE, Planner, PlanningError, PlanRequest, Teammate
 from adaptsamp.scenarios import PathPlanning
 from adaptsamp.workspace import DTYPE
 
@@ -67,6 +67,21 @@ class PathFollower:
             return torch.zeros(0, 2, dtype=DTYPE)
         return torch.stack([leg[-1] for leg in self.legs])
 
+    def teammate(self, travelled: float) -> Teammate | None:
+        """The robot as another robot's planner sees it: the node its plan ends at and the
+        budget it has left from there; None before its first plan.
+
+        Args:
+            travelled: Path length (m) the robot has travelled in the run.
+        """
+        if self.node is None or self.rest is None:
+            return None
+        budget = self.planning.budget
+        limit = float("inf") if budget is None else budget.distance_m
+        ahead = _length(self.rest) + sum(_length(leg) for leg in self.legs)
+        left = limit - (travelled - self.spent_before) - ahead
+        return Teammate(start=self.node, budget=max(left, 0.0), end=self.end)
+
     def next_leg(self, position: Tensor, travelled: float, request: RequestMaker) -> Tensor | None:
         """The `k x 2` polyline from ``position`` to the robot's next measurement, or None
         when it is done: then :attr:`rest` is the route it still travels to its last node.
@@ -105,7 +120,7 @@ class PathFollower:
                 if self.end is None or self.node == self.end:
                     return None
                 plan = [self.end]
-            waypoints = plan if self.planning.replan == "path" else plan[:1]
+            waypoints = self._travelled(plan)
             legs = self._cut(waypoints)
             self.node = waypoints[-1]
             if legs:
@@ -117,6 +132,21 @@ class PathFollower:
             f"the planner made {self.plans} plans without the robot measuring once: it "
             "moves too little per plan for the sensing spacing"
         )
+
+    def _travelled(self, plan: list[int]) -> list[int]:
+        """The waypoints of ``plan`` the robot travels before it plans again."""
+        replan = self.planning.replan
+        if replan == "path":
+            return plan
+        if replan == "measurement" and not self.planning.sensing.at_waypoints:
+            assert self.node is not None and self.rest is not None
+            for k in range(1, len(plan)):
+                route = self.graph.polyline([self.node, *plan[:k]])
+                legs, _, _ = self.planning.sensing.split(torch.cat([self.rest, route[1:]]))
+                if legs:
+                    return plan[:k]
+            return plan
+        return plan[:1]
 
     def _cut(self, waypoints: list[int]) -> list[Tensor]:
         """The legs to the measurements along the route through ``waypoints``; sets

@@ -433,12 +433,16 @@ class TeamSession:
         region = self._region(robot, time)
         allowed = region(self.graph.nodes)
         pending = [decision.pending]
+        team = []
         for other in self.robots:
             if other is not robot:
                 follower = self.followers[other.index]
                 pending.append(follower.pending())
                 if follower.node is not None and not other.done:
                     allowed[follower.node] = False
+                    teammate = follower.teammate(other.distance)
+                    if self.partition is None and teammate is not None:
+                        team.append(teammate)  # shares the workspace: plan the work out
         allowed[node] = True if not bool(allowed.any()) else bool(allowed[node])
         end = self.followers[robot.index].end
         return PlanRequest(
@@ -453,6 +457,7 @@ class TeamSession:
             carried=carried,
             pending=torch.cat(pending),
             generator=self.plan_streams[robot.index],
+            team=tuple(team),
         )
 
     def _request(self, robot: RobotState, time: float) -> Request:

@@ -69,8 +69,10 @@ class PlanRequest:
         pending: `p x d` Tensor, the points the other robots are yet to measure at
             by their current plans (a planner may treat them as measured).
         generator: The robot's planning random stream (seeded by the run).
-        team: The team's other robots, for a planner that shares the work out among
-            them (``tour``); empty: this robot plans alone.
+        team: The team's other robots that have a plan, for a planner that shares the
+            work out among them (``tour``): the engine fills it when the robots share
+            the workspace (a scenario without a partition); empty: this robot plans
+            alone.
     """
 
     decision: Decision

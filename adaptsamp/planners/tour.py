@@ -30,6 +30,8 @@ MAX_NODES = 200
 MAX_SOLUTIONS = 100_000
 #: The longest a routing search may take (s): a guard; the solution limit ends it first.
 TIME_LIMIT_S = 30
+#: The search branches a routing problem may explore per place (a deterministic bound).
+BRANCHES_PER_PLACE = 2_000
 #: Route lengths are integers for the solver: the budget becomes this many units.
 LENGTH_UNITS = 1_000_000
 #: The penalty (in length units) of leaving out the most informative node: far above
@@ -96,6 +98,9 @@ def team_routes(
     )
     params.solution_limit = int(solutions)
     params.time_limit.seconds = TIME_LIMIT_S
+    # A small problem has fewer improving solutions than the limit: the search's branches
+    # end it then, deterministically, long before the time guard.
+    routing.AddSearchMonitor(routing.solver().BranchesLimit(BRANCHES_PER_PLACE * n))
     solution = routing.SolveWithParameters(params)
     if solution is None:
         raise PlanningError(

@@ -15,9 +15,9 @@ from typing import Literal
 from adaptsamp.graphs import Sensing
 from adaptsamp.registry import Component
 
-#: When a robot asks its planner again: at each waypoint of its plan, or once the whole
-#: planned path is travelled.
-Replan = Literal["waypoint", "path"]
+#: When a robot asks its planner again: at each waypoint of its plan, at the first
+#: waypoint from which it has measured, or once the whole planned path is travelled.
+Replan = Literal["waypoint", "measurement", "path"]
 #: The planner every scenario has unless it names one.
 GREEDY = Component("greedy")
 
@@ -51,7 +51,9 @@ class PathPlanning:
         budget: The path budget each robot plans against, or None (its cost model's
             budget alone).
         replan: ``waypoint``: ask the planner again at each waypoint (receding
-            horizon); ``path``: travel the whole planned path first.
+            horizon); ``measurement``: at the first waypoint of the plan reached
+            after a measurement (the plan's waypoints up to it are travelled);
+            ``path``: travel the whole planned path first.
     """
 
     planner: Component = GREEDY

@@ -12,6 +12,8 @@ import torch
 from adaptsamp.cli import main
 from adaptsamp.config.errors import ConfigError
 from adaptsamp.config.loading import parse_study
+from adaptsamp.planners import PLANNERS
+from adaptsamp.planners.tour import TourPlanner
 from adaptsamp.runs import resolve
 from adaptsamp.runs.assemble import simulate
 from adaptsamp.runs.resolve import expand
@@ -148,6 +150,26 @@ def test_a_roadmap_run_around_an_obstacle_measures_only_in_free_space() -> None:
     assert record.planning["path_length"] <= 2.5 + 1e-9
 
 
+def test_replanning_at_measurements_plans_less_on_a_roadmap_of_short_edges() -> None:
+    def run(replan: str) -> Any:
+        planning = {
+            **UNIT["planning"],
+            "graph": {"name": "roadmap", "nodes": 150, "neighbors": 8},
+            "planner": {"name": "lookahead", "depth": 3},
+            "replan": replan,
+        }
+        return simulate(resolve(parse_study(_study(planning=planning))))
+
+    every, measured = run("waypoint"), run("measurement")
+    for record in (every, measured):
+        assert record.planning["reached_end"] is True
+        assert record.planning["path_length"] <= 2.5 + 1e-9
+        steps = record.to_frame()["distance"].diff().iloc[1:]
+        assert steps.to_numpy() == pytest.approx(0.25, abs=1e-9)
+    # Edges of about 0.1 m against a spacing of 0.25 m: several waypoints per measurement.
+    assert measured.planning["plans"] < every.planning["plans"]
+
+
 def test_an_end_cut_off_by_obstacles_exits_2_at_the_graph(
     tmp_path: Any, capsys: pytest.CaptureFixture[str]
 ) -> None:
@@ -166,3 +188,50 @@ def test_an_end_cut_off_by_obstacles_exits_2_at_the_graph(
     err = capsys.readouterr().err
     assert "planning.graph" in err and "no path" in err
     assert not (tmp_path / "out").exists()
+
+
+class _TeamRecordingTour(TourPlanner):
+    """The tour planner, recording how many teammates each request carries."""
+
+    teams: list[int] = []
+
+    def plan(self, request):  # type: ignore[no-untyped-def]
+        _TeamRecordingTour.teams.append(len(request.team))
+        return super().plan(request)
+
+
+@pytest.fixture
+def recording_tour():
+    PLANNERS.add("team_recording_tour", _TeamRecordingTour)
+    _TeamRecordingTour.teams = []
+    yield _TeamRecordingTour.teams
+    PLANNERS.remove("team_recording_tour")
+
+
+@pytest.mark.parametrize("partitioned", [False, True])
+def test_a_team_sharing_the_workspace_plans_its_tours_together(recording_tour, partitioned):
+    scenario: dict[str, Any] = {
+        "opening": "start",
+        "team": {"starts": [[0, 0], [0, 1]], "speed": 1.0},
+    }
+    name = "RW"
+    if partitioned:
+        name = "DVP"
+        scenario["partition"] = {"name": "voronoi", "generator": "position"}
+    study = _study(
+        scenarios={name: scenario},
+        planning={
+            **UNIT["planning"],
+            "planner": {"name": "team_recording_tour", "nodes": 3, "solutions": 5},
+        },
+        sweep={**UNIT["sweep"], "scenarios": [name]},
+    )
+    record = simulate(resolve(parse_study(study)))
+    assert record.planning["reached_end"] is True
+    assert recording_tour, "the planner was never asked"
+    if not partitioned:
+        # Once both robots have a plan, each plans its route with the other's in one VRP.
+        assert max(recording_tour) == 1 and recording_tour[0] == 0
+    else:
+        # Each robot's region is its own: the routes are planned one robot at a time.
+        assert set(recording_tour) == {0}

@@ -6,7 +6,7 @@ import torch
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.graphs import Sensing, StraightGraph
-from adaptsamp.planners import PLANNERS, LookaheadPlanner
+from adaptsamp.planners import PLANNERS, LookaheadPlanner, PathBuilder
 from adaptsamp.testing import PlannerTestCase
 from adaptsamp.testing.planners import grid_graph, sample_request
 from tests.planners.enumeration import best_score, enumerate_paths, score_of
@@ -64,7 +64,7 @@ def test_depth_one_at_the_waypoints_on_the_complete_graph_is_the_variants_choice
 
 def test_an_unbounded_depth_is_refused_at_its_key():
     with pytest.raises(Exception, match="depth"):
-        PLANNERS.component({"name": "lookahead", "depth": 7})
+        PLANNERS.component({"name": "lookahead", "depth": 25})
     with pytest.raises(Exception, match="beam"):
         PLANNERS.component({"name": "lookahead", "beam": 10**6})
 
@@ -73,3 +73,26 @@ def test_the_plan_on_a_larger_grid_is_feasible_and_deep():
     request = sample_request(grid_graph(6), budget=4.0)
     plan = LookaheadPlanner(depth=4, beam=16).plan(request)
     assert len(plan) == 4 and request.feasible(plan)
+
+
+def test_a_zero_horizon_is_the_greedy_step():
+    request = sample_request(budget=3.0)
+    assert LookaheadPlanner(horizon_m=0.0).plan(request) == PLANNERS.build("greedy").plan(request)
+
+
+@pytest.mark.parametrize("horizon", [0.6, 1.2])
+def test_a_full_width_horizon_search_finds_the_best_path_that_reaches_the_horizon(horizon):
+    request = sample_request(budget=3.0)
+    plan = LookaheadPlanner(depth=6, beam=10_000, horizon_m=horizon).plan(request)
+    builder = PathBuilder(request)
+    path = builder.through(plan)
+    # The plan reaches the horizon (on this grid every path can go further within 3 m).
+    assert path.length >= horizon - 1e-12
+    # ... and is the best of the paths that first reach it (their last edge crosses it).
+    finished = [
+        p
+        for p in enumerate_paths(request, 6)
+        if p.length >= horizon and builder.through(p.waypoints[:-1]).length < horizon
+    ]
+    best = float(builder.score(finished).max())
+    assert score_of(request, plan) == pytest.approx(best, rel=1e-12)
