@@ -172,8 +172,9 @@ def summary(table: pd.DataFrame) -> pd.DataFrame:
 def print_table(stats: pd.DataFrame, planners: Sequence[str], budgets: Sequence[float]) -> None:
     """The metric (mean ± std) and the mean planning seconds per episode, planners x budgets."""
     width = 26
+    first = max([len("planner"), *[len(p) for p in planners]]) + 2
     print("cov trace over the area of interest, mean ± std (planning s per episode)")
-    print("planner".ljust(14) + "".join(f"budget {b:g}".ljust(width) for b in budgets))
+    print("planner".ljust(first) + "".join(f"budget {b:g}".ljust(width) for b in budgets))
     for planner in planners:
         cells = []
         for budget in budgets:
@@ -184,7 +185,7 @@ def print_table(stats: pd.DataFrame, planners: Sequence[str], budgets: Sequence[
             r = row.iloc[0]
             std = 0.0 if math.isnan(r.cov_std) else r.cov_std
             cells.append(f"{r.cov_mean:.2f} ± {std:.2f} ({r.planning_s:.1f} s)".ljust(width))
-        print(planner.ljust(14) + "".join(cells))
+        print(planner.ljust(first) + "".join(cells))
     print(f"episodes per cell: {int(stats.episodes.min())} to {int(stats.episodes.max())}; "
           f"reached the end: {100 * stats.reached.mean():.0f} %")  # fmt: skip
 

@@ -576,13 +576,15 @@ class StudyConfig(Strict):
     def _budget_errors(
         self, at: tuple[Any, ...], planning: PlanningConfig, team: Team
     ) -> list[Any]:
-        """A path budget's end outside the workspace, or too short to reach it from a start."""
+        """A path budget's end outside the workspace or inside an obstacle, or too short to
+        reach it from a start."""
         budget = planning.budget
         if budget is None or budget.end is None:
             return []
         end = tuple(budget.end)
-        if not self.workspace.contains(end):  # type: ignore[arg-type]
-            return [_line((*at, "budget", "end"), _outside(end), list(end))]
+        problem = self.workspace.point_problem(end)  # type: ignore[arg-type]
+        if problem is not None:
+            return [_line((*at, "budget", "end"), problem, list(end))]
         errors = []
         for i, robot in enumerate(team):
             need = math.dist(robot.start, end)

@@ -79,10 +79,14 @@ class FreeSpace:
         return torch.from_numpy(np.asarray(inside, dtype=bool))
 
     def blocking(self, point: Sequence[float]) -> int | None:
-        """The index of the first obstacle whose interior holds ``point``, or None."""
+        """The index of the first obstacle that takes ``point`` out of the free space
+        (its interior holds it, or it lies where an obstacle's boundary meets the
+        workspace's), or None if the point is free (:meth:`contains`)."""
         p = shapely.Point(float(point[0]), float(point[1]))
+        if self.polygon.intersects(p):
+            return None
         for i, obstacle in enumerate(self.obstacles):
-            if obstacle.contains_properly(p):
+            if obstacle.intersects(p):
                 return i
         return None
 

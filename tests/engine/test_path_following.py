@@ -132,6 +132,23 @@ def test_a_bad_planning_block_exits_2_naming_its_key(
     assert "Traceback" not in err
 
 
+def test_an_end_inside_an_obstacle_exits_2_at_the_budgets_end(
+    tmp_path: Any, capsys: pytest.CaptureFixture[str]
+) -> None:
+    import yaml
+
+    corner = [[0.8, 0.8], [1.0, 0.8], [1.0, 1.0], [0.8, 1.0]]
+    data = {**UNIT, "workspace": {**UNIT["workspace"], "obstacles": [corner]}}
+    config = tmp_path / "planning.yaml"
+    config.write_text(yaml.safe_dump(data))
+    assert main(["run", str(config), "--out", str(tmp_path / "out")]) == 2
+    (line,) = capsys.readouterr().err.strip().splitlines()
+    assert line == (
+        "adaptsamp: error: planning.budget.end: [1.0, 1.0] is inside workspace.obstacles[0]"
+    )
+    assert not (tmp_path / "out").exists()
+
+
 def test_a_roadmap_run_around_an_obstacle_measures_only_in_free_space() -> None:
     from shapely.geometry import Point, Polygon
 
