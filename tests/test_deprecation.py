@@ -10,6 +10,7 @@ import pytest
 from adaptsamp.deprecation import MOVED_MODULES
 
 
+@pytest.mark.slow
 def test_an_old_module_path_warns_and_gives_the_module():
     # A fresh interpreter: every old path must be found, not taken from sys.modules.
     code = (

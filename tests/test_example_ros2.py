@@ -7,6 +7,7 @@ import math
 import sys
 from pathlib import Path
 
+import pytest
 import torch
 import yaml
 
@@ -56,6 +57,7 @@ def test_the_node_tells_signals_at_the_pose_and_publishes_the_next_goal(tmp_path
     assert rebooted.goal() == goal
 
 
+@pytest.mark.slow
 def test_the_node_without_ros_says_what_it_needs_and_exits_2():
     import subprocess
 
@@ -193,6 +195,7 @@ def replay(*args):
     )
 
 
+@pytest.mark.slow
 def test_replay_mcap_runs_a_recorded_bag_through_the_node(tmp_path):
     import json
 
@@ -221,6 +224,7 @@ def test_replay_mcap_runs_a_recorded_bag_through_the_node(tmp_path):
     assert len(read_log(log).samples) == 12
 
 
+@pytest.mark.slow
 def test_replay_mcap_refuses_a_bag_without_its_topics(tmp_path):
     from rosbags.rosbag2 import StoragePlugin
 

@@ -83,6 +83,7 @@ def test_same_values_and_argmax_on_both_backends(models, name, pending):
     assert i == j == int(fast.argmax())
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", ["UCB", "IntegratedVariance", "MaxValueEntropy"])
 def test_same_argmax_when_each_backend_fits_its_own_hyperparameters(name):
     models = both_backends(hp=None, seed=4)

@@ -6,6 +6,7 @@ import sys
 from dataclasses import asdict
 from pathlib import Path
 
+import pytest
 import yaml
 
 from tests.conftest import small_study
@@ -13,6 +14,7 @@ from tests.conftest import small_study
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_engine.py"
 
 
+@pytest.mark.slow
 def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
     quick = tmp_path / "tiny.yaml"
     quick.write_text(yaml.safe_dump(small_study(["RW"], ["MaxVar", "baseline"], battery=15.0)))
@@ -95,6 +97,7 @@ def test_path_check_finds_where_two_runs_part():
     json.dumps({"targets": checks, "paths": [asdict(worse)]})
 
 
+@pytest.mark.slow
 def test_benchmark_script_rejects_unknown_kinds():
     proc = subprocess.run(
         [sys.executable, str(SCRIPT), "--kinds", "HT-MaxMean", "--skip-quick"],

@@ -6,10 +6,12 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_ipp.py"
 
 
+@pytest.mark.slow
 def test_the_benchmark_runs_on_a_tiny_setting(tmp_path):
     cmd = [sys.executable, str(SCRIPT), "--out", str(tmp_path), "--budgets", "1.6", "2",
            "--planners", "greedy", "--instances", "2", "--seeds", "1"]  # fmt: skip
@@ -30,6 +32,7 @@ def test_the_benchmark_runs_on_a_tiny_setting(tmp_path):
         assert (tmp_path / figure).stat().st_size > 0
 
 
+@pytest.mark.slow
 def test_an_unknown_planner_is_refused(tmp_path):
     cmd = [sys.executable, str(SCRIPT), "--out", str(tmp_path), "--planners", "wander"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)

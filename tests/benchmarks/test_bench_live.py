@@ -5,11 +5,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.optional import needs_file, needs_module
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_live.py"
 
 
+@pytest.mark.slow
 def test_the_live_benchmark_prints_its_figures(tmp_path):
     needs_file(Path("/usr/bin/chromium"), "apt-get install chromium")
     needs_module("playwright.sync_api", "pip install playwright")

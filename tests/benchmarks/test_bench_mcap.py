@@ -5,9 +5,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_mcap.py"
 
 
+@pytest.mark.slow
 def test_the_mcap_benchmark_prints_its_figures(tmp_path):
     out = tmp_path / "bench.json"
     cmd = [sys.executable, str(SCRIPT), "--samples", "60", "--repeats", "1", "--json", str(out)]

@@ -5,9 +5,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_output.py"
 
 
+@pytest.mark.slow
 def test_the_run_file_benchmark_prints_every_operation_with_its_ratio():
     cmd = [sys.executable, str(SCRIPT), "--files", "4", "--repeats", "2"]
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=600)

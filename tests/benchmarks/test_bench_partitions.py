@@ -4,11 +4,14 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 from tests.optional import needs_plugin
 
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_partitions.py"
 
 
+@pytest.mark.slow
 def test_the_benchmark_runs_on_a_tiny_setting():
     needs_plugin("adaptsamp-robots")  # the weighted partition
     cmd = [sys.executable, str(SCRIPT), "--layouts", "5", "--repeats", "1", "--battery-s", "40"]

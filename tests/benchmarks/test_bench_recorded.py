@@ -24,6 +24,7 @@ def run(tmp_path, *extra):
     return proc.stdout, figures
 
 
+@pytest.mark.slow
 def test_the_accuracy_part_runs_on_a_tiny_setting(tmp_path):
     _, figures = run(tmp_path, "--skip-speed")
     assert "speed" not in figures

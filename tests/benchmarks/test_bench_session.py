@@ -5,9 +5,12 @@ import subprocess
 import sys
 from pathlib import Path
 
+import pytest
+
 SCRIPT = Path(__file__).resolve().parents[2] / "benchmarks" / "bench_session.py"
 
 
+@pytest.mark.slow
 def test_the_session_benchmark_prints_its_figures(tmp_path):
     out = tmp_path / "bench.json"
     cmd = [sys.executable, str(SCRIPT), "--samples", "20", "--repeats", "3", "--json", str(out)]

@@ -37,6 +37,7 @@ def test_the_choices_are_distinct_settings():
     assert len(set(settings)) == len(settings)
 
 
+@pytest.mark.slow
 def test_sweep_runs_and_tabulates_every_choice(tmp_path: Path, capsys) -> None:
     names = ["default", "libgp-fixed-y", "not-here"]
     argv = ["--choices", *names, "--n2", "--out", str(tmp_path)]

@@ -6,6 +6,7 @@ import sys
 from pathlib import Path
 
 import pandas as pd
+import pytest
 
 from adaptsamp import run_study
 
@@ -33,6 +34,7 @@ def _study(out: Path, *overrides: str) -> pd.DataFrame:
     return results.steps
 
 
+@pytest.mark.slow
 def test_before_is_the_study_at_variance_f(tmp_path: Path) -> None:
     after = _study(tmp_path / "after", "acquisition.variance=y")
     _study(tmp_path / "changed", "acquisition.variance=f", "sweep.variants=[MaxVarMaxMean]")

@@ -28,6 +28,7 @@ def refused(capsys, *argv: str) -> list[str]:
     return err.splitlines()
 
 
+@pytest.mark.slow
 def test_a_fifo_as_config_is_refused_not_waited_on(tmp_path):
     fifo = tmp_path / "study.yaml"
     os.mkfifo(fifo)

@@ -11,6 +11,7 @@ import os
 import tempfile
 from pathlib import Path
 
+import pytest
 import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -135,6 +136,7 @@ def apply_damage(state: Path, kind: str, arg: object) -> None:
         state.write_bytes(b" " * ((64 + arg) << 20))
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=40)
 @given(damage())
 def test_forged_cut_and_special_state_files_exit_2_in_one_line(case):
@@ -173,6 +175,7 @@ def is_map_value(text: str) -> bool:
     return plain and math.isfinite(value) and abs(value) <= MAX_MEASUREMENT
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=60)
 @given(st.lists(shell_numbers(), min_size=1, max_size=4))
 def test_negative_huge_and_odd_numbers_from_the_shell(texts):

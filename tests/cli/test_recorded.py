@@ -273,6 +273,7 @@ def test_a_value_too_large_for_a_map_is_left_out_and_counted(tmp_path, capsys, r
     assert "1e+308" not in (tmp_path / "o" / "map.json").read_text()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("case", list(BAD), ids=list(BAD))
 def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, files, capsys, case):
     template, message = BAD[case]
@@ -290,6 +291,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(tmp_path, files, cap
     assert sorted(p.name for p in tmp_path.iterdir()) == before
 
 
+@pytest.mark.slow
 def test_bad_input_from_the_shell_has_no_traceback(tmp_path):
     bad = tmp_path / "bad.csv"
     bad.write_text("x,y,value\n1,2,loud\n")

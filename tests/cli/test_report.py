@@ -15,6 +15,7 @@ def run_ids(study_dir):
     return sorted(p.stem for p in (study_dir / "runs").glob("*.parquet"))
 
 
+@pytest.mark.slow
 def test_report_prints_the_path_of_report_html(study_dir, tmp_path, capsys):
     out = tmp_path / "rep"
     assert main(["report", str(study_dir), "--out", str(out), "--quiet", "--at", "6"]) == 0
@@ -36,6 +37,7 @@ def test_report_shows_a_progress_bar_unless_quiet(study_dir, tmp_path):
     assert "report: 100%" in proc.stderr and "12/12" in proc.stderr
 
 
+@pytest.mark.slow
 def test_plot_a_run_by_id_prefix_and_by_file(study_dir, tmp_path, capsys, monkeypatch):
     run_id = run_ids(study_dir)[0]
     out = tmp_path / "one.png"
@@ -119,6 +121,7 @@ def test_bad_input_exits_2_with_one_line_and_writes_nothing(study_dir, n2_dir, t
     assert not list(study_dir.glob(".report*"))
 
 
+@pytest.mark.slow
 def test_bad_input_in_a_fresh_process_has_no_traceback(study_dir, tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "adaptsamp", "plot", "0123456789abcdef", "--study", str(study_dir)],

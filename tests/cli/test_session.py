@@ -115,6 +115,7 @@ def test_the_map_of_an_empty_session_is_refused(state, capsys, tmp_path):
     assert code == 2 and "no measurement yet" in err and not png.exists()
 
 
+@pytest.mark.slow
 def test_concurrent_tells_on_one_state_file_all_land(state):
     tells = [
         subprocess.Popen(
@@ -199,6 +200,7 @@ def test_forged_states_exit_2_in_one_line_without_a_traceback(state, capsys, tmp
             assert len(err.strip().splitlines()) == 1
 
 
+@pytest.mark.slow
 def test_a_fifo_as_state_exits_2_at_once(tmp_path):
     fifo = tmp_path / "fifo.session"
     os.mkfifo(fifo)

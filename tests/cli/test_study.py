@@ -59,6 +59,7 @@ def test_validate_counts_runs(write_config, capsys):
     assert "4 runs" in capsys.readouterr().out
 
 
+@pytest.mark.slow
 def test_python_dash_m_entry_point(write_config):
     path = write_config(small_study(["HT"], ["MaxMean"]))
     res = subprocess.run(
@@ -197,6 +198,7 @@ def test_missing_file(tmp_path, capsys):
     assert "cannot read" in capsys.readouterr().err
 
 
+@pytest.mark.slow
 def test_cli_subprocess_bad_input_has_no_traceback(tmp_path, write_config):
     path = write_config(_bad(lambda c: c.update(colour="red")))
     res = subprocess.run(
@@ -396,6 +398,7 @@ sweep:
 """
 
 
+@pytest.mark.slow
 def test_validate_reports_the_problems_of_every_stage_in_one_pass(tmp_path):
     path = tmp_path / "broken.yaml"
     path.write_text(EVERY_STAGE)

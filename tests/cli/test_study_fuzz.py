@@ -153,6 +153,7 @@ def check_invalid(case: Broken) -> None:
         assert_refused(case, Path(tmp))
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=220)
 @given(invalid_configs())
 def test_invalid_configs_exit_2_naming_the_key_and_write_nothing(case):
@@ -206,6 +207,7 @@ def check_valid(cfg: dict[str, Any]) -> None:
     COUNTS["valid validate"] += 1
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=60)
 @given(valid_configs())
 def test_valid_configs_validate(cfg):
@@ -249,6 +251,7 @@ def assert_runs_to_finite_tables(cfg: dict[str, Any], root: Path, *executor: str
     COUNTS["valid run"] += 1
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=8)
 @given(valid_configs(max_runs=3))
 def test_valid_configs_run_to_finite_tables(cfg):
@@ -302,6 +305,7 @@ def check_hard_input(text: bytes, root: Path) -> None:
     COUNTS["invalid subprocess"] += 1
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", DEFAULT_HARD)
 def test_hard_inputs_exit_2_in_a_subprocess(name, tmp_path):
     check_hard_input(HARD_INPUTS[name], tmp_path)
@@ -327,6 +331,7 @@ def check_same_files_in_a_pool(cfg: dict[str, Any], root: Path) -> None:
     COUNTS["valid subprocess"] += 1
 
 
+@pytest.mark.slow
 @settings(FUZZ, max_examples=1)
 @given(valid_configs(max_runs=3))
 def test_a_random_valid_study_gives_the_same_files_serially_and_on_a_pool(cfg):

@@ -158,6 +158,7 @@ def test_a_study_configs_own_numbers_have_ranges():
     assert found == []
 
 
+@pytest.mark.slow
 def test_a_power_diagram_cell_without_a_candidate_gives_its_robot_the_nearest_one():
     # A slow robot beside a fast one gets a cell squeezed between the candidates; its
     # random walk and its adaptive choice took an argmin over no candidate (IndexError).

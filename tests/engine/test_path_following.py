@@ -68,6 +68,7 @@ def test_measurements_lie_on_the_path_between_waypoints_of_the_grid() -> None:
     assert bool((gaps <= 0.25 + 1e-9).all())
 
 
+@pytest.mark.slow
 def test_a_planning_run_is_the_same_run_twice() -> None:
     spec = resolve(parse_study(_study()))
     a, b = simulate(spec).to_frame(), simulate(spec).to_frame()
@@ -225,6 +226,7 @@ def recording_tour():
     PLANNERS.remove("team_recording_tour")
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("partitioned", [False, True])
 def test_a_team_sharing_the_workspace_plans_its_tours_together(recording_tour, partitioned):
     scenario: dict[str, Any] = {

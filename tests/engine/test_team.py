@@ -37,6 +37,7 @@ def request_sites(df: pd.DataFrame) -> list[torch.Tensor]:
     return sites
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("scenario", ["FVP", "DVP"])
 def test_every_variant_runs_and_targets_lie_in_the_robots_own_cell(team_frames, scenario):
     for variant in STUDY_VARIANTS:

@@ -97,6 +97,7 @@ def alpha_family(scenario: str, **changes: dict[str, Any]) -> list[list[dict[str
 
 
 # On a real study ----------------------------------------------------------------
+@pytest.mark.slow
 def test_table_of_a_real_study_has_one_row_per_finding(reference: StudyResults) -> None:
     table = evaluate(reference)
     assert list(table["finding"]) == list(range(1, 10))

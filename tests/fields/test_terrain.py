@@ -115,6 +115,7 @@ def run_cli(tmp_path, field: str) -> subprocess.CompletedProcess:
     return subprocess.run(cmd, capture_output=True, text=True, timeout=300)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "field,line",
     [

@@ -208,6 +208,7 @@ def test_a_team_exports_its_cells_clipped_to_the_site():
             assert 8.540 - 1e-9 <= lon <= 8.546 + 1e-9 and 47.370 - 1e-9 <= lat <= 47.374 + 1e-9
 
 
+@pytest.mark.slow
 def test_validate_on_the_command_line_exits_2_naming_the_key(tmp_path):
     import yaml
 
@@ -229,6 +230,7 @@ def test_validate_on_the_command_line_exits_2_naming_the_key(tmp_path):
     json.dumps(cfg)
 
 
+@pytest.mark.slow
 def test_a_simulated_run_on_a_site_and_its_geojson(tmp_path):
     import yaml
 

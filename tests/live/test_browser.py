@@ -70,6 +70,7 @@ def test_the_page_shows_the_first_map_and_each_new_sample(chromium, session, tmp
     assert errors == [] and out == []
 
 
+@pytest.mark.slow
 def test_session_serve_shows_a_tell_from_another_process(chromium, command, tmp_path):
     from tests.conftest import small_study
 
@@ -96,6 +97,7 @@ def test_session_serve_shows_a_tell_from_another_process(chromium, command, tmp_
     assert samples[["x", "y", "value"]].values.tolist() == [[4.5, 3.0, -52.5]]
 
 
+@pytest.mark.slow
 def test_run_live_shows_the_run_as_it_goes(chromium, command, tmp_path):
     config = tmp_path / "long.yaml"
     config.write_text(yaml.safe_dump(long_config()))

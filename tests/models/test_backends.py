@@ -298,6 +298,7 @@ def recorded_run(spec, backend: str) -> tuple[Any, dict[int, Any]]:
     return execute(spec, factory), models
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("variant", "battery", "seed", "identical"),
     [("Alpha0.5", 80.0, 7, True), ("MaxVar", 80.0, 7, True), ("Alpha0.5", 150.0, 1, False)],

@@ -260,6 +260,7 @@ def test_marginal_likelihood_and_gradient_equal_botorch(spec, use_priors):
     np.testing.assert_allclose(grad, theirs_grad, rtol=1e-4 if rough else 1e-6, atol=1e-6)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("spec", ["rq", "se_ard", "sum", "product"])
 def test_fast_fit_reaches_the_botorch_optimum(spec):
     # A product's signal variance and factor are one scale between them (a ridge of the
@@ -458,6 +459,7 @@ def test_the_gibbs_covariance_is_positive_semi_definite(points, weights, lengths
     assert float(torch.linalg.eigvalsh(K).min()) >= -1e-9 * len(points)
 
 
+@pytest.mark.slow
 def test_the_botorch_backend_learns_the_gibbs_kernels_field():
     X, Y = samples(30, 0, seed=3)
     fmap = BoTorchLoopMap(WS.bounds, WS.candidates(), ModelSettings(kernel="gibbs"))

@@ -86,6 +86,7 @@ def test_a_zero_raw_prior_mean_reverts_to_0_dbm_far_from_the_data(backend):
     assert data[FAR].mean().item() == pytest.approx(-40.0, abs=0.5)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", BACKENDS)
 def test_a_zero_prior_mean_in_standardised_units_is_zero_raw_too(backend):
     m = fed(backend, FIELD_POINTS, mean="zero", units="standardised", values=field_values)
@@ -97,6 +98,7 @@ def test_a_zero_prior_mean_in_standardised_units_is_zero_raw_too(backend):
     assert (m.predict().mean - data).abs().max() > 0.1  # another prior, another map
 
 
+@pytest.mark.slow
 def test_a_learned_constant_is_the_likelihood_optimum_on_both_backends():
     # Two groups, -40 dBm round (7, 11) and -60 dBm measured 20 times at (1, 2): the data
     # mean (-54) is not the constant the likelihood puts between them (two groups, two
@@ -124,6 +126,7 @@ def test_a_learned_constant_is_the_likelihood_optimum_on_both_backends():
     assert ref.mean_constant != 0.0
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("mean", ["data", "constant", "zero"])
 def test_raw_units_give_the_same_map_on_both_backends_at_the_same_hyperparameters(mean):
     ref = fed("botorch", FIELD_POINTS, mean=mean, units="raw", values=field_values)

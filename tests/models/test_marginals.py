@@ -45,6 +45,7 @@ MAPS = {
 }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("name", list(MAPS))
 @pytest.mark.parametrize("noise", [False, True])
 def test_a_maps_model_answers_as_its_posterior_does(name, noise):
@@ -80,6 +81,7 @@ REQUIRED = {"weighted": {"alpha": 0.5, "beta": 0.5}}
 INFORMED = [name for name in VARIANTS.names() if name != "baseline"]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("variant", INFORMED)
 def test_every_variant_works_on_a_plain_single_task_gp(variant):
     gp = plain_single_task_gp()

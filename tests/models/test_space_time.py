@@ -60,6 +60,7 @@ def test_registered_with_its_options():
     }
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("hyperparameters", ["fixed", "learned"])
 def test_a_very_long_timescale_is_the_static_map(hyperparameters):
     X, Y, times, _ = samples(30)

@@ -152,6 +152,7 @@ CANNOT_IMPORT = (
 )
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("variants", "extra", "message"),
     [
@@ -231,6 +232,7 @@ def test_a_broken_plugin_is_one_line_naming_it_and_its_package(
     fails_with(env, config(variants, extra), tmp_path, message)
 
 
+@pytest.mark.slow
 def test_two_plugins_registering_one_name(env, config, tmp_path):
     out = tmp_path / "out"
     done = env.adaptsamp("run", str(config("[Twin]")), "--out", str(out), "--quiet")
@@ -241,6 +243,7 @@ def test_two_plugins_registering_one_name(env, config, tmp_path):
     assert "'adaptsamp-twin-a'" in line and "'adaptsamp-twin-b'" in line
 
 
+@pytest.mark.slow
 def test_the_built_ins_keep_working(env, config, tmp_path):
     out = tmp_path / "out"
     # MaxVar is also claimed by adaptsamp-picky: the built-in keeps the name.
@@ -251,6 +254,7 @@ def test_the_built_ins_keep_working(env, config, tmp_path):
         assert line.startswith("adaptsamp: warning: ") and "of package '" in line, line
 
 
+@pytest.mark.slow
 def test_a_working_plugin_beside_the_broken_ones_runs(env, config, tmp_path):
     out = tmp_path / "out"
     done = env.adaptsamp("run", str(config("[{name: Picky, beta: 3}]")), "--out", str(out))
@@ -265,6 +269,7 @@ def test_a_working_plugin_beside_the_broken_ones_runs(env, config, tmp_path):
     assert "Traceback" not in done.stderr and "PluginWarning" not in done.stderr
 
 
+@pytest.mark.slow
 def test_list_and_schema_show_what_is_wrong_and_everything_else(env):
     listing = env.adaptsamp("list", "variant")
     assert listing.returncode == 0, listing.stderr

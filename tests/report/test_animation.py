@@ -13,6 +13,7 @@ def dvp(study):
     return study.run(study.representative("DVP", "MaxVar"))
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("every", [1, 4])
 def test_gif_has_a_frame_per_chosen_sample(dvp, tmp_path, every):
     n = int(dvp.rows["sample"].iloc[-1])

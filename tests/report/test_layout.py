@@ -149,6 +149,7 @@ def test_wrap_breaks_a_label_between_its_parts_within_the_width():
     assert layout.wrap("short", 0.7, 6) == "short"
 
 
+@pytest.mark.slow
 def test_maps_figure_of_long_labels_has_no_overlap_and_shows_the_truths_ticks(long_study):
     study = open_study(long_study)
     for scenario in ("RW", "DVP"):
@@ -175,6 +176,7 @@ def test_metrics_and_localization_legends_hold_every_label_whole(long_study):
         ]
 
 
+@pytest.mark.slow
 def test_a_comparisons_figures_hold_every_label(long_study, tmp_path):
     report = write_report(
         [long_study, long_study], ["first", "second study"], tmp_path / "r", progress=False

@@ -113,6 +113,7 @@ def test_studies_whose_units_differ_are_not_compared(studies, tmp_path, capsys):
     assert not out.exists()
 
 
+@pytest.mark.slow
 def test_studies_of_one_unit_are_compared_with_it(studies, tmp_path):
     wifi, _, _ = studies
     report = write_report([wifi, wifi], ["a", "b"], tmp_path / "same", progress=False)

@@ -52,6 +52,7 @@ def test_report_directory_holds_every_file(report, study_dir):
     assert sorted(report.files) == sorted(report.out / name for name in FILES)
 
 
+@pytest.mark.slow
 def test_a_new_report_replaces_the_old_one_whole(study_dir, tmp_path):
     out = tmp_path / "rep"
     write_report([study_dir], out=out, progress=False)
@@ -95,6 +96,7 @@ def test_failed_and_missing_runs_are_listed_and_the_rest_reported(failing_dir, c
     assert not (failing_dir / "report" / "maps_RW.png").exists()
 
 
+@pytest.mark.slow
 def test_comparison_shows_both_studies_on_their_shared_scenarios(comparison, study, n2_dir):
     names = {p.name for p in comparison.out.iterdir()}
     assert names == {

@@ -207,6 +207,7 @@ BACKENDS = [
 ]
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", BACKENDS, ids=["fast", "auto", "sparse", "botorch"])
 def test_a_load_takes_the_snapshot_without_a_fit_and_goes_on_as_the_engines_run(
     tmp_path, backend, monkeypatch

@@ -28,6 +28,7 @@ def scheduler():
         yield cluster.scheduler_address
 
 
+@pytest.mark.slow
 def test_dask_cluster_gives_the_process_pools_run_files(scheduler, reference, tmp_path, capsys):
     path = write_yaml(tmp_path / "study.yaml", reference_config())
     out = tmp_path / "out"
@@ -43,6 +44,7 @@ def test_dask_cluster_gives_the_process_pools_run_files(scheduler, reference, tm
     assert len(workers) == 2  # both cluster workers ran some
 
 
+@pytest.mark.slow
 def test_a_study_resumed_on_the_cluster_keeps_its_done_runs(scheduler, reference, tmp_path):
     cfg = reference_config()
     out = tmp_path / "out"

@@ -3,10 +3,12 @@
 import json
 
 import pandas as pd
+import pytest
 
 from tests.study.conftest import cli, reference_config, write_yaml
 
 
+@pytest.mark.slow
 def test_a_run_that_raises_is_recorded_failed_and_the_others_finish(tmp_path, plugin_env):
     cfg = reference_config()
     cfg["sweep"].update(scenarios=["HT", "RW"], sources=[[4, 7]])
@@ -46,6 +48,7 @@ def test_a_run_that_raises_is_recorded_failed_and_the_others_finish(tmp_path, pl
     assert done == [r for r in manifest["runs"] if r["status"] == "done"]
 
 
+@pytest.mark.slow
 def test_a_failure_of_hundreds_of_lines_is_one_line_with_its_whole_text_kept(tmp_path, plugin_env):
     cfg = reference_config()
     cfg["sweep"].update(scenarios=["RW"], variants=["MaxVar"], sources=[[4, 7]])

@@ -51,6 +51,7 @@ def wait_for_group_to_exit(pgid, timeout=15.0):
     return False
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("how", ["SIGKILL to the parent", "Ctrl-C to the group"])
 def test_killed_study_resumes_to_the_uninterrupted_run_files(how, reference, tmp_path):
     path = write_yaml(tmp_path / "study.yaml", reference_config())
@@ -91,6 +92,7 @@ def test_killed_study_resumes_to_the_uninterrupted_run_files(how, reference, tmp
     assert_same_runs(run_files(out), expected)
 
 
+@pytest.mark.slow
 def test_a_worker_crash_loses_only_runs_in_flight_and_a_rerun_finishes(
     reference, tmp_path, plugin_env
 ):
@@ -158,6 +160,7 @@ def started(out):
     return (out / "manifest.json").is_file()
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     ("how", "signals"),
     [("SIGTERM to the study", [signal.SIGTERM]), ("Ctrl-C to the group", [signal.SIGINT])],
@@ -179,6 +182,7 @@ def test_an_interrupt_abandons_a_long_run_after_the_grace_period(how, signals, t
     assert not list((out / "runs").glob("*.parquet"))
 
 
+@pytest.mark.slow
 def test_a_second_ctrl_c_abandons_at_once(tmp_path):
     out = tmp_path / "out"
     proc = start_cli(write_yaml(tmp_path / "long.yaml", long_config()), out, "--grace", "600")
@@ -202,6 +206,7 @@ def test_sigterm_stops_the_serial_executor_in_the_middle_of_a_run(tmp_path):
     assert run["error"].startswith("abandoned")
 
 
+@pytest.mark.slow
 def test_runs_in_flight_that_finish_within_the_grace_period_are_kept(tmp_path):
     cfg = reference_config()
     cfg["sweep"].update(scenarios=["FVP"], variants=["MaxVar"], trials=3)
@@ -266,6 +271,7 @@ def assert_resumed_to_the_reference(out, reference):
     assert not [p for p in out.rglob(".*") if p.name != ".lock"]
 
 
+@pytest.mark.slow
 def test_three_sigkills_at_random_moments_each_resumed(reference, tmp_path):
     out, survived = kill_and_resume(tmp_path, reference, kills=3, seed=3)
     assert survived == 3

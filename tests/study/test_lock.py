@@ -80,6 +80,7 @@ def test_the_lock_of_a_killed_study_is_stale_and_taken_over(tmp_path):
     assert (out / LOCK).read_text() == ""  # released
 
 
+@pytest.mark.slow
 def test_a_second_adaptsamp_run_on_a_running_studys_directory_refuses(tmp_path):
     out, path = tmp_path / "out", write_yaml(tmp_path / "long.yaml", long_config())
     first = start_cli(path, out, "--grace", "0")
@@ -130,6 +131,7 @@ class TestWithoutFlock:
             StudyLock(out).__enter__()
 
 
+@pytest.mark.slow
 @needs_mount
 def test_a_read_only_out_is_one_clear_error(tmp_path):
     study = tmp_path / "study.yaml"

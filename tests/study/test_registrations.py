@@ -58,6 +58,7 @@ def run_script(how, register, out, executor="process"):
     return subprocess.run(cmd, input=stdin, capture_output=True, text=True, timeout=240)
 
 
+@pytest.mark.slow
 def test_a_registration_made_with_python_c_reaches_the_pool_workers(tmp_path):
     res = run_script("python -c", PORTABLE, tmp_path / "out")
     assert res.returncode == 0, res.stderr
@@ -65,6 +66,7 @@ def test_a_registration_made_with_python_c_reaches_the_pool_workers(tmp_path):
     assert len(list((tmp_path / "out" / "runs").glob("*.parquet"))) == 4
 
 
+@pytest.mark.slow
 def test_a_class_defined_with_python_c_is_refused_before_anything_is_written(tmp_path):
     res = run_script("python -c", LOCAL, tmp_path / "out")
     assert res.returncode == 2, res.stderr
@@ -75,12 +77,14 @@ def test_a_class_defined_with_python_c_is_refused_before_anything_is_written(tmp
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_class_defined_with_python_c_runs_with_the_serial_executor(tmp_path):
     res = run_script("python -c", LOCAL, tmp_path / "out", executor="serial")
     assert res.returncode == 0, res.stderr
     assert json.loads(res.stdout)["ok"] is True
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("register", [PORTABLE, LOCAL], ids=["portable", "local"])
 def test_a_script_piped_on_stdin_cannot_start_pool_workers_and_is_told_so(register, tmp_path):
     res = run_script("stdin", register, tmp_path / "out")
@@ -90,6 +94,7 @@ def test_a_script_piped_on_stdin_cannot_start_pool_workers_and_is_told_so(regist
     assert not (tmp_path / "out").exists()
 
 
+@pytest.mark.slow
 def test_a_script_piped_on_stdin_runs_with_the_serial_executor(tmp_path):
     res = run_script("stdin", LOCAL, tmp_path / "out", executor="serial")
     assert res.returncode == 0, res.stderr
@@ -158,6 +163,7 @@ if __name__ == "__main__":
 """
 
 
+@pytest.mark.slow
 def test_the_readme_one_line_registration_runs_on_the_process_pool(tmp_path):
     """``VARIANTS.add(name, acquisition_variant(Cls))`` in an importable module: the pool's
     workers get the variant by reference (the class's module and name)."""

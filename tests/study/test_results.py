@@ -29,6 +29,7 @@ def test_load_results_without_a_study(tmp_path):
         load_results(tmp_path)
 
 
+@pytest.mark.slow
 @needs_mount
 def test_a_read_only_study_is_read_but_summarize_cannot_write_it(study_dir, tmp_path):
     mnt = tmp_path / "mnt"

@@ -195,6 +195,7 @@ def test_inspect_run_finds_out_every_kind_of_damage(tmp_path, frame, lose_record
         inspect_run(tmp_path, "r1", expected_sha256="0" * 64)
 
 
+@pytest.mark.slow
 @needs_mount
 def test_a_full_disk_is_one_clear_error_and_nothing_is_half_written(tmp_path):
     cfg = small_study(["HT", "RW"], ["MaxMean", "baseline"], battery=30.0)

@@ -223,12 +223,15 @@ def test_a_ctrl_c_inside_a_session_call_waits_for_its_end():
     from adaptsamp.vehicle.bridge import deferred_interrupt
 
     done = []
+    before = signal.getsignal(
+        signal.SIGINT
+    )  # SIG_IGN where the suite was started in the background
     with pytest.raises(KeyboardInterrupt), deferred_interrupt():
         os.kill(os.getpid(), signal.SIGINT)
         time.sleep(0.05)
         done.append(True)  # the call's work finishes before the interrupt
     assert done == [True]
-    assert signal.getsignal(signal.SIGINT) is signal.default_int_handler
+    assert signal.getsignal(signal.SIGINT) is before  # the handler it found, put back
 
 
 @pytest.mark.parametrize(

@@ -46,6 +46,7 @@ def _emulator(state_config):
     return Emulator("udpin:127.0.0.1:0", home=(float(lat), float(lon)), frame=frame, speed=2000)
 
 
+@pytest.mark.slow
 def test_fly_a_mission_then_its_geojson(study, tmp_path):
     state, geo = tmp_path / "m.session", tmp_path / "m.geojson"
     with _emulator(study) as vehicle:
@@ -98,6 +99,7 @@ def test_fly_a_mission_then_its_geojson(study, tmp_path):
     assert mode == "RTL"
 
 
+@pytest.mark.slow
 def test_the_plan_is_a_qgroundcontrol_plan(study, tmp_path):
     out = tmp_path / "survey.plan"
     result = _fly(study, "--plan", out, "--set", "scenarios.RW.opening.samples=5")
@@ -113,6 +115,7 @@ def test_the_plan_is_a_qgroundcontrol_plan(study, tmp_path):
     assert 47.37 <= lat <= 47.374 and 8.54 <= lon <= 8.546
 
 
+@pytest.mark.slow
 def test_no_heartbeat_exits_2_in_one_line(study, tmp_path):
     with socket.socket(socket.AF_INET, socket.SOCK_DGRAM) as s:
         s.bind(("127.0.0.1", 0))
@@ -135,6 +138,7 @@ def test_no_heartbeat_exits_2_in_one_line(study, tmp_path):
     assert "Traceback" not in result.stderr
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(
     "args, message",
     [
@@ -179,6 +183,7 @@ def test_bad_input_exits_2_naming_it(study, tmp_path, args, message):
     assert not (tmp_path / "s.session").exists()
 
 
+@pytest.mark.slow
 def test_a_rectangle_in_metres_is_refused(tmp_path):
     path = tmp_path / "metric.yaml"
     path.write_text(yaml.safe_dump({"sweep": {"scenarios": ["RW"], "variants": ["MaxVar"]}}))
@@ -187,6 +192,7 @@ def test_a_rectangle_in_metres_is_refused(tmp_path):
     assert "workspace: the session's workspace is not a site on the map" in result.stderr
 
 
+@pytest.mark.slow
 def test_ctrl_c_stops_the_flight_with_the_session_saved(study, tmp_path):
     state = tmp_path / "m.session"
     with _emulator(study) as vehicle:
@@ -243,6 +249,7 @@ def test_fly_help_loads_neither_torch_nor_pymavlink():
         assert f"'{heavy}'" not in modules
 
 
+@pytest.mark.slow
 def test_the_emulator_command_flies_for_a_bridge_that_listens(study, tmp_path):
     # The bridge listens (udp:), as QGroundControl does; the emulator sends to it (its
     # heartbeats repeat every second, so it may start first).

@@ -13,6 +13,7 @@ from adaptsamp.testing import PluginPackageTestCase
 CONFIG = Path(__file__).resolve().parents[3] / "configs" / "acquisitions.yaml"
 
 
+@pytest.mark.slow  # installs the package into a fresh virtual environment
 class TestAcquisitionsPackage(PluginPackageTestCase, unittest.TestCase):
     distribution = "adaptsamp-acquisitions"
     # Two of its config's runs: a real `adaptsamp run` writing the usual tables.

@@ -54,6 +54,7 @@ def nearest_pending(run: pd.DataFrame) -> list[float]:
     return out
 
 
+@pytest.mark.slow
 def test_the_study_writes_the_usual_tables(study):
     assert study.ok and len(study.manifest.runs) == 16
     assert set(study.summary["variant"]) == {"Alpha0.25", TRAVEL, "UCB", "qUCB"}

@@ -13,6 +13,7 @@ CONFIG = Path(__file__).resolve().parents[3] / "configs" / "plume.yaml"
 BREAKDOWN = {"found_0_pct", "found_1_pct", "all_found_pct"}
 
 
+@pytest.mark.slow  # installs the package into a fresh virtual environment
 class TestPlumePackage(PluginPackageTestCase, unittest.TestCase):
     distribution = "adaptsamp-plume"
     # Two of its config's runs: a real `adaptsamp run` writing the usual tables.

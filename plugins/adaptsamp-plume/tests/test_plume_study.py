@@ -105,6 +105,7 @@ def test_bad_options_exit_2_naming_the_key_and_write_nothing(tmp_path, capsys, s
     assert len(err.strip().splitlines()) == 1 and not out.exists()
 
 
+@pytest.mark.slow
 def test_the_report_labels_the_plume_in_its_unit_and_refuses_a_wifi_comparison(
     plume_study, tmp_path
 ):

@@ -192,6 +192,7 @@ def test_a_survey_is_one_config_line_away(tmp_path):
     assert abs(residual.mean()) < 0.1 and 0.02 < residual.var() < 0.1
 
 
+@pytest.mark.slow
 def test_the_cli_refuses_a_bad_file_naming_it_and_writes_nothing(tmp_path):
     bad = tmp_path / "survey.csv"
     bad.write_text("1,2,3\n4,x,6\n")

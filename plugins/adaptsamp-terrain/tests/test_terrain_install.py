@@ -12,6 +12,7 @@ from adaptsamp.testing import PluginPackageTestCase
 CONFIG = Path(__file__).resolve().parents[3] / "configs" / "terrain.yaml"
 
 
+@pytest.mark.slow  # installs the package into a fresh virtual environment
 class TestTerrainPackage(PluginPackageTestCase, unittest.TestCase):
     distribution = "adaptsamp-terrain"
     # Two of its config's runs: a real `adaptsamp run` writing the usual tables.

@@ -10,6 +10,7 @@ from adaptsamp.cli import main
 from tests.conftest import small_study
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize("backend", ["sparse", "auto"])
 def test_a_dvp_study_with_ucb_runs_on_the_sparse_map(tmp_path, capsys, backend):
     """UCB conditions the map's model on the team's pending points at every sample."""
