@@ -92,15 +92,16 @@ class LookaheadPlanner(Planner):
         at a dead end or at the depth), by a beam over the unfinished ones."""
         builder = PathBuilder(request)
         frontier = [builder.root()]
+        frontier_scores = torch.zeros(1, dtype=torch.float64)
         best: PlannedPath | None = None
         best_score = -torch.inf
         for depth in range(1, self.depth + 1):
             children: list[PlannedPath] = []
-            finished: list[PlannedPath] = []
-            for path in frontier:
+            finished: list[int] = []  # frontier paths at a dead end: as far as they go
+            for i, path in enumerate(frontier):
                 nodes = builder.next_nodes(path).tolist()
                 if not nodes and path.waypoints:
-                    finished.append(path)  # a dead end: as far as this path goes
+                    finished.append(i)
                 children.extend(builder.extend(path, int(node)) for node in nodes)
             if not children and not finished:
                 break
@@ -110,11 +111,9 @@ class LookaheadPlanner(Planner):
                 for i, child in enumerate(children)
                 if child.length >= horizon or depth == self.depth
             ]
-            pool = finished + [children[i] for i in done]
+            pool = [frontier[i] for i in finished] + [children[i] for i in done]
             if pool:
-                pool_scores = torch.cat(
-                    [builder.score(finished, homeward=self.homeward), scores[done]]
-                )
+                pool_scores = torch.cat([frontier_scores[finished], scores[done]])
                 top = int(torch.argmax(pool_scores))  # the first of equal maxima
                 if float(pool_scores[top]) > best_score:
                     best, best_score = pool[top], float(pool_scores[top])
@@ -122,7 +121,8 @@ class LookaheadPlanner(Planner):
             if not going:
                 break
             order = torch.argsort(scores[going], descending=True, stable=True)
-            frontier = [children[going[i]] for i in order[: self.beam].tolist()]
+            kept = [going[i] for i in order[: self.beam].tolist()]
+            frontier, frontier_scores = [children[i] for i in kept], scores[kept]
         return [] if best is None else list(best.waypoints)
 
 
