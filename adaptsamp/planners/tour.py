@@ -17,7 +17,6 @@ from typing import Annotated
 
 import numpy as np
 import torch
-from ortools.constraint_solver import pywrapcp, routing_enums_pb2
 from pydantic import Field, Strict
 from torch import Tensor
 
@@ -70,6 +69,9 @@ def team_routes(
     Raises:
         PlanningError: If the solver finds no solution.
     """
+    # OR-Tools loads at the first route: a run without a tour does not pay its import
+    from ortools.constraint_solver import pywrapcp, routing_enums_pb2
+
     n = len(distances)
     robots = len(starts)
     finite = distances[np.isfinite(distances)]

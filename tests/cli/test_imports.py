@@ -68,10 +68,19 @@ def test_version_loads_no_heavy_module():
     assert _packages(loaded) & HEAVY == set()
 
 
-def test_validate_loads_neither_the_tables_nor_the_report_nor_the_cluster():
+def test_validate_loads_neither_the_tables_nor_the_report_nor_the_cluster_nor_the_solvers():
     loaded = _loaded(["validate", str(QUICK)])
     assert loaded["code"] == 0
     assert "torch" in _packages(loaded)  # the probe sees what a command does load
-    unneeded = {"pandas", "pyarrow", "matplotlib", "dask", "distributed", "rosbags"}
+    unneeded = {
+        "pandas",
+        "pyarrow",
+        "matplotlib",
+        "dask",
+        "distributed",
+        "rosbags",
+        "ortools",
+        "cma",
+    }
     assert unneeded & _packages(loaded) == set()
     assert not [m for m in loaded["modules"] if m.startswith("adaptsamp.report")]
