@@ -38,6 +38,7 @@ import copy
 import json
 import math
 import re
+import statistics
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -88,6 +89,7 @@ DATASETS: dict[str, dict[str, Any]] = {
 MODELS: dict[str, dict[str, Any]] = {
     "SE": {"kernel": "se"},
     "Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5}},
+    "Matern-3/2": {"kernel": {"name": "matern", "nu": 1.5}},
     "RQ": {"kernel": {"name": "rational_quadratic"}},
     "ARD Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5, "ard": True}},
     # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits,
@@ -119,7 +121,8 @@ class Outcome:
     config: dict[str, Any]
     unavailable: str | None = None
     failed: dict[str, str] = field(default_factory=dict)
-    #: variant -> {"samples": [...], "rmse": [...], "nlpd": [...], "ms_per_sample": float}
+    #: variant -> {"samples": [...], "rmse": [...], "nlpd": [...], "ms_per_sample": float}:
+    #: the means over the trials (each trial's own in "rmse_trials", "nlpd_trials")
     runs: dict[str, dict[str, Any]] = field(default_factory=dict)
 
 
@@ -172,6 +175,7 @@ def dataset_config(base: dict[str, Any], dataset: str, model: dict[str, Any], ar
         ht["opening"] = {"rows": args.opening, "cols": args.opening}
     data["record"] = {"maps_every": math.gcd(*args.samples)}
     data["sweep"]["variants"] = list(args.variants)
+    data["sweep"]["trials"] = args.trials
     data["name"] = f"models-{dataset}-{slug(model_name(model))}"
     return data
 
@@ -226,23 +230,40 @@ def run_one(data: dict[str, Any], out: Path, jobs: int, outcome: Outcome) -> Non
     from adaptsamp.metrics import nlpd, rmse
     from adaptsamp.study.storage import maps_path, read_maps
 
-    results = run_study(data, out, jobs=min(jobs, len(data["sweep"]["variants"])), progress=False)
+    results = run_study(data, out, jobs=jobs, progress=False)
     truth, _ = truth_on_candidates(data)
     t = torch.from_numpy(truth)
+    trials: dict[str, list[dict[str, Any]]] = {}
     for entry in results.manifest.runs:
         if entry.status != "done":
             outcome.failed[entry.variant] = entry.error or entry.status
             continue
         samples, means, variances = read_maps(maps_path(out, entry.run_id))
-        rows: dict[str, Any] = {"samples": [], "rmse": [], "nlpd": []}
-        for k, n in enumerate(samples.tolist()):
-            mean = torch.from_numpy(means[k].astype(np.float64))
-            variance = torch.from_numpy(variances[k].astype(np.float64))
-            rows["samples"].append(int(n))
-            rows["rmse"].append(rmse(mean, t))
-            rows["nlpd"].append(nlpd(mean, variance, t))
+        rows: dict[str, Any] = {"samples": [int(n) for n in samples.tolist()]}
+        scored = [
+            (
+                torch.from_numpy(means[k].astype(np.float64)),
+                torch.from_numpy(variances[k].astype(np.float64)),
+            )
+            for k in range(len(rows["samples"]))
+        ]
+        rows["rmse"] = [rmse(mean, t) for mean, _ in scored]
+        rows["nlpd"] = [nlpd(mean, variance, t) for mean, variance in scored]
         rows["ms_per_sample"] = 1000 * (entry.seconds or math.nan) / max(entry.samples or 1, 1)
-        outcome.runs[entry.variant] = rows
+        trials.setdefault(entry.variant, []).append(rows)
+    for variant, runs in trials.items():
+        if variant in outcome.failed:
+            continue  # a variant with a failed trial has no mean over its trials
+        common = sorted(set.intersection(*(set(r["samples"]) for r in runs)))
+        outcome.runs[variant] = {
+            "samples": common,
+            "rmse": [statistics.fmean(at(r, "rmse", n) for r in runs) for n in common],
+            "nlpd": [statistics.fmean(at(r, "nlpd", n) for r in runs) for n in common],
+            "rmse_trials": [[at(r, "rmse", n) for r in runs] for n in common],
+            "nlpd_trials": [[at(r, "nlpd", n) for r in runs] for n in common],
+            "ms_per_sample": statistics.fmean(r["ms_per_sample"] for r in runs),
+            "trials": len(runs),
+        }
 
 
 def at(rows: dict[str, Any], metric: str, n: int) -> float:
@@ -255,18 +276,18 @@ def tables(outcomes: list[Outcome], samples: list[int]) -> str:
     lines: list[str] = []
     for dataset in dict.fromkeys(o.dataset for o in outcomes):
         lines += [f"### {dataset}", ""]
-        head = ["model", "variant"]
+        head = ["model", "variant", "trials"]
         head += [f"RMSE@{n}" for n in samples] + [f"NLPD@{n}" for n in samples] + ["ms/sample"]
         lines += ["| " + " | ".join(head) + " |", "|" + "---|" * len(head)]
         for o in (o for o in outcomes if o.dataset == dataset):
             if o.unavailable is not None:
-                cells = [o.model, "", "not available: " + o.unavailable.replace("|", "/")]
-                lines.append("| " + " | ".join(cells) + " |" + " |" * (len(head) - 3))
+                cells = [o.model, "", "", "not available: " + o.unavailable.replace("|", "/")]
+                lines.append("| " + " | ".join(cells) + " |" + " |" * (len(head) - 4))
                 continue
             for variant, why in o.failed.items():
-                lines.append(f"| {o.model} | {variant} | failed: {why.splitlines()[0]} |")
+                lines.append(f"| {o.model} | {variant} | | failed: {why.splitlines()[0]} |")
             for variant, rows in o.runs.items():
-                cells = [o.model, variant]
+                cells = [o.model, variant, str(rows["trials"])]
                 cells += [f"{at(rows, 'rmse', n):.3g}" for n in samples]
                 cells += [f"{at(rows, 'nlpd', n):.3f}" for n in samples]
                 cells.append(f"{rows['ms_per_sample']:.0f}")
@@ -354,6 +375,7 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
     p.add_argument("--samples", nargs="+", type=int, default=SAMPLES, help="checkpoints")
     p.add_argument("--spacing", type=float, help="candidate spacing in m (default: the config's)")
     p.add_argument("--opening", type=int, help="the HT sweep's rows and columns (default 6)")
+    p.add_argument("--trials", type=int, default=1, help="runs per variant (noise seeds)")
     p.add_argument("--jobs", type=int, default=2, help="worker processes (at most 2 here)")
     p.add_argument("--choose-windows", action="store_true", help="print the windows' rule")
     args = p.parse_args(argv)
@@ -361,6 +383,8 @@ def parse(argv: list[str] | None) -> argparse.Namespace:
         p.error("--out is required")
     if min(args.samples) < 1:
         p.error("--samples must be >= 1")
+    if args.trials < 1:
+        p.error("--trials must be >= 1")
     args.samples = sorted(set(args.samples))
     return args
 

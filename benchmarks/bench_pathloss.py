@@ -17,8 +17,11 @@ from __future__ import annotations
 
 import argparse
 import json
+import multiprocessing
 import time
+from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 import pandas as pd
@@ -29,15 +32,35 @@ CONFIG = ROOT / "benchmarks" / "pathloss" / "wifi_walls.yaml"
 MEANS = {"constant": "constant", "path_loss": "path_loss"}
 
 
-def run(
+def specs(
     mean: str, trials: int, config: Path = CONFIG, overrides: list[str] | None = None
-) -> list[pd.DataFrame]:
-    """The run tables of the config with ``model.backend.mean`` set to ``mean``."""
-    from adaptsamp.study import execute, expand, load_study
+) -> list[Any]:
+    """The runs of the config with ``model.backend.mean`` set to ``mean``."""
+    from adaptsamp.study import expand, load_study
 
     given = [*(overrides or []), f"model.backend.mean={mean}", f"sweep.trials={trials}"]
-    study = load_study(config, given)
-    return [execute(spec) for spec in expand(study)]
+    return expand(load_study(config, given))
+
+
+def timed_execute(spec: Any) -> tuple[pd.DataFrame, float]:
+    """One run's table and its wall seconds, on one torch thread."""
+    import torch
+
+    from adaptsamp.study import execute
+
+    torch.set_num_threads(1)
+    start = time.perf_counter()
+    frame = execute(spec)
+    return frame, time.perf_counter() - start
+
+
+def run_all(runs: list[Any], jobs: int) -> list[tuple[pd.DataFrame, float]]:
+    """Every run's table and seconds, in order, on ``jobs`` worker processes (1: here)."""
+    if jobs <= 1:
+        return [timed_execute(spec) for spec in runs]
+    context = multiprocessing.get_context("spawn")
+    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+        return list(pool.map(timed_execute, runs))
 
 
 def at_sample(frame: pd.DataFrame, sample: int) -> pd.Series | None:
@@ -67,12 +90,17 @@ def main() -> None:
     p.add_argument("--config", type=Path, default=CONFIG)
     p.add_argument("--set", action="append", default=[], help="a config override (repeatable)")
     p.add_argument("--json", type=Path, help="write the figures here")
+    p.add_argument("--jobs", type=int, default=1, help="worker processes (one run each)")
     args = p.parse_args()
     figures: dict[str, dict[str, object]] = {}
-    for label, mean in MEANS.items():
-        start = time.perf_counter()
-        frames = run(mean, args.trials, args.config, args.set)
-        seconds = time.perf_counter() - start
+    planned = {
+        label: specs(mean, args.trials, args.config, args.set) for label, mean in MEANS.items()
+    }
+    done = iter(run_all([s for runs in planned.values() for s in runs], args.jobs))
+    for label, runs in planned.items():
+        results = [next(done) for _ in runs]
+        frames = [frame for frame, _ in results]
+        seconds = sum(s for _, s in results)
         rows = [r for f in frames if (r := at_sample(f, args.rmse_at)) is not None]
         rmse = [float(r["rmse"]) for r in rows]
         entry: dict[str, object] = {
@@ -86,7 +114,7 @@ def main() -> None:
             entry["source_error"] = errors
             entry["source_within_pct"] = 100.0 * float(np.mean(np.array(errors) <= args.radius))
         figures[label] = entry
-        print(f"{label}: {len(frames)} runs, {seconds:.0f} s")
+        print(f"{label}: {len(frames)} runs, {seconds:.0f} s of runs")
         print(f"  RMSE at sample {args.rmse_at}: mean {np.mean(rmse):.3f} dBm, each "
               + " ".join(f"{v:.2f}" for v in rmse))  # fmt: skip
         if errors:

@@ -17,7 +17,7 @@ model:
   backend: {name: botorch, mean: constant}
 scenarios:
   RW:
-    team: {battery_s: 215}
+    team: {cost: energy, capacity_j: 50, j_per_sample: 1}
 sweep:
   scenarios: [RW]
   variants: [MaxVar]

@@ -45,6 +45,7 @@ def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
         "--samples", "4", "8",
         "--spacing", "10",
         "--opening", "2",
+        "--trials", "2",
         "--jobs", "1",
     ]  # fmt: skip
     proc = subprocess.run(cmd, capture_output=True, text=True, timeout=900)
@@ -60,13 +61,15 @@ def test_benchmark_script_runs_on_a_tiny_setting(tmp_path):
         assert outcome["unavailable"] is None and not outcome["failed"]
         assert set(outcome["runs"]) == {"MaxVar", "Alpha0.25"}
         for rows in outcome["runs"].values():
-            assert rows["samples"] == [4, 8]
+            assert rows["samples"] == [4, 8] and rows["trials"] == 2
+            for k, each in enumerate(rows["rmse_trials"]):  # the mean is over the trials
+                assert len(each) == 2 and rows["rmse"][k] == pytest.approx(sum(each) / 2)
             assert all(math.isfinite(v) and v > 0 for v in rows["rmse"])
             assert all(math.isfinite(v) for v in rows["nlpd"]) and rows["ms_per_sample"] > 0
     for outcome in by.values():  # a model or field the code lacks is reported, not run
         assert (outcome["unavailable"] is None) == bool(outcome["runs"]), outcome
         assert outcome["unavailable"] is None or "not available" in proc.stdout
     assert [t["dataset"] for t in figures["targets"]] == ["jacksboro"]
-    assert "| SE | MaxVar |" in (tmp_path / "models.md").read_text()
+    assert "| SE | MaxVar | 2 |" in (tmp_path / "models.md").read_text()
     png = (tmp_path / "jacksboro.png").read_bytes()
     assert len(png) > 10_000 and png[:8] == b"\x89PNG\r\n\x1a\n"

@@ -6,16 +6,18 @@ import pandas as pd
 import pytest
 
 from adaptsamp.study import expand, load_study
-from benchmarks.bench_pathloss import CONFIG, MEANS, at_sample, source_errors
+from benchmarks.bench_pathloss import CONFIG, MEANS, at_sample, source_errors, specs
 
 
 @pytest.mark.parametrize("mean", list(MEANS.values()))
 def test_the_config_gives_both_maps_the_same_runs(mean):
-    specs = expand(load_study(CONFIG, [f"model.backend.mean={mean}", "sweep.trials=3"]))
-    assert [s.seed for s in specs] == [
+    runs = specs(mean, 3)
+    assert [s.seed for s in runs] == [
         s.seed for s in expand(load_study(CONFIG, ["sweep.trials=3"]))
     ]
-    assert specs[0].field.name == "wifi_walls" and len(specs[0].field.options["walls"]) == 3
+    assert runs[0].field.name == "wifi_walls" and len(runs[0].field.options["walls"]) == 3
+    given = runs[0].model.backend.options["mean"]
+    assert (given if isinstance(given, str) else given.name) == mean
 
 
 def test_source_errors_read_the_estimate_against_the_true_source_at_a_sample():
