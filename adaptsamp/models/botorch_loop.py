@@ -15,7 +15,6 @@ import warnings
 
 import torch
 from botorch.exceptions.errors import ModelFittingError
-from botorch.fit import fit_gpytorch_mll
 from botorch.models import SingleTaskGP
 from gpytorch.mlls import ExactMarginalLogLikelihood
 from linear_operator.utils.errors import NanError, NotPSDError
@@ -27,6 +26,7 @@ from adaptsamp.models.map_choices import HyperparameterChoice, MapChoices, MeanC
 from adaptsamp.models.means import FieldMean
 from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.models.single_task import (
+    fit_reproducibly,
     get_hyperparameters,
     mean_constant,
     normalising_cube,
@@ -168,7 +168,7 @@ class BoTorchLoopMap(LoopMap):
         gp = self._build()
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
         try:
-            fit_gpytorch_mll(mll)
+            fit_reproducibly(mll, self.num_samples)
         except (ModelFittingError, NotPSDError, NanError):
             self.failed_fits += 1
             self.gp = None

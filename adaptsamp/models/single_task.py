@@ -22,6 +22,25 @@ from adaptsamp.models.priors import Hyperparameters
 from adaptsamp.registry import Component
 
 
+def fit_reproducibly(mll: Any, draw: int, **options: Any) -> None:
+    """``fit_gpytorch_mll(mll, **options)``, its restarts' draws fixed by ``draw``.
+
+    A BoTorch fit that fails or warns starts again from hyperparameters drawn from
+    their priors with torch's global random stream, so that a map's fit would
+    depend on whatever drew from that stream before it in the process (the runs
+    before it on a worker). The fit here draws from a stream seeded with ``draw``
+    (a map passes its number of measurements) and leaves the global one as it was.
+
+    Raises:
+        ModelFittingError: As ``fit_gpytorch_mll`` does when every attempt fails.
+    """
+    from botorch.fit import fit_gpytorch_mll
+
+    with torch.random.fork_rng(devices=[]):
+        torch.manual_seed(draw)
+        fit_gpytorch_mll(mll, **options)
+
+
 def square_bounds(bounds: Tensor) -> Tensor:
     """`2 x d` bounds of the smallest cube holding the workspace, same lower corner.
 

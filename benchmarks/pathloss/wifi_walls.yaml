@@ -1,7 +1,9 @@
 # Wi-Fi behind walls (benchmarks/bench_pathloss.py): the access point at (4, 7) in the
 # 9 x 14 m workspace, three drywall walls of 3 to 4 dB; the UAV random-walks 15 samples (RW),
-# then explores (MaxVar), about 51 samples in all. The map: a SingleTaskGP refitted after every sample (backend botorch)
-# with a learned constant prior mean; the benchmark sets mean: path_loss for its rival.
+# then explores (MaxVar), exactly 50 samples in all (1 J a measurement, nothing to fly), so
+# that every run of either map reaches the sample its RMSE is read at. The map: a
+# SingleTaskGP refitted after every sample (backend botorch) with a learned constant prior
+# mean; the benchmark sets mean: path_loss for its rival.
 name: wifi_walls
 seed: 2026
 field:
@@ -14,6 +16,11 @@ field:
     - {from: [7, 0], to: [7, 9], loss_db: 3}
     - {from: [2, 3], to: [5, 3], loss_db: 4}
 model:
+  # Both maps take the same kernel. The residual of the path-loss law here is the walls'
+  # steps; with the squared exponential (`--set model.kernel=se`) the path-loss mean's
+  # gain over the constant mean is about half what it is with a Matern kernel
+  # (docs/benchmarks.md, "The path-loss mean").
+  kernel: {name: matern, nu: 2.5}
   backend: {name: botorch, mean: constant}
 scenarios:
   RW:

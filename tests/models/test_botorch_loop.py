@@ -1,16 +1,21 @@
 """The reference GP loops against the fast path, and through the engine end to end."""
 
 import math
+import warnings
 
 import numpy as np
 import pytest
 import torch
+from botorch.exceptions.warnings import OptimizationWarning
 from botorch.optim import optimize_acqf_discrete
+from botorch.optim.fit import fit_gpytorch_mll_scipy
+from gpytorch.mlls import ExactMarginalLogLikelihood
 
 from adaptsamp.acquisition import MeanVariance
 from adaptsamp.fields import WiFiPathLoss
 from adaptsamp.models import GPMap, Hyperparameters, ModelSettings
 from adaptsamp.models.botorch_loop import BoTorchLoopMap
+from adaptsamp.models.single_task import fit_reproducibly, get_hyperparameters
 from adaptsamp.study import execute, expand, parse_study
 from adaptsamp.workspace import Workspace
 from benchmarks.sklearn_map import SklearnLoopMap
@@ -127,3 +132,30 @@ def test_botorch_loop_keeps_its_learned_mean_between_scheduled_fits():
     assert m.hp == hp
     assert float(m.model().mean_module.constant.detach()) == pytest.approx(constant)
     assert m.model().train_targets.shape == (26,)
+
+
+@pytest.mark.filterwarnings("ignore::botorch.exceptions.warnings.OptimizationWarning")
+def test_a_fits_restarts_draw_from_their_own_stream_not_the_global_one():
+    # BoTorch restarts a failed attempt from hyperparameters drawn from their priors with
+    # torch's global stream; the map's fits draw from a stream of their own, so that a
+    # run does not depend on the runs before it in a process. The optimizer here warns on
+    # its first attempt, as L-BFGS-B does when its line search fails.
+    def warns_first(mll, **kwargs):
+        attempts.append(1)
+        if len(attempts) == 1:
+            warnings.warn("ABNORMAL_TERMINATION_IN_LNSRCH", OptimizationWarning, stacklevel=2)
+        return fit_gpytorch_mll_scipy(mll, **kwargs)
+
+    fits = []
+    for global_seed, draw in ((0, 5), (1, 5), (0, 6)):
+        attempts: list[int] = []
+        m = filled(BoTorchLoopMap, n_distinct=12)
+        gp = m._build()
+        torch.manual_seed(global_seed)
+        before = torch.get_rng_state()
+        fit_reproducibly(ExactMarginalLogLikelihood(gp.likelihood, gp), draw, optimizer=warns_first)
+        assert len(attempts) == 2  # restarted once, from drawn hyperparameters
+        assert torch.equal(torch.get_rng_state(), before)
+        fits.append(get_hyperparameters(gp))
+    assert fits[0] == fits[1]  # whatever the global stream held
+    assert fits[0] != fits[2]  # the restart's draw is the fit's own

@@ -148,10 +148,22 @@ class PathLoss(MeanFunction):
         source = X[int(torch.argmax(y))]
         sqdist = ((X - source) ** 2).sum(-1).clamp_min(d0**2)
         g = -10.0 * 0.5 * torch.log(sqdist / d0**2) / math.log(base)
-        exponent, power = FREE_SPACE, float((y - FREE_SPACE * g).mean())
-        if g.numel() > 1 and float(g.std()) > 0:
-            A = torch.stack([torch.ones_like(g), g], dim=-1)
-            solution = torch.linalg.lstsq(A, y.unsqueeze(-1)).solution.squeeze(-1)
-            if 0 < float(solution[1]) < MAX_EXPONENT:
-                power, exponent = float(solution[0]), float(solution[1])
+        power, exponent = _line_fit(g.tolist(), y.tolist())
         return PathLossMean(frame, bounds, source, power, exponent, base, d0)
+
+
+def _line_fit(g: list[float], y: list[float]) -> tuple[float, float]:
+    """``(P0, n)`` of the least-squares line ``y = P0 + n g``, ``n`` at :data:`FREE_SPACE`
+    (and ``P0`` the mean of ``y - n g``) where the data cannot say or ``n`` leaves (0, 10).
+
+    Sums by ``math.fsum`` (correctly rounded): the start, and so the fit, is the same bit
+    for bit wherever the data lie in memory, as a LAPACK least squares' is not.
+    """
+    k = len(g)
+    g_mean, y_mean = math.fsum(g) / k, math.fsum(y) / k
+    spread = math.fsum((a - g_mean) ** 2 for a in g)
+    if k > 1 and spread > 0:
+        slope = math.fsum((a - g_mean) * (b - y_mean) for a, b in zip(g, y, strict=True)) / spread
+        if 0 < slope < MAX_EXPONENT:
+            return y_mean - slope * g_mean, slope
+    return math.fsum(b - FREE_SPACE * a for a, b in zip(g, y, strict=True)) / k, FREE_SPACE

@@ -17,7 +17,6 @@ from typing import Annotated
 
 import torch
 from botorch.exceptions.errors import ModelFittingError
-from botorch.fit import fit_gpytorch_mll
 from botorch.models import SingleTaskGP
 from gpytorch.mlls import ExactMarginalLogLikelihood
 from linear_operator.utils.errors import NotPSDError
@@ -28,6 +27,7 @@ from adaptsamp.models.botorch_loop import LoopMap
 from adaptsamp.models.interface import KernelSpec, MapPrediction, ModelSettings
 from adaptsamp.models.kernels import KERNELS, MapKernel
 from adaptsamp.models.priors import Hyperparameters
+from adaptsamp.models.single_task import fit_reproducibly
 from adaptsamp.models.space_time.space_time_model import (
     SpaceTimeHyperparameters,
     build_space_time_gp,
@@ -141,7 +141,7 @@ class SpaceTimeMap(LoopMap):
         gp = self._build()
         mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
         try:
-            fit_gpytorch_mll(mll)
+            fit_reproducibly(mll, self.num_samples)
         except (ModelFittingError, NotPSDError):
             self.failed_fits += 1
             self.gp = None

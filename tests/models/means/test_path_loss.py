@@ -2,6 +2,7 @@
 
 import math
 
+import pandas as pd
 import pytest
 import torch
 from botorch.fit import fit_gpytorch_mll
@@ -79,6 +80,34 @@ def test_the_source_starts_at_the_strongest_measurement_inside_the_workspace():
     assert torch.all(start <= BOUNDS[1]) and torch.all(start >= BOUNDS[0])
     torch.testing.assert_close(start, X[1], atol=1e-2, rtol=0)  # just inside the corner
     assert 0 < float(module.exponent.detach()) < 10
+
+
+def test_the_start_is_the_same_bit_for_bit_wherever_the_data_lie_in_memory():
+    # A LAPACK least squares (MKL's) rounds differently with the data's alignment; the
+    # start of every fit, and so every fit, would then differ between runs of one seed.
+    field = WiFiPathLoss(BOUNDS, source=(4.0, 7.0), path_loss_exponent=3.0)
+    X, Y = noise_free(field, 7, seed=3)
+    Y = Y + torch.linspace(-1.0, 1.0, 7, dtype=torch.float64).unsqueeze(-1)  # not the law
+    frame = Frame(torch.zeros(2, dtype=torch.float64), 14.0, y_mean=-60.0, y_std=8.0)
+    starts = set()
+    for offset in range(9):  # the same values at nine storage offsets
+        Xs = torch.zeros(offset + 7, 2, dtype=torch.float64)[offset:]
+        Ys = torch.zeros(offset + 7, 1, dtype=torch.float64)[offset:]
+        Xs.copy_(X)
+        Ys.copy_(Y)
+        module = PathLoss().module(Xs, Ys, BOUNDS, frame)
+        starts.add(tuple(float(v) for v in module.state_dict()["raw_exponent"].reshape(-1)))
+        starts.add(tuple(float(v) for v in module.state_dict()["raw_power"].reshape(-1)))
+    assert len(starts) == 2  # one exponent, one reference power
+
+
+def test_a_path_loss_run_repeated_in_one_process_is_the_same_bit_for_bit():
+    cfg = small_study(["RW"], ["MaxVar"], battery=25.0)
+    cfg["model"] = {"backend": {"name": "botorch", "mean": "path_loss"}}
+    spec = expand(parse_study(cfg))[0]
+    first, second = execute(spec), execute(spec)
+    assert len(first) > 5
+    pd.testing.assert_frame_equal(first, second, check_exact=True)
 
 
 def test_the_botorch_map_reports_its_source_estimate_and_others_none():
