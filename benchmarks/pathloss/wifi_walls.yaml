@@ -16,11 +16,8 @@ field:
     - {from: [7, 0], to: [7, 9], loss_db: 3}
     - {from: [2, 3], to: [5, 3], loss_db: 4}
 model:
-  # Both maps take the same kernel. The residual of the path-loss law here is the walls'
-  # steps; with the squared exponential (`--set model.kernel=se`) the path-loss mean's
-  # gain over the constant mean is about half what it is with a Matern kernel
-  # (docs/benchmarks.md, "The path-loss mean").
-  kernel: {name: matern, nu: 2.5}
+  # The default kernel, the squared exponential, for both maps (`--set
+  # 'model.kernel={name: matern, nu: 2.5}'` for a Matern one; docs/benchmarks.md).
   backend: {name: botorch, mean: constant}
 scenarios:
   RW:
