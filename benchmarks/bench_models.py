@@ -90,8 +90,16 @@ MODELS: dict[str, dict[str, Any]] = {
     "SE": {"kernel": "se"},
     "Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5}},
     "Matern-3/2": {"kernel": {"name": "matern", "nu": 1.5}},
+    "Matern-1/2": {"kernel": {"name": "matern", "nu": 0.5}},
     "RQ": {"kernel": {"name": "rational_quadratic"}},
     "ARD Matern-5/2": {"kernel": {"name": "matern", "nu": 2.5, "ard": True}},
+    "ARD Matern-3/2": {"kernel": {"name": "matern", "nu": 1.5, "ard": True}},
+    "SE + Matern-3/2": {
+        "kernel": {"name": "sum", "kernels": ["se", {"name": "matern", "nu": 1.5}]}
+    },
+    "RQ + Matern-3/2": {
+        "kernel": {"name": "sum", "kernels": ["rational_quadratic", {"name": "matern", "nu": 1.5}]}
+    },
     # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits,
     # seconds each: re-learned every 10 samples, the posterior updated in between);
     # "SE, botorch" is the squared exponential there, to tell the backend from the model.
