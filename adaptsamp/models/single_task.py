@@ -6,6 +6,7 @@ from collections.abc import Mapping
 from typing import Any
 
 import torch
+from botorch.fit import fit_gpytorch_mll
 from botorch.models import SingleTaskGP
 from botorch.models.transforms.input import Normalize
 from botorch.models.transforms.outcome import Standardize
@@ -34,8 +35,6 @@ def fit_reproducibly(mll: Any, draw: int, **options: Any) -> None:
     Raises:
         ModelFittingError: As ``fit_gpytorch_mll`` does when every attempt fails.
     """
-    from botorch.fit import fit_gpytorch_mll
-
     with torch.random.fork_rng(devices=[]):
         torch.manual_seed(draw)
         fit_gpytorch_mll(mll, **options)
