@@ -3,15 +3,24 @@ studies run once (for the report and its commands)."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 from typing import Any
 
 import pytest
 import torch
 import yaml
+from hypothesis import settings
 
 from adaptsamp import run_study
 from adaptsamp.workspace import Workspace
+
+# The property tests draw the same examples on every run (derived from each test), so
+# that the suite passes or fails the same way every time and on every machine;
+# HYPOTHESIS_PROFILE=explore draws new ones each run, to look for new failures.
+settings.register_profile("repeatable", derandomize=True, database=None)
+settings.register_profile("explore", derandomize=False)
+settings.load_profile(os.environ.get("HYPOTHESIS_PROFILE", "repeatable"))
 
 
 @pytest.fixture(autouse=True, scope="session")

@@ -11,7 +11,7 @@ import torch
 from botorch.fit import fit_gpytorch_mll
 from gpytorch.kernels import RBFKernel
 from gpytorch.mlls import ExactMarginalLogLikelihood
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from adaptsamp.fields import WiFiPathLoss
@@ -450,12 +450,17 @@ def test_the_gibbs_kernel_with_a_constant_field_is_its_squared_exponential():
     weights=st.lists(st.floats(-3.0, 3.0), min_size=16, max_size=16),
     lengthscale=st.floats(0.03, 2.0),
 )
+@example(  # K was K.T only to 1e-12 here, its distances by GPyTorch's inner products
+    points=[(0.0, 0.0), (0.0, 0.0), (0.0, 0.0), (0.0, 1.0), (0.0, 0.0), (0.00390625, 1.0)],
+    weights=[0.0, 0.0, 0.0, -2.0] + [0.0] * 12,
+    lengthscale=1.0,
+)
 def test_the_gibbs_covariance_is_positive_semi_definite(points, weights, lengthscale):
     X = torch.tensor(points, dtype=D)
     module = gibbs_module(torch.tensor(weights, dtype=D), lengthscale)
     with torch.no_grad():
         K = module(X).to_dense()
-    torch.testing.assert_close(K, K.T, rtol=0, atol=1e-12)
+    assert torch.equal(K, K.T)  # symmetric to the last bit
     assert float(torch.linalg.eigvalsh(K).min()) >= -1e-9 * len(points)
 
 

@@ -81,7 +81,9 @@ class GibbsKernel(Kernel):
             prefactor = (2 * l1 * l2 / total) ** (x1.shape[-1] / 2)
             return prefactor * torch.exp(-sq / total)
         total = l1.unsqueeze(-1) ** 2 + l2.unsqueeze(-2) ** 2
-        sq = self.covar_dist(x1, x2, square_dist=True)
+        # From the differences, not GPyTorch's |x|^2 + |x'|^2 - 2 x.x': k(x, x') is then
+        # k(x', x) to the last bit, and exact where points nearly coincide.
+        sq = ((x1.unsqueeze(-2) - x2.unsqueeze(-3)) ** 2).sum(-1)
         prefactor = (2 * l1.unsqueeze(-1) * l2.unsqueeze(-2) / total) ** (x1.shape[-1] / 2)
         return prefactor * torch.exp(-sq / total)
 
