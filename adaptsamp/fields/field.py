@@ -8,6 +8,8 @@ from collections.abc import Sequence
 import torch
 from torch import Tensor
 
+from adaptsamp.located import LocatedError
+
 
 class Field(torch.nn.Module, ABC):
     """A scalar process over the workspace: noise-free truth plus measurement noise.
@@ -98,20 +100,21 @@ def source_points(sources: Sequence[Sequence[float]], bounds: Tensor) -> Tensor:
         bounds: `2 x d` Tensor of the workspace bounds.
 
     Raises:
-        ValueError: Naming the first bad source (``sources[k]: ...``).
+        LocatedError: At the option's key (``sources``, or ``sources[k]`` for the first
+            bad source); a ``ValueError``.
     """
     points = torch.as_tensor(sources, dtype=torch.float64)
     d = int(bounds.shape[-1])
     if points.ndim != 2 or points.shape[0] == 0 or points.shape[1] != d:
-        raise ValueError(f"sources must be a non-empty list of ({d}-d) points")
+        raise LocatedError(("sources",), f"must be a non-empty list of ({d}-d) points", sources)
     lo, hi = bounds.to(torch.float64)
     for k, p in enumerate(points):
-        where = f"sources[{k}]: {p.tolist()}"
+        point = p.tolist()
         if not bool(torch.isfinite(p).all()):
-            raise ValueError(f"{where} is not a finite point")
+            raise LocatedError(("sources", k), f"{point} is not a finite point", point)
         if not bool(((p >= lo) & (p <= hi)).all()):
-            raise ValueError(f"{where} is outside the workspace")
+            raise LocatedError(("sources", k), f"{point} is outside the workspace", point)
         for j in range(k):
             if torch.equal(points[j], p):
-                raise ValueError(f"{where} repeats sources[{j}]")
+                raise LocatedError(("sources", k), f"{point} repeats sources[{j}]", point)
     return points

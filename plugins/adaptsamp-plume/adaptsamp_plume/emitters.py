@@ -8,6 +8,7 @@ import torch
 from torch import Tensor
 
 from adaptsamp.fields import source_points
+from adaptsamp.located import LocatedError
 
 
 def emitters(
@@ -22,12 +23,15 @@ def emitters(
         name: The option that holds ``rates`` (for messages).
 
     Raises:
-        ValueError: A bad source, or not one positive rate per source.
+        LocatedError: At the option's key: a bad source, or not one positive rate per
+            source (a ``ValueError``).
     """
     points = source_points(sources, bounds)
     values = torch.as_tensor(rates, dtype=torch.float64).reshape(-1)
     if values.shape[0] != points.shape[0]:
-        raise ValueError(f"{name} has {values.shape[0]} values for {points.shape[0]} sources")
+        message = f"has {values.shape[0]} values for {points.shape[0]} sources"
+        raise LocatedError((name,), message, list(rates))
     if not bool((torch.isfinite(values) & (values > 0)).all()):
-        raise ValueError(f"{name} must all be finite and > 0, got {values.tolist()}")
+        message = f"must all be finite and > 0, got {values.tolist()}"
+        raise LocatedError((name,), message, list(rates))
     return points, values

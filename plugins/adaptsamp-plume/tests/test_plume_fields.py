@@ -141,13 +141,13 @@ def test_radiation_is_inverse_square_with_attenuation():
 @pytest.mark.parametrize(
     ("factory", "options", "message"),
     [
-        (GaussianPlume, {"release_rates": (1.0,)}, "release_rates has 1 values for 2 sources"),
-        (PointSources, {"strengths": (1.0, 2.0, 3.0)}, "strengths has 3 values for 2 sources"),
+        (GaussianPlume, {"release_rates": (1.0,)}, "release_rates: has 1 values for 2 sources"),
+        (PointSources, {"strengths": (1.0, 2.0, 3.0)}, "strengths: has 3 values for 2 sources"),
         (GaussianPlume, {"sources": ((2.0, 2.0), (9.5, 3.0))}, "sources[1]: [9.5, 3.0] is outside"),
         (PointSources, {"sources": ((1.0, 1.0), (1.0, 1.0))}, "sources[1]: [1.0, 1.0] repeats"),
         (PointSources, {"sources": ((float("nan"), 1.0), (1.0, 1.0))}, "not a finite point"),
-        (GaussianPlume, {"sources": ()}, "sources must be a non-empty list"),
-        (GaussianPlume, {"release_rates": (1.0, 0.0)}, "release_rates must all be finite and > 0"),
+        (GaussianPlume, {"sources": ()}, "sources: must be a non-empty list"),
+        (GaussianPlume, {"release_rates": (1.0, 0.0)}, "release_rates: must all be finite and > 0"),
     ],
 )
 def test_bad_sources_and_rates_are_refused(factory, options, message):
