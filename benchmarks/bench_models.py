@@ -247,31 +247,26 @@ def run_one(data: dict[str, Any], out: Path, jobs: int, outcome: Outcome) -> Non
             outcome.failed[entry.variant] = entry.error or entry.status
             continue
         samples, means, variances = read_maps(maps_path(out, entry.run_id))
-        rows: dict[str, Any] = {"samples": [int(n) for n in samples.tolist()]}
-        scored = [
-            (
-                torch.from_numpy(means[k].astype(np.float64)),
-                torch.from_numpy(variances[k].astype(np.float64)),
-            )
-            for k in range(len(rows["samples"]))
-        ]
-        rows["rmse"] = [rmse(mean, t) for mean, _ in scored]
-        rows["nlpd"] = [nlpd(mean, variance, t) for mean, variance in scored]
+        rows: dict[str, Any] = {"samples": [], "rmse": [], "nlpd": []}
+        for k, n in enumerate(samples.tolist()):
+            mean = torch.from_numpy(means[k].astype(np.float64))
+            variance = torch.from_numpy(variances[k].astype(np.float64))
+            rows["samples"].append(int(n))
+            rows["rmse"].append(rmse(mean, t))
+            rows["nlpd"].append(nlpd(mean, variance, t))
         rows["ms_per_sample"] = 1000 * (entry.seconds or math.nan) / max(entry.samples or 1, 1)
         trials.setdefault(entry.variant, []).append(rows)
     for variant, runs in trials.items():
         if variant in outcome.failed:
             continue  # a variant with a failed trial has no mean over its trials
         common = sorted(set.intersection(*(set(r["samples"]) for r in runs)))
-        outcome.runs[variant] = {
-            "samples": common,
-            "rmse": [statistics.fmean(at(r, "rmse", n) for r in runs) for n in common],
-            "nlpd": [statistics.fmean(at(r, "nlpd", n) for r in runs) for n in common],
-            "rmse_trials": [[at(r, "rmse", n) for r in runs] for n in common],
-            "nlpd_trials": [[at(r, "nlpd", n) for r in runs] for n in common],
-            "ms_per_sample": statistics.fmean(r["ms_per_sample"] for r in runs),
-            "trials": len(runs),
-        }
+        combined: dict[str, Any] = {"samples": common, "trials": len(runs)}
+        for metric in ("rmse", "nlpd"):
+            each = [[at(r, metric, n) for r in runs] for n in common]
+            combined[metric] = [statistics.fmean(values) for values in each]
+            combined[f"{metric}_trials"] = each
+        combined["ms_per_sample"] = statistics.fmean(r["ms_per_sample"] for r in runs)
+        outcome.runs[variant] = combined
 
 
 def at(rows: dict[str, Any], metric: str, n: int) -> float:

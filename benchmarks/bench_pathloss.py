@@ -17,9 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
-import multiprocessing
 import time
-from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 from typing import Any
 
@@ -43,23 +41,22 @@ def specs(
 
 
 def timed_execute(spec: Any) -> tuple[pd.DataFrame, float]:
-    """One run's table and its wall seconds, on one torch thread."""
-    import torch
-
+    """One run's table (on one thread, as every run) and its wall seconds."""
     from adaptsamp.study import execute
 
-    torch.set_num_threads(1)
     start = time.perf_counter()
     frame = execute(spec)
     return frame, time.perf_counter() - start
 
 
 def run_all(runs: list[Any], jobs: int) -> list[tuple[pd.DataFrame, float]]:
-    """Every run's table and seconds, in order, on ``jobs`` worker processes (1: here)."""
+    """Every run's table and seconds, in order, on the study's process pool of ``jobs``
+    workers (1: in this process)."""
     if jobs <= 1:
         return [timed_execute(spec) for spec in runs]
-    context = multiprocessing.get_context("spawn")
-    with ProcessPoolExecutor(max_workers=jobs, mp_context=context) as pool:
+    from adaptsamp.study.executors import process_pool
+
+    with process_pool(jobs, None) as pool:
         return list(pool.map(timed_execute, runs))
 
 
