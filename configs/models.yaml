@@ -26,7 +26,6 @@ model:
   # kernel: {name: rational_quadratic}
   # kernel: {name: matern, nu: 2.5, ard: true}    # a length scale per axis
   # kernel: {name: gibbs}                          # non-stationary: the length scale varies
-  # backend: {name: botorch}                       # ... which the botorch backend fits
 acquisition:
   scale: minmax         # elevations (m) and their variances (m^2) on one footing
 scenarios:

@@ -96,10 +96,10 @@ class BoTorchLoopMap(LoopMap):
     from the start values, BoTorch's own retries). The prior mean, the units,
     fixed hyperparameters and the start are the open modelling choices of
     :mod:`adaptsamp.models.map_choices`, as for the fast path; a learned constant
-    mean's value is kept in :attr:`mean_constant` (the model's units), and what a
-    fit learns of the kernel beyond the hyperparameters (the Gibbs kernel's
-    lengthscale field) in :attr:`kernel_state`. A failed fit keeps the previous
-    hyperparameters on the new data, as :class:`~adaptsamp.models.GPMap` does. Its
+    mean's value is kept in :attr:`mean_constant` (the model's units); every parameter
+    of the kernel (the Gibbs kernel's lengthscale field too) is in :attr:`hp`. A failed
+    fit keeps the previous hyperparameters on the new data, as
+    :class:`~adaptsamp.models.GPMap` does. Its
     BoTorch model is the fitted ``SingleTaskGP`` itself.
 
     Args:
@@ -148,8 +148,6 @@ class BoTorchLoopMap(LoopMap):
         initial = self.kernel.initial_hyperparameters(Hyperparameters.initial())
         self.hp = initial if fixed is None else fixed
         self.mean_constant = 0.0
-        # What the last fit learned of the kernel beyond self.hp (a lengthscale field's weights).
-        self.kernel_state: dict[str, Tensor] | None = None
         #: A mean function's fitted parameters (None before a fit, or without one).
         self.mean_state: dict[str, Tensor] | None = None
         self.gp: SingleTaskGP | None = None
@@ -175,7 +173,6 @@ class BoTorchLoopMap(LoopMap):
             return False
         gp.eval()
         self.gp, self.hp = gp, get_hyperparameters(gp, self.kernel)
-        self.kernel_state = self.kernel.learned_state(gp.covar_module)
         self.mean_constant = mean_constant(gp) if self.choices.mean == "constant" else 0.0
         if isinstance(gp.mean_module, FieldMean):
             self.mean_state = {
@@ -189,8 +186,6 @@ class BoTorchLoopMap(LoopMap):
             # Off-schedule, fixed or after a failed fit: the current hyperparameters, new data.
             gp = self._build()
             set_hyperparameters(gp, self.hp, self.kernel)
-            if self.kernel_state is not None:
-                self.kernel.restore(gp.covar_module, self.kernel_state)
             if self.choices.mean == "constant":
                 set_mean_constant(gp, self.mean_constant)
             if self.mean_state is not None:  # the fitted mean function, on the new data

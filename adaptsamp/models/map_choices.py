@@ -288,7 +288,7 @@ class MapChoices:
         """
         if self.mean != "constant" or len(data.means) == 0:
             return data
-        A = self.kernel.covariance(hp, data.sqdist)
+        A = self.kernel.covariance_between(hp, data.sqdist, data.points, data.points)
         A[np.diag_indices_from(A)] += hp.noise * data.inverse_counts
         factor = cho_factor(A, lower=True, check_finite=False)
         ones = np.ones_like(data.means)

@@ -64,11 +64,6 @@ KNOWN = "known: gibbs, matern, matern12, matern32, matern52, product, rational_q
             "and the noise; this kernel also has k2.lengthscale, k2.outputscale: learn them",
         ),
         (
-            "model.kernel=gibbs",
-            "model.kernel: the fast backend takes only stationary kernels (functions of q - q'): "
-            "a non-stationary one (gibbs) runs on the botorch backend",
-        ),
-        (
             "model={kernel: {name: sum, kernels: [se, se]}, backend: sparse}",
             "model.kernel: the sparse backend takes only kernels that are products over axes",
         ),

@@ -1,9 +1,12 @@
 """The kernels beyond one isotropic lengthscale: per-axis lengthscales (ARD), the rational
 quadratic, sums and products, and the non-stationary Gibbs kernel. Each kernel of the fast
-path is held to BoTorch's SingleTaskGP with the same GPyTorch kernel; the lattice takes the
-products over axes; the Gibbs kernel reduces to its base and stays positive semi-definite."""
+path (the Gibbs kernel's closed form in the points too) is held to BoTorch's SingleTaskGP
+with the same GPyTorch kernel; the lattice takes the products over axes; the Gibbs kernel
+reduces to its base and stays positive semi-definite."""
 
 from __future__ import annotations
+
+from dataclasses import dataclass
 
 import numpy as np
 import pytest
@@ -61,8 +64,24 @@ SPECS = {
             {"name": "product", "kernels": ["se", {"name": "se", "ard": True}]},
         ],
     },
+    "gibbs": {"name": "gibbs", "centres": 3},
+    "gibbs_sum": {"name": "sum", "kernels": [{"name": "gibbs", "centres": 2}, "matern32"]},
+    "gibbs_product": {"name": "product", "kernels": [{"name": "se", "ard": True}, "gibbs"]},
 }
 IDS = list(SPECS)
+
+
+@dataclass(frozen=True)
+class ModuleOnly(MapKernel):
+    """A non-stationary kernel with only its GPyTorch module (as a plugin may register)."""
+
+    stationary = False
+
+    def base_module(self, **lengthscale):
+        return GibbsKernel(**lengthscale)
+
+    def covariance(self, hp, sqdist):
+        raise NotImplementedError
 
 
 def kernel(spec) -> MapKernel:
@@ -74,6 +93,9 @@ def hyperparameters(k: MapKernel) -> Hyperparameters:
     values = []
     for i, name in enumerate(k.parameter_names):
         kind = name.rsplit(".", 1)[-1].split("_")[0]
+        if kind == "stretch":  # a lengthscale field that varies by up to e^0.6 either way
+            values.append(float(np.exp(0.6 * np.cos(1.3 * i))))
+            continue
         base = {"lengthscale": 0.21, "outputscale": 1.7, "factor": 0.8, "alpha": 1.3}[kind]
         values.append(base * (1.0 + 0.17 * i))
     return k.hyperparameters(values, BASE.noise)
@@ -120,7 +142,8 @@ def constrained_values(gp) -> dict[str, torch.Tensor]:
 def botorch_gradient(spec, X, Y, hp, use_priors) -> np.ndarray:
     """BoTorch's autograd gradient of ``N`` times its loss w.r.t. ``log [l, sigma_f^2, s^2,
     *extra]``: each raw parameter's gradient through its constraint, found for each of the
-    kernel's parameters by where :meth:`MapKernel.load` puts it."""
+    kernel's parameters by where :meth:`MapKernel.load` puts it (a raw parameter without a
+    constraint, a Gibbs weight, is itself the log of its stretch)."""
     k = kernel(spec)
     gp = reference(spec, X, Y, hp, use_priors).train()
     mll = ExactMarginalLogLikelihood(gp.likelihood, gp)
@@ -129,8 +152,11 @@ def botorch_gradient(spec, X, Y, hp, use_priors) -> np.ndarray:
     for name, raw, c in gp.named_parameters_and_constraints():
         if raw.grad is None:
             continue
+        if c is None:
+            per_log[name] = raw.grad.reshape(-1)
+            continue
         r = raw.detach().clone().requires_grad_(True)
-        value = c.transform(r) if c is not None else r
+        value = c.transform(r)
         (slope,) = torch.autograd.grad(value.sum(), r)
         per_log[name] = (raw.grad * value.detach() / slope).reshape(-1)
     base = constrained_values(gp)
@@ -144,7 +170,7 @@ def botorch_gradient(spec, X, Y, hp, use_priors) -> np.ndarray:
             (n, i)
             for n in per_log
             for i in range(len(base[n]))
-            if abs(float(moved[n][i] / base[n][i]) - 1) > 1e-6
+            if abs(float(moved[n][i] - base[n][i])) > 1e-6 * max(1.0, abs(float(base[n][i])))
         ]
         out.append(float(per_log[where[0]][where[1]]))
     return np.array(out)
@@ -191,8 +217,12 @@ def test_closed_form_equals_the_gpytorch_module(spec):
     with torch.no_grad():
         ref = module(A, B).to_dense()
     sq = k.squared_distances(A, B)
-    torch.testing.assert_close(k.covariance(hp, sq), ref, rtol=0, atol=1e-12)
-    np.testing.assert_allclose(k.covariance(hp, sq.numpy()), ref.numpy(), rtol=0, atol=1e-12)
+    torch.testing.assert_close(k.covariance_between(hp, sq, A, B), ref, rtol=0, atol=1e-12)
+    ours = k.covariance_between(hp, sq.numpy(), A.numpy(), B.numpy())
+    np.testing.assert_allclose(ours, ref.numpy(), rtol=0, atol=1e-12)
+    # One point against many, as the fast path's rank-one updates take them.
+    row = k.covariance_between(hp, sq.numpy()[2], A.numpy()[2], B.numpy())
+    np.testing.assert_allclose(row, ref.numpy()[2], rtol=0, atol=1e-12)
     back = k.read(module, hp.noise)
     assert back.extra_names == hp.extra_names
     np.testing.assert_allclose(back.kernel_values, hp.kernel_values, rtol=1e-12)
@@ -208,14 +238,18 @@ def test_kernel_gradients_equal_finite_differences(spec):
     sq = k.reduce_axes((P[:, None] - P[None]) ** 2)
     W = rng.normal(size=(8, 8))
     W = W + W.T
-    ours = k.log_parameter_gradients(hp, sq, W, k.covariance(hp, sq))
+
+    def weighted(at: Hyperparameters) -> float:
+        return float(np.vdot(W, k.covariance_between(at, sq, P, P)))
+
+    ours = k.gradients_between(hp, sq, W, k.covariance_between(hp, sq, P, P), P)
     theta = np.log(hp.kernel_values)
     for j in range(len(theta)):
         step = np.zeros_like(theta)
         step[j] = 1e-6
         up = k.hyperparameters(np.exp(theta + step), hp.noise)
         down = k.hyperparameters(np.exp(theta - step), hp.noise)
-        fd = (np.vdot(W, k.covariance(up, sq)) - np.vdot(W, k.covariance(down, sq))) / 2e-6
+        fd = (weighted(up) - weighted(down)) / 2e-6
         assert ours[j] == pytest.approx(fd, rel=1e-6, abs=1e-7), k.parameter_names[j]
 
 
@@ -261,7 +295,7 @@ def test_marginal_likelihood_and_gradient_equal_botorch(spec, use_priors):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("spec", ["rq", "se_ard", "sum", "product"])
+@pytest.mark.parametrize("spec", ["rq", "se_ard", "sum", "product", "gibbs"])
 def test_fast_fit_reaches_the_botorch_optimum(spec):
     # A product's signal variance and factor are one scale between them (a ridge of the
     # loss, where only their product matters): both optimisers stop on it within 1e-3.
@@ -285,7 +319,7 @@ def test_fast_fit_reaches_the_botorch_optimum(spec):
             assert value == pytest.approx(gp_value * m.extent)
 
 
-@pytest.mark.parametrize("spec", ["rq", "se_ard", "product"])
+@pytest.mark.parametrize("spec", ["rq", "se_ard", "product", "gibbs"])
 def test_rank_one_updates_equal_a_fresh_factorisation(spec):
     spec = SPECS[spec]
     X, Y = samples(30, 20, seed=2)
@@ -297,7 +331,8 @@ def test_rank_one_updates_equal_a_fresh_factorisation(spec):
         m.refit()
     updated = m.predict()
     assert not m._current_posterior().fresh
-    fresh = ExactPosterior.build(m.hp, m._gp_data(m.hp), m.data.eval_sqdist, kernel(spec))
+    data = m._gp_data(m.hp)
+    fresh = ExactPosterior.build(m.hp, data, m.data.eval_sqdist, kernel(spec), m.data.eval_points)
     mean, var = fresh.predict()
     np.testing.assert_allclose(updated.mean.numpy(), mean, rtol=0, atol=1e-8)
     np.testing.assert_allclose(updated.variance.numpy(), var, rtol=0, atol=1e-8)
@@ -400,11 +435,17 @@ def test_the_sparse_map_learns_per_axis_lengthscales(learn):
 
 def test_each_backend_says_which_kernels_it_takes():
     gibbs, summed = Gibbs(), kernel(SPECS["sum"])
-    assert kernel_refusal("fast", gibbs) == (
-        "the fast backend takes only stationary kernels (functions of q - q'): "
-        "a non-stationary one (gibbs) runs on the botorch backend"
+    with_gibbs = kernel(SPECS["gibbs_sum"])
+    assert kernel_refusal("fast", ModuleOnly()) == (
+        "the fast backend takes kernels with a closed form (stationary ones, gibbs, "
+        "and their sums and products): this one has only its GPyTorch module, which "
+        "the botorch backend fits"
     )
+    assert kernel_refusal("botorch", ModuleOnly()) is None
+    assert kernel_refusal("fast", gibbs) is None
+    assert kernel_refusal("fast", with_gibbs) is None
     assert kernel_refusal("botorch", gibbs) is None
+    assert kernel_refusal("botorch", with_gibbs) is None
     assert kernel_refusal("fast", summed) is None
     for backend in ("sparse", "auto"):
         assert "takes only kernels that are products over axes" in str(
@@ -412,8 +453,12 @@ def test_each_backend_says_which_kernels_it_takes():
         )
         assert kernel_refusal(backend, gibbs) is not None
         assert kernel_refusal(backend, ARDSquaredExponential()) is None
-    with pytest.raises(ValueError, match="model.kernel: the fast backend takes only stationary"):
-        GPMap(WS.bounds, WS.candidates(), ModelSettings(kernel="gibbs"))
+    KERNELS.add("module_only", ModuleOnly)
+    try:
+        with pytest.raises(ValueError, match="model.kernel: the fast backend takes kernels with"):
+            GPMap(WS.bounds, WS.candidates(), ModelSettings(kernel="module_only"))
+    finally:
+        KERNELS.remove("module_only")
 
 
 # The Gibbs kernel ----------------------------------------------------------------------------
@@ -444,6 +489,41 @@ def test_the_gibbs_kernel_with_a_constant_field_is_its_squared_exponential():
     assert (k - shifted).abs().max() > 1e-3
 
 
+def test_the_fast_paths_gibbs_kernel_with_a_constant_field_is_the_squared_exponential():
+    k = Gibbs()
+    hp = k.initial_hyperparameters(BASE)  # every stretch 1: the field is l_0 everywhere
+    rng = np.random.default_rng(4)
+    A, B = rng.uniform(0, 1, (12, 2)), rng.uniform(0, 1, (5, 2))
+    sq = ((A[:, None] - B[None]) ** 2).sum(-1)
+    se = kernel("se")
+    np.testing.assert_allclose(
+        k.covariance_between(hp, sq, A, B), se.covariance(BASE, sq), rtol=1e-14, atol=0
+    )
+    W = rng.normal(size=(12, 12))
+    W = W + W.T
+    sqa = ((A[:, None] - A[None]) ** 2).sum(-1)
+    K = se.covariance(BASE, sqa)
+    gibbs_grad = k.gradients_between(hp, sqa, W, K, A)
+    np.testing.assert_allclose(gibbs_grad[:2], se.log_parameter_gradients(BASE, sqa, W, K))
+
+
+def test_the_fast_map_learns_the_gibbs_kernels_field():
+    X, Y = samples(30, 0, seed=3)
+    m = filled("gibbs", X, Y)
+    assert m.refit()
+    stretches = np.array([dict(m.hp.extra)[n] for n in Gibbs().stretch_names])
+    assert np.abs(np.log(stretches)).max() > 1e-3  # the field moved off constant
+    # Its fit is a maximum of the same objective BoTorch's SingleTaskGP has there.
+    st_data = Standardized.from_data(m.data)
+    value, grad = log_posterior_density(m.hp, st_data, True, m.kernel)
+    assert np.abs(grad).max() / st_data.num_observations < 1e-4
+    field = m.hyperparameters()  # in metres: l_0 scales, the stretches do not
+    assert field.lengthscale == pytest.approx(m.hp.lengthscale * m.extent)
+    assert field.extra == m.hp.extra
+    pred = m.predict()
+    assert torch.isfinite(pred.mean).all() and (pred.variance > 0).all()
+
+
 @settings(max_examples=30, deadline=None)
 @given(
     points=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0)), min_size=2, max_size=25),
@@ -471,8 +551,9 @@ def test_the_botorch_backend_learns_the_gibbs_kernels_field():
     for x, y in zip(X, Y, strict=True):
         fmap.add(x, float(y))
     assert fmap.refit()
-    assert fmap.kernel_state is not None
-    weights = fmap.kernel_state["raw_weights"]
+    stretches = dict(fmap.hp.extra)
+    assert sorted(stretches) == sorted(Gibbs().stretch_names)
+    weights = torch.log(torch.tensor([stretches[n] for n in Gibbs().stretch_names], dtype=D))
     assert weights.abs().max() > 0  # the field moved off constant
     fitted = fmap.predict()
     # Off-schedule the model is rebuilt on the new data with the learned field kept.

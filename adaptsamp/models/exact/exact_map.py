@@ -87,12 +87,15 @@ class GPMap(FieldMap):
 
     @classmethod
     def kernel_refusal(cls, kernel: MapKernel) -> str | None:
-        """Kernels that are not stationary: the fast path's closed forms are of ``q - q'``."""
-        if kernel.stationary:
+        """Kernels with no closed form the fast path evaluates: neither stationary nor
+        :attr:`~adaptsamp.models.kernels.MapKernel.located` (a plugin's kernel that has only
+        its GPyTorch module)."""
+        if kernel.stationary or kernel.located:
             return None
         return (
-            "the fast backend takes only stationary kernels (functions of q - q'): "
-            "a non-stationary one (gibbs) runs on the botorch backend"
+            "the fast backend takes kernels with a closed form (stationary ones, gibbs, "
+            "and their sums and products): this one has only its GPyTorch module, which "
+            "the botorch backend fits"
         )
 
     def __init__(
@@ -162,8 +165,10 @@ class GPMap(FieldMap):
             return None
         post = self._current_posterior()
         xn = (x.numpy() - self.data.lower) / self.data.extent
-        sqdist = self.kernel.reduce_axes((self.data.points - xn) ** 2)
-        return standardised_residual(post, sqdist, (y - post.state.y_mean) / post.state.y_std)
+        points = self.data.points
+        sqdist = self.kernel.reduce_axes((points - xn) ** 2)
+        y_gp = (y - post.state.y_mean) / post.state.y_std
+        return standardised_residual(post, sqdist, y_gp, xn, points)
 
     def refit(self) -> bool:
         """Re-learn the hyperparameters if the schedule or a surprise says so; False if the
@@ -235,13 +240,14 @@ class GPMap(FieldMap):
         return self.choices.with_mean(hp, self.standardized())
 
     def _factorised(self) -> ExactPosterior:
-        sqdist = self.data.eval_sqdist
+        sqdist, candidates = self.data.eval_sqdist, self.data.eval_points
         try:
-            return ExactPosterior.build(self.hp, self._gp_data(self.hp), sqdist, self.kernel)
+            data = self._gp_data(self.hp)
+            return ExactPosterior.build(self.hp, data, sqdist, self.kernel, candidates)
         except np.linalg.LinAlgError:
             # Only reachable with hand-set hyperparameters; nudge the noise up.
             hp = replace(self.hp, noise=self.hp.noise * 10)
-            return ExactPosterior.build(hp, self._gp_data(hp), sqdist, self.kernel)
+            return ExactPosterior.build(hp, self._gp_data(hp), sqdist, self.kernel, candidates)
 
     def predict(self) -> MapPrediction:
         """Posterior mean and variance of ``f`` over the candidates."""

@@ -90,6 +90,7 @@ class ExactPosterior:
         standardized: Standardized,
         cross_sqdist: Array,
         kernel: MapKernel = SE,
+        candidates: Array | None = None,
     ) -> ExactPosterior:
         """Factorise afresh: ``A``'s Cholesky factor, the weights and the candidates' ``q``.
 
@@ -98,12 +99,14 @@ class ExactPosterior:
             standardized: The data in the GP's units.
             cross_sqdist: `c x m` squared distances from the candidates to the points.
             kernel: The GP's kernel.
+            candidates: `c x d` normalised candidates (what a located kernel takes besides
+                the distances; a stationary kernel needs none).
 
         Raises:
             numpy.linalg.LinAlgError: If ``A`` is not positive definite.
         """
         state = PosteriorState.build(hp, standardized, kernel)
-        cross = kernel.covariance(hp, cross_sqdist)
+        cross = kernel.covariance_between(hp, cross_sqdist, candidates, standardized.points)
         V, info = dtrtrs(state.chol, cross.T, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
@@ -122,15 +125,19 @@ class ExactPosterior:
         var = np.maximum(s.kernel.prior_variance(s.hp) - self.explained, MIN_VARIANCE)
         return s.y_mean + s.y_std * mean, s.y_std**2 * var
 
-    def predict_point(self, sqdist: Array) -> tuple[float, float]:
+    def predict_point(
+        self, sqdist: Array, point: Array | None = None, points: Array | None = None
+    ) -> tuple[float, float]:
         """Mean and latent variance of ``f`` at one point, standardised units.
 
         Args:
             sqdist: `m` squared distances from the point to the distinct points (`m x d` per
                 axis).
+            point: The `d` normalised point (for a located kernel).
+            points: The `m x d` normalised distinct points (for a located kernel).
         """
         s = self.state
-        k = s.kernel.covariance(s.hp, sqdist)
+        k = s.kernel.covariance_between(s.hp, sqdist, point, points)
         v, info = dtrtrs(s.chol, k, lower=1)
         if info != 0:
             raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
@@ -170,14 +177,15 @@ class ExactPosterior:
             L = update_diagonal(L, int(i), delta)
         appended, num = self.appended, self.num_appended
         for j in range(m_old, data.num_distinct):
-            column = kernel.covariance(hp, data.sqdist[j, :j])
+            point = data.points[j]
+            column = kernel.covariance_between(hp, data.sqdist[j, :j], point, data.points[:j])
             diagonal = kernel.prior_variance(hp) + hp.noise / data.counts[j]
             old = L
             L, row = append(old, column, diagonal)
             w, info = dtrtrs(old, row, lower=1, trans=1)
             if info != 0:
                 raise np.linalg.LinAlgError(f"trtrs failed with info={info}")
-            kc = kernel.covariance(hp, data.eval_sqdist[:, j])
+            kc = kernel.covariance_between(hp, data.eval_sqdist[:, j], data.eval_points, point)
             r = (kc - _times_cross(self.cross, appended[:num], w)) / L[j, j]
             explained += r * r
             appended = _with_row(appended, num, kc)
@@ -211,13 +219,21 @@ def _with_row(buffer: Array, used: int, row: Array) -> Array:
     return buffer
 
 
-def standardised_residual(posterior: ExactPosterior, sqdist: Array, y_standardized: float) -> float:
+def standardised_residual(
+    posterior: ExactPosterior,
+    sqdist: Array,
+    y_standardized: float,
+    point: Array | None = None,
+    points: Array | None = None,
+) -> float:
     """``(y - mu(x)) / sqrt(sigma^2(x) + s^2)`` of a new measurement, GP units.
 
     Args:
         posterior: The posterior before the measurement.
         sqdist: `m` squared distances from its location to the distinct points.
         y_standardized: The measurement in the posterior's standardisation.
+        point: Its `d` normalised location (for a located kernel).
+        points: The `m x d` normalised distinct points (for a located kernel).
     """
-    mean, var = posterior.predict_point(sqdist)
+    mean, var = posterior.predict_point(sqdist, point, points)
     return (y_standardized - mean) / math.sqrt(var + posterior.hp.noise)

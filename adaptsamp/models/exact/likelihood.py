@@ -42,6 +42,8 @@ class Standardized:
         num_observations: ``N``, all measurements.
         y_mean: The standardisation mean (raw units).
         y_std: The standardisation std (raw units).
+        points: `m x d` normalised distinct points (what a located kernel takes besides the
+            distances; None for a stationary kernel's data).
     """
 
     sqdist: Array
@@ -51,6 +53,7 @@ class Standardized:
     num_observations: int
     y_mean: float = 0.0
     y_std: float = 1.0
+    points: Array | None = None
     inverse_counts: Array = field(init=False)
     log_count_sum: float = field(init=False)
 
@@ -76,6 +79,7 @@ class Standardized:
             num_observations=data.num_observations,
             y_mean=mean,
             y_std=std,
+            points=data.points,
         )
 
 
@@ -98,14 +102,23 @@ def _gamma_logpdf(x: float, concentration: float, rate: float) -> tuple[float, f
     return logp, (a - 1) - b * x
 
 
+def _log_normal_logpdf(x: float, scale: float) -> tuple[float, float]:
+    """log density of a Normal(0, scale) at ``log x`` (GPyTorch's prior on the raw weight
+    ``log x``, not a density of ``x``) and its derivative w.r.t. ``log x``."""
+    w = math.log(x)
+    return -0.5 * (w / scale) ** 2 - math.log(scale) - 0.5 * LOG_2PI, -w / scale**2
+
+
 def _kernel_prior(name: str, value: float) -> tuple[float, float]:
     """A further kernel parameter's log prior and its derivative w.r.t. its log: the
-    lengthscale's or the signal variance's by its kind, none for ``alpha``."""
+    lengthscale's, the signal variance's or a stretch's by its kind, none for ``alpha``."""
     prior = P.parameter_kind(name).prior
     if prior == "lengthscale":
         return _lognormal_logpdf(value, P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE)
     if prior == "outputscale":
         return _gamma_logpdf(value, P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE)
+    if prior == "stretch":
+        return _log_normal_logpdf(value, P.STRETCH_PRIOR_SCALE)
     return 0.0, 0.0
 
 
@@ -148,13 +161,13 @@ def log_marginal_likelihood(
     """
     s2 = hp.noise
     m, n_obs = data.means.shape[0], data.num_observations
-    K = kernel.covariance(hp, data.sqdist)
+    K = kernel.covariance_between(hp, data.sqdist, data.points, data.points)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     value = log_likelihood_at(hp, data, L, alpha)
     grad = np.zeros(3 + len(hp.extra))
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
-        kernel_grad = kernel.log_parameter_gradients(hp, data.sqdist, W, K)
+        kernel_grad = kernel.gradients_between(hp, data.sqdist, W, K, data.points)
         grad[0] = 0.5 * kernel_grad[0]
         grad[1] = 0.5 * kernel_grad[1]
         grad[3:] = 0.5 * kernel_grad[2:]
@@ -251,18 +264,25 @@ class PosteriorState:
         cls, hp: Hyperparameters, data: Standardized, kernel: MapKernel = SE
     ) -> PosteriorState:
         """Factorise ``A`` for standardised ``data`` at ``hp``."""
-        A = _add_noise(kernel.covariance(hp, data.sqdist), hp, data)
-        L, alpha = _factor_and_solve(A, data.means)
+        K = kernel.covariance_between(hp, data.sqdist, data.points, data.points)
+        L, alpha = _factor_and_solve(_add_noise(K, hp, data), data.means)
         return cls(hp, L, alpha, data.y_mean, data.y_std, kernel)
 
-    def predict(self, cross_sqdist: Array) -> tuple[Array, Array]:
+    def predict(
+        self, cross_sqdist: Array, at: Array | None = None, points: Array | None = None
+    ) -> tuple[Array, Array]:
         """Posterior mean and latent variance, raw units, from `c x m` squared distances.
+
+        Args:
+            cross_sqdist: `c x m` squared distances from the `c` points to the `m` data.
+            at: The `c x d` normalised points themselves (for a located kernel).
+            points: The `m x d` normalised data points (for a located kernel).
 
         Returns:
             `c` mean and `c` variance of ``f`` (no observation noise).
         """
         hp = self.hp
-        Kc = self.kernel.covariance(hp, cross_sqdist)
+        Kc = self.kernel.covariance_between(hp, cross_sqdist, at, points)
         mean = Kc @ self.alpha
         V, info = dtrtrs(self.chol, Kc.T, lower=1)
         if info != 0:

@@ -140,7 +140,7 @@ class ReplicatedGP(MapModel):
     # Posterior ----------------------------------------------------------------
     def _kernel(self, A: Tensor, B: Tensor) -> Tensor:
         kernel = self.state.kernel
-        return kernel.covariance(self.hp, kernel.squared_distances(A, B))
+        return kernel.covariance_between(self.hp, kernel.squared_distances(A, B), A, B)
 
     def _joint(self, X: Tensor, observation_noise: bool | Tensor) -> Posterior:
         """q > 1: the ``SingleTaskGP`` of :attr:`exact`."""

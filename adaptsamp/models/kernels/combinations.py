@@ -80,6 +80,12 @@ class KernelCombination(MapKernel):
         return all(p.stationary for p in self.parts)
 
     @property
+    def located(self) -> bool:  # type: ignore[override]
+        """Whether, not stationary, every part has a closed form (in the distances or the
+        points): then so has the combination."""
+        return not self.stationary and all(p.stationary or p.located for p in self.parts)
+
+    @property
     def parameter_names(self) -> tuple[str, ...]:
         """The parts' parameters, the first part's as they are, part ``i``'s as ``k<i>.``."""
         return tuple(
@@ -101,12 +107,24 @@ class KernelCombination(MapKernel):
         """A part's squared distances: summed over the axes if it is isotropic."""
         return sqdist if part.per_axis or not self.per_axis else sqdist.sum(-1)
 
-    def covariances(self, hp: Hyperparameters, sqdist: SquaredDistances) -> list[Any]:
-        """Each part's covariances."""
+    def covariances(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any = None, b: Any = None
+    ) -> list[Any]:
+        """Each part's covariances (of the points ``a`` and ``b`` too, for a located part)."""
         return [
-            part.covariance(h, self._inputs(part, sqdist))
+            part.covariance_between(h, self._inputs(part, sqdist), a, b)
             for part, h in zip(self.parts, self.split(hp), strict=True)
         ]
+
+    def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
+        """The parts' covariances combined (stationary parts: the distances are enough)."""
+        return self.covariance_between(hp, sqdist, None, None)
+
+    def log_parameter_gradients(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array
+    ) -> Array:
+        """Each part's gradients (stationary parts: the distances are enough)."""
+        return self.gradients_between(hp, sqdist, W, K, None)
 
     def module(self, use_priors: bool = True) -> Kernel:
         """GPyTorch's combination of the parts' modules (each a ``ScaleKernel``)."""
@@ -146,9 +164,11 @@ class KernelSum(KernelCombination):
         """``AdditiveKernel``."""
         return AdditiveKernel(*modules)
 
-    def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
+    def covariance_between(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
+    ) -> SquaredDistances:
         """``sum_i k_i``."""
-        parts = self.covariances(hp, sqdist)
+        parts = self.covariances(hp, sqdist, a, b)
         out = parts[0]
         for k in parts[1:]:
             out = out + k
@@ -158,14 +178,15 @@ class KernelSum(KernelCombination):
         """The parts' prior variances summed."""
         return sum(p.prior_variance(h) for p, h in zip(self.parts, self.split(hp), strict=True))
 
-    def log_parameter_gradients(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
     ) -> Array:
         """Each part's, on its own covariances."""
         grads = []
         for part, h in zip(self.parts, self.split(hp), strict=True):
             x = self._inputs(part, sqdist)
-            grads.append(part.log_parameter_gradients(h, x, W, part.covariance(h, x)))
+            Kp = part.covariance_between(h, x, points, points)
+            grads.append(part.gradients_between(h, x, W, Kp, points))
         return np.concatenate(grads)
 
 
@@ -189,9 +210,11 @@ class KernelProduct(KernelCombination):
         """``ProductKernel``."""
         return ProductKernel(*modules)
 
-    def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
+    def covariance_between(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
+    ) -> SquaredDistances:
         """``prod_i k_i``."""
-        parts = self.covariances(hp, sqdist)
+        parts = self.covariances(hp, sqdist, a, b)
         out = parts[0]
         for k in parts[1:]:
             out = out * k
@@ -204,20 +227,23 @@ class KernelProduct(KernelCombination):
             out = out * p.prior_variance(h)
         return out
 
-    def log_parameter_gradients(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
     ) -> Array:
         """Each part's, with ``W`` weighted by the other parts' covariances."""
         hps = self.split(hp)
         inputs = [self._inputs(p, sqdist) for p in self.parts]
-        Ks = [p.covariance(h, x) for p, h, x in zip(self.parts, hps, inputs, strict=True)]
+        Ks = [
+            p.covariance_between(h, x, points, points)
+            for p, h, x in zip(self.parts, hps, inputs, strict=True)
+        ]
         grads = []
         for i, part in enumerate(self.parts):
             others = np.ones_like(K)
             for j, Kj in enumerate(Ks):
                 if j != i:
                     others = others * Kj
-            grads.append(part.log_parameter_gradients(hps[i], inputs[i], W * others, Ks[i]))
+            grads.append(part.gradients_between(hps[i], inputs[i], W * others, Ks[i], points))
         return np.concatenate(grads)
 
     def axis_correlation(self, axis: int, a: Tensor, b: Tensor, hp: Hyperparameters) -> Tensor:

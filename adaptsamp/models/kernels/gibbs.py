@@ -12,23 +12,35 @@ is a priori plausible, a hundredfold is not). With every weight 0 the field is
 constant and the kernel is the squared exponential of lengthscale ``l_0``: a fit
 starts there.
 
-It is not stationary: the fast backend (closed forms of ``q - q'``) and the sparse
-lattice (products over axes) cannot take it; the botorch backend fits it with
-``fit_gpytorch_mll``. The reported lengthscale is ``l_0``; the weights are kept
-with the fitted model between fits.
+The map's hyperparameters carry the weights as *stretches* ``exp(w_j)`` (``stretch_1``,
+...: positive, so that every fit works in their logs, which are the weights). The
+kernel has a closed form in the points (:attr:`~MapKernel.located`), and its gradient in
+every parameter (below), so the fast backend fits and predicts with it exactly as
+``SingleTaskGP`` with :class:`GibbsKernel` does; the botorch backend fits the module with
+``fit_gpytorch_mll``. It is not a product over axes: the sparse lattice cannot take it.
+
+The gradient the fast path's fit needs: with ``T_ij = l_i^2 + l_j^2`` and
+``a_ij = d log K_ij / d log l_i = (d/2)(1 - 2 l_i^2 / T_ij) + 2 |q_i - q_j|^2 l_i^2 /
+T_ij^2``, ``d log K_ij / d log l_0 = 2 |q_i - q_j|^2 / T_ij`` and, for symmetric ``W``,
+``sum_ij W_ij dK_ij / d w_k = 2 sum_i phi_k(q_i) sum_j W_ij K_ij a_ij``.
 """
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
+from functools import cached_property
 from typing import Annotated, Any
 
+import numpy as np
 import torch
 from gpytorch.kernels import Kernel
 from gpytorch.priors import NormalPrior
+from numpy.typing import NDArray
 from pydantic import Field
 from torch import Tensor
 
+from adaptsamp.models import priors as P
 from adaptsamp.models.kernels.map_kernel import (
     MapKernel,
     SquaredDistances,
@@ -37,10 +49,16 @@ from adaptsamp.models.kernels.map_kernel import (
 )
 from adaptsamp.models.priors import Hyperparameters
 
-#: The standard deviation of the Normal prior on each weight of the lengthscale field.
-WEIGHT_PRIOR_SCALE = 1.0
+Array = NDArray[np.float64]
 #: Centres of the lengthscale field per axis a config may ask for.
 Centres = Annotated[int, Field(strict=True, ge=2, le=12)]
+
+
+def field_centres(centres: int) -> Array:
+    """`centres^2 x 2` centres of the field's radial basis functions on the unit square."""
+    axis = np.linspace(0.0, 1.0, centres)
+    gx, gy = np.meshgrid(axis, axis, indexing="ij")
+    return np.stack([gx.reshape(-1), gy.reshape(-1)], -1)
 
 
 class GibbsKernel(Kernel):
@@ -58,9 +76,7 @@ class GibbsKernel(Kernel):
 
     def __init__(self, centres: int = 4, weights_prior: Any = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
-        axis = torch.linspace(0.0, 1.0, centres)
-        gx, gy = torch.meshgrid(axis, axis, indexing="ij")
-        self.register_buffer("centres", torch.stack([gx.reshape(-1), gy.reshape(-1)], -1))
+        self.register_buffer("centres", torch.from_numpy(field_centres(centres)))
         self.width = 1.0 / (centres - 1)
         self.register_parameter("raw_weights", torch.nn.Parameter(torch.zeros(centres**2)))
         if weights_prior is not None:
@@ -91,7 +107,7 @@ class GibbsKernel(Kernel):
 @dataclass(frozen=True)
 class Gibbs(MapKernel):
     """The Gibbs kernel: a squared exponential with a learned lengthscale field ``l(q) = l_0
-    exp(network(q))`` over the workspace (non-stationary; the botorch backend's).
+    exp(network(q))`` over the workspace (non-stationary; the fast and botorch backends').
 
     Args:
         centres: The field's radial basis functions per axis, in [2, 12] (``centres^2``
@@ -100,6 +116,87 @@ class Gibbs(MapKernel):
 
     centres: Centres = 4
     stationary = False
+    located = True
+
+    @property
+    def parameter_names(self) -> tuple[str, ...]:
+        """``lengthscale`` (``l_0``), ``outputscale``, then ``stretch_1`` ... ``stretch_J``
+        (``exp`` of each weight)."""
+        return ("lengthscale", "outputscale", *self.stretch_names)
+
+    @cached_property
+    def stretch_names(self) -> tuple[str, ...]:
+        """The names of the field's stretches, one per centre."""
+        return tuple(f"stretch_{j + 1}" for j in range(self.centres**2))
+
+    @cached_property
+    def _centres(self) -> Array:
+        return field_centres(self.centres)
+
+    def features(self, points: Any) -> Any:
+        """`... x J` radial basis functions ``phi_j`` at `... x d` normalised ``points`` (numpy
+        or torch)."""
+        if isinstance(points, Tensor):
+            centres = torch.as_tensor(self._centres, dtype=points.dtype)
+            sq = ((points.unsqueeze(-2) - centres) ** 2).sum(-1)
+            return torch.exp(-0.5 * sq * (self.centres - 1) ** 2)
+        sq = ((points[..., None, :] - self._centres) ** 2).sum(-1)
+        return np.exp(-0.5 * sq * (self.centres - 1) ** 2)
+
+    def weights(self, hp: Hyperparameters, like: Any) -> Any:
+        """The `J` weights ``log stretch_j`` of ``hp``, of ``like``'s type."""
+        values = [v for _, v in hp.extra]
+        if isinstance(like, Tensor):
+            return torch.log(torch.tensor(values, dtype=like.dtype))
+        return np.log(values)
+
+    def lengthscales(self, hp: Hyperparameters, points: Any) -> Any:
+        """``l(q)`` at `... x d` normalised ``points``: `...`."""
+        phi = self.features(points)
+        exp = torch.exp if isinstance(phi, Tensor) else np.exp
+        return hp.lengthscale * exp(phi @ self.weights(hp, phi))
+
+    def covariance_between(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
+    ) -> SquaredDistances:
+        """``k(a, b)`` from the lengthscale field at `n x d` ``a`` and `m x d` ``b`` (either a
+        single `d` point) and their squared distances."""
+        la, lb = self.lengthscales(hp, a), self.lengthscales(hp, b)
+        if a.ndim >= 2 and b.ndim >= 2:
+            la, lb = la[..., :, None], lb[..., None, :]
+        total = la**2 + lb**2
+        exp = torch.exp if isinstance(sqdist, Tensor) else np.exp
+        prefactor = (2 * la * lb / total) ** (a.shape[-1] / 2)
+        return hp.outputscale * prefactor * exp(-sqdist / total)
+
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
+    ) -> Array:
+        """``sum_ij W_ij dK_ij / d log theta`` for ``l_0``, ``sigma_f^2`` and each stretch (the
+        module docstring's closed forms; ``W`` symmetric).
+
+        Raises:
+            ValueError: Without the points.
+        """
+        if points is None:
+            raise ValueError("the Gibbs kernel's gradient needs the points")
+        phi = self.features(points)  # m x J
+        l2 = (hp.lengthscale * np.exp(phi @ self.weights(hp, phi))) ** 2
+        total = l2[:, None] + l2[None, :]
+        WK = W * K
+        scaled_sq = sqdist / total
+        first = 0.5 * points.shape[-1] * (1.0 - 2.0 * l2[:, None] / total)
+        first += 2.0 * scaled_sq * l2[:, None] / total
+        by_weight = 2.0 * phi.T @ (WK * first).sum(1)
+        return np.concatenate([[2.0 * np.vdot(WK, scaled_sq), WK.sum()], by_weight])
+
+    def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
+        """Not a function of distances alone: :meth:`covariance_between` takes the points."""
+        raise NotImplementedError("the Gibbs kernel needs the points: covariance_between")
+
+    def log_parameter_gradients(self, hp: Hyperparameters, sqdist: Any, W: Any, K: Any) -> Any:
+        """Not a function of distances alone: :meth:`gradients_between` takes the points."""
+        raise NotImplementedError("the Gibbs kernel needs the points: gradients_between")
 
     def base_module(self, **lengthscale: Any) -> Kernel:
         """:class:`GibbsKernel` without a prior on its weights."""
@@ -107,23 +204,20 @@ class Gibbs(MapKernel):
 
     def module(self, use_priors: bool = True) -> Kernel:
         """``ScaleKernel(GibbsKernel)``, with the weights' Normal prior if ``use_priors``."""
-        prior = NormalPrior(0.0, WEIGHT_PRIOR_SCALE) if use_priors else None
+        prior = NormalPrior(0.0, P.STRETCH_PRIOR_SCALE) if use_priors else None
         base = GibbsKernel(self.centres, weights_prior=prior, **lengthscale_options(use_priors))
         return scaled(base, use_priors)
 
-    def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
-        """Not a function of distances: the kernel has only its GPyTorch module."""
-        raise NotImplementedError("the Gibbs kernel is not a function of distances")
-
-    def log_parameter_gradients(self, hp: Hyperparameters, sqdist: Any, W: Any, K: Any) -> Any:
-        """Not on the fast path (the kernel is not a function of distances)."""
-        raise NotImplementedError("the Gibbs kernel is not a function of distances")
-
-    def learned_state(self, module: Kernel) -> dict[str, Tensor] | None:
-        """The lengthscale field's weights."""
-        return {"raw_weights": module.base_kernel.raw_weights.detach().clone()}  # type: ignore[union-attr]
-
-    def restore(self, module: Kernel, state: dict[str, Tensor]) -> None:
-        """Put the field's weights back."""
+    def load(self, module: Kernel, hp: Hyperparameters) -> None:
+        """``l_0``, the signal variance and the weights (the stretches' logs)."""
+        super().load(module, hp)
+        weights = torch.tensor([math.log(v) for _, v in hp.extra], dtype=torch.float64)
         with torch.no_grad():
-            module.base_kernel.raw_weights.copy_(state["raw_weights"])  # type: ignore[union-attr]
+            module.base_kernel.raw_weights.copy_(weights)  # type: ignore[union-attr]
+
+    def read(self, module: Kernel, noise: float) -> Hyperparameters:
+        """``l_0``, the signal variance and the stretches ``exp(w_j)`` of a fitted module."""
+        weights = module.base_kernel.raw_weights.detach()  # type: ignore[union-attr]
+        stretches = [math.exp(float(w)) for w in weights]
+        base = super().read(module, noise)
+        return self.hyperparameters([base.lengthscale, base.outputscale, *stretches], noise)

@@ -8,9 +8,12 @@ parts of a sum or a product) names them in :attr:`MapKernel.parameter_names`;
 :class:`~adaptsamp.models.priors.Hyperparameters` keeps the ones beyond the first
 two in its ``extra``. A kernel of per-axis distances (:attr:`MapKernel.per_axis`)
 takes `... x d` squared differences where an isotropic one takes their sum. A
-kernel that is not stationary (:attr:`MapKernel.stationary` False) has only its
-GPyTorch module. It is written once, and each backend takes the form it needs
-from it:
+kernel that is not stationary (:attr:`MapKernel.stationary` False) is a function of the
+points themselves; one with a closed form in them (:attr:`MapKernel.located`, the Gibbs
+kernel) takes the fast path too, through :meth:`MapKernel.covariance_between` and
+:meth:`MapKernel.gradients_between`, which the fast path calls for every kernel (a
+stationary kernel's are its forms on distances). It is written once, and each backend
+takes the form it needs from it:
 
 - :meth:`MapKernel.module`: the GPyTorch module BoTorch models compose
   (``ScaleKernel`` of the base kernel, with the hyperpriors and constraints of
@@ -79,8 +82,11 @@ class MapKernel(ABC):
     separable: bool = False
     #: Whether its squared distances come per axis (`... x d`) rather than summed.
     per_axis: bool = False
-    #: Whether it is a function of ``q - q'`` with a closed form (what the fast path needs).
+    #: Whether it is a function of ``q - q'`` with a closed form.
     stationary: bool = True
+    #: Whether, not stationary, it has a closed form in the points themselves
+    #: (:meth:`covariance_between`; what the fast path needs of such a kernel).
+    located: bool = False
 
     @property
     def parameter_names(self) -> tuple[str, ...]:
@@ -112,6 +118,7 @@ class MapKernel(ABC):
         start = {"lengthscale": base.lengthscale, "outputscale": base.outputscale}
         start["factor"] = base.outputscale
         start["alpha"] = float(np.log(2.0))
+        start["stretch"] = 1.0
         given = dict(base.extra)
         values = [base.lengthscale, base.outputscale]
         for name in self.parameter_names[2:]:
@@ -157,16 +164,6 @@ class MapKernel(ABC):
             noise=noise,
         )
 
-    def learned_state(self, module: Kernel) -> dict[str, Tensor] | None:
-        """What a fit learns of :meth:`module` beyond :meth:`read`'s parameters (a network's
-        weights), to be put back with :meth:`restore`; None: nothing."""
-        return None
-
-    def restore(self, module: Kernel, state: dict[str, Tensor]) -> None:
-        """Put :meth:`learned_state`'s ``state`` back into a fresh :meth:`module` (nothing, by
-        default: :meth:`learned_state` is None)."""
-        del module, state
-
     def log_parameter_gradients(
         self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array
     ) -> Array:
@@ -184,6 +181,32 @@ class MapKernel(ABC):
         """
         WK = W * K
         return np.array([self.log_lengthscale_gradient(hp, sqdist, WK), WK.sum()])
+
+    def covariance_between(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
+    ) -> SquaredDistances:
+        """``k(a, b)`` given the points' squared distances: what the fast path evaluates.
+
+        A stationary kernel takes only ``sqdist`` (:meth:`covariance`); a :attr:`located`
+        one takes the points as well.
+
+        Args:
+            hp: Hyperparameters in the units of the distances.
+            sqdist: Squared distances of ``a`` and ``b`` as this kernel takes them: `n x m`
+                (`n x m x d` :attr:`per_axis`) for `n x d` ``a`` and `m x d` ``b``, `m` where
+                one of them is a single `d` point; numpy arrays or Tensors (with batch
+                dimensions in front).
+            a: The first points, of ``sqdist``'s type.
+            b: The second points.
+        """
+        return self.covariance(hp, sqdist)
+
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
+    ) -> Array:
+        """:meth:`log_parameter_gradients` at `m x d` ``points`` (what the fast path's
+        likelihood calls; a stationary kernel does not need the points, which may be None)."""
+        return self.log_parameter_gradients(hp, sqdist, W, K)
 
     @abstractmethod
     def base_module(self, **lengthscale: Any) -> Kernel:

@@ -362,6 +362,7 @@ class SparseGPMap(FieldMap):
             num_observations=int(counts.sum()),
             y_mean=mean,
             y_std=std,
+            points=points,
         )
 
     def _loss(self) -> float:
