@@ -100,10 +100,24 @@ MODELS: dict[str, dict[str, Any]] = {
     "RQ + Matern-3/2": {
         "kernel": {"name": "sum", "kernels": ["rational_quadratic", {"name": "matern", "nu": 1.5}]}
     },
-    # The Gibbs kernel and the path-loss mean are the botorch backend's (BoTorch's fits,
-    # seconds each: re-learned every 10 samples, the posterior updated in between);
-    # "SE, botorch" is the squared exponential there, to tell the backend from the model.
-    "Gibbs": {"kernel": {"name": "gibbs"}, "backend": {"name": "botorch"}, "refit_every": 10},
+    "Gibbs": {"kernel": {"name": "gibbs"}},
+    "Gibbs 2x2": {"kernel": {"name": "gibbs", "centres": 2}},
+    "AK": {"kernel": {"name": "attentive"}},
+    "Matern-3/2 + Matern-1/2": {
+        "kernel": {
+            "name": "sum",
+            "kernels": [{"name": "matern", "nu": 1.5}, {"name": "matern", "nu": 0.5}],
+        }
+    },
+    # The path-loss mean is the botorch backend's (BoTorch's fits, seconds each: re-learned
+    # every 10 samples, the posterior updated in between); "SE, botorch" is the squared
+    # exponential there, to tell the backend from the model, and "Gibbs, botorch" the same
+    # kernel fitted by BoTorch.
+    "Gibbs, botorch": {
+        "kernel": {"name": "gibbs"},
+        "backend": {"name": "botorch"},
+        "refit_every": 10,
+    },
     "SE, botorch": {"kernel": "se", "backend": {"name": "botorch"}, "refit_every": 10},
     "path-loss mean": {
         "kernel": "se",

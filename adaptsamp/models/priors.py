@@ -25,12 +25,13 @@ OUTPUTSCALE_BOUNDS = (1e-6, 1e4)
 NOISE_BOUNDS = (MIN_NOISE, 1e2)
 #: Box on a rational quadratic's ``alpha`` (GPyTorch's is positive; no prior, as GPyTorch's).
 ALPHA_BOUNDS = (1e-3, 1e3)
-#: The Normal prior's standard deviation on the log of each stretch of a lengthscale field
-#: (the Gibbs kernel's weights): a field that varies by a factor ``e`` is plausible a priori,
-#: a hundredfold is not.
-STRETCH_PRIOR_SCALE = 1.0
-#: Box on a stretch (six prior standard deviations either way of 1).
-STRETCH_BOUNDS = (math.exp(-6.0), math.exp(6.0))
+#: The Normal prior's standard deviation on each weight of a kernel's network (the Gibbs
+#: kernel's lengthscale field, the attentive kernel's attention), which the map's
+#: hyperparameters carry as ``exp(weight)``: for the Gibbs kernel, a field that varies by a
+#: factor ``e`` is plausible a priori, a hundredfold is not.
+WEIGHT_PRIOR_SCALE = 1.0
+#: Box on ``exp(weight)`` (six prior standard deviations either way of a weight 0).
+WEIGHT_BOUNDS = (math.exp(-6.0), math.exp(6.0))
 
 
 @dataclass(frozen=True)
@@ -41,7 +42,7 @@ class ParameterKind:
         length: In metres in the field's units (a lengthscale), else dimensionless.
         variance: In the field's units squared (a signal variance).
         bounds: The box of every optimiser, in the GP's units.
-        prior: ``lengthscale`` (LogNormal), ``outputscale`` (Gamma), ``stretch`` (Normal on
+        prior: ``lengthscale`` (LogNormal), ``outputscale`` (Gamma), ``weight`` (Normal on
             its log, the weight GPyTorch learns) or None.
     """
 
@@ -53,14 +54,16 @@ class ParameterKind:
 
 #: A kernel parameter's kind by the last part of its name (``k2.lengthscale_2``: ``lengthscale``):
 #: a lengthscale, a signal variance, a factor of a product (a ScaleKernel's outputscale that
-#: multiplies another's: dimensionless), a rational quadratic's ``alpha`` or a stretch of a
-#: lengthscale field (``exp`` of one of the Gibbs kernel's weights: dimensionless).
+#: multiplies another's: dimensionless), a rational quadratic's ``alpha``, a stretch of a
+#: lengthscale field (``exp`` of one of the Gibbs kernel's weights) or an attention
+#: parameter (``exp`` of one of the attentive kernel's network's): dimensionless.
 PARAMETER_KINDS = {
     "lengthscale": ParameterKind(True, False, LENGTHSCALE_BOUNDS, "lengthscale"),
     "outputscale": ParameterKind(False, True, OUTPUTSCALE_BOUNDS, "outputscale"),
     "factor": ParameterKind(False, False, OUTPUTSCALE_BOUNDS, "outputscale"),
     "alpha": ParameterKind(False, False, ALPHA_BOUNDS, None),
-    "stretch": ParameterKind(False, False, STRETCH_BOUNDS, "stretch"),
+    "stretch": ParameterKind(False, False, WEIGHT_BOUNDS, "weight"),
+    "attention": ParameterKind(False, False, WEIGHT_BOUNDS, "weight"),
 }
 
 

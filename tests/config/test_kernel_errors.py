@@ -9,7 +9,10 @@ from adaptsamp.cli import main
 from adaptsamp.study import expand, load_study
 
 QUICK = Path(__file__).resolve().parents[2] / "configs" / "quick.yaml"
-KNOWN = "known: gibbs, matern, matern12, matern32, matern52, product, rational_quadratic, se, sum"
+KNOWN = (
+    "known: attentive, gibbs, matern, matern12, matern32, matern52, product, "
+    "rational_quadratic, se, sum"
+)
 
 
 @pytest.mark.parametrize(

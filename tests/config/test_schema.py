@@ -114,7 +114,7 @@ def test_map_and_partition_choices_reach_the_runs():
             "scenarios.RW.model.backend.start: has no effect",
         ),
         ("model.backend={name: botorch, kernel: rbf}", "model.backend: unknown kernel 'rbf'"),
-        ("model.kernel=rbf", "model.kernel: unknown kernel 'rbf'; known: gibbs, matern, matern12"),
+        ("model.kernel=rbf", "model.kernel: unknown kernel 'rbf'; known: attentive, gibbs, matern"),
         ("model.kernel={name: matern, nu: 2}", "model.kernel.nu: must be 0.5, 1.5 or 2.5, got 2"),
         ("model.kernel={name: matern, nu: .nan}", "model.kernel.nu: must be 0.5, 1.5 or 2.5"),
         ("model.kernel={nu: 1.5}", "model.kernel.nu: unknown key"),

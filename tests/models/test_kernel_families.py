@@ -34,6 +34,7 @@ from adaptsamp.models.exact.incremental import ExactPosterior
 from adaptsamp.models.exact.likelihood import Standardized, log_posterior_density
 from adaptsamp.models.kernels import (
     ARDSquaredExponential,
+    Attentive,
     Gibbs,
     GibbsKernel,
     KernelProduct,
@@ -67,6 +68,8 @@ SPECS = {
     "gibbs": {"name": "gibbs", "centres": 3},
     "gibbs_sum": {"name": "sum", "kernels": [{"name": "gibbs", "centres": 2}, "matern32"]},
     "gibbs_product": {"name": "product", "kernels": [{"name": "se", "ard": True}, "gibbs"]},
+    "attentive": {"name": "attentive", "primitives": 3, "hidden": 3},
+    "attentive_sum": {"name": "sum", "kernels": ["matern32", {"name": "attentive", "hidden": 2}]},
 }
 IDS = list(SPECS)
 
@@ -93,7 +96,7 @@ def hyperparameters(k: MapKernel) -> Hyperparameters:
     values = []
     for i, name in enumerate(k.parameter_names):
         kind = name.rsplit(".", 1)[-1].split("_")[0]
-        if kind == "stretch":  # a lengthscale field that varies by up to e^0.6 either way
+        if kind in ("stretch", "attention"):  # weights in [-0.6, 0.6]
             values.append(float(np.exp(0.6 * np.cos(1.3 * i))))
             continue
         base = {"lengthscale": 0.21, "outputscale": 1.7, "factor": 0.8, "alpha": 1.3}[kind]
@@ -542,6 +545,42 @@ def test_the_gibbs_covariance_is_positive_semi_definite(points, weights, lengths
         K = module(X).to_dense()
     assert torch.equal(K, K.T)  # symmetric to the last bit
     assert float(torch.linalg.eigvalsh(K).min()) >= -1e-9 * len(points)
+
+
+# The attentive kernel --------------------------------------------------------------------------
+def test_the_attentive_kernel_with_a_constant_attention_is_the_mean_of_its_primitives():
+    k = Attentive(primitives=4, hidden=3, ratio=10.0)
+    # The last layer's weights and biases 0: the softmax is uniform everywhere, z = 1/2.
+    weights = k.start.copy()
+    weights[-(4 * 3 + 4) :] = 0.0
+    hp = k.hyperparameters([0.4, 1.7, *np.exp(weights)], BASE.noise)
+    rng = np.random.default_rng(2)
+    A, B = rng.uniform(0, 1, (9, 2)), rng.uniform(0, 1, (6, 2))
+    sq = ((A[:, None] - B[None]) ** 2).sum(-1)
+    lengths = 0.4 * np.linspace(0.1, 1.0, 4)
+    mean = np.mean([np.exp(-0.5 * sq / length**2) for length in lengths], axis=0)
+    np.testing.assert_allclose(k.covariance_between(hp, sq, A, B), 1.7 * mean, rtol=1e-13)
+    # Elsewhere the attention varies, and so does the kernel: not stationary.
+    varied = k.hyperparameters([0.4, 1.7, *np.exp(k.start)], BASE.noise)
+    K = k.covariance_between(varied, sq, A, B)
+    shifted = k.covariance_between(varied, sq, A + 0.1, B + 0.1)
+    assert np.abs(K - shifted).max() > 1e-3
+    assert np.allclose(np.diag(k.covariance_between(varied, np.zeros((9, 9)), A, A)), 1.7)
+
+
+@settings(max_examples=30, deadline=None)
+@given(
+    points=st.lists(st.tuples(st.floats(0.0, 1.0), st.floats(0.0, 1.0)), min_size=2, max_size=25),
+    seed=st.integers(0, 2**16),
+    lengthscale=st.floats(0.03, 2.0),
+)
+def test_the_attentive_covariance_is_positive_semi_definite(points, seed, lengthscale):
+    k = Attentive(primitives=5, hidden=4, seed=seed)
+    X = np.array(points)
+    hp = k.hyperparameters([lengthscale, 1.0, *np.exp(3.0 * k.start)], BASE.noise)
+    K = k.covariance_between(hp, ((X[:, None] - X[None]) ** 2).sum(-1), X, X)
+    assert np.array_equal(K, K.T)
+    assert float(np.linalg.eigvalsh(K).min()) >= -1e-9 * len(points)
 
 
 @pytest.mark.slow

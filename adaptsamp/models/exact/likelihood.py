@@ -102,24 +102,34 @@ def _gamma_logpdf(x: float, concentration: float, rate: float) -> tuple[float, f
     return logp, (a - 1) - b * x
 
 
-def _log_normal_logpdf(x: float, scale: float) -> tuple[float, float]:
-    """log density of a Normal(0, scale) at ``log x`` (GPyTorch's prior on the raw weight
-    ``log x``, not a density of ``x``) and its derivative w.r.t. ``log x``."""
-    w = math.log(x)
-    return -0.5 * (w / scale) ** 2 - math.log(scale) - 0.5 * LOG_2PI, -w / scale**2
-
-
 def _kernel_prior(name: str, value: float) -> tuple[float, float]:
     """A further kernel parameter's log prior and its derivative w.r.t. its log: the
-    lengthscale's, the signal variance's or a stretch's by its kind, none for ``alpha``."""
+    lengthscale's or the signal variance's by its kind, none for ``alpha`` (a weight's:
+    :func:`_weights_prior`)."""
     prior = P.parameter_kind(name).prior
     if prior == "lengthscale":
         return _lognormal_logpdf(value, P.LENGTHSCALE_LOC, P.LENGTHSCALE_SCALE)
     if prior == "outputscale":
         return _gamma_logpdf(value, P.OUTPUTSCALE_CONCENTRATION, P.OUTPUTSCALE_RATE)
-    if prior == "stretch":
-        return _log_normal_logpdf(value, P.STRETCH_PRIOR_SCALE)
     return 0.0, 0.0
+
+
+@lru_cache(maxsize=64)
+def _weight_positions(names: tuple[str, ...]) -> tuple[Array, tuple[int, ...]]:
+    """Where among ``names`` the weights are (a network's: Normal prior on the log), and
+    where the other parameters are."""
+    weights = [j for j, n in enumerate(names) if P.parameter_kind(n).prior == "weight"]
+    others = tuple(j for j in range(len(names)) if j not in set(weights))
+    return np.array(weights, dtype=np.intp), others
+
+
+def _weights_prior(values: Array) -> tuple[float, Array]:
+    """The Normal(0, scale) log density of each weight ``w = log value`` (GPyTorch's prior on
+    the raw weight, not a density of the value), summed, and its derivative w.r.t. each
+    ``log value``."""
+    w, scale = np.log(values), P.WEIGHT_PRIOR_SCALE
+    total = float(-0.5 * np.sum((w / scale) ** 2) - len(w) * (math.log(scale) + 0.5 * LOG_2PI))
+    return total, -w / scale**2
 
 
 def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
@@ -130,9 +140,16 @@ def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
     lp_n, g_n = _lognormal_logpdf(hp.noise, P.NOISE_LOC, P.NOISE_SCALE)
     if not hp.extra:
         return lp_l + lp_s + lp_n, np.array([g_l, g_s, g_n])
-    more = [_kernel_prior(name, value) for name, value in hp.extra]
+    weights, others = _weight_positions(hp.extra_names)
+    more = [_kernel_prior(*hp.extra[j]) for j in others]
+    grad = np.empty(3 + len(hp.extra))
+    grad[:3] = g_l, g_s, g_n
+    grad[3 + np.array(others, dtype=np.intp)] = [g for _, g in more]
     total = lp_l + lp_s + lp_n + sum(lp for lp, _ in more)
-    return total, np.array([g_l, g_s, g_n, *(g for _, g in more)])
+    if len(weights):
+        lp_w, g_w = _weights_prior(np.array([hp.extra[j][1] for j in weights]))
+        total, grad[3 + weights] = total + lp_w, g_w
+    return total, grad
 
 
 def log_marginal_likelihood(

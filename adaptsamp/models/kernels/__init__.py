@@ -7,14 +7,15 @@ factors for the sparse backend's lattice. :data:`KERNELS` names them; a config
 chooses one with ``model: {kernel: se}`` (the default), ``model: {kernel: {name:
 matern, nu: 1.5}}``, per-axis lengthscales with ``ard: true``, the rational
 quadratic, sums and products of kernels (``{name: sum, kernels: [se, matern]}``)
-or the non-stationary Gibbs kernel, and every backend builds its map with it (or
+or the non-stationary Gibbs and attentive kernels, and every backend builds its map with it (or
 refuses it at ``model.kernel``). Plugins add kernels (:class:`MapKernel`
 subclasses) under the entry-point group ``adaptsamp.kernels``.
 
 map_kernel (the concept) -> kernel_registry -> squared_exponential, matern,
-scaled_distance (ARD, rational quadratic), combinations (sum, product), gibbs.
+scaled_distance (ARD, rational quadratic), combinations (sum, product), gibbs, attentive.
 """
 
+from adaptsamp.models.kernels.attentive import Attentive, AttentiveKernel
 from adaptsamp.models.kernels.combinations import KernelProduct, KernelSum
 from adaptsamp.models.kernels.gibbs import Gibbs, GibbsKernel
 from adaptsamp.models.kernels.kernel_registry import DEFAULT_KERNEL, KERNELS, KernelSpec
@@ -70,6 +71,11 @@ KERNELS.add(
 )
 KERNELS.add("product", KernelProduct, description="the product of two or more kernels")
 KERNELS.add("gibbs", Gibbs, description="Gibbs: a learned lengthscale field (non-stationary)")
+KERNELS.add(
+    "attentive",
+    Attentive,
+    description="attentive (AK): lengthscales mixed by a learned attention (non-stationary)",
+)
 
 
 def separable_kernels() -> list[str]:
@@ -89,6 +95,8 @@ def separable_kernels() -> list[str]:
 __all__ = [
     "ARDMatern",
     "ARDSquaredExponential",
+    "Attentive",
+    "AttentiveKernel",
     "DEFAULT_KERNEL",
     "KERNELS",
     "SE",

@@ -94,6 +94,18 @@ class KernelCombination(MapKernel):
             for name in part.parameter_names
         )
 
+    def initial_hyperparameters(self, base: Hyperparameters) -> Hyperparameters:
+        """Each part where it starts from ``base``'s lengthscale and signal variance (a part's
+        own start, such as a network's seeded weights, included), or at ``base``'s values."""
+        given = dict(base.extra)
+        plain = Hyperparameters(base.lengthscale, base.outputscale, base.noise)
+        values: list[float] = []
+        for i, part in enumerate(self.parts):
+            own = part.initial_hyperparameters(plain)
+            for name, value in zip(part.parameter_names, own.kernel_values, strict=True):
+                values.append(given.get(_renamed(name, i, self.factors and i > 0), value))
+        return self.hyperparameters(values, base.noise)
+
     def split(self, hp: Hyperparameters) -> list[Hyperparameters]:
         """Each part's hyperparameters (its own names; the noise is ``hp``'s)."""
         values, out, start = hp.kernel_values, [], 0

@@ -204,7 +204,7 @@ class Gibbs(MapKernel):
 
     def module(self, use_priors: bool = True) -> Kernel:
         """``ScaleKernel(GibbsKernel)``, with the weights' Normal prior if ``use_priors``."""
-        prior = NormalPrior(0.0, P.STRETCH_PRIOR_SCALE) if use_priors else None
+        prior = NormalPrior(0.0, P.WEIGHT_PRIOR_SCALE) if use_priors else None
         base = GibbsKernel(self.centres, weights_prior=prior, **lengthscale_options(use_priors))
         return scaled(base, use_priors)
 
