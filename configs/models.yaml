@@ -26,6 +26,7 @@ model:
   # kernel: {name: rational_quadratic}
   # kernel: {name: matern, nu: 2.5, ard: true}    # a length scale per axis
   # kernel: {name: gibbs}                          # non-stationary: the length scale varies
+  # kernel: {name: attentive}                      # non-stationary: length scales mixed by place
 acquisition:
   scale: minmax         # elevations (m) and their variances (m^2) on one footing
 scenarios:
