@@ -440,7 +440,7 @@ def test_each_backend_says_which_kernels_it_takes():
     gibbs, summed = Gibbs(), kernel(SPECS["sum"])
     with_gibbs = kernel(SPECS["gibbs_sum"])
     assert kernel_refusal("fast", ModuleOnly()) == (
-        "the fast backend takes kernels with a closed form (stationary ones, gibbs, "
+        "the fast backend takes kernels with a closed form (stationary ones, gibbs, attentive, "
         "and their sums and products): this one has only its GPyTorch module, which "
         "the botorch backend fits"
     )

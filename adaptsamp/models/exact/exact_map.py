@@ -93,7 +93,7 @@ class GPMap(FieldMap):
         if kernel.stationary or kernel.located:
             return None
         return (
-            "the fast backend takes kernels with a closed form (stationary ones, gibbs, "
+            "the fast backend takes kernels with a closed form (stationary ones, gibbs, attentive, "
             "and their sums and products): this one has only its GPyTorch module, which "
             "the botorch backend fits"
         )
