@@ -232,15 +232,20 @@ def test_closed_form_equals_the_gpytorch_module(spec):
     assert float(k.prior_variance(hp)) == pytest.approx(float(ref[0, 0]), rel=1e-12)
 
 
+def points_and_weights(k: MapKernel, n: int, seed: int):
+    """`n x 2` random points, their squared distances as ``k`` takes them, a symmetric
+    `n x n` ``W``."""
+    rng = np.random.default_rng(seed)
+    P = rng.uniform(0, 1, (n, 2))
+    W = rng.normal(size=(n, n))
+    return P, k.reduce_axes((P[:, None] - P[None]) ** 2), W + W.T
+
+
 @pytest.mark.parametrize("spec", SPECS.values(), ids=IDS)
 def test_kernel_gradients_equal_finite_differences(spec):
     k = kernel(spec)
     hp = hyperparameters(k)
-    rng = np.random.default_rng(1)
-    P = rng.uniform(0, 1, (8, 2))
-    sq = k.reduce_axes((P[:, None] - P[None]) ** 2)
-    W = rng.normal(size=(8, 8))
-    W = W + W.T
+    P, sq, W = points_and_weights(k, 8, seed=1)
 
     def weighted(at: Hyperparameters) -> float:
         return float(np.vdot(W, k.covariance_between(at, sq, P, P)))
@@ -254,6 +259,19 @@ def test_kernel_gradients_equal_finite_differences(spec):
         down = k.hyperparameters(np.exp(theta - step), hp.noise)
         fd = (weighted(up) - weighted(down)) / 2e-6
         assert ours[j] == pytest.approx(fd, rel=1e-6, abs=1e-7), k.parameter_names[j]
+
+
+@pytest.mark.parametrize("spec", SPECS.values(), ids=IDS)
+def test_the_likelihoods_shared_evaluation_is_the_kernels_own_to_the_bit(spec):
+    # The fit's covariance (covariance_with_gradients) is the posterior's (covariance_between)
+    # bit for bit, and its gradient function is gradients_between.
+    k = kernel(spec)
+    hp = hyperparameters(k)
+    P, sq, W = points_and_weights(k, 9, seed=2)
+    K, gradients = k.covariance_with_gradients(hp, sq, P)
+    np.testing.assert_array_equal(K, k.covariance_between(hp, sq, P, P))
+    np.testing.assert_array_equal(gradients(W), k.gradients_between(hp, sq, W, K, P))
+    assert gradients(W).shape == (len(k.parameter_names),)
 
 
 # The fast path against SingleTaskGP, per kernel ----------------------------------------------

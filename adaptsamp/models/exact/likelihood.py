@@ -40,10 +40,10 @@ class Standardized:
         means: `m` standardised point means.
         within_ss: Total within-point sum of squares, standardised.
         num_observations: ``N``, all measurements.
+        points: `m x d` normalised distinct points (what a located kernel takes besides the
+            distances).
         y_mean: The standardisation mean (raw units).
         y_std: The standardisation std (raw units).
-        points: `m x d` normalised distinct points (what a located kernel takes besides the
-            distances; None for a stationary kernel's data).
     """
 
     sqdist: Array
@@ -51,9 +51,9 @@ class Standardized:
     means: Array
     within_ss: float
     num_observations: int
+    points: Array
     y_mean: float = 0.0
     y_std: float = 1.0
-    points: Array | None = None
     inverse_counts: Array = field(init=False)
     log_count_sum: float = field(init=False)
 
@@ -115,12 +115,14 @@ def _kernel_prior(name: str, value: float) -> tuple[float, float]:
 
 
 @lru_cache(maxsize=64)
-def _weight_positions(names: tuple[str, ...]) -> tuple[Array, tuple[int, ...]]:
+def _weight_positions(names: tuple[str, ...]) -> tuple[NDArray[np.intp], NDArray[np.intp]]:
     """Where among ``names`` the weights are (a network's: Normal prior on the log), and
-    where the other parameters are."""
-    weights = [j for j, n in enumerate(names) if P.parameter_kind(n).prior == "weight"]
-    others = tuple(j for j in range(len(names)) if j not in set(weights))
-    return np.array(weights, dtype=np.intp), others
+    where the other parameters are (read-only index arrays, kept for each ``names``)."""
+    is_weight = np.array([P.parameter_kind(n).prior == "weight" for n in names], dtype=bool)
+    weights, others = np.flatnonzero(is_weight), np.flatnonzero(~is_weight)
+    weights.setflags(write=False)
+    others.setflags(write=False)
+    return weights, others
 
 
 def _weights_prior(values: Array) -> tuple[float, Array]:
@@ -144,7 +146,7 @@ def log_prior(hp: Hyperparameters) -> tuple[float, Array]:
     more = [_kernel_prior(*hp.extra[j]) for j in others]
     grad = np.empty(3 + len(hp.extra))
     grad[:3] = g_l, g_s, g_n
-    grad[3 + np.array(others, dtype=np.intp)] = [g for _, g in more]
+    grad[3 + others] = [g for _, g in more]
     total = lp_l + lp_s + lp_n + sum(lp for lp, _ in more)
     if len(weights):
         lp_w, g_w = _weights_prior(np.array([hp.extra[j][1] for j in weights]))
@@ -178,13 +180,13 @@ def log_marginal_likelihood(
     """
     s2 = hp.noise
     m, n_obs = data.means.shape[0], data.num_observations
-    K = kernel.covariance_between(hp, data.sqdist, data.points, data.points)
+    K, kernel_gradients = kernel.covariance_with_gradients(hp, data.sqdist, data.points)
     L, alpha = _factor_and_solve(_add_noise(K.copy(), hp, data), data.means)
     value = log_likelihood_at(hp, data, L, alpha)
     grad = np.zeros(3 + len(hp.extra))
     if with_grad:
         W = np.outer(alpha, alpha) - _inverse_from_cholesky(L)
-        kernel_grad = kernel.gradients_between(hp, data.sqdist, W, K, data.points)
+        kernel_grad = kernel_gradients(W)
         grad[0] = 0.5 * kernel_grad[0]
         grad[1] = 0.5 * kernel_grad[1]
         grad[3:] = 0.5 * kernel_grad[2:]

@@ -26,6 +26,7 @@ the gradient taken back through the small network by torch's autograd.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Annotated, Any
@@ -90,6 +91,36 @@ def attention(weights: Any, points: Any, shapes: list[tuple[int, ...]]) -> Any:
     return z / norm[..., None]
 
 
+def primitive_correlations(lengths: Any, sqdist: Any) -> list[Any]:
+    """``B_i = exp(-s / (2 l_i^2))`` of each of the `M` primitive ``lengths``, numpy or torch,
+    of ``sqdist``'s shape."""
+    exp = torch.exp if isinstance(sqdist, Tensor) else np.exp
+    return [exp(-0.5 * sqdist / length**2) for length in lengths]
+
+
+def attentive_terms(za: Any, zb: Any, primitives: list[Any], pairwise: bool) -> tuple[Any, Any]:
+    """``S = z_a.z_b`` and ``Q = sum_i z_ai z_bi B_i``, so that ``k = sigma_f^2 S Q``.
+
+    Args:
+        za: `... x n x M` (``pairwise``) or `... x M` attentions of the first points.
+        zb: `... x m x M` (``pairwise``) or `... x M` attentions of the second points.
+        primitives: The `M` ``B_i`` (:func:`primitive_correlations`): `... x n x m`
+            (``pairwise``) or `...`.
+        pairwise: Every first point against every second (else elementwise, broadcast).
+    """
+    mixture: Any = 0.0
+    for i, B in enumerate(primitives):
+        a, b = za[..., i], zb[..., i]
+        both = a[..., :, None] * b[..., None, :] if pairwise else a * b
+        mixture = mixture + both * B
+    if pairwise:
+        swapped = zb.transpose(-1, -2) if isinstance(zb, Tensor) else np.swapaxes(zb, -1, -2)
+        similarity = za @ swapped
+    else:
+        similarity = (za * zb).sum(-1)
+    return similarity, mixture
+
+
 def attentive_covariance(
     outputscale: Any, lengths: Any, za: Any, zb: Any, sqdist: Any, pairwise: bool
 ) -> Any:
@@ -103,16 +134,8 @@ def attentive_covariance(
         sqdist: `... x n x m` (``pairwise``) or `...` squared distances.
         pairwise: Every first point against every second (else elementwise, broadcast).
     """
-    xp: Any = torch if isinstance(sqdist, Tensor) else np
-    mixture = 0.0
-    for i in range(za.shape[-1]):
-        a, b = za[..., i], zb[..., i]
-        both = a[..., :, None] * b[..., None, :] if pairwise else a * b
-        mixture = mixture + both * xp.exp(-0.5 * sqdist / lengths[i] ** 2)
-    if pairwise:
-        similarity = za @ (zb.transpose(-1, -2) if xp is torch else np.swapaxes(zb, -1, -2))
-    else:
-        similarity = (za * zb).sum(-1)
+    primitives = primitive_correlations(lengths, sqdist)
+    similarity, mixture = attentive_terms(za, zb, primitives, pairwise)
     return outputscale * similarity * mixture
 
 
@@ -242,11 +265,12 @@ class Attentive(MapKernel):
         lengths = hp.lengthscale * ratios
         return attentive_covariance(hp.outputscale, lengths, za, zb, sqdist, pairwise)  # type: ignore[no-any-return]
 
-    def gradients_between(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
-    ) -> Array:
-        """``sum_ij W_ij dK_ij / d log theta`` for ``l_0``, ``sigma_f^2`` and each of the
-        network's parameters (whose log-parameter is the parameter itself; ``W`` symmetric).
+    def covariance_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> tuple[Array, Callable[[Array], Array]]:
+        """``K`` and the gradients in ``l_0``, ``sigma_f^2`` and each of the network's
+        parameters (whose log-parameter is the parameter itself; ``W`` symmetric), the
+        primitives' ``B_i`` computed once for both.
 
         With ``S = Z Z^T``, ``B_i = exp(-s / (2 l_i^2))`` and ``Q = sum_i z_i z_i^T * B_i``
         (``K = sigma_f^2 S * Q``): ``d / d log l_0 = sigma_f^2 sum_i z_i^T (W * S * B_i * s)
@@ -259,26 +283,37 @@ class Attentive(MapKernel):
         """
         if points is None:
             raise ValueError("the attentive kernel's gradient needs the points")
-        w = torch.tensor(self.weights(hp), dtype=torch.float64, requires_grad=True)
-        zt = attention(w, torch.from_numpy(points), self.shapes)
-        z = zt.detach().numpy()
+        z = attention(self.weights(hp), points, self.shapes)
         lengths = hp.lengthscale * self._ratios
-        WS = W * (z @ z.T)
-        Q = np.zeros_like(W)
-        by_z = np.empty_like(z)
-        by_length = 0.0
-        for i in range(self.primitives):
-            zi = z[:, i]
-            B = np.exp(-0.5 * sqdist / lengths[i] ** 2)
-            Q += np.multiply.outer(zi, zi) * B
-            WSB = WS * B
-            by_z[:, i] = WSB @ zi
-            by_length += float(zi @ (WSB * sqdist) @ zi) / lengths[i] ** 2
-        by_z += (W * Q) @ z
-        zt.backward(torch.from_numpy(2.0 * hp.outputscale * by_z))
-        assert w.grad is not None
-        head = [hp.outputscale * by_length, float(np.vdot(W, K))]
-        return np.concatenate([head, w.grad.numpy()])
+        primitives = primitive_correlations(lengths, sqdist)
+        # Two arrays, as covariance_between's attentions are (z @ z.T is syrk's bits).
+        S, Q = attentive_terms(z, z.copy(), primitives, pairwise=True)
+        K = hp.outputscale * S * Q
+
+        def gradients(W: Array) -> Array:
+            w = torch.tensor(self.weights(hp), dtype=torch.float64, requires_grad=True)
+            zt = attention(w, torch.from_numpy(points), self.shapes)
+            WS = W * S
+            by_z = (W * Q) @ z
+            by_length = 0.0
+            for i, B in enumerate(primitives):
+                zi = z[:, i]
+                WSB = WS * B
+                by_z[:, i] += WSB @ zi
+                by_length += float(zi @ (WSB * sqdist) @ zi) / lengths[i] ** 2
+            zt.backward(torch.from_numpy(2.0 * hp.outputscale * by_z))
+            assert w.grad is not None
+            head = [hp.outputscale * by_length, float(np.vdot(W, K))]
+            return np.concatenate([head, w.grad.numpy()])
+
+        return K, gradients
+
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
+    ) -> Array:
+        """``sum_ij W_ij dK_ij / d log theta`` for ``l_0``, ``sigma_f^2`` and each of the
+        network's parameters (:meth:`covariance_with_gradients`)."""
+        return self.covariance_with_gradients(hp, sqdist, points)[1](W)
 
     def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
         """Not a function of distances alone: :meth:`covariance_between` takes the points."""

@@ -22,6 +22,7 @@ backend's lattice takes it); a sum is not.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Annotated, Any
 
@@ -38,6 +39,15 @@ from adaptsamp.models.priors import Hyperparameters
 Array = NDArray[np.float64]
 #: A sum's or product's parts: two or more kernels.
 KernelParts = Annotated[list[KernelSpec], Field(min_length=2)]
+
+
+def _product_but(covariances: list[Array], skip: int) -> Array:
+    """The elementwise product of every covariance but the ``skip``-th."""
+    out = np.ones_like(covariances[0])
+    for j, K in enumerate(covariances):
+        if j != skip:
+            out = out * K
+    return out
 
 
 def _renamed(name: str, index: int, factor: bool) -> str:
@@ -128,6 +138,16 @@ class KernelCombination(MapKernel):
             for part, h in zip(self.parts, self.split(hp), strict=True)
         ]
 
+    def combined(self, covariances: list[Any]) -> Any:
+        """The parts' ``covariances`` (numpy or torch, one shape) combined, first to last."""
+        raise NotImplementedError(f"{type(self).__name__} gives combined")
+
+    def covariance_between(
+        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
+    ) -> SquaredDistances:
+        """The parts' covariances combined (:meth:`combined`)."""
+        return self.combined(self.covariances(hp, sqdist, a, b))  # type: ignore[no-any-return]
+
     def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
         """The parts' covariances combined (stationary parts: the distances are enough)."""
         return self.covariance_between(hp, sqdist, None, None)
@@ -137,6 +157,21 @@ class KernelCombination(MapKernel):
     ) -> Array:
         """Each part's gradients (stationary parts: the distances are enough)."""
         return self.gradients_between(hp, sqdist, W, K, None)
+
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
+    ) -> Array:
+        """Each part's gradients (:meth:`covariance_with_gradients`)."""
+        return self.covariance_with_gradients(hp, sqdist, points)[1](W)
+
+    def parts_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> list[tuple[Array, Callable[[Array], Array]]]:
+        """Each part's :meth:`~MapKernel.covariance_with_gradients`."""
+        return [
+            part.covariance_with_gradients(h, self._inputs(part, sqdist), points)
+            for part, h in zip(self.parts, self.split(hp), strict=True)
+        ]
 
     def module(self, use_priors: bool = True) -> Kernel:
         """GPyTorch's combination of the parts' modules (each a ``ScaleKernel``)."""
@@ -176,30 +211,24 @@ class KernelSum(KernelCombination):
         """``AdditiveKernel``."""
         return AdditiveKernel(*modules)
 
-    def covariance_between(
-        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
-    ) -> SquaredDistances:
+    def combined(self, covariances: list[Any]) -> Any:
         """``sum_i k_i``."""
-        parts = self.covariances(hp, sqdist, a, b)
-        out = parts[0]
-        for k in parts[1:]:
+        out = covariances[0]
+        for k in covariances[1:]:
             out = out + k
-        return out  # type: ignore[no-any-return]
+        return out
 
     def prior_variance(self, hp: Hyperparameters) -> Any:
         """The parts' prior variances summed."""
         return sum(p.prior_variance(h) for p, h in zip(self.parts, self.split(hp), strict=True))
 
-    def gradients_between(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
-    ) -> Array:
-        """Each part's, on its own covariances."""
-        grads = []
-        for part, h in zip(self.parts, self.split(hp), strict=True):
-            x = self._inputs(part, sqdist)
-            Kp = part.covariance_between(h, x, points, points)
-            grads.append(part.gradients_between(h, x, W, Kp, points))
-        return np.concatenate(grads)
+    def covariance_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> tuple[Array, Callable[[Array], Array]]:
+        """The parts' covariances summed; each part's gradients, on its own covariances."""
+        parts = self.parts_with_gradients(hp, sqdist, points)
+        K = self.combined([Kp for Kp, _ in parts])
+        return K, lambda W: np.concatenate([gradients(W) for _, gradients in parts])
 
 
 @dataclass(frozen=True)
@@ -222,15 +251,12 @@ class KernelProduct(KernelCombination):
         """``ProductKernel``."""
         return ProductKernel(*modules)
 
-    def covariance_between(
-        self, hp: Hyperparameters, sqdist: SquaredDistances, a: Any, b: Any
-    ) -> SquaredDistances:
+    def combined(self, covariances: list[Any]) -> Any:
         """``prod_i k_i``."""
-        parts = self.covariances(hp, sqdist, a, b)
-        out = parts[0]
-        for k in parts[1:]:
+        out = covariances[0]
+        for k in covariances[1:]:
             out = out * k
-        return out  # type: ignore[no-any-return]
+        return out
 
     def prior_variance(self, hp: Hyperparameters) -> Any:
         """The parts' prior variances multiplied."""
@@ -239,24 +265,16 @@ class KernelProduct(KernelCombination):
             out = out * p.prior_variance(h)
         return out
 
-    def gradients_between(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
-    ) -> Array:
-        """Each part's, with ``W`` weighted by the other parts' covariances."""
-        hps = self.split(hp)
-        inputs = [self._inputs(p, sqdist) for p in self.parts]
-        Ks = [
-            p.covariance_between(h, x, points, points)
-            for p, h, x in zip(self.parts, hps, inputs, strict=True)
-        ]
-        grads = []
-        for i, part in enumerate(self.parts):
-            others = np.ones_like(K)
-            for j, Kj in enumerate(Ks):
-                if j != i:
-                    others = others * Kj
-            grads.append(part.gradients_between(hps[i], inputs[i], W * others, Ks[i], points))
-        return np.concatenate(grads)
+    def covariance_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> tuple[Array, Callable[[Array], Array]]:
+        """The parts' covariances multiplied; each part's gradients, with ``W`` weighted by
+        the other parts' covariances."""
+        parts = self.parts_with_gradients(hp, sqdist, points)
+        Ks = [Kp for Kp, _ in parts]
+        return self.combined(Ks), lambda W: np.concatenate(
+            [gradients(W * _product_but(Ks, i)) for i, (_, gradients) in enumerate(parts)]
+        )
 
     def axis_correlation(self, axis: int, a: Tensor, b: Tensor, hp: Hyperparameters) -> Tensor:
         """The parts' correlations along ``axis`` multiplied."""

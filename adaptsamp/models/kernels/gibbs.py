@@ -28,6 +28,7 @@ T_ij^2``, ``d log K_ij / d log l_0 = 2 |q_i - q_j|^2 / T_ij`` and, for symmetric
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
 from typing import Annotated, Any
@@ -61,6 +62,15 @@ def field_centres(centres: int) -> Array:
     return np.stack([gx.reshape(-1), gy.reshape(-1)], -1)
 
 
+def field_features(points: Any, centres: Any, per_axis: int) -> Any:
+    """`... x J` radial basis functions ``phi_j`` of the field at `... x d` normalised
+    ``points``, from its `J x d` ``centres`` (:func:`field_centres` of ``per_axis``, of the
+    points' type: numpy or torch)."""
+    exp = torch.exp if isinstance(points, Tensor) else np.exp
+    sq = ((points[..., None, :] - centres) ** 2).sum(-1)
+    return exp(-0.5 * sq * (per_axis - 1) ** 2)
+
+
 class GibbsKernel(Kernel):
     """GPyTorch's side of :class:`Gibbs`: the kernel with its lengthscale field, inputs on
     the unit square (unit signal variance; a ``ScaleKernel`` adds it).
@@ -76,16 +86,15 @@ class GibbsKernel(Kernel):
 
     def __init__(self, centres: int = 4, weights_prior: Any = None, **kwargs: Any) -> None:
         super().__init__(**kwargs)
+        self.per_axis = centres
         self.register_buffer("centres", torch.from_numpy(field_centres(centres)))
-        self.width = 1.0 / (centres - 1)
         self.register_parameter("raw_weights", torch.nn.Parameter(torch.zeros(centres**2)))
         if weights_prior is not None:
             self.register_prior("weights_prior", weights_prior, "raw_weights")
 
     def lengthscale_field(self, x: Tensor) -> Tensor:
         """``l(x)`` at `... x n x d` points: `... x n`."""
-        sq = ((x.unsqueeze(-2) - self.centres) ** 2).sum(-1)  # ... x n x J
-        phi = torch.exp(-0.5 * sq / self.width**2)
+        phi = field_features(x, self.centres, self.per_axis)  # ... x n x J
         return self.lengthscale.reshape(()) * torch.exp(phi @ self.raw_weights)
 
     def forward(self, x1: Tensor, x2: Tensor, diag: bool = False, **params: Any) -> Tensor:
@@ -135,13 +144,11 @@ class Gibbs(MapKernel):
 
     def features(self, points: Any) -> Any:
         """`... x J` radial basis functions ``phi_j`` at `... x d` normalised ``points`` (numpy
-        or torch)."""
+        or torch; :func:`field_features`)."""
+        centres: Any = self._centres
         if isinstance(points, Tensor):
-            centres = torch.as_tensor(self._centres, dtype=points.dtype)
-            sq = ((points.unsqueeze(-2) - centres) ** 2).sum(-1)
-            return torch.exp(-0.5 * sq * (self.centres - 1) ** 2)
-        sq = ((points[..., None, :] - self._centres) ** 2).sum(-1)
-        return np.exp(-0.5 * sq * (self.centres - 1) ** 2)
+            centres = torch.as_tensor(centres, dtype=points.dtype)
+        return field_features(points, centres, self.centres)
 
     def weights(self, hp: Hyperparameters, like: Any) -> Any:
         """The `J` weights ``log stretch_j`` of ``hp``, of ``like``'s type."""
@@ -152,7 +159,10 @@ class Gibbs(MapKernel):
 
     def lengthscales(self, hp: Hyperparameters, points: Any) -> Any:
         """``l(q)`` at `... x d` normalised ``points``: `...`."""
-        phi = self.features(points)
+        return self._field(hp, self.features(points))
+
+    def _field(self, hp: Hyperparameters, phi: Any) -> Any:
+        """``l_0 exp(phi w)`` of the `... x J` features ``phi``: `...`."""
         exp = torch.exp if isinstance(phi, Tensor) else np.exp
         return hp.lengthscale * exp(phi @ self.weights(hp, phi))
 
@@ -164,16 +174,21 @@ class Gibbs(MapKernel):
         la, lb = self.lengthscales(hp, a), self.lengthscales(hp, b)
         if a.ndim >= 2 and b.ndim >= 2:
             la, lb = la[..., :, None], lb[..., None, :]
-        total = la**2 + lb**2
+        return self._covariance(hp, sqdist, la, lb, la**2 + lb**2, a.shape[-1])
+
+    def _covariance(
+        self, hp: Hyperparameters, sqdist: Any, la: Any, lb: Any, total: Any, d: int
+    ) -> Any:
+        """``sigma_f^2 (2 l_a l_b / T)^(d/2) exp(-s / T)`` of the fields ``la`` and ``lb``."""
         exp = torch.exp if isinstance(sqdist, Tensor) else np.exp
-        prefactor = (2 * la * lb / total) ** (a.shape[-1] / 2)
+        prefactor = (2 * la * lb / total) ** (d / 2)
         return hp.outputscale * prefactor * exp(-sqdist / total)
 
-    def gradients_between(
-        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
-    ) -> Array:
-        """``sum_ij W_ij dK_ij / d log theta`` for ``l_0``, ``sigma_f^2`` and each stretch (the
-        module docstring's closed forms; ``W`` symmetric).
+    def covariance_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> tuple[Array, Callable[[Array], Array]]:
+        """``K`` and the gradients in ``l_0``, ``sigma_f^2`` and each stretch (the module
+        docstring's closed forms; ``W`` symmetric), from one evaluation of the field.
 
         Raises:
             ValueError: Without the points.
@@ -181,14 +196,28 @@ class Gibbs(MapKernel):
         if points is None:
             raise ValueError("the Gibbs kernel's gradient needs the points")
         phi = self.features(points)  # m x J
-        l2 = (hp.lengthscale * np.exp(phi @ self.weights(hp, phi))) ** 2
+        lengths = self._field(hp, phi)
+        l2 = lengths**2
         total = l2[:, None] + l2[None, :]
-        WK = W * K
-        scaled_sq = sqdist / total
-        first = 0.5 * points.shape[-1] * (1.0 - 2.0 * l2[:, None] / total)
-        first += 2.0 * scaled_sq * l2[:, None] / total
-        by_weight = 2.0 * phi.T @ (WK * first).sum(1)
-        return np.concatenate([[2.0 * np.vdot(WK, scaled_sq), WK.sum()], by_weight])
+        d = points.shape[-1]
+        K = self._covariance(hp, sqdist, lengths[:, None], lengths[None, :], total, d)
+
+        def gradients(W: Array) -> Array:
+            WK = W * K
+            scaled_sq = sqdist / total
+            first = 0.5 * d * (1.0 - 2.0 * l2[:, None] / total)
+            first += 2.0 * scaled_sq * l2[:, None] / total
+            by_weight = 2.0 * phi.T @ (WK * first).sum(1)
+            return np.concatenate([[2.0 * np.vdot(WK, scaled_sq), WK.sum()], by_weight])
+
+        return K, gradients
+
+    def gradients_between(
+        self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
+    ) -> Array:
+        """``sum_ij W_ij dK_ij / d log theta`` for ``l_0``, ``sigma_f^2`` and each stretch
+        (:meth:`covariance_with_gradients`)."""
+        return self.covariance_with_gradients(hp, sqdist, points)[1](W)
 
     def covariance(self, hp: Hyperparameters, sqdist: SquaredDistances) -> SquaredDistances:
         """Not a function of distances alone: :meth:`covariance_between` takes the points."""

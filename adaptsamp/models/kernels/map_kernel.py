@@ -12,7 +12,8 @@ kernel that is not stationary (:attr:`MapKernel.stationary` False) is a function
 points themselves; one with a closed form in them (:attr:`MapKernel.located`, the Gibbs
 kernel) takes the fast path too, through :meth:`MapKernel.covariance_between` and
 :meth:`MapKernel.gradients_between`, which the fast path calls for every kernel (a
-stationary kernel's are its forms on distances). It is written once, and each backend
+stationary kernel's are its forms on distances; its likelihood takes both at once from
+:meth:`MapKernel.covariance_with_gradients`). It is written once, and each backend
 takes the form it needs from it:
 
 - :meth:`MapKernel.module`: the GPyTorch module BoTorch models compose
@@ -34,6 +35,7 @@ same module, for each registered kernel.
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
+from collections.abc import Callable
 from dataclasses import replace
 from typing import Any, TypeVar
 
@@ -204,9 +206,20 @@ class MapKernel(ABC):
     def gradients_between(
         self, hp: Hyperparameters, sqdist: Array, W: Array, K: Array, points: Array | None
     ) -> Array:
-        """:meth:`log_parameter_gradients` at `m x d` ``points`` (what the fast path's
-        likelihood calls; a stationary kernel does not need the points, which may be None)."""
+        """:meth:`log_parameter_gradients` at `m x d` ``points`` (a stationary kernel does not
+        need the points, which may be None)."""
         return self.log_parameter_gradients(hp, sqdist, W, K)
+
+    def covariance_with_gradients(
+        self, hp: Hyperparameters, sqdist: Array, points: Array | None
+    ) -> tuple[Array, Callable[[Array], Array]]:
+        """What one evaluation of the fast path's likelihood needs, the work shared: the
+        `m x m` covariance ``K`` of `m x d` ``points`` and a function of a symmetric `m x m`
+        ``W`` giving :meth:`gradients_between` (`len(parameter_names)`). A kernel whose
+        gradient needs what its covariance computed (a field, an attention) keeps it here.
+        """
+        K = self.covariance_between(hp, sqdist, points, points)
+        return K, lambda W: self.gradients_between(hp, sqdist, W, K, points)
 
     @abstractmethod
     def base_module(self, **lengthscale: Any) -> Kernel:

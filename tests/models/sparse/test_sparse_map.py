@@ -133,9 +133,7 @@ def test_with_inducing_points_at_the_data_the_bound_is_the_exact_likelihood():
     value, _ = log_bound(HP, sparse_data(data, lattice, jitter=1e-12), use_priors=False)
     exact, _ = log_posterior_density(
         HP,
-        Standardized(
-            data.sqdist, data.counts, data.means, float(data.within_ss.sum()), data.num_observations
-        ),
+        Standardized.from_data(data, centre=0.0, scale=1.0),
         use_priors=False,
     )
     assert value == pytest.approx(exact, rel=1e-6)
