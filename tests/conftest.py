@@ -11,9 +11,19 @@ import pytest
 import torch
 import yaml
 from hypothesis import settings
+from threadpoolctl import threadpool_limits
 
 from adaptsamp import run_study
+from adaptsamp.study.executors import THREAD_ENV
 from adaptsamp.workspace import Workspace
+
+# Under pytest-xdist (`make test`) each worker takes a core: its torch and BLAS pools, and
+# the processes its tests start, run on one thread. Two workers' threads on two cores spin
+# more than they compute (a test of six BoTorch fits took 25 s in the suite, 2 s alone).
+if "PYTEST_XDIST_WORKER" in os.environ:
+    os.environ.update(dict.fromkeys(THREAD_ENV, "1"))
+    torch.set_num_threads(1)
+    _WORKER_THREADS = threadpool_limits(1)
 
 # The property tests draw the same examples on every run (derived from each test), so
 # that the suite passes or fails the same way every time and on every machine;

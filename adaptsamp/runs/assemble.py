@@ -14,13 +14,13 @@ from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
 import torch
-from threadpoolctl import threadpool_limits
 
 from adaptsamp.acquisition import VARIANTS
 from adaptsamp.config.errors import ConfigError, key_path
 from adaptsamp.config.schema import ModelConfig, Point, StudyConfig
 from adaptsamp.engine import RunRecord, RunSetup, Simulation
 from adaptsamp.engine.limits import RunLimits
+from adaptsamp.engine.threads import one_thread
 from adaptsamp.fields import FIELDS, Field
 from adaptsamp.graphs import DEFAULT_GRAPH, GRAPHS, MotionGraph
 from adaptsamp.located import LocatedError
@@ -281,13 +281,8 @@ def check(runs: list[RunSpec], study: StudyConfig | None = None) -> None:
 
 def simulate(spec: RunSpec, map_factory: MapFactory | None = None) -> RunRecord:
     """Run one run on one thread (bit-for-bit whatever the pool) -> its record (rows, maps)."""
-    threads = torch.get_num_threads()
-    torch.set_num_threads(1)
-    try:
-        with threadpool_limits(1):
-            record = build(spec, map_factory).run()
-    finally:
-        torch.set_num_threads(threads)
+    with one_thread():
+        record = build(spec, map_factory).run()
     record.info = {**spec.info(), **record.planning}
     return record
 
