@@ -17,6 +17,7 @@ bit-exact check can say where it holds.
 
 from __future__ import annotations
 
+import importlib
 import platform
 from collections.abc import Iterable
 from typing import Any
@@ -95,7 +96,8 @@ def compare_tables(
 
 
 def numerical_stack() -> dict[str, Any]:
-    """What the bits of a float run depend on here: versions, BLAS kernels, CPU features.
+    """What the bits of a float run depend on here: versions, BLAS kernels, CPU features
+    (torch's and numpy's SIMD dispatch).
 
     Two machines with the same stack compute the same bits; any difference may
     change the last bits of a run (never more than :func:`compare_tables` allows,
@@ -123,7 +125,21 @@ def numerical_stack() -> dict[str, Any]:
         "gpytorch": gpytorch.__version__,
         "blas": blas,
         "torch_cpu_capability": torch.backends.cpu.get_cpu_capability(),
+        "numpy_simd": numpy_simd_targets(),
     }
+
+
+def numpy_simd_targets() -> list[str]:
+    """The SIMD targets numpy dispatches to here, of those it was built for (``X86_V3``,
+    ``X86_V4``, ``AVX512_ICL``, ...): its ``exp`` and ``log`` on AVX-512 round differently
+    from its AVX2 ones. ``NPY_DISABLE_CPU_FEATURES`` turns targets off."""
+    try:
+        umath = importlib.import_module("numpy._core._multiarray_umath")
+    except ImportError:  # numpy 1
+        umath = importlib.import_module("numpy.core._multiarray_umath")
+
+    features = umath.__cpu_features__
+    return [target for target in umath.__cpu_dispatch__ if features.get(target)]
 
 
 def _cpu_model() -> str:

@@ -13,6 +13,9 @@ from __future__ import annotations
 import hashlib
 import io
 import json
+import os
+import subprocess
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -21,7 +24,12 @@ import pytest
 
 from adaptsamp.runs import execute
 from adaptsamp.study import expand, load_study
-from adaptsamp.testing.reproducibility import compare_tables, split_runs, stack_differences
+from adaptsamp.testing.reproducibility import (
+    compare_tables,
+    numerical_stack,
+    split_runs,
+    stack_differences,
+)
 
 CONFIGS = Path(__file__).resolve().parents[2] / "configs"
 _RECORDED = json.loads((Path(__file__).parent / "quick_digests.json").read_text())
@@ -102,6 +110,40 @@ def test_defaults_leave_a_few_quick_runs_bit_for_bit_where_they_were_recorded(ov
     _needs_recorded_stack()
     tables = _tables(overrides, FEW)
     assert {k: digest(t) for k, t in tables.items()} == {k: DIGESTS[k] for k in FEW}
+
+
+def _recorded_stack_forced() -> dict[str, str]:
+    """The environment that makes this machine compute on the recorded stack's kernels, if
+    it has all of that stack's CPU features: the recorded OpenBLAS kernel set and torch
+    capability, numpy's SIMD targets beyond the recorded ones turned off."""
+    here = numerical_stack()
+    if not set(STACK["numpy_simd"]) <= set(here["numpy_simd"]):
+        pytest.skip(f"this CPU lacks the recorded SIMD targets {STACK['numpy_simd']}")
+    extra = [t for t in here["numpy_simd"] if t not in STACK["numpy_simd"]]
+    return {
+        "OPENBLAS_CORETYPE": STACK["blas"][0].rsplit(" ", 1)[1],
+        "ATEN_CPU_CAPABILITY": STACK["torch_cpu_capability"].lower(),
+        "NPY_DISABLE_CPU_FEATURES": " ".join(extra),
+    }
+
+
+def test_the_recorded_bits_hold_on_a_cpu_with_more_features_under_the_recorded_kernels(
+    tmp_path,
+):
+    # A CPU with more SIMD than the recording machine's (AVX-512) computes other bits by
+    # default; told to use the recorded kernels, it must compute the recorded bits, and
+    # the stack must then read as the recorded one (else it misses what the bits follow).
+    few = sorted(FEW)
+    cmd = [sys.executable, str(CONFIGS.parent / "benchmarks" / "bench_kernels.py")]
+    cmd += ["--child", str(tmp_path)] + [arg for key in few for arg in ("--runs", key)]
+    env = {**os.environ, **_recorded_stack_forced()}
+    subprocess.run(cmd, env=env, check=True, timeout=600)
+    forced = json.loads((tmp_path / "stack.json").read_text())
+    differences = stack_differences(STACK, forced)
+    if differences:
+        pytest.skip(f"the recorded stack cannot be forced here: {'; '.join(differences)}")
+    tables = {key: pd.read_parquet(tmp_path / f"{key}.parquet") for key in few}
+    assert {k: digest(t) for k, t in tables.items()} == {k: DIGESTS[k] for k in few}
 
 
 @pytest.mark.slow
