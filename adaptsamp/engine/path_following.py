@@ -15,6 +15,7 @@ would on any path, and stops there.
 
 from __future__ import annotations
 
+import bisect
 import time as clock
 from collections import deque
 from collections.abc import Callable
@@ -139,14 +140,33 @@ class PathFollower:
         if replan == "path":
             return plan
         if replan == "measurement" and not self.planning.sensing.at_waypoints:
-            assert self.node is not None and self.rest is not None
-            for k in range(1, len(plan)):
-                route = self.graph.polyline([self.node, *plan[:k]])
-                legs, _, _ = self.planning.sensing.split(torch.cat([self.rest, route[1:]]))
-                if legs:
-                    return plan[:k]
-            return plan
+            return plan[: self._first_measuring_prefix(plan)]
         return plan[:1]
+
+    def _first_measuring_prefix(self, plan: list[int]) -> int:
+        """The fewest waypoints of ``plan`` whose route holds a measurement (all of them if
+        none does short of the last).
+
+        A longer prefix's route extends a shorter one's, and the measurements along a path
+        do not move when it is extended, so whether a prefix measures is monotone in its
+        length: a doubling search, then bisection, finds it in O(log k) splits of routes
+        up to twice its length, where trying each prefix in turn took k."""
+        assert self.node is not None and self.rest is not None
+        node, rest, sensing = self.node, self.rest, self.planning.sensing
+
+        def measures(k: int) -> bool:
+            route = self.graph.polyline([node, *plan[:k]])
+            legs, _, _ = sensing.split(torch.cat([rest, route[1:]]))
+            return bool(legs)
+
+        last = len(plan) - 1  # the prefixes tried: 1 .. len(plan) - 1; else the whole plan
+        low, high = 0, 1  # no prefix up to low measures
+        while high <= last:
+            if measures(high):  # the first of low + 1 .. high - 1 that measures, else high
+                return low + 1 + bisect.bisect_left(range(low + 1, high), True, key=measures)
+            low, high = high, 2 * high
+        # The first of low + 1 .. last that measures, else last + 1 (the whole plan).
+        return low + 1 + bisect.bisect_left(range(low + 1, last + 1), True, key=measures)
 
     def _cut(self, waypoints: list[int]) -> list[Tensor]:
         """The legs to the measurements along the route through ``waypoints``; sets

@@ -254,3 +254,36 @@ def test_a_team_sharing_the_workspace_plans_its_tours_together(recording_tour, p
     else:
         # Each robot's region is its own: the routes are planned one robot at a time.
         assert set(recording_tour) == {0}
+
+
+def test_the_replanning_prefix_is_the_first_that_measures_as_trying_each_in_turn() -> None:
+    # measurement-replanning travels the plan's waypoints up to the first whose route from
+    # the robot's last measurement holds a measurement: the doubling search must find the
+    # prefix that trying each prefix in turn finds, on routes that measure early, late and
+    # never.
+    from adaptsamp.engine.path_following import PathFollower
+    from adaptsamp.graphs import Sensing
+    from adaptsamp.graphs.graph import StraightGraph
+    from adaptsamp.scenarios import PathPlanning
+
+    generator = torch.Generator().manual_seed(11)
+    graph = StraightGraph(torch.rand(40, 2, generator=generator, dtype=torch.float64))
+    found = set()
+    for case in range(300):
+        every = float(torch.empty(1).uniform_(0.05, 4.0, generator=generator))
+        planning = PathPlanning(sensing=Sensing(every_m=every), replan="measurement")
+        follower = PathFollower(PLANNERS.build("greedy"), graph, planning, end=None)
+        length = int(torch.randint(1, 25, (1,), generator=generator))
+        plan = torch.randint(0, 40, (length,), generator=generator).tolist()
+        follower.node = case % 40
+        follower.rest = graph.nodes[follower.node].unsqueeze(0)
+        expected = len(plan)
+        for k in range(1, len(plan)):
+            route = graph.polyline([follower.node, *plan[:k]])
+            legs, _, _ = planning.sensing.split(torch.cat([follower.rest, route[1:]]))
+            if legs:
+                expected = k
+                break
+        assert follower._first_measuring_prefix(plan) == expected, (case, every, plan)
+        found.add("whole" if expected == len(plan) else "first" if expected == 1 else "later")
+    assert found == {"whole", "first", "later"}
