@@ -28,6 +28,10 @@ try:
 except BaseException as err:
     if not _interrupted or isinstance(err, SystemExit):
         raise
+    signal.signal(signal.SIGINT, signal.SIG_IGN)  # stopping: a second Ctrl-C changes nothing
     print("adaptsamp: interrupted", file=sys.stderr)
-    code = 130
+    from adaptsamp.cli.command import EXIT_INTERRUPTED, forget_handled_interrupt
+
+    forget_handled_interrupt()
+    code = EXIT_INTERRUPTED
 sys.exit(code)

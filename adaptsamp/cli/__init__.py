@@ -13,6 +13,7 @@ from __future__ import annotations
 import importlib
 import os
 import pkgutil
+import signal
 import sys
 import warnings
 from collections.abc import Sequence
@@ -24,6 +25,9 @@ from adaptsamp.cli.command import (
     EXIT_INTERRUPTED,
     EXIT_USAGE,
     Parser,
+    forget_handled_interrupt,
+    interrupt_outside_imports,
+    interrupts_raised,
 )
 
 __all__ = ["COMMANDS", "main"]
@@ -91,38 +95,47 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     warnings.showwarning = _show_warning
     _plugin_warnings.clear()
+    previous = _catch_interrupts()
     try:
-        return _run(argv)
+        code = _run(argv)
     finally:
+        if previous is not None:
+            signal.signal(signal.SIGINT, previous)
         for line in dict.fromkeys(_plugin_warnings):
             print(line, file=sys.stderr)
         _plugin_warnings.clear()
+    if code == EXIT_INTERRUPTED:
+        forget_handled_interrupt()
+    return code
+
+
+def _catch_interrupts() -> Any:
+    """Ctrl-C raises ``KeyboardInterrupt`` outside imports while the command runs
+    (:func:`~adaptsamp.cli.command.interrupt_outside_imports`) -> the handler it replaced,
+    or None where it leaves SIGINT alone (ignored, as inherited by a background job, or not
+    the main thread)."""
+    try:
+        current = signal.getsignal(signal.SIGINT)
+        if current is signal.SIG_IGN:
+            return None
+        return signal.signal(signal.SIGINT, interrupt_outside_imports)
+    except ValueError:
+        return None
 
 
 def _run(argv: Sequence[str] | None) -> int:
     argv = sys.argv[1:] if argv is None else list(argv)
+    seen = interrupts_raised()
     try:
         args = _parser(argv).parse_args(argv)
     except SystemExit as exit_:  # argparse: --help, or a usage error already printed
         return int(exit_.code or 0)
     except KeyboardInterrupt:
-        print("adaptsamp: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted()
     from adaptsamp.config.errors import ConfigError, OutputError, StudyInterrupted
 
     try:
         return COMMANDS[args.command].handler(args)
-    except ConfigError as err:
-        _plugin_warnings.clear()
-        for message in err.messages:
-            print(f"adaptsamp: error: {message}", file=sys.stderr)
-        return EXIT_USAGE
-    except OutputError as err:  # an unusable study directory: nothing was half-written
-        print(f"adaptsamp: error: {err}", file=sys.stderr)
-        return EXIT_USAGE
-    except BrokenPipeError:  # e.g. `adaptsamp schema | head`: the reader has gone
-        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
-        return EXIT_FAILED
     except StudyInterrupted as stop:
         print(
             f"adaptsamp: interrupted; of the runs in flight {stop.finished} finished and "
@@ -131,8 +144,30 @@ def _run(argv: Sequence[str] | None) -> int:
         )
         return EXIT_INTERRUPTED
     except KeyboardInterrupt:
-        print("adaptsamp: interrupted", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted()
+    except Exception as err:
+        # After a Ctrl-C, whatever ends the command is the interrupt: a library may have
+        # wrapped the KeyboardInterrupt in an error of its own (pydantic's serialiser does).
+        if interrupts_raised() != seen:
+            return _interrupted()
+        if isinstance(err, ConfigError):
+            _plugin_warnings.clear()
+            for message in err.messages:
+                print(f"adaptsamp: error: {message}", file=sys.stderr)
+            return EXIT_USAGE
+        if isinstance(err, OutputError):  # an unusable study directory: nothing half-written
+            print(f"adaptsamp: error: {err}", file=sys.stderr)
+            return EXIT_USAGE
+        if isinstance(err, BrokenPipeError):  # `adaptsamp schema | head`: the reader has gone
+            os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+            return EXIT_FAILED
+        raise
+
+
+def _interrupted() -> int:
+    """Says that the command was interrupted -> its exit code."""
+    print("adaptsamp: interrupted", file=sys.stderr)
+    return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":
