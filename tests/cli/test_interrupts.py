@@ -48,21 +48,31 @@ def test_a_ctrl_c_inside_an_import_is_raised_when_the_import_is_done(tmp_path):
     assert child.stdout == "after the import: True\n"
 
 
-def test_a_command_whose_ctrl_c_waited_for_an_import_exits_130_without_going_on(tmp_path):
-    child = run_child(
-        """
+def run_command(handler_body: str, tmp_path: Path) -> subprocess.CompletedProcess[str]:
+    """Runs ``adaptsamp schema`` through the command line's ``main`` in a child whose
+    schema command's handler is ``handler_body``."""
+    handler = textwrap.indent(textwrap.dedent(handler_body), " " * 12)
+    code = f"""
         from adaptsamp.cli import COMMANDS, _load_commands, main
         from adaptsamp.cli.command import Command
 
         def handler(args):
-            import slow_module
-            print("went on")
+{handler}
             return 0
 
         _load_commands()
         schema = COMMANDS["schema"]
         COMMANDS["schema"] = Command("schema", schema.help, schema.arguments, handler)
         sys.exit(main(["schema"]))
+        """
+    return run_child(code, tmp_path)
+
+
+def test_a_command_whose_ctrl_c_waited_for_an_import_exits_130_without_going_on(tmp_path):
+    child = run_command(
+        """
+        import slow_module
+        print("went on")
         """,
         tmp_path,
     )
@@ -72,20 +82,10 @@ def test_a_command_whose_ctrl_c_waited_for_an_import_exits_130_without_going_on(
 def test_a_ctrl_c_that_passed_through_exec_of_a_string_exits_130(tmp_path):
     # CPython ends a process by SIGINT (-2) after a KeyboardInterrupt left exec'd code,
     # even when it was handled, unless adaptsamp clears that mark.
-    child = run_child(
+    child = run_command(
         """
-        from adaptsamp.cli import COMMANDS, _load_commands, main
-        from adaptsamp.cli.command import Command
-
-        def handler(args):
-            exec("import os, signal\\nos.kill(os.getpid(), signal.SIGINT)\\n"
-                 "for _ in range(10**8):\\n    pass")
-            return 0
-
-        _load_commands()
-        schema = COMMANDS["schema"]
-        COMMANDS["schema"] = Command("schema", schema.help, schema.arguments, handler)
-        sys.exit(main(["schema"]))
+        exec("import os, signal\\nos.kill(os.getpid(), signal.SIGINT)\\n"
+             "for _ in range(10**8):\\n    pass")
         """,
         tmp_path,
     )
